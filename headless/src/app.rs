@@ -1,0 +1,43 @@
+//! A windowless Bevy app in which one `app.update()` is exactly one fixed physics step.
+
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy_hydrodynamics::prelude::*;
+use bevy_rapier3d::prelude::*;
+
+/// Adds Rapier in the fixed schedule at step `dt` [s] (one substep), Rapier's gravity for
+/// non-hydrodynamic bodies (hydro bodies take theirs from the model), and the hydrodynamic
+/// plugins with `environment`.
+pub fn add_physics(app: &mut App, dt: f64, environment: Environment) {
+    let rapier_configuration = RapierConfiguration {
+        gravity: Vec3::new(0.0, -environment.gravity as f32, 0.0),
+        ..RapierConfiguration::new(1.0)
+    };
+    let init = RapierContextInitialization::InitializeDefaultRapierContext {
+        integration_parameters: bevy_rapier3d::rapier::dynamics::IntegrationParameters::default(),
+        rapier_configuration,
+    };
+    app.add_plugins(
+        RapierPhysicsPlugin::<NoUserData>::default()
+            .in_fixed_schedule()
+            .with_custom_initialization(init),
+    )
+    .add_plugins(HydroPlugins::default())
+    .insert_resource(TimestepMode::Fixed {
+        dt: dt as f32,
+        substeps: 1,
+    })
+    .insert_resource(Time::<Fixed>::from_seconds(dt))
+    .insert_resource(WaterEnvironment(environment));
+}
+
+/// A headless app: `MinimalPlugins`, transforms, Rapier and the hydrodynamics, with time
+/// advanced by exactly one fixed step per `update()`. The first `update()` runs start-up and
+/// no fixed step.
+pub fn headless_app(dt: f64, environment: Environment) -> App {
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, bevy::transform::TransformPlugin));
+    add_physics(&mut app, dt, environment);
+    app.insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
+    app
+}

@@ -1,0 +1,15 @@
+//! The headless runner of bevy_hydrodynamics: load a scenario, step a windowless Bevy app
+//! deterministically, record a CSV time series and a JSON summary.
+//!
+//! ```no_run
+//! use std::path::Path;
+//! let loaded = hydro_headless::scenario::load(Path::new("assets/scenarios/remus_turn_10.ron"), &[]).unwrap();
+//! let outcome = hydro_headless::run::run_to_dir(loaded, Path::new("out")).unwrap();
+//! println!("turning diameter {:?} m", outcome.summary.turning_diameter);
+//! ```
+#![warn(missing_docs)]
+
+pub mod app;
+pub mod record;
+pub mod run;
+pub mod scenario;

@@ -1,0 +1,99 @@
+//! `hydro-headless`: run a scenario without a window.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use hydro_headless::{run, scenario};
+
+/// Exit code for bad input (unreadable, malformed or physically invalid files).
+const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code for a simulation that diverged.
+const EXIT_DIVERGED: u8 = 3;
+
+#[derive(Parser)]
+#[command(
+    name = "hydro-headless",
+    version,
+    about = "Run bevy_hydrodynamics scenarios without a window"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario; writes DIR/telemetry.csv and DIR/summary.json.
+    Run {
+        /// Scenario file (RON).
+        scenario: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Override the scenario's step [s].
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Override the scenario's duration [s].
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Override any scenario field, PATH=VALUE (e.g. `inputs[0].rudder=0.2`); a PATH starting
+        /// with `vehicle.` overrides the vehicle file (e.g. `vehicle.buoyancy.force=299`).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run {
+            scenario,
+            out,
+            dt,
+            duration,
+            mut set,
+        } => {
+            set.extend(dt.map(|v| format!("dt={v}")));
+            set.extend(duration.map(|v| format!("duration={v}")));
+            run_scenario(&scenario, &out, &set)
+        }
+    }
+}
+
+fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[String]) -> ExitCode {
+    let loaded = match scenario::load(path, overrides) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    let outcome = match run::run_to_dir(loaded, out) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: cannot write output: {e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    let s = &outcome.summary;
+    println!("vehicle            {}", s.vehicle);
+    println!("steps              {} ({} s)", s.steps, s.duration);
+    println!("steady u           {:.4} m/s", s.steady_u);
+    println!("steady yaw rate    {:.4} deg/s", s.steady_yaw_rate_deg);
+    match s.turning_diameter {
+        Some(d) => println!("turning diameter   {d:.3} m"),
+        None => println!("turning diameter   - (not turning)"),
+    }
+    println!("final depth change {:.4} m", s.final_depth_change);
+    println!("max |pitch|        {:.4} deg", s.max_abs_pitch_deg);
+    println!("wrote              {}", out.display());
+    if let Some(d) = &s.diverged {
+        eprintln!(
+            "error: vehicle `{}` diverged at step {} (t = {} s): {}; kept the rows recorded so far",
+            d.vehicle, d.step, d.t, d.reason
+        );
+        return ExitCode::from(EXIT_DIVERGED);
+    }
+    ExitCode::SUCCESS
+}

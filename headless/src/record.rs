@@ -1,0 +1,193 @@
+//! Telemetry rows, the CSV writer and the run summary.
+
+use std::io::Write;
+
+use bevy_hydrodynamics::model::ControlInputs;
+use nalgebra::{Matrix3, Vector3, Vector6};
+use serde::Serialize;
+
+/// The CSV header: time, η, ν, then the inputs.
+pub const CSV_HEADER: &str = "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern_plane,propeller";
+
+/// One recorded sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Row {
+    /// Time [s].
+    pub t: f64,
+    /// η = (x, y, z [m, NED, z = depth], φ, θ, ψ [rad]).
+    pub eta: Vector6<f64>,
+    /// ν = (u, v, w [m/s], p, q, r [rad/s]).
+    pub nu: Vector6<f64>,
+    /// Inputs in force from this time on.
+    pub inputs: ControlInputs,
+}
+
+impl Row {
+    /// The row as a CSV line (shortest round-trip decimal of each f64: same bits, same text).
+    pub fn csv_line(&self) -> String {
+        let mut cols = vec![self.t];
+        cols.extend(self.eta.iter());
+        cols.extend(self.nu.iter());
+        cols.extend([
+            self.inputs.rudder,
+            self.inputs.stern_plane,
+            self.inputs.propeller,
+        ]);
+        cols.iter()
+            .map(|c| c.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+}
+
+/// Writes rows as CSV.
+pub struct CsvWriter<W: Write> {
+    out: W,
+}
+
+impl<W: Write> CsvWriter<W> {
+    /// Starts a CSV with its header.
+    pub fn new(mut out: W) -> std::io::Result<Self> {
+        writeln!(out, "{CSV_HEADER}")?;
+        Ok(Self { out })
+    }
+
+    /// Appends one row.
+    pub fn write(&mut self, row: &Row) -> std::io::Result<()> {
+        writeln!(self.out, "{}", row.csv_line())
+    }
+
+    /// Flushes what was written.
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
+
+/// Where and why a run diverged.
+#[derive(Serialize, Clone, Debug, PartialEq)]
+pub struct DivergenceReport {
+    /// The vehicle's name.
+    pub vehicle: String,
+    /// Fixed step at which it was detected.
+    pub step: u64,
+    /// Simulated time [s].
+    pub t: f64,
+    /// What was wrong.
+    pub reason: String,
+}
+
+/// Figures of merit of a run; averages are over its last half.
+#[derive(Serialize, Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// Vehicle name.
+    pub vehicle: String,
+    /// Steps run.
+    pub steps: u64,
+    /// Simulated time reached [s].
+    pub duration: f64,
+    /// Mean surge speed u over the last half [m/s].
+    pub steady_u: f64,
+    /// Mean speed through the water |(u, v, w)| over the last half [m/s].
+    pub steady_speed: f64,
+    /// Mean yaw rate r over the last half [rad/s] (negative: turning to port).
+    pub steady_yaw_rate: f64,
+    /// The same in [deg/s].
+    pub steady_yaw_rate_deg: f64,
+    /// Diameter of the circle fitted (least squares) to the horizontal track over the last
+    /// half [m]; `null` when the vehicle turns by less than 30° over it.
+    pub turning_diameter: Option<f64>,
+    /// Depth at the end minus depth at the start [m] (+ = deeper).
+    pub final_depth_change: f64,
+    /// Largest |θ| of the run [rad].
+    pub max_abs_pitch: f64,
+    /// The same in [deg].
+    pub max_abs_pitch_deg: f64,
+    /// Present when the run diverged.
+    pub diverged: Option<DivergenceReport>,
+}
+
+/// Circle through points in the least-squares sense (Kåsa fit): centre and radius.
+pub fn fit_circle(points: &[(f64, f64)]) -> Option<(Vector3<f64>, f64)> {
+    let mut a = Matrix3::zeros();
+    let mut b = Vector3::zeros();
+    for &(x, y) in points {
+        let row = Vector3::new(x, y, 1.0);
+        a += row * row.transpose();
+        b -= row * (x * x + y * y);
+    }
+    let s = a.lu().solve(&b)?;
+    let (cx, cy) = (-0.5 * s.x, -0.5 * s.y);
+    let r2 = cx * cx + cy * cy - s.z;
+    (r2 > 0.0).then(|| (Vector3::new(cx, cy, 0.0), r2.sqrt()))
+}
+
+/// Accumulates the summary's figures from every step (recorded or not).
+#[derive(Default, Clone, Debug)]
+pub struct SummaryBuilder {
+    rows: Vec<(f64, f64, f64, f64, f64, f64, f64)>, // t, x, y, z, theta, psi_unwrapped-free heading, u
+    speeds: Vec<(f64, f64)>,                        // |v|, r
+    max_abs_pitch: f64,
+}
+
+impl SummaryBuilder {
+    /// Adds one state.
+    pub fn add(&mut self, row: &Row) {
+        let (e, n) = (&row.eta, &row.nu);
+        self.rows.push((row.t, e[0], e[1], e[2], e[4], e[5], n[0]));
+        self.speeds.push((n.fixed_rows::<3>(0).norm(), n[5]));
+        self.max_abs_pitch = self.max_abs_pitch.max(e[4].abs());
+    }
+
+    /// The summary of what was added.
+    pub fn finish(&self, vehicle: &str, steps: u64, diverged: Option<DivergenceReport>) -> Summary {
+        let n = self.rows.len();
+        let half = &self.rows[n / 2..];
+        let speeds = &self.speeds[n / 2..];
+        let mean = |f: &dyn Fn(usize) -> f64| {
+            (0..half.len()).map(f).sum::<f64>() / half.len().max(1) as f64
+        };
+        let steady_u = mean(&|i| half[i].6);
+        let steady_speed = mean(&|i| speeds[i].0);
+        let steady_yaw_rate = mean(&|i| speeds[i].1);
+        let span_t = half.last().map_or(0.0, |l| l.0) - half.first().map_or(0.0, |f| f.0);
+        let turned = (steady_yaw_rate * span_t).abs();
+        let turning_diameter = if turned > 30f64.to_radians() {
+            let points: Vec<(f64, f64)> = half.iter().map(|r| (r.1, r.2)).collect();
+            fit_circle(&points).map(|(_, r)| 2.0 * r)
+        } else {
+            None
+        };
+        let (first, last) = (self.rows.first(), self.rows.last());
+        Summary {
+            vehicle: vehicle.to_string(),
+            steps,
+            duration: last.map_or(0.0, |l| l.0),
+            steady_u,
+            steady_speed,
+            steady_yaw_rate,
+            steady_yaw_rate_deg: steady_yaw_rate.to_degrees(),
+            turning_diameter,
+            final_depth_change: last.map_or(0.0, |l| l.3) - first.map_or(0.0, |f| f.3),
+            max_abs_pitch: self.max_abs_pitch,
+            max_abs_pitch_deg: self.max_abs_pitch.to_degrees(),
+            diverged,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circle_fit_recovers_a_circle() {
+        let pts: Vec<(f64, f64)> = (0..50)
+            .map(|i| {
+                let a = i as f64 * 0.1;
+                (3.0 + 7.5 * a.cos(), -2.0 + 7.5 * a.sin())
+            })
+            .collect();
+        let (c, r) = fit_circle(&pts).expect("a circle");
+        assert!((c.x - 3.0).abs() < 1e-9 && (c.y + 2.0).abs() < 1e-9 && (r - 7.5).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,178 @@
+//! Running a loaded scenario step by step.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use bevy::prelude::*;
+use bevy_hydrodynamics::frames::{attitude_from_bevy, bevy_to_ned};
+use bevy_hydrodynamics::model::kinematics::body_velocity;
+use bevy_hydrodynamics::model::math::euler_zyx;
+use bevy_hydrodynamics::prelude::*;
+use bevy_rapier3d::prelude::Velocity;
+use nalgebra::Vector6;
+
+use crate::app::headless_app;
+use crate::record::{CsvWriter, DivergenceReport, Row, Summary, SummaryBuilder};
+use crate::scenario::LoadedScenario;
+
+/// A scenario's app, ready to step.
+pub struct Simulation {
+    /// The Bevy app.
+    pub app: App,
+    /// The vehicle's entity.
+    pub vehicle: Entity,
+    /// What is being run.
+    pub loaded: LoadedScenario,
+    /// Steps run so far.
+    pub step: u64,
+}
+
+impl Simulation {
+    /// Builds the app, spawns the vehicle and runs start-up (no step yet).
+    pub fn new(loaded: LoadedScenario) -> Self {
+        let s = &loaded.scenario;
+        let mut app = headless_app(s.dt, s.environment);
+        app.insert_resource(HydroSettings {
+            max_speed: s.divergence.max_speed,
+            max_angular_speed: s.divergence.max_angular_speed,
+        });
+        let vehicle = app
+            .world_mut()
+            .spawn(hydro_body_bundle(
+                loaded.vehicle.clone(),
+                &s.initial_state(),
+            ))
+            .id();
+        app.update();
+        Self {
+            app,
+            vehicle,
+            loaded,
+            step: 0,
+        }
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.loaded.scenario.dt
+    }
+
+    /// The current state and the inputs in force now.
+    pub fn row(&self) -> Row {
+        let world = self.app.world();
+        let model = &self.loaded.vehicle;
+        let transform = world
+            .get::<Transform>(self.vehicle)
+            .copied()
+            .unwrap_or_default();
+        let velocity = world
+            .get::<Velocity>(self.vehicle)
+            .copied()
+            .unwrap_or_default();
+        let attitude = attitude_from_bevy(transform.rotation);
+        let p = bevy_to_ned(transform.translation);
+        let (phi, theta, psi) = euler_zyx(&attitude);
+        let nu = body_velocity(
+            &attitude,
+            &model.r_g,
+            &bevy_to_ned(velocity.linear),
+            &bevy_to_ned(velocity.angular),
+        );
+        Row {
+            t: self.time(),
+            eta: Vector6::new(p.x, p.y, p.z, phi, theta, psi),
+            nu,
+            inputs: self.loaded.scenario.inputs_at(self.time()),
+        }
+    }
+
+    /// Sets the scheduled inputs and runs one fixed step. Returns the divergence, if any.
+    pub fn step(&mut self) -> Option<DivergenceReport> {
+        let inputs = self.loaded.scenario.inputs_at(self.time());
+        let world = self.app.world_mut();
+        if let Some(mut c) = world.get_mut::<Controls>(self.vehicle) {
+            c.0 = inputs;
+        }
+        self.app.update();
+        self.step += 1;
+        self.app
+            .world()
+            .get::<Diverged>(self.vehicle)
+            .map(|d| DivergenceReport {
+                vehicle: self.loaded.vehicle.spec.name.clone(),
+                step: d.step,
+                t: d.step as f64 * self.loaded.scenario.dt,
+                reason: d.reason.clone(),
+            })
+    }
+}
+
+/// What a finished (or stopped) run produced.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    /// The summary (also written to `summary.json`).
+    pub summary: Summary,
+}
+
+/// Why a run could not write its output.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {source}")]
+pub struct OutputError {
+    /// The file.
+    pub path: std::path::PathBuf,
+    /// The I/O error.
+    pub source: std::io::Error,
+}
+
+/// Runs the whole scenario, calling `on_row` for every recorded row, and returns the summary.
+/// Stops at the first divergence, having recorded everything up to it.
+pub fn run_with(
+    loaded: LoadedScenario,
+    mut on_row: impl FnMut(&Row) -> std::io::Result<()>,
+) -> std::io::Result<Summary> {
+    let every = loaded.scenario.record.every as u64;
+    let total = loaded.scenario.steps();
+    let mut sim = Simulation::new(loaded);
+    let mut summary = SummaryBuilder::default();
+    let first = sim.row();
+    summary.add(&first);
+    on_row(&first)?;
+    let mut diverged = None;
+    while sim.step < total {
+        diverged = sim.step();
+        if diverged.is_some() {
+            break;
+        }
+        let row = sim.row();
+        summary.add(&row);
+        if sim.step.is_multiple_of(every) || sim.step == total {
+            on_row(&row)?;
+        }
+    }
+    Ok(summary.finish(&sim.loaded.vehicle.spec.name, sim.step, diverged))
+}
+
+/// Runs the scenario and writes `out_dir/telemetry.csv` and `out_dir/summary.json`.
+pub fn run_to_dir(loaded: LoadedScenario, out_dir: &Path) -> Result<RunOutcome, OutputError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| OutputError {
+            path: path.clone(),
+            source,
+        }
+    };
+    std::fs::create_dir_all(out_dir).map_err(io(out_dir))?;
+    let csv_path = out_dir.join("telemetry.csv");
+    let file = File::create(&csv_path).map_err(io(&csv_path))?;
+    let mut csv = CsvWriter::new(BufWriter::new(file)).map_err(io(&csv_path))?;
+    let summary = run_with(loaded, |row| csv.write(row)).map_err(io(&csv_path))?;
+    csv.flush().map_err(io(&csv_path))?;
+    let json_path = out_dir.join("summary.json");
+    let json = serde_json::to_string_pretty(&summary).map_err(|e| OutputError {
+        path: json_path.clone(),
+        source: e.into(),
+    })?;
+    std::fs::write(&json_path, json + "\n").map_err(io(&json_path))?;
+    Ok(RunOutcome { summary })
+}

@@ -1,0 +1,232 @@
+//! Loading RON files (vehicles, scenarios) with errors that name the file, the field and the
+//! line, and `PATH=VALUE` overrides for sweeps.
+
+use std::path::{Path, PathBuf};
+
+use ron::extensions::Extensions;
+use serde::{Serialize, de::DeserializeOwned};
+
+use crate::model::{SpecError, VehicleModel, VehicleSpec};
+
+/// Why a file could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    /// The file could not be read.
+    #[error("{path}: cannot read the file: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The text is not valid RON for this kind of file (syntax, a missing or unknown field,
+    /// a value of the wrong type).
+    #[error("{path}:{line}:{column}: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What the parser says.
+        message: String,
+    },
+    /// The file parses but a value is physically invalid.
+    #[error("{path}{}: field `{field}`: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// Dotted path of the field.
+        field: String,
+        /// 1-based line of the field where it could be found in the text.
+        line: Option<usize>,
+        /// What is wrong.
+        message: String,
+    },
+    /// A `PATH=VALUE` override could not be applied.
+    #[error("{path}: override `{spec}`: {message}")]
+    Override {
+        /// The file it was applied to.
+        path: PathBuf,
+        /// The override as given.
+        spec: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl FileError {
+    /// An [`FileError::Invalid`] for `field` of the file at `path` whose text is `text`.
+    pub fn invalid(path: &Path, text: &str, error: SpecError) -> Self {
+        FileError::Invalid {
+            path: path.to_path_buf(),
+            line: line_of_field(text, &error.field),
+            field: error.field,
+            message: error.message,
+        }
+    }
+}
+
+/// RON options used for every file: `Some(..)` may be left out, and a newtype enum variant
+/// holding a struct is written `Variant(field: ..)`.
+pub fn ron_options() -> ron::Options {
+    ron::Options::default()
+        .with_default_extension(Extensions::IMPLICIT_SOME | Extensions::UNWRAP_VARIANT_NEWTYPES)
+}
+
+/// Reads a file to a string.
+pub fn read_text(path: &Path) -> Result<String, FileError> {
+    std::fs::read_to_string(path).map_err(|source| FileError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Parses RON text into `T`, then applies `overrides` (`a.b[2]=value`, value as JSON or a bare
+/// string).
+pub fn parse_with_overrides<T: DeserializeOwned + Serialize>(
+    path: &Path,
+    text: &str,
+    overrides: &[String],
+) -> Result<T, FileError> {
+    let value: T = ron_options().from_str(text).map_err(|e| FileError::Parse {
+        path: path.to_path_buf(),
+        line: e.span.start.line,
+        column: e.span.start.col,
+        message: e.code.to_string(),
+    })?;
+    if overrides.is_empty() {
+        return Ok(value);
+    }
+    let err = |spec: &str, message: String| FileError::Override {
+        path: path.to_path_buf(),
+        spec: spec.to_string(),
+        message,
+    };
+    let mut json = serde_json::to_value(&value).map_err(|e| err("", e.to_string()))?;
+    for spec in overrides {
+        apply_override(&mut json, spec).map_err(|m| err(spec, m))?;
+    }
+    serde_json::from_value(json).map_err(|e| err(&overrides.join(" "), e.to_string()))
+}
+
+/// Splits `a.b[2].c` into `["a", "b", "2", "c"]`.
+fn path_segments(path: &str) -> Vec<String> {
+    path.replace('[', ".")
+        .replace(']', "")
+        .split('.')
+        .filter(|s| !s.is_empty())
+        .map(str::to_string)
+        .collect()
+}
+
+/// Sets the value at a dotted path of a JSON tree from `PATH=VALUE`.
+pub fn apply_override(root: &mut serde_json::Value, spec: &str) -> Result<(), String> {
+    let (path, raw) = spec.split_once('=').ok_or("expected PATH=VALUE")?;
+    let new: serde_json::Value = serde_json::from_str(raw.trim())
+        .unwrap_or_else(|_| serde_json::Value::String(raw.trim().to_string()));
+    let mut node = root;
+    for seg in path_segments(path.trim()) {
+        node = match node {
+            serde_json::Value::Object(map) => {
+                let known: Vec<String> = map.keys().cloned().collect();
+                map.get_mut(&seg).ok_or_else(|| {
+                    format!("no field `{seg}` here (fields: {})", known.join(", "))
+                })?
+            }
+            serde_json::Value::Array(items) => {
+                let len = items.len();
+                let i: usize = seg
+                    .parse()
+                    .map_err(|_| format!("`{seg}` is not an index into a list"))?;
+                items
+                    .get_mut(i)
+                    .ok_or_else(|| format!("index {i} is out of range (length {len})"))?
+            }
+            other => return Err(format!("`{seg}`: {other} has no fields")),
+        };
+    }
+    *node = new;
+    Ok(())
+}
+
+/// 1-based line where the dotted `field` path is written in RON `text`, found by looking for
+/// each segment (`name:` or `Name(`) after the previous one. `None` when not written there.
+pub fn line_of_field(text: &str, field: &str) -> Option<usize> {
+    let mut at = 0;
+    for seg in path_segments(field)
+        .iter()
+        .filter(|s| s.parse::<usize>().is_err())
+    {
+        at += find_key(&text[at..], seg)?;
+    }
+    Some(text[..at].matches('\n').count() + 1)
+}
+
+fn find_key(text: &str, key: &str) -> Option<usize> {
+    let is_ident = |c: char| c.is_alphanumeric() || c == '_';
+    let mut from = 0;
+    while let Some(i) = text[from..].find(key) {
+        let start = from + i;
+        let end = start + key.len();
+        let before_ok = text[..start]
+            .chars()
+            .next_back()
+            .is_none_or(|c| !is_ident(c));
+        let after = text[end..].trim_start();
+        if before_ok && (after.starts_with(':') || after.starts_with('(')) {
+            return Some(start);
+        }
+        from = end;
+    }
+    None
+}
+
+/// Loads, overrides and validates a vehicle file.
+pub fn load_vehicle(path: &Path, overrides: &[String]) -> Result<VehicleModel, FileError> {
+    let text = read_text(path)?;
+    vehicle_from_str(path, &text, overrides)
+}
+
+/// Parses, overrides and validates vehicle text (`path` is only used in errors).
+pub fn vehicle_from_str(
+    path: &Path,
+    text: &str,
+    overrides: &[String],
+) -> Result<VehicleModel, FileError> {
+    let spec: VehicleSpec = parse_with_overrides(path, text, overrides)?;
+    VehicleModel::new(spec).map_err(|e| FileError::invalid(path, text, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_the_line_of_a_nested_field() {
+        let text = "Vehicle(\n  name: \"x\",\n  rigid_body: (\n    mass: -1.0,\n  ),\n  buoyancy: (force: 1, mass: 2),\n)";
+        assert_eq!(line_of_field(text, "rigid_body.mass"), Some(4));
+        assert_eq!(line_of_field(text, "buoyancy.force"), Some(6));
+        assert_eq!(line_of_field(text, "rigid_body.r_g[2]"), None);
+    }
+
+    #[test]
+    fn overrides_set_nested_values_and_reject_unknown_fields() {
+        let mut v = serde_json::json!({"a": {"b": [1.0, 2.0]}, "s": "x"});
+        apply_override(&mut v, "a.b[1]=5.5").expect("valid override");
+        apply_override(&mut v, "s=hello").expect("bare string");
+        assert_eq!(v, serde_json::json!({"a": {"b": [1.0, 5.5]}, "s": "hello"}));
+        assert!(
+            apply_override(&mut v, "a.c=1")
+                .expect_err("unknown")
+                .contains("no field `c`")
+        );
+        assert!(
+            apply_override(&mut v, "a.b[7]=1")
+                .expect_err("range")
+                .contains("out of range")
+        );
+        assert!(apply_override(&mut v, "nothing").is_err());
+    }
+}

@@ -1,0 +1,111 @@
+//! The one place where SNAME/NED axes meet Bevy's Y-up axes.
+//!
+//! | SNAME / NED | Bevy |
+//! |---|---|
+//! | body x (forward) | local −Z |
+//! | body y (starboard) | local +X |
+//! | body z (down) | local −Y |
+//! | north | world −Z |
+//! | east | world +X |
+//! | down (depth) | world −Y |
+//!
+//! The map (x, y, z) ↦ (y, −z, −x) is a proper rotation, so it serves positions, velocities,
+//! forces, torques and angular velocities alike, in the body and in the world.
+
+use bevy::math::{Quat, Vec3};
+use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
+
+/// The rotation taking NED (or FRD) coordinates to Bevy coordinates.
+fn ned_to_bevy_rotation() -> UnitQuaternion<f64> {
+    let m = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, -1.0, -1.0, 0.0, 0.0);
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m))
+}
+
+/// A NED/FRD vector as a Bevy vector: (x, y, z) ↦ (y, −z, −x).
+pub fn ned_to_bevy(v: &Vector3<f64>) -> Vec3 {
+    Vec3::new(v.y as f32, -v.z as f32, -v.x as f32)
+}
+
+/// A Bevy vector as a NED/FRD vector: (X, Y, Z) ↦ (−Z, X, −Y).
+pub fn bevy_to_ned(v: Vec3) -> Vector3<f64> {
+    Vector3::new(-(v.z as f64), v.x as f64, -(v.y as f64))
+}
+
+/// A body-to-earth (FRD → NED) rotation as a Bevy rotation (local → world).
+pub fn attitude_to_bevy(q: &UnitQuaternion<f64>) -> Quat {
+    let p = ned_to_bevy_rotation();
+    let b = p * q * p.inverse();
+    Quat::from_xyzw(b.i as f32, b.j as f32, b.k as f32, b.w as f32).normalize()
+}
+
+/// A Bevy rotation (local → world) as a body-to-earth (FRD → NED) rotation.
+pub fn attitude_from_bevy(q: Quat) -> UnitQuaternion<f64> {
+    let p = ned_to_bevy_rotation();
+    let b = UnitQuaternion::from_quaternion(Quaternion::new(
+        q.w as f64, q.x as f64, q.y as f64, q.z as f64,
+    ));
+    p.inverse() * b * p
+}
+
+/// Depth [m] of a Bevy world position (depth = −Y).
+pub fn depth_of(translation: Vec3) -> f64 {
+    -(translation.y as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::math::{euler_zyx, rzyx};
+
+    #[test]
+    fn axes_map_as_the_table_says() {
+        assert_eq!(ned_to_bevy(&Vector3::x()), Vec3::NEG_Z);
+        assert_eq!(ned_to_bevy(&Vector3::y()), Vec3::X);
+        assert_eq!(ned_to_bevy(&Vector3::z()), Vec3::NEG_Y);
+        let q = attitude_to_bevy(&UnitQuaternion::identity());
+        assert!(
+            q.angle_between(Quat::IDENTITY) < 1e-6,
+            "level, heading north = Bevy identity (forward −Z)"
+        );
+    }
+
+    #[test]
+    fn vectors_round_trip() {
+        let v = Vector3::new(1.25, -3.5, 7.0);
+        assert!((bevy_to_ned(ned_to_bevy(&v)) - v).norm() < 1e-6);
+        let b = Vec3::new(-2.0, 0.5, 4.0);
+        assert!((ned_to_bevy(&bevy_to_ned(b)) - b).length() < 1e-6);
+    }
+
+    #[test]
+    fn attitudes_round_trip_and_rotate_consistently() {
+        for (phi, theta, psi) in [
+            (0.0, 0.0, 0.0),
+            (0.3, -0.4, 1.2),
+            (-1.0, 0.8, -2.5),
+            (0.0, 0.0, 3.0),
+        ] {
+            let q = rzyx(phi, theta, psi);
+            let back = attitude_from_bevy(attitude_to_bevy(&q));
+            let (a, b, c) = euler_zyx(&back);
+            assert!((a - phi).abs() < 1e-6 && (b - theta).abs() < 1e-6 && (c - psi).abs() < 1e-6);
+            // rotating in NED then mapping = mapping then rotating in Bevy
+            let v = Vector3::new(0.3, 1.0, -2.0);
+            let lhs = ned_to_bevy(&(q * v));
+            let rhs = attitude_to_bevy(&q) * ned_to_bevy(&v);
+            assert!((lhs - rhs).length() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn heading_east_points_along_bevy_plus_x_and_nose_up_points_up() {
+        let east = attitude_to_bevy(&rzyx(0.0, 0.0, std::f64::consts::FRAC_PI_2)) * Vec3::NEG_Z;
+        assert!((east - Vec3::X).length() < 1e-6);
+        let up = attitude_to_bevy(&rzyx(0.0, std::f64::consts::FRAC_PI_2, 0.0)) * Vec3::NEG_Z;
+        assert!(
+            (up - Vec3::Y).length() < 1e-6,
+            "positive pitch θ raises the nose"
+        );
+        assert_eq!(depth_of(Vec3::new(0.0, -50.0, 0.0)), 50.0);
+    }
+}

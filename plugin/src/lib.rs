@@ -1,0 +1,25 @@
+#![doc = include_str!("../../README.md")]
+#![warn(missing_docs)]
+
+pub mod components;
+pub mod files;
+pub mod frames;
+pub mod model;
+pub mod plugins;
+pub mod spawn;
+
+pub use components::*;
+pub use plugins::*;
+pub use spawn::{InitialState, hydro_body_bundle};
+
+/// The types most apps need.
+pub mod prelude {
+    pub use crate::components::{
+        Controls, Diverged, ExternalGeneralizedForce, HydroBody, HydroSettings, HydroState,
+        WaterEnvironment,
+    };
+    pub use crate::files::{FileError, load_vehicle};
+    pub use crate::model::{ControlInputs, Environment, VehicleModel};
+    pub use crate::plugins::*;
+    pub use crate::spawn::{InitialState, hydro_body_bundle};
+}

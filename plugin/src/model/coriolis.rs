@@ -1,0 +1,19 @@
+//! Coriolis–centripetal terms `C(ν) ν` of the rigid body and of the added mass.
+
+use nalgebra::{Matrix6, Vector6};
+
+use super::math::m2c;
+
+/// Rigid-body Coriolis–centripetal matrix C_RB(ν) from M_RB (Fossen 2011 eq. 3.56 via
+/// Theorem 3.2). Together with M_RB it reproduces the rigid-body equations of seed 001
+/// eq. 3.5 (with their typos corrected: x_g(q² + r²)).
+pub fn c_rb(m_rb: &Matrix6<f64>, nu: &Vector6<f64>) -> Matrix6<f64> {
+    m2c(m_rb, nu)
+}
+
+/// Added-mass Coriolis–centripetal matrix C_A(ν_r) from M_A (Fossen 2011 eq. 6.43, Munk
+/// moment included). Only for physical-model vehicles: the coefficient model's cross terms
+/// already contain it.
+pub fn c_a(m_a: &Matrix6<f64>, nu_r: &Vector6<f64>) -> Matrix6<f64> {
+    m2c(m_a, nu_r)
+}

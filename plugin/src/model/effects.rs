@@ -1,0 +1,134 @@
+//! Physical effects: each adds a generalized force τ (body axes, about the body origin) to the
+//! right-hand side of `M ν̇ + C_RB(ν) ν = Σ τ`. The Bevy plugins register these; the
+//! model-alone integrator uses the same ones, so both paths integrate identical equations.
+
+use nalgebra::{UnitQuaternion, Vector6};
+
+use super::coefficients::PresteroCoefficients;
+use super::coriolis::c_a;
+use super::damping::damping_force;
+use super::environment::Environment;
+use super::restoring::restoring_force;
+use super::vehicle::{ControlInputs, Hydrodynamics, PhysicalHydrodynamics, VehicleModel};
+
+/// What an effect may look at when it computes its force.
+#[derive(Clone, Copy, Debug)]
+pub struct EffectContext<'a> {
+    /// The vehicle.
+    pub vehicle: &'a VehicleModel,
+    /// Body-to-earth (FRD → NED) rotation.
+    pub attitude: &'a UnitQuaternion<f64>,
+    /// Depth of the body origin, earth z [m].
+    pub depth: f64,
+    /// Body velocity ν [m/s, rad/s].
+    pub nu: &'a Vector6<f64>,
+    /// Velocity relative to the water ν_r = ν − ν_c [m/s, rad/s].
+    pub nu_r: &'a Vector6<f64>,
+    /// Actuator commands, already clamped to the vehicle's limits.
+    pub controls: &'a ControlInputs,
+    /// The water.
+    pub environment: &'a Environment,
+}
+
+/// One physical effect's contribution to τ.
+pub trait Effect: Send + Sync + 'static {
+    /// Short name, for diagnostics.
+    fn name(&self) -> &'static str;
+    /// The generalized force [N, N·m] in body axes about the body origin.
+    fn tau(&self, ctx: &EffectContext) -> Vector6<f64>;
+}
+
+/// Weight and buoyancy, `−g(η)`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Restoring;
+
+impl Effect for Restoring {
+    fn name(&self) -> &'static str {
+        "restoring"
+    }
+    fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
+        let v = ctx.vehicle;
+        let weight = v.mass() * ctx.environment.gravity;
+        restoring_force(ctx.attitude, weight, v.spec.buoyancy.force, &v.r_g, &v.r_b)
+    }
+}
+
+/// Prestero's coefficient model (drag, lift, added-mass cross terms, fin lift), for vehicles
+/// whose hydrodynamics are [`Hydrodynamics::Coefficients`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CoefficientModel;
+
+impl Effect for CoefficientModel {
+    fn name(&self) -> &'static str {
+        "coefficient model"
+    }
+    fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
+        match &ctx.vehicle.spec.hydrodynamics {
+            Hydrodynamics::Coefficients(c) => PresteroCoefficients::tau(c, ctx.nu_r, ctx.controls),
+            Hydrodynamics::Physical(_) => Vector6::zeros(),
+        }
+    }
+}
+
+/// Added-mass Coriolis and Munk moment `−C_A(ν_r) ν_r`, for physical-model vehicles only.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct AddedMassCoriolis;
+
+impl Effect for AddedMassCoriolis {
+    fn name(&self) -> &'static str {
+        "added-mass Coriolis"
+    }
+    fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
+        match &ctx.vehicle.spec.hydrodynamics {
+            Hydrodynamics::Physical(_) => -c_a(&ctx.vehicle.m_a, ctx.nu_r) * ctx.nu_r,
+            Hydrodynamics::Coefficients(_) => Vector6::zeros(),
+        }
+    }
+}
+
+/// Linear and quadratic damping `−D(ν_r) ν_r`, for physical-model vehicles only.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Damping;
+
+impl Effect for Damping {
+    fn name(&self) -> &'static str {
+        "damping"
+    }
+    fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
+        match &ctx.vehicle.spec.hydrodynamics {
+            Hydrodynamics::Physical(PhysicalHydrodynamics {
+                linear_damping,
+                quadratic_damping,
+                ..
+            }) => damping_force(linear_damping, quadratic_damping, ctx.nu_r),
+            Hydrodynamics::Coefficients(_) => Vector6::zeros(),
+        }
+    }
+}
+
+/// Constant-thrust propeller, `[n X_prop, 0, 0, n K_prop, 0, 0]` (seed 001 eq. 3.8, Prestero
+/// Table C.9: X_prop = 3.86 N, K_prop = −0.543 N·m at 1500 rpm).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Propeller;
+
+impl Effect for Propeller {
+    fn name(&self) -> &'static str {
+        "propeller"
+    }
+    fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
+        let p = &ctx.vehicle.spec.propeller;
+        let n = ctx.controls.propeller;
+        Vector6::new(n * p.thrust, 0.0, 0.0, n * p.torque, 0.0, 0.0)
+    }
+}
+
+/// Every built-in effect, in the order the plugins register them.
+pub fn all_effects() -> Vec<std::sync::Arc<dyn Effect>> {
+    vec![
+        std::sync::Arc::new(Restoring),
+        std::sync::Arc::new(CoefficientModel),
+        std::sync::Arc::new(AddedMassCoriolis),
+        std::sync::Arc::new(Damping),
+        std::sync::Arc::new(Propeller),
+    ]
+}

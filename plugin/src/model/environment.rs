@@ -1,0 +1,62 @@
+//! The water a vehicle moves in.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// Water properties and a constant, irrotational ocean current.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Environment {
+    /// Water density ρ [kg/m³].
+    pub density: f64,
+    /// Gravitational acceleration g [m/s²]; weight W = m g.
+    pub gravity: f64,
+    /// Current velocity in earth axes (north, east, down) [m/s].
+    pub current: [f64; 3],
+}
+
+impl Default for Environment {
+    fn default() -> Self {
+        Self {
+            density: 1030.0,
+            gravity: 9.81,
+            current: [0.0; 3],
+        }
+    }
+}
+
+impl Environment {
+    /// The current as a vector in earth (NED) axes [m/s].
+    pub fn current_ned(&self) -> Vector3<f64> {
+        Vector3::from(self.current)
+    }
+
+    /// Checks that every value is finite and physical; names the offending field.
+    pub fn validate(&self) -> Result<(), super::vehicle::SpecError> {
+        let bad = |field: &str, message: String| {
+            Err(super::vehicle::SpecError {
+                field: field.into(),
+                message,
+            })
+        };
+        if !(self.density.is_finite() && self.density > 0.0) {
+            return bad(
+                "environment.density",
+                format!("{} kg/m³: must be positive", self.density),
+            );
+        }
+        if !(self.gravity.is_finite() && self.gravity >= 0.0) {
+            return bad(
+                "environment.gravity",
+                format!("{} m/s²: must be finite and non-negative", self.gravity),
+            );
+        }
+        if let Some(i) = self.current.iter().position(|c| !c.is_finite()) {
+            return bad(
+                &format!("environment.current[{i}]"),
+                format!("{} m/s is not a finite number", self.current[i]),
+            );
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,104 @@
+//! The model alone, integrated without Bevy or Rapier the way Rapier 0.35 integrates a free
+//! rigid body: the step's force is held and split over the solver's substeps
+//! (`IntegrationParameters::num_solver_iterations`, 4 by default); in each, symplectic Euler
+//! about the centre of mass (velocities first, then the pose with the new velocities), the
+//! rotation by Rapier's linearized exponential map. The Bevy + Rapier path must reproduce it.
+
+use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector6};
+
+use super::dynamics::{BodyState, step_acceleration};
+use super::effects::Effect;
+use super::environment::Environment;
+use super::kinematics::{body_velocity, com_acceleration, world_velocity};
+use super::math::euler_zyx;
+use super::vehicle::{ControlInputs, VehicleModel};
+
+/// Pose and velocity of a rigid body in earth (NED) axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidState {
+    /// Centre of mass position [m].
+    pub com: Vector3<f64>,
+    /// Body-to-earth rotation.
+    pub attitude: UnitQuaternion<f64>,
+    /// Velocity of the centre of mass [m/s].
+    pub v_com: Vector3<f64>,
+    /// Angular velocity [rad/s].
+    pub omega: Vector3<f64>,
+}
+
+impl RigidState {
+    /// A state from the origin's position, the attitude and ν.
+    pub fn from_origin(
+        vehicle: &VehicleModel,
+        origin: Vector3<f64>,
+        attitude: UnitQuaternion<f64>,
+        nu: &Vector6<f64>,
+    ) -> Self {
+        let (v_com, omega) = world_velocity(&attitude, &vehicle.r_g, nu);
+        Self {
+            com: origin + attitude.transform_vector(&vehicle.r_g),
+            attitude,
+            v_com,
+            omega,
+        }
+    }
+
+    /// Position of the body origin (NED) [m].
+    pub fn origin(&self, vehicle: &VehicleModel) -> Vector3<f64> {
+        self.com - self.attitude.transform_vector(&vehicle.r_g)
+    }
+
+    /// Body velocity ν at the origin.
+    pub fn nu(&self, vehicle: &VehicleModel) -> Vector6<f64> {
+        body_velocity(&self.attitude, &vehicle.r_g, &self.v_com, &self.omega)
+    }
+
+    /// η = (x, y, z, φ, θ, ψ) of the origin [m, rad].
+    pub fn eta(&self, vehicle: &VehicleModel) -> Vector6<f64> {
+        let p = self.origin(vehicle);
+        let (phi, theta, psi) = euler_zyx(&self.attitude);
+        Vector6::new(p.x, p.y, p.z, phi, theta, psi)
+    }
+}
+
+/// Advances the state by one step of `dt` [s] in `substeps` equal parts (as Rapier does) and
+/// returns the body acceleration used.
+pub fn step(
+    vehicle: &VehicleModel,
+    effects: &[&dyn Effect],
+    state: &mut RigidState,
+    controls: &ControlInputs,
+    env: &Environment,
+    dt: f64,
+    substeps: usize,
+) -> Vector6<f64> {
+    let nu = state.nu(vehicle);
+    let body = BodyState {
+        attitude: state.attitude,
+        depth: state.origin(vehicle).z,
+        nu,
+    };
+    let controls = controls.clamped(&vehicle.spec.limits);
+    let nu_dot = step_acceleration(
+        vehicle,
+        effects,
+        &body,
+        &controls,
+        env,
+        &Vector6::zeros(),
+        dt,
+    );
+    let (a, alpha) = com_acceleration(&state.attitude, &vehicle.r_g, &nu, &nu_dot);
+    let h = dt / substeps.max(1) as f64;
+    for _ in 0..substeps.max(1) {
+        state.v_com += h * a;
+        state.omega += h * alpha;
+        // Rapier's rotation update, normalize((1, ½ω h) ⊗ q) (`RigidBodyVelocity::integrate_linearized`)
+        let half = 0.5 * h * state.omega;
+        state.attitude = UnitQuaternion::new_normalize(
+            Quaternion::new(1.0, half.x, half.y, half.z) * state.attitude.into_inner(),
+        );
+        state.com += h * state.v_com;
+    }
+    nu_dot
+}

@@ -1,0 +1,39 @@
+//! The pure 6-DOF model: f64, nalgebra, SNAME names, no Bevy type anywhere.
+//!
+//! Fossen's `M ν̇ + C(ν) ν + D(ν) ν + g(η) = τ` term by term:
+//!
+//! | term | file |
+//! |---|---|
+//! | M_RB, M_A, the vehicle description | [`vehicle`] |
+//! | C_RB(ν), C_A(ν_r) | [`coriolis`] |
+//! | D(ν_r) | [`damping`] |
+//! | g(η) | [`restoring`] |
+//! | Prestero's coefficient model | [`coefficients`] |
+//! | τ of each effect | [`effects`] |
+//! | solving for ν̇ | [`dynamics`] |
+//! | body ↔ centre-of-mass velocities | [`kinematics`] |
+//! | the model integrated alone | [`integrator`] |
+//!
+//! Axes are SNAME/Fossen: body x forward, y starboard, z down; earth x north, y east, z down.
+
+pub mod coefficients;
+pub mod coriolis;
+pub mod damping;
+pub mod dynamics;
+pub mod effects;
+pub mod environment;
+pub mod integrator;
+pub mod kinematics;
+pub mod math;
+pub mod restoring;
+pub mod vehicle;
+
+pub use coefficients::PresteroCoefficients;
+pub use dynamics::{BodyState, acceleration, step_acceleration};
+pub use effects::{Effect, EffectContext, all_effects};
+pub use environment::Environment;
+pub use integrator::RigidState;
+pub use vehicle::{
+    ControlInputs, ControlLimits, Hydrodynamics, PhysicalHydrodynamics, SpecError, VehicleModel,
+    VehicleSpec,
+};

@@ -1,0 +1,444 @@
+//! A vehicle: what its file says ([`VehicleSpec`]), checked and prepared for stepping
+//! ([`VehicleModel`]: mass matrices built and inverted once).
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use serde::{Deserialize, Serialize};
+
+use super::coefficients::PresteroCoefficients;
+use super::math::{from_blocks, smtrx};
+
+/// Rigid-body mass properties, about the body origin (for REMUS the centre of buoyancy).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RigidBodySpec {
+    /// Dry mass m [kg]; the weight is W = m·g with g from the environment.
+    pub mass: f64,
+    /// Centre of gravity r_G = (x_g, y_g, z_g) in body axes, relative to the origin [m].
+    pub r_g: [f64; 3],
+    /// Moments of inertia (I_xx, I_yy, I_zz) about the body origin, body axes [kg·m²].
+    pub inertia: [f64; 3],
+    /// Products of inertia (I_xy, I_xz, I_yz) about the body origin [kg·m²].
+    #[serde(default)]
+    pub products_of_inertia: [f64; 3],
+}
+
+/// Buoyancy: the weight of the displaced water and where it acts.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BuoyancySpec {
+    /// Buoyant force B = ρ g ∇ [N].
+    pub force: f64,
+    /// Centre of buoyancy r_B in body axes, relative to the origin [m].
+    pub r_b: [f64; 3],
+}
+
+/// Fossen matrix-form hydrodynamics: `M_A ν̇_r + C_A(ν_r) ν_r + D(ν_r) ν_r`.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicalHydrodynamics {
+    /// Added-mass matrix M_A, rows of six, Fossen's sign convention (M_A = −∂τ/∂ν̇, so a
+    /// sphere has +½ρV on the translational diagonal) [kg, kg·m, kg·m²]. Six rows of six,
+    /// written `[(..), ..]`; must be symmetric and positive semi-definite.
+    pub added_mass: Vec<[f64; 6]>,
+    /// Linear damping D_L diagonal (≥ 0): τ = −D_L ν_r [kg/s, kg·m²/s].
+    #[serde(default)]
+    pub linear_damping: [f64; 6],
+    /// Quadratic damping D_Q diagonal (≥ 0): τ = −D_Q |ν_r| ν_r [kg/m, kg·m²].
+    #[serde(default)]
+    pub quadratic_damping: [f64; 6],
+}
+
+/// How a vehicle's hydrodynamic forces are described: one model or the other, never both, so
+/// no term is counted twice.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub enum Hydrodynamics {
+    /// Prestero's dimensional coefficient table (its cross terms hold C_A and fin lift).
+    Coefficients(Box<PresteroCoefficients>),
+    /// Fossen's matrix form (C_A computed from M_A).
+    Physical(PhysicalHydrodynamics),
+}
+
+/// A propeller of constant thrust and torque at its nominal command (Prestero's model).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PropellerSpec {
+    /// Thrust X_prop at command 1 [N], along body +x.
+    pub thrust: f64,
+    /// Torque K_prop at command 1 [N·m], about body +x.
+    pub torque: f64,
+}
+
+/// Largest actuator commands; inputs are clamped to ±these values.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ControlLimits {
+    /// Largest rudder deflection |δr| [rad].
+    pub rudder: f64,
+    /// Largest stern-plane deflection |δs| [rad].
+    pub stern_plane: f64,
+    /// Largest propeller command |n| [-] (1 = nominal thrust).
+    pub propeller: f64,
+}
+
+impl Default for ControlLimits {
+    fn default() -> Self {
+        Self {
+            rudder: std::f64::consts::FRAC_PI_6,
+            stern_plane: std::f64::consts::FRAC_PI_6,
+            propeller: 1.0,
+        }
+    }
+}
+
+/// Overall hull dimensions, used for the collision shape (a capsule) and by the demo.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct HullSpec {
+    /// Overall length [m].
+    pub length: f64,
+    /// Maximum diameter [m].
+    pub diameter: f64,
+}
+
+/// A vehicle as its RON file describes it (written `Vehicle(...)`).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields, rename = "Vehicle")]
+pub struct VehicleSpec {
+    /// Display name.
+    pub name: String,
+    /// Mass, CG and inertia.
+    pub rigid_body: RigidBodySpec,
+    /// Buoyant force and centre of buoyancy.
+    pub buoyancy: BuoyancySpec,
+    /// The hydrodynamic model.
+    pub hydrodynamics: Hydrodynamics,
+    /// Propeller (none: zero thrust).
+    #[serde(default)]
+    pub propeller: PropellerSpec,
+    /// Actuator limits.
+    #[serde(default)]
+    pub limits: ControlLimits,
+    /// Hull dimensions for the collider.
+    pub hull: HullSpec,
+}
+
+/// Actuator commands of a vehicle.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ControlInputs {
+    /// Rudder angle δr [rad], + = trailing edge to port (turns the vehicle to port).
+    #[serde(default)]
+    pub rudder: f64,
+    /// Stern-plane angle δs [rad], + = trailing edge down (pitches nose down, dives).
+    #[serde(default)]
+    pub stern_plane: f64,
+    /// Propeller command n [-]: thrust and torque are n times the file's nominal values.
+    #[serde(default)]
+    pub propeller: f64,
+}
+
+impl ControlInputs {
+    /// These inputs clamped to ±limits.
+    pub fn clamped(&self, limits: &ControlLimits) -> Self {
+        Self {
+            rudder: self.rudder.clamp(-limits.rudder, limits.rudder),
+            stern_plane: self
+                .stern_plane
+                .clamp(-limits.stern_plane, limits.stern_plane),
+            propeller: self.propeller.clamp(-limits.propeller, limits.propeller),
+        }
+    }
+}
+
+/// What is wrong with a vehicle description: the field (dotted path) and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("field `{field}`: {message}")]
+pub struct SpecError {
+    /// Dotted path of the offending field, e.g. `rigid_body.mass`.
+    pub field: String,
+    /// What is wrong with it.
+    pub message: String,
+}
+
+impl SpecError {
+    fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// A checked vehicle with its mass matrices prepared.
+#[derive(Clone, Debug)]
+pub struct VehicleModel {
+    /// The description it was built from.
+    pub spec: VehicleSpec,
+    /// Centre of gravity r_G [m].
+    pub r_g: Vector3<f64>,
+    /// Centre of buoyancy r_B [m].
+    pub r_b: Vector3<f64>,
+    /// Inertia tensor about the body origin I_O [kg·m²].
+    pub inertia_origin: Matrix3<f64>,
+    /// Rigid-body mass matrix M_RB about the body origin (Fossen 2011 eq. 3.44).
+    pub m_rb: Matrix6<f64>,
+    /// Added-mass matrix M_A.
+    pub m_a: Matrix6<f64>,
+    /// Inverse of M = M_RB + M_A.
+    pub m_inv: Matrix6<f64>,
+}
+
+fn check_finite(field: &str, values: &[f64]) -> Result<(), SpecError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) if values.len() > 1 => Err(SpecError::new(
+            format!("{field}[{i}]"),
+            format!("{} is not a finite number", values[i]),
+        )),
+        Some(i) => Err(SpecError::new(
+            field,
+            format!("{} is not a finite number", values[i]),
+        )),
+        None => Ok(()),
+    }
+}
+
+fn check_non_negative(field: &str, values: &[f64]) -> Result<(), SpecError> {
+    match values.iter().position(|v| *v < 0.0) {
+        Some(i) => Err(SpecError::new(
+            format!("{field}[{i}]"),
+            format!("{} is negative; damping must dissipate (≥ 0)", values[i]),
+        )),
+        None => Ok(()),
+    }
+}
+
+fn is_positive_definite(m: &Matrix6<f64>) -> bool {
+    m.cholesky().is_some()
+}
+
+impl VehicleSpec {
+    /// Checks every number for finiteness and physical validity (positive mass and inertia,
+    /// symmetric added mass, positive-definite mass matrices, dissipative damping).
+    pub fn validate(&self) -> Result<(), SpecError> {
+        let rb = &self.rigid_body;
+        check_finite("rigid_body.mass", &[rb.mass])?;
+        check_finite("rigid_body.r_g", &rb.r_g)?;
+        check_finite("rigid_body.inertia", &rb.inertia)?;
+        check_finite("rigid_body.products_of_inertia", &rb.products_of_inertia)?;
+        check_finite("buoyancy.force", &[self.buoyancy.force])?;
+        check_finite("buoyancy.r_b", &self.buoyancy.r_b)?;
+        check_finite("propeller.thrust", &[self.propeller.thrust])?;
+        check_finite("propeller.torque", &[self.propeller.torque])?;
+        if rb.mass <= 0.0 {
+            return Err(SpecError::new(
+                "rigid_body.mass",
+                format!("{} kg: the mass must be positive", rb.mass),
+            ));
+        }
+        if let Some(i) = rb.inertia.iter().position(|v| *v <= 0.0) {
+            return Err(SpecError::new(
+                format!("rigid_body.inertia[{i}]"),
+                format!(
+                    "{} kg·m²: moments of inertia must be positive",
+                    rb.inertia[i]
+                ),
+            ));
+        }
+        if self.buoyancy.force < 0.0 {
+            return Err(SpecError::new(
+                "buoyancy.force",
+                format!("{} N: buoyancy cannot be negative", self.buoyancy.force),
+            ));
+        }
+        for (name, v) in [
+            ("hull.length", self.hull.length),
+            ("hull.diameter", self.hull.diameter),
+        ] {
+            check_finite(name, &[v])?;
+            if v <= 0.0 {
+                return Err(SpecError::new(name, format!("{v} m: must be positive")));
+            }
+        }
+        let l = &self.limits;
+        for (name, v) in [
+            ("limits.rudder", l.rudder),
+            ("limits.stern_plane", l.stern_plane),
+            ("limits.propeller", l.propeller),
+        ] {
+            check_finite(name, &[v])?;
+            if v < 0.0 {
+                return Err(SpecError::new(
+                    name,
+                    format!("{v}: a limit cannot be negative"),
+                ));
+            }
+        }
+        self.validate_hydrodynamics()?;
+        let inertia = inertia_origin(rb);
+        if inertia.cholesky().is_none() {
+            return Err(SpecError::new(
+                "rigid_body.products_of_inertia",
+                "the inertia tensor is not positive definite",
+            ));
+        }
+        let m_rb = rigid_body_mass_matrix(rb.mass, &Vector3::from(rb.r_g), &inertia);
+        let inertia_cg =
+            inertia + rb.mass * smtrx(&Vector3::from(rb.r_g)) * smtrx(&Vector3::from(rb.r_g));
+        if inertia_cg.cholesky().is_none() {
+            return Err(SpecError::new(
+                "rigid_body.inertia",
+                "the inertia about the centre of gravity (I_O + m S(r_G)²) is not positive definite: r_G is too far from the origin for these moments of inertia",
+            ));
+        }
+        let m = m_rb + self.hydrodynamics.added_mass();
+        if !is_positive_definite(&(0.5 * (m + m.transpose()))) || m.try_inverse().is_none() {
+            return Err(SpecError::new(
+                self.hydrodynamics.added_mass_field(),
+                "the total mass matrix M_RB + M_A is not positive definite",
+            ));
+        }
+        Ok(())
+    }
+
+    fn validate_hydrodynamics(&self) -> Result<(), SpecError> {
+        match &self.hydrodynamics {
+            Hydrodynamics::Coefficients(c) => {
+                for (name, v) in c.named() {
+                    check_finite(&format!("hydrodynamics.Coefficients.{name}"), &[v])?;
+                }
+                Ok(())
+            }
+            Hydrodynamics::Physical(p) => {
+                if p.added_mass.len() != 6 {
+                    return Err(SpecError::new(
+                        "hydrodynamics.Physical.added_mass",
+                        format!(
+                            "{} rows: the added-mass matrix has 6 rows of 6",
+                            p.added_mass.len()
+                        ),
+                    ));
+                }
+                for (i, row) in p.added_mass.iter().enumerate() {
+                    check_finite(&format!("hydrodynamics.Physical.added_mass[{i}]"), row)?;
+                }
+                check_finite("hydrodynamics.Physical.linear_damping", &p.linear_damping)?;
+                check_finite(
+                    "hydrodynamics.Physical.quadratic_damping",
+                    &p.quadratic_damping,
+                )?;
+                check_non_negative("hydrodynamics.Physical.linear_damping", &p.linear_damping)?;
+                check_non_negative(
+                    "hydrodynamics.Physical.quadratic_damping",
+                    &p.quadratic_damping,
+                )?;
+                let m_a = self.hydrodynamics.added_mass();
+                let scale = m_a.abs().max().max(1.0);
+                for i in 0..6 {
+                    for j in (i + 1)..6 {
+                        if (m_a[(i, j)] - m_a[(j, i)]).abs() > 1e-9 * scale {
+                            return Err(SpecError::new(
+                                format!("hydrodynamics.Physical.added_mass[{i}][{j}]"),
+                                format!(
+                                    "the added-mass matrix must be symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
+                                    m_a[(i, j)],
+                                    m_a[(j, i)]
+                                ),
+                            ));
+                        }
+                    }
+                }
+                if !is_positive_definite(&m_a) && m_a.symmetric_eigenvalues().min() < -1e-12 * scale
+                {
+                    return Err(SpecError::new(
+                        "hydrodynamics.Physical.added_mass",
+                        "the added-mass matrix must be positive semi-definite (it stores kinetic energy of the fluid)",
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+impl Hydrodynamics {
+    /// The added-mass matrix M_A (Fossen's sign convention).
+    pub fn added_mass(&self) -> Matrix6<f64> {
+        match self {
+            Hydrodynamics::Coefficients(c) => c.added_mass(),
+            Hydrodynamics::Physical(p) => {
+                Matrix6::from_fn(|i, j| p.added_mass.get(i).map_or(0.0, |row| row[j]))
+            }
+        }
+    }
+
+    fn added_mass_field(&self) -> &'static str {
+        match self {
+            Hydrodynamics::Coefficients(_) => "hydrodynamics.Coefficients",
+            Hydrodynamics::Physical(_) => "hydrodynamics.Physical.added_mass",
+        }
+    }
+}
+
+/// Inertia tensor about the origin from its moments and products [kg·m²].
+fn inertia_origin(rb: &RigidBodySpec) -> Matrix3<f64> {
+    let [ixx, iyy, izz] = rb.inertia;
+    let [ixy, ixz, iyz] = rb.products_of_inertia;
+    Matrix3::new(ixx, -ixy, -ixz, -ixy, iyy, -iyz, -ixz, -iyz, izz)
+}
+
+/// Rigid-body mass matrix about the origin, `[[m I, −m S(r_G)], [m S(r_G), I_O]]`
+/// (Fossen 2011 eq. 3.44; seed 001 eq. 5.7 with row 1 corrected to m z_g, −m y_g).
+pub fn rigid_body_mass_matrix(
+    mass: f64,
+    r_g: &Vector3<f64>,
+    inertia_origin: &Matrix3<f64>,
+) -> Matrix6<f64> {
+    let s = smtrx(r_g);
+    from_blocks(
+        &(mass * Matrix3::identity()),
+        &(-mass * s),
+        &(mass * s),
+        inertia_origin,
+    )
+}
+
+impl VehicleModel {
+    /// Validates a description and prepares it.
+    pub fn new(spec: VehicleSpec) -> Result<Self, SpecError> {
+        spec.validate()?;
+        let rb = &spec.rigid_body;
+        let r_g = Vector3::from(rb.r_g);
+        let inertia = inertia_origin(rb);
+        let m_rb = rigid_body_mass_matrix(rb.mass, &r_g, &inertia);
+        let m_a = spec.hydrodynamics.added_mass();
+        let m_inv = (m_rb + m_a)
+            .try_inverse()
+            .ok_or_else(|| SpecError::new("hydrodynamics", "M_RB + M_A is singular"))?;
+        Ok(Self {
+            r_g,
+            r_b: Vector3::from(spec.buoyancy.r_b),
+            inertia_origin: inertia,
+            m_rb,
+            m_a,
+            m_inv,
+            spec,
+        })
+    }
+
+    /// Dry mass m [kg].
+    pub fn mass(&self) -> f64 {
+        self.spec.rigid_body.mass
+    }
+
+    /// Inertia tensor about the centre of gravity, `I_G = I_O + m S(r_G)²` [kg·m²]
+    /// (parallel-axis theorem, Fossen 2011 eq. 3.37).
+    pub fn inertia_cg(&self) -> Matrix3<f64> {
+        let s = smtrx(&self.r_g);
+        self.inertia_origin + self.mass() * s * s
+    }
+
+    /// Kinetic energy of body and entrained fluid, `½ νᵀ M ν` [J] (ν relative to the water).
+    pub fn kinetic_energy(&self, nu: &Vector6<f64>) -> f64 {
+        0.5 * (nu.transpose() * (self.m_rb + self.m_a) * nu)[(0, 0)]
+    }
+}

@@ -1,0 +1,72 @@
+//! The core plugin: the system sets, state read-out, the solve and the hand-over to Rapier.
+
+use bevy::ecs::intern::Interned;
+use bevy::ecs::schedule::ScheduleLabel;
+use bevy::prelude::*;
+use bevy_rapier3d::prelude::PhysicsSet;
+
+use super::systems;
+use crate::components::*;
+
+/// The chained steps of one hydrodynamic fixed step, placed before Rapier's
+/// `PhysicsSet::SyncBackend` in the same schedule.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum HydroSystems {
+    /// Pose and velocity from Rapier → η, ν, ν_r in [`HydroState`].
+    ReadState,
+    /// Controllers and user systems: set [`Controls`] and [`ExternalGeneralizedForce`] here.
+    Effects,
+    /// ν̇ from the model and every registered effect.
+    Solve,
+    /// ν̇ → Rapier's `ExternalForce`.
+    Apply,
+}
+
+/// Sets, resources and systems shared by every effect. Part of [`crate::HydroPlugins`].
+#[derive(Debug, Clone)]
+pub struct HydroCorePlugin {
+    /// The schedule the steps run in; must be Rapier's (default `FixedUpdate`).
+    pub schedule: Interned<dyn ScheduleLabel>,
+}
+
+impl Default for HydroCorePlugin {
+    fn default() -> Self {
+        Self {
+            schedule: FixedUpdate.intern(),
+        }
+    }
+}
+
+impl Plugin for HydroCorePlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<WaterEnvironment>()
+            .init_resource::<HydroSettings>()
+            .init_resource::<HydroStepCount>()
+            .init_resource::<HydroEffects>();
+        app.configure_sets(
+            self.schedule,
+            (
+                HydroSystems::ReadState,
+                HydroSystems::Effects,
+                HydroSystems::Solve,
+                HydroSystems::Apply,
+            )
+                .chain()
+                .before(PhysicsSet::SyncBackend),
+        );
+        app.add_systems(
+            self.schedule,
+            (
+                (systems::count_step, systems::read_state)
+                    .chain()
+                    .in_set(HydroSystems::ReadState),
+                systems::solve.in_set(HydroSystems::Solve),
+                systems::apply.in_set(HydroSystems::Apply),
+                systems::disable_gyroscopic_forces
+                    .after(PhysicsSet::SyncBackend)
+                    .before(PhysicsSet::StepSimulation),
+            ),
+        );
+        app.add_systems(Startup, systems::warn_if_not_fixed);
+    }
+}

@@ -1,0 +1,46 @@
+//! One plugin per physical effect: each registers its [`crate::model::Effect`] with the Solve
+//! step, so leaving a plugin out (`HydroPlugins::default().build().disable::<DampingPlugin>()`)
+//! removes exactly that term.
+
+use std::sync::Arc;
+
+use bevy::prelude::*;
+
+use crate::components::HydroEffects;
+use crate::model::effects;
+
+macro_rules! effect_plugin {
+    ($(#[doc = $doc:literal])* $plugin:ident => $effect:expr) => {
+        $(#[doc = $doc])*
+        #[derive(Debug, Clone, Copy, Default)]
+        pub struct $plugin;
+
+        impl Plugin for $plugin {
+            fn build(&self, app: &mut App) {
+                app.init_resource::<HydroEffects>();
+                app.world_mut().resource_mut::<HydroEffects>().0.push(Arc::new($effect));
+            }
+        }
+    };
+}
+
+effect_plugin! {
+    /// Weight and buoyancy, −g(η) (Fossen 2011 eq. 4.5). Hydro bodies take no Rapier gravity.
+    RestoringPlugin => effects::Restoring
+}
+effect_plugin! {
+    /// Prestero's coefficient model (seed 001 eq. 3.8) for `Coefficients` vehicles.
+    CoefficientModelPlugin => effects::CoefficientModel
+}
+effect_plugin! {
+    /// −C_A(ν_r) ν_r from the added mass (Fossen 2011 eq. 6.43) for `Physical` vehicles.
+    AddedMassCoriolisPlugin => effects::AddedMassCoriolis
+}
+effect_plugin! {
+    /// Linear and quadratic damping −D(ν_r) ν_r for `Physical` vehicles.
+    DampingPlugin => effects::Damping
+}
+effect_plugin! {
+    /// Constant-thrust propeller scaled by the propeller command.
+    PropellerPlugin => effects::Propeller
+}

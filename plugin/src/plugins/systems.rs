@@ -1,0 +1,186 @@
+//! The systems of the four chained steps: read state, (effects), solve, apply.
+
+use bevy::prelude::*;
+use bevy_rapier3d::prelude::*;
+use nalgebra::{Vector3, Vector6};
+
+use crate::components::*;
+use crate::frames::{attitude_from_bevy, bevy_to_ned, ned_to_bevy};
+use crate::model::Effect;
+use crate::model::dynamics::{BodyState, current_body, step_acceleration};
+use crate::model::kinematics::{body_velocity, com_acceleration};
+use crate::model::math::{ang, euler_zyx, lin};
+
+/// Counts fixed steps (first system of [`crate::HydroSystems::ReadState`]).
+pub fn count_step(mut count: ResMut<HydroStepCount>) {
+    count.0 += 1;
+}
+
+/// ReadState: pose from `Transform` (the body origin; not `GlobalTransform`, which is stale
+/// between frames) and velocity from Rapier (world, at the centre of mass) → η, ν, ν_r.
+pub fn read_state(
+    env: Res<WaterEnvironment>,
+    mut bodies: Query<(&HydroBody, &Transform, &Velocity, &mut HydroState), Without<Diverged>>,
+) {
+    for (body, transform, velocity, mut state) in &mut bodies {
+        let attitude = attitude_from_bevy(transform.rotation);
+        let origin = bevy_to_ned(transform.translation);
+        let nu = body_velocity(
+            &attitude,
+            &body.model.r_g,
+            &bevy_to_ned(velocity.linear),
+            &bevy_to_ned(velocity.angular),
+        );
+        let (phi, theta, psi) = euler_zyx(&attitude);
+        state.eta = Vector6::new(origin.x, origin.y, origin.z, phi, theta, psi);
+        state.nu = nu;
+        state.nu_r = nu - current_body(&attitude, &env);
+    }
+}
+
+/// The step length Rapier integrates with [s].
+fn physics_dt(mode: Option<&TimestepMode>, time: &Time) -> f64 {
+    match mode {
+        Some(TimestepMode::Fixed { dt, .. }) | Some(TimestepMode::Interpolated { dt, .. }) => {
+            *dt as f64
+        }
+        _ => time.delta_secs_f64(),
+    }
+}
+
+/// Why a state counts as diverged, if it does.
+fn divergence(
+    nu: &Vector6<f64>,
+    nu_dot: &Vector6<f64>,
+    settings: &HydroSettings,
+) -> Option<String> {
+    if !nu.iter().chain(nu_dot.iter()).all(|x| x.is_finite()) {
+        return Some(format!(
+            "non-finite state: nu = {:?}, nu_dot = {:?}",
+            nu.as_slice(),
+            nu_dot.as_slice()
+        ));
+    }
+    let (speed, spin) = (lin(nu).norm(), ang(nu).norm());
+    if speed > settings.max_speed {
+        return Some(format!(
+            "speed {speed:.3} m/s exceeds the limit {} m/s",
+            settings.max_speed
+        ));
+    }
+    if spin > settings.max_angular_speed {
+        return Some(format!(
+            "angular speed {spin:.3} rad/s exceeds the limit {} rad/s",
+            settings.max_angular_speed
+        ));
+    }
+    None
+}
+
+/// What the Solve step reads and writes of each body.
+type SolveQuery<'a> = (
+    Entity,
+    &'a HydroBody,
+    &'a Transform,
+    &'a Controls,
+    &'a ExternalGeneralizedForce,
+    &'a mut HydroState,
+    Option<&'a Name>,
+);
+
+/// Solve: ν̇ = M⁻¹(Σ τ − C_RB ν + M_A ν̇_c) by the explicit midpoint rule over the step; marks
+/// bodies whose state is no longer finite or physical.
+#[allow(clippy::too_many_arguments)]
+pub fn solve(
+    mut commands: Commands,
+    env: Res<WaterEnvironment>,
+    effects: Res<HydroEffects>,
+    settings: Res<HydroSettings>,
+    count: Res<HydroStepCount>,
+    mode: Option<Res<TimestepMode>>,
+    time: Res<Time>,
+    mut bodies: Query<SolveQuery, Without<Diverged>>,
+) {
+    let dt = physics_dt(mode.as_deref(), &time);
+    let list: Vec<&dyn Effect> = effects.0.iter().map(|e| e.as_ref()).collect();
+    for (entity, body, transform, controls, tau_ext, mut state, name) in &mut bodies {
+        let model = &body.model;
+        let input = BodyState {
+            attitude: attitude_from_bevy(transform.rotation),
+            depth: state.eta[2],
+            nu: state.nu,
+        };
+        let controls = controls.clamped(&model.spec.limits);
+        let nu_dot = step_acceleration(model, &list, &input, &controls, &env, tau_ext, dt);
+        if let Some(reason) = divergence(&state.nu, &nu_dot, &settings) {
+            let who = name
+                .map(|n| n.to_string())
+                .unwrap_or_else(|| model.spec.name.clone());
+            error!("vehicle `{who}` diverged at step {}: {reason}", count.0);
+            commands.entity(entity).insert((
+                Diverged {
+                    step: count.0,
+                    reason,
+                },
+                ExternalForce::default(),
+            ));
+            continue;
+        }
+        state.nu_dot = nu_dot;
+    }
+}
+
+/// Apply: the world force and torque about the centre of mass that make Rapier's rigid body
+/// (mass m, inertia I_G, gyroscopic term off) reach exactly ν̇ in its step:
+/// `F = m a_G`, `T = I_G,world α`.
+pub fn apply(
+    mut bodies: Query<(&HydroBody, &Transform, &HydroState, &mut ExternalForce), Without<Diverged>>,
+) {
+    for (body, transform, state, mut force) in &mut bodies {
+        let model = &body.model;
+        let attitude = attitude_from_bevy(transform.rotation);
+        let (a, alpha) = com_acceleration(&attitude, &model.r_g, &state.nu, &state.nu_dot);
+        let r = attitude.to_rotation_matrix();
+        let inertia_world = r.matrix() * model.inertia_cg() * r.matrix().transpose();
+        let torque: Vector3<f64> = inertia_world * alpha;
+        let new = ExternalForce {
+            force: ned_to_bevy(&(model.mass() * a)),
+            torque: ned_to_bevy(&torque),
+        };
+        if *force != new {
+            *force = new;
+        }
+    }
+}
+
+/// Rapier applies an explicit ω × Iω step of its own to every dynamic body; the model's C_RB
+/// already holds that term, so it is switched off for hydrodynamic bodies (runs after Rapier
+/// has created the bodies and before it steps them).
+pub fn disable_gyroscopic_forces(
+    bodies: Query<(&RapierRigidBodyHandle, &RapierContextEntityLink), With<HydroBody>>,
+    mut sets: Query<&mut RapierRigidBodySet>,
+) {
+    for (handle, link) in &bodies {
+        let Ok(mut set) = sets.get_mut(link.0) else {
+            continue;
+        };
+        let needs = set
+            .bodies
+            .get(handle.0)
+            .is_some_and(|rb| rb.gyroscopic_forces_enabled());
+        if needs && let Some(rb) = set.bodies.get_mut(handle.0) {
+            rb.enable_gyroscopic_forces(false);
+        }
+    }
+}
+
+/// Warns once at start-up when Rapier is not on a fixed step.
+pub fn warn_if_not_fixed(mode: Option<Res<TimestepMode>>) {
+    if let Some(mode) = mode
+        && !matches!(*mode, TimestepMode::Fixed { .. })
+    {
+        warn!(
+            "bevy_hydrodynamics: Rapier's TimestepMode is {mode:?}; use TimestepMode::Fixed with the hydrodynamics in the fixed schedule for exact, deterministic steps"
+        );
+    }
+}

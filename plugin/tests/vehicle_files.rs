@@ -1,0 +1,170 @@
+//! Bad vehicle files give errors that name the file, the field and the line; good ones load.
+
+use std::path::Path;
+
+use bevy_hydrodynamics::files::{FileError, vehicle_from_str};
+
+const REMUS: &str = include_str!("../../assets/vehicles/remus100.ron");
+const PATH: &str = "test/vehicle.ron";
+
+fn load(text: &str) -> Result<bevy_hydrodynamics::model::VehicleModel, FileError> {
+    vehicle_from_str(Path::new(PATH), text, &[])
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text[..text.find(needle).expect("needle in text")]
+        .matches('\n')
+        .count()
+        + 1
+}
+
+#[test]
+fn the_shipped_vehicles_load() {
+    for f in ["remus100.ron", "remus100_seed.ron"] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../assets/vehicles")
+            .join(f);
+        bevy_hydrodynamics::files::load_vehicle(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+    }
+}
+
+#[test]
+fn malformed_ron_names_file_and_line() {
+    let text = REMUS.replace("mass: 30.479102956167175,", "mass: 30.47,,");
+    let err = load(&text).expect_err("malformed");
+    let FileError::Parse { line, .. } = &err else {
+        panic!("{err:?}")
+    };
+    assert_eq!(*line, line_of(&text, "mass: 30.47,,"));
+    assert!(
+        err.to_string().starts_with(&format!("{PATH}:{line}:")),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_missing_field_is_named() {
+    let text = REMUS.replace("inertia: (0.177, 3.45, 3.45),", "");
+    let err = load(&text).expect_err("missing field").to_string();
+    assert!(err.contains(PATH) && err.contains("inertia"), "{err}");
+}
+
+#[test]
+fn a_negative_mass_is_rejected_with_field_and_line() {
+    let text = REMUS.replace("mass: 30.479102956167175", "mass: -30.0");
+    let err = load(&text).expect_err("negative mass");
+    let FileError::Invalid { field, line, .. } = &err else {
+        panic!("{err:?}")
+    };
+    assert_eq!(field, "rigid_body.mass");
+    assert_eq!(*line, Some(line_of(&text, "mass: -30.0")));
+    assert!(err.to_string().contains("must be positive"), "{err}");
+}
+
+#[test]
+fn a_nan_coefficient_is_named() {
+    let text = REMUS.replace("Zww: -131.0", "Zww: NaN");
+    let err = load(&text).expect_err("NaN");
+    let FileError::Invalid { field, line, .. } = &err else {
+        panic!("{err:?}")
+    };
+    assert_eq!(field, "hydrodynamics.Coefficients.Zww");
+    assert_eq!(*line, Some(line_of(&text, "Zww: NaN")));
+}
+
+const PHYSICAL: &str = r#"Vehicle(
+    name: "sphere",
+    rigid_body: (mass: 10.0, r_g: (0.0, 0.0, 0.0), inertia: (0.1, 0.1, 0.1)),
+    buoyancy: (force: 98.1, r_b: (0.0, 0.0, 0.0)),
+    hydrodynamics: Physical(
+        added_mass: [
+            (5.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            (0.0, 5.0, 0.0, 0.0, 0.0, 0.0),
+            (0.0, 0.0, 5.0, 0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        ],
+    ),
+    hull: (length: 0.3, diameter: 0.3),
+)"#;
+
+#[test]
+fn a_physical_vehicle_loads() {
+    let v = load(PHYSICAL).expect("valid");
+    assert_eq!(v.m_a[(0, 0)], 5.0);
+}
+
+#[test]
+fn a_non_symmetric_added_mass_is_rejected() {
+    let text = PHYSICAL.replacen(
+        "(0.0, 5.0, 0.0, 0.0, 0.0, 0.0)",
+        "(0.0, 5.0, 0.0, 0.0, 0.0, 1.5)",
+        1,
+    );
+    let err = load(&text).expect_err("asymmetric");
+    let FileError::Invalid { field, .. } = &err else {
+        panic!("{err:?}")
+    };
+    assert_eq!(field, "hydrodynamics.Physical.added_mass[1][5]");
+    assert!(err.to_string().contains("symmetric"), "{err}");
+}
+
+#[test]
+fn a_non_positive_definite_mass_matrix_is_rejected() {
+    let text = PHYSICAL.replacen(
+        "(5.0, 0.0, 0.0, 0.0, 0.0, 0.0)",
+        "(-15.0, 0.0, 0.0, 0.0, 0.0, 0.0)",
+        1,
+    );
+    let err = load(&text).expect_err("not positive definite").to_string();
+    assert!(
+        err.contains("positive") && err.contains("added_mass"),
+        "{err}"
+    );
+}
+
+#[test]
+fn negative_damping_is_rejected() {
+    let text = PHYSICAL.replace(
+        "        ],\n    ),",
+        "        ],\n        linear_damping: (1.0, 1.0, -2.0, 0.0, 0.0, 0.0),\n    ),",
+    );
+    let err = load(&text).expect_err("negative damping");
+    let FileError::Invalid { field, .. } = &err else {
+        panic!("{err:?}")
+    };
+    assert_eq!(field, "hydrodynamics.Physical.linear_damping[2]");
+}
+
+#[test]
+fn an_unknown_field_is_named() {
+    let text = REMUS.replace(
+        "r_g: (0.0, 0.0, 0.0196),",
+        "r_g: (0.0, 0.0, 0.0196), r_q: (0.0, 0.0, 0.0),",
+    );
+    let err = load(&text).expect_err("unknown field").to_string();
+    assert!(err.contains("r_q"), "{err}");
+}
+
+#[test]
+fn overrides_change_fields_and_report_bad_paths() {
+    let v = vehicle_from_str(
+        Path::new(PATH),
+        REMUS,
+        &[
+            "buoyancy.force=299".into(),
+            "hydrodynamics.Coefficients.Xuu=-2.0".into(),
+        ],
+    )
+    .expect("valid overrides");
+    assert_eq!(v.spec.buoyancy.force, 299.0);
+    let bevy_hydrodynamics::model::Hydrodynamics::Coefficients(c) = &v.spec.hydrodynamics else {
+        unreachable!()
+    };
+    assert_eq!(c.Xuu, -2.0);
+    let err = vehicle_from_str(Path::new(PATH), REMUS, &["buoyancy.forse=299".into()])
+        .expect_err("bad path")
+        .to_string();
+    assert!(err.contains("forse") && err.contains(PATH), "{err}");
+}

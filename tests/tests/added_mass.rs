@@ -1,0 +1,152 @@
+//! The exact added-mass solve through Rapier: a body with added mass under a known force reaches
+//! F/(m + m_a) in one step, in every axis, for M_A/m from 0.5 to 10, and stays stable for 10⁵
+//! steps (where feeding −M_A ν̇ back from the previous step would blow up for M_A ≳ m); a
+//! rotating body with a CG offset and a full M_A matches the model integrated alone.
+
+mod common;
+
+use bevy::prelude::*;
+use bevy_hydrodynamics::frames::bevy_to_ned;
+use bevy_hydrodynamics::model::integrator::{self, RigidState};
+use bevy_hydrodynamics::model::math::rzyx;
+use bevy_hydrodynamics::model::{ControlInputs, Effect, Environment, all_effects};
+use bevy_hydrodynamics::prelude::*;
+use bevy_rapier3d::prelude::Velocity;
+use hydro_headless::app::headless_app;
+use nalgebra::{UnitQuaternion, Vector3, Vector6};
+use std::sync::Arc;
+
+const RATIOS: [f64; 6] = [0.5, 1.0, 2.0, 3.0, 5.0, 10.0];
+const DT: f64 = 0.01;
+/// Rapier's solver substeps (`IntegrationParameters::num_solver_iterations`).
+const SUBSTEPS: usize = 4;
+
+/// One app with a sphere per ratio, 10 m apart, each pushed by `force` (body axes).
+fn spheres(force: Vector6<f64>) -> (App, Vec<(Entity, f64, f64)>) {
+    let mut app = headless_app(DT, Environment::default());
+    let mut bodies = vec![];
+    for (k, ratio) in RATIOS.iter().enumerate() {
+        let model = Arc::new(common::sphere(*ratio));
+        let mass = model.mass();
+        let initial = InitialState {
+            position: Vector3::new(10.0 * k as f64, 0.0, 20.0),
+            attitude: UnitQuaternion::identity(),
+            nu: Vector6::zeros(),
+        };
+        let e = app
+            .world_mut()
+            .spawn((
+                hydro_body_bundle(model, &initial),
+                ExternalGeneralizedForce(force),
+            ))
+            .id();
+        bodies.push((e, mass, ratio * mass));
+    }
+    app.update(); // start-up, no step
+    (app, bodies)
+}
+
+fn world_velocity(app: &App, e: Entity) -> Vector3<f64> {
+    bevy_to_ned(app.world().get::<Velocity>(e).expect("velocity").linear)
+}
+
+#[test]
+fn one_step_reaches_f_over_m_plus_m_a_in_every_axis() {
+    for axis in 0..3 {
+        let mut force = Vector6::zeros();
+        force[axis] = 7.5;
+        let (mut app, bodies) = spheres(force);
+        app.update();
+        for (e, m, m_a) in bodies {
+            let a = world_velocity(&app, e) / DT;
+            let expected = 7.5 / (m + m_a);
+            let rel = (a[axis] - expected).abs() / expected;
+            assert!(
+                rel < 1e-6,
+                "axis {axis}, M_A/m = {}: a = {}, F/(m + m_a) = {expected}, rel {rel:e}",
+                m_a / m,
+                a[axis]
+            );
+            for other in (0..3).filter(|o| *o != axis) {
+                assert!(
+                    a[other].abs() < 1e-6 * expected,
+                    "axis {axis}: cross acceleration {}",
+                    a[other]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn stable_for_100_000_steps_at_every_ratio() {
+    let force = Vector6::new(0.3, -0.2, 0.1, 0.0, 0.0, 0.0);
+    let (mut app, bodies) = spheres(force);
+    let steps = 100_000;
+    for _ in 0..steps {
+        app.update();
+    }
+    let t = steps as f64 * DT;
+    for (e, m, m_a) in bodies {
+        assert!(app.world().get::<Diverged>(e).is_none());
+        let v = world_velocity(&app, e);
+        let expected = force.fixed_rows::<3>(0) * t / (m + m_a);
+        let rel = (v - expected).norm() / expected.norm();
+        // Rapier's f32 velocity takes 10⁵ increments, each rounded to half an ulp of the
+        // velocity: the accumulated error is bounded by steps × f32::EPSILON (1.2 %) relative,
+        // and lands at about 0.4 %; an unstable scheme is off by orders of magnitude.
+        let bound = steps as f64 * f32::EPSILON as f64;
+        assert!(
+            v.iter().all(|x| x.is_finite()) && rel < bound,
+            "M_A/m = {}: v = {v}, expected {expected}, rel {rel:e}",
+            m_a / m
+        );
+    }
+}
+
+#[test]
+fn a_rotating_body_with_cg_offset_and_full_added_mass_matches_the_model() {
+    let model = Arc::new(common::coupled());
+    let attitude = rzyx(0.3, -0.2, 0.8);
+    let nu = Vector6::new(1.2, -0.3, 0.25, 0.4, -0.35, 0.5);
+    let origin = Vector3::new(1.0, 2.0, 30.0);
+    let mut app = headless_app(DT, Environment::default());
+    let e = app
+        .world_mut()
+        .spawn(hydro_body_bundle(
+            model.clone(),
+            &InitialState {
+                position: origin,
+                attitude,
+                nu,
+            },
+        ))
+        .id();
+    app.update();
+    let effects = all_effects();
+    let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
+    let mut state = RigidState::from_origin(&model, origin, attitude, &nu);
+    // rapier integrates with dt in f32
+    let dt = DT as f32 as f64;
+    for step in 1..=50 {
+        app.update();
+        integrator::step(
+            &model,
+            &list,
+            &mut state,
+            &ControlInputs::default(),
+            &Environment::default(),
+            dt,
+            SUBSTEPS,
+        );
+        let vel = app.world().get::<Velocity>(e).expect("velocity");
+        let (v, w) = (bevy_to_ned(vel.linear), bevy_to_ned(vel.angular));
+        let (dv, dw) = ((v - state.v_com).norm(), (w - state.omega).norm());
+        assert!(
+            dv < 1e-5 * (1.0 + state.v_com.norm()) && dw < 1e-5 * (1.0 + state.omega.norm()),
+            "step {step}: Δv = {dv:e}, Δω = {dw:e}"
+        );
+    }
+    // the solve's ω̇ is not Rapier's: the gyroscopic term is the model's alone
+    assert!(state.omega.norm() > 0.1, "the body really rotates");
+}

@@ -1,0 +1,162 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use bevy_hydrodynamics::files::load_vehicle;
+use bevy_hydrodynamics::model::vehicle::{
+    BuoyancySpec, ControlLimits, HullSpec, PropellerSpec, RigidBodySpec,
+};
+use bevy_hydrodynamics::model::{
+    Environment, Hydrodynamics, PhysicalHydrodynamics, VehicleModel, VehicleSpec,
+};
+use hydro_headless::scenario::{
+    self, DivergenceSpec, InitialSpec, InputStep, LoadedScenario, RecordSpec, Scenario,
+};
+
+/// The repository's `assets/` folder.
+pub fn assets() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")
+}
+
+/// A shipped vehicle with overrides.
+pub fn vehicle(file: &str, overrides: &[&str]) -> VehicleModel {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    load_vehicle(&assets().join("vehicles").join(file), &o).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A shipped scenario with overrides.
+pub fn scenario(file: &str, overrides: &[&str]) -> LoadedScenario {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    scenario::load(&assets().join("scenarios").join(file), &o).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A scenario around an in-memory vehicle.
+pub fn custom(
+    vehicle: VehicleModel,
+    initial: InitialSpec,
+    inputs: Vec<InputStep>,
+    duration: f64,
+    dt: f64,
+) -> LoadedScenario {
+    LoadedScenario {
+        path: PathBuf::from("<test>"),
+        scenario: Scenario {
+            vehicle: "<test>".into(),
+            vehicle_overrides: vec![],
+            initial,
+            environment: Environment::default(),
+            inputs,
+            duration,
+            dt,
+            record: RecordSpec::default(),
+            divergence: DivergenceSpec::default(),
+        },
+        vehicle_path: PathBuf::from("<test>"),
+        vehicle: Arc::new(vehicle),
+    }
+}
+
+/// A neutrally buoyant sphere of radius 0.2 m in water of 1030 kg/m³ with the given ratio of
+/// added mass to mass on the translational diagonal (a real sphere: M_A/m = ½ ρ_water/ρ_body).
+pub fn sphere(ratio: f64) -> VehicleModel {
+    let radius: f64 = 0.2;
+    let volume = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+    let mass = 1030.0 * volume;
+    let inertia = 0.4 * mass * radius * radius;
+    let mut m_a = vec![[0.0; 6]; 6];
+    for (i, row) in m_a.iter_mut().enumerate().take(3) {
+        row[i] = ratio * mass;
+    }
+    VehicleModel::new(VehicleSpec {
+        name: format!("sphere M_A/m = {ratio}"),
+        rigid_body: RigidBodySpec {
+            mass,
+            r_g: [0.0; 3],
+            inertia: [inertia; 3],
+            products_of_inertia: [0.0; 3],
+        },
+        buoyancy: BuoyancySpec {
+            force: mass * 9.81,
+            r_b: [0.0; 3],
+        },
+        hydrodynamics: Hydrodynamics::Physical(PhysicalHydrodynamics {
+            added_mass: m_a,
+            linear_damping: [0.0; 6],
+            quadratic_damping: [0.0; 6],
+        }),
+        propeller: PropellerSpec::default(),
+        limits: ControlLimits::default(),
+        hull: HullSpec {
+            length: 2.0 * radius,
+            diameter: 2.0 * radius,
+        },
+    })
+    .expect("valid sphere")
+}
+
+/// Start at `position` (NED, m), level, heading north, with body velocity ν.
+pub fn at(position: [f64; 3], velocity: [f64; 6]) -> InitialSpec {
+    InitialSpec {
+        position,
+        attitude: [0.0; 3],
+        velocity,
+    }
+}
+
+/// A rotating-body test vehicle: CG offset on every axis, products of inertia, a full
+/// symmetric added-mass matrix with off-diagonal couplings, and damping.
+pub fn coupled_spec() -> VehicleSpec {
+    let mut m_a = [[0.0; 6]; 6];
+    let diag = [12.0, 40.0, 45.0, 0.3, 6.0, 5.5];
+    for i in 0..6 {
+        m_a[i][i] = diag[i];
+    }
+    for (i, j, v) in [
+        (1, 5, 2.0),
+        (2, 4, -2.5),
+        (0, 4, 0.4),
+        (3, 5, 0.05),
+        (1, 3, 0.2),
+    ] {
+        m_a[i][j] = v;
+        m_a[j][i] = v;
+    }
+    VehicleSpec {
+        name: "coupled".into(),
+        rigid_body: RigidBodySpec {
+            mass: 30.0,
+            r_g: [0.02, -0.01, 0.03],
+            inertia: [0.4, 3.5, 3.6],
+            products_of_inertia: [0.01, -0.02, 0.015],
+        },
+        buoyancy: BuoyancySpec {
+            force: 300.0,
+            r_b: [0.0, 0.0, 0.0],
+        },
+        hydrodynamics: Hydrodynamics::Physical(PhysicalHydrodynamics {
+            added_mass: m_a.to_vec(),
+            linear_damping: [2.0, 8.0, 8.0, 0.2, 3.0, 3.0],
+            quadratic_damping: [1.6, 130.0, 130.0, 0.1, 9.0, 9.0],
+        }),
+        propeller: PropellerSpec::default(),
+        limits: ControlLimits::default(),
+        hull: HullSpec {
+            length: 1.3,
+            diameter: 0.2,
+        },
+    }
+}
+
+pub fn coupled() -> VehicleModel {
+    VehicleModel::new(coupled_spec()).expect("valid test vehicle")
+}
+
+/// [`coupled`] with W = B and r_G = r_B, so that it has no restoring force at all.
+pub fn coupled_neutral() -> VehicleModel {
+    let mut spec = coupled_spec();
+    spec.rigid_body.r_g = [0.0; 3];
+    spec.buoyancy.force = spec.rigid_body.mass * 9.81;
+    VehicleModel::new(spec).expect("valid")
+}

@@ -1,0 +1,25 @@
+//! Same scenario, same bytes out.
+
+mod common;
+
+use hydro_headless::record::CsvWriter;
+use hydro_headless::run::run_with;
+
+fn csv_of(file: &str) -> Vec<u8> {
+    let mut out = Vec::new();
+    {
+        let mut csv = CsvWriter::new(&mut out).expect("header");
+        let scenario = common::scenario(file, &["duration=30"]);
+        run_with(scenario, |row| csv.write(row)).expect("run");
+    }
+    out
+}
+
+#[test]
+fn two_runs_give_identical_csv_bytes() {
+    for file in ["remus_turn_10.ron", "remus_dive.ron"] {
+        let (a, b) = (csv_of(file), csv_of(file));
+        assert!(a.len() > 3000 * 16, "{file}: CSV has every row");
+        assert!(a == b, "{file}: two runs differ");
+    }
+}

@@ -1,0 +1,55 @@
+//! Invariants that hold for every state: the Coriolis terms do no work, damping only dissipates,
+//! and the solve conserves the energy balance `d/dt ½νᵀMν = νᵀ τ_dissipative`.
+
+mod common;
+
+use bevy_hydrodynamics::model::coriolis::{c_a, c_rb};
+use bevy_hydrodynamics::model::damping::damping_force;
+use bevy_hydrodynamics::model::effects::{AddedMassCoriolis, Damping};
+use bevy_hydrodynamics::model::math::rzyx;
+use bevy_hydrodynamics::model::{
+    BodyState, ControlInputs, Effect, Environment, Hydrodynamics, acceleration,
+};
+use nalgebra::Vector6;
+use proptest::prelude::*;
+
+fn vec6() -> impl Strategy<Value = Vector6<f64>> {
+    proptest::array::uniform6(-3.0f64..3.0).prop_map(Vector6::from)
+}
+
+proptest! {
+    #[test]
+    fn c_rb_does_no_work(nu in vec6()) {
+        let v = common::coupled();
+        let power = nu.dot(&(c_rb(&v.m_rb, &nu) * nu));
+        prop_assert!(power.abs() < 1e-10 * (1.0 + nu.norm_squared()), "νᵀC_RBν = {power}");
+    }
+
+    #[test]
+    fn c_a_does_no_work(nu in vec6()) {
+        let v = common::coupled();
+        let power = nu.dot(&(c_a(&v.m_a, &nu) * nu));
+        prop_assert!(power.abs() < 1e-10 * (1.0 + nu.norm_squared()), "νᵀC_Aν = {power}");
+    }
+
+    #[test]
+    fn damping_only_dissipates(nu in vec6(), lin in proptest::array::uniform6(0.0f64..50.0), quad in proptest::array::uniform6(0.0f64..200.0)) {
+        let power = nu.dot(&damping_force(&lin, &quad, &nu));
+        prop_assert!(power <= 0.0, "damping power {power} > 0");
+    }
+
+    /// With no current and no restoring forces, the rate of change of the kinetic energy of body
+    /// plus fluid equals the damping power alone: C_RB and C_A exchange energy, never make it.
+    #[test]
+    fn energy_changes_only_by_damping(nu in vec6(), phi in -1.0f64..1.0, theta in -1.0f64..1.0) {
+        let v = common::coupled();
+        let Hydrodynamics::Physical(p) = &v.spec.hydrodynamics else { unreachable!() };
+        let effects: [&dyn Effect; 2] = [&AddedMassCoriolis, &Damping];
+        let state = BodyState { attitude: rzyx(phi, theta, 0.3), depth: 5.0, nu };
+        let nu_dot = acceleration(&v, &effects, &state, &ControlInputs::default(), &Environment::default(), &Vector6::zeros());
+        let de_dt = nu.dot(&((v.m_rb + v.m_a) * nu_dot));
+        let damping_power = nu.dot(&damping_force(&p.linear_damping, &p.quadratic_damping, &nu));
+        prop_assert!((de_dt - damping_power).abs() < 1e-9 * (1.0 + damping_power.abs()), "dE/dt {de_dt} vs damping power {damping_power}");
+        prop_assert!(de_dt <= 1e-12);
+    }
+}
