@@ -32,10 +32,10 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
         /// Override the scenario's step [s].
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         dt: Option<f64>,
         /// Override the scenario's duration [s].
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Override any scenario field, PATH=VALUE (e.g. `inputs[0].rudder=0.2`); a PATH starting
         /// with `vehicle.` overrides the vehicle file (e.g. `vehicle.buoyancy.force=299`).

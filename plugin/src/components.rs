@@ -35,8 +35,10 @@ pub struct HydroState {
     pub nu: Vector6<f64>,
     /// ν_r = ν − ν_c, relative to the water.
     pub nu_r: Vector6<f64>,
-    /// ν̇ applied in the last step [m/s², rad/s²].
+    /// ν̇ applied in the last step [m/s², rad/s²] (evaluated at `nu_mid`).
     pub nu_dot: Vector6<f64>,
+    /// ν at the middle of the last step, where ν̇ was evaluated (the midpoint rule) [m/s, rad/s].
+    pub nu_mid: Vector6<f64>,
 }
 
 /// Marks a body whose simulation diverged; it gets no more hydrodynamic forces.

@@ -1,6 +1,8 @@
 #![doc = include_str!("../../README.md")]
 #![warn(missing_docs)]
 
+pub use nalgebra;
+
 pub mod components;
 pub mod files;
 pub mod frames;

@@ -21,8 +21,13 @@ const DT: f64 = 0.01;
 /// Rapier's solver substeps (`IntegrationParameters::num_solver_iterations`).
 const SUBSTEPS: usize = 4;
 
-/// One app with a sphere per ratio, 10 m apart, each pushed by `force` (body axes).
-fn spheres(force: Vector6<f64>) -> (App, Vec<(Entity, f64, f64)>) {
+/// One app with a sphere per ratio, 10 m apart, each pushed by `force` (body axes), starting
+/// tilted by `attitude` and spinning at `spin` (body axes) [rad/s].
+fn spheres_spinning(
+    force: Vector6<f64>,
+    attitude: UnitQuaternion<f64>,
+    spin: Vector3<f64>,
+) -> (App, Vec<(Entity, f64, f64)>) {
     let mut app = headless_app(DT, Environment::default());
     let mut bodies = vec![];
     for (k, ratio) in RATIOS.iter().enumerate() {
@@ -30,8 +35,8 @@ fn spheres(force: Vector6<f64>) -> (App, Vec<(Entity, f64, f64)>) {
         let mass = model.mass();
         let initial = InitialState {
             position: Vector3::new(10.0 * k as f64, 0.0, 20.0),
-            attitude: UnitQuaternion::identity(),
-            nu: Vector6::zeros(),
+            attitude,
+            nu: Vector6::new(0.0, 0.0, 0.0, spin.x, spin.y, spin.z),
         };
         let e = app
             .world_mut()
@@ -44,6 +49,11 @@ fn spheres(force: Vector6<f64>) -> (App, Vec<(Entity, f64, f64)>) {
     }
     app.update(); // start-up, no step
     (app, bodies)
+}
+
+/// [`spheres_spinning`] level and at rest.
+fn spheres(force: Vector6<f64>) -> (App, Vec<(Entity, f64, f64)>) {
+    spheres_spinning(force, UnitQuaternion::identity(), Vector3::zeros())
 }
 
 fn world_velocity(app: &App, e: Entity) -> Vector3<f64> {
@@ -74,6 +84,50 @@ fn one_step_reaches_f_over_m_plus_m_a_in_every_axis() {
                     a[other]
                 );
             }
+        }
+    }
+}
+
+/// The same while tilted and spinning: the sphere's rotation does not leak into its
+/// translation, and the body-axes force, which turns with the body during the step, is held in
+/// the world at its mid-step direction R_mid·F, R_mid = exp(½ dt ω) R (the midpoint rule). Its
+/// step average differs from that by (|ω| dt)²/24 ≈ 4·10⁻⁶ relative.
+#[test]
+fn one_step_reaches_f_over_m_plus_m_a_while_spinning() {
+    let attitude = rzyx(0.4, -0.3, 1.1);
+    let spin = Vector3::new(0.5, -0.3, 0.8);
+    let omega_world = attitude * spin;
+    let r_mid = UnitQuaternion::from_scaled_axis(0.5 * DT * omega_world) * attitude;
+    for axis in 0..3 {
+        let mut force = Vector6::zeros();
+        force[axis] = 7.5;
+        let (mut app, bodies) = spheres_spinning(force, attitude, spin);
+        app.update();
+        for (e, m, m_a) in bodies {
+            let a = world_velocity(&app, e) / DT;
+            let f = force.fixed_rows::<3>(0).into_owned() / (m + m_a);
+            let expected = r_mid * f;
+            let rel = (a - expected).norm() / expected.norm();
+            assert!(
+                rel < 1e-6,
+                "axis {axis}, M_A/m = {}: a = {a}, R_mid F/(m + m_a) = {expected}, rel {rel:e}",
+                m_a / m
+            );
+            // the exact average of R(t) F/(m + m_a) over the step, by fine quadrature
+            let n = 1000;
+            let exact: Vector3<f64> = (0..n)
+                .map(|k| {
+                    UnitQuaternion::from_scaled_axis((k as f64 + 0.5) / n as f64 * DT * omega_world)
+                        * attitude
+                        * f
+                })
+                .sum::<Vector3<f64>>()
+                / n as f64;
+            let rel_exact = (a - exact).norm() / exact.norm();
+            assert!(
+                rel_exact < 1e-5,
+                "axis {axis}: against the exact step average, rel {rel_exact:e}"
+            );
         }
     }
 }

@@ -59,10 +59,19 @@ pub fn acceleration(
     vehicle.m_inv * (tau - c_rb(&vehicle.m_rb, nu) * nu + vehicle.m_a * nu_c_dot)
 }
 
-/// The acceleration to apply over one step of `dt` [s]: the explicit midpoint rule on the
+/// The acceleration of one step and the velocity it was evaluated at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepAcceleration {
+    /// ν̇ [m/s², rad/s²] at the step's midpoint.
+    pub nu_dot: Vector6<f64>,
+    /// ν at the step's midpoint, ν + ½ dt ν̇(ν) [m/s, rad/s].
+    pub nu_mid: Vector6<f64>,
+}
+
+/// The acceleration to hold over one step of `dt` [s]: the explicit midpoint rule on the
 /// velocity equation with the pose held for the step, `ν̇(ν + ½ dt ν̇(ν))`. Second order in
 /// dt for velocity-dependent forces (plain Euler is first order: 2·10⁻⁴ relative error in the
-/// tanh surge test at dt = 0.01 s, this is below 10⁻⁶).
+/// tanh surge test at dt = 0.01 s; this is limited by Rapier's f32, 2·10⁻⁶).
 pub fn step_acceleration(
     vehicle: &VehicleModel,
     effects: &[&dyn Effect],
@@ -71,11 +80,15 @@ pub fn step_acceleration(
     env: &Environment,
     tau_external: &Vector6<f64>,
     dt: f64,
-) -> Vector6<f64> {
+) -> StepAcceleration {
     let a1 = acceleration(vehicle, effects, state, controls, env, tau_external);
     let mid = BodyState {
         nu: state.nu + 0.5 * dt * a1,
         ..*state
     };
-    acceleration(vehicle, effects, &mid, controls, env, tau_external)
+    let nu_dot = acceleration(vehicle, effects, &mid, controls, env, tau_external);
+    StepAcceleration {
+        nu_dot,
+        nu_mid: mid.nu,
+    }
 }

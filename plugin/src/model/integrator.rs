@@ -9,7 +9,7 @@ use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector6};
 use super::dynamics::{BodyState, step_acceleration};
 use super::effects::Effect;
 use super::environment::Environment;
-use super::kinematics::{body_velocity, com_acceleration, world_velocity};
+use super::kinematics::{body_velocity, step_com_acceleration, world_velocity};
 use super::math::euler_zyx;
 use super::vehicle::{ControlInputs, VehicleModel};
 
@@ -79,7 +79,7 @@ pub fn step(
         nu,
     };
     let controls = controls.clamped(&vehicle.spec.limits);
-    let nu_dot = step_acceleration(
+    let step = step_acceleration(
         vehicle,
         effects,
         &body,
@@ -88,7 +88,7 @@ pub fn step(
         &Vector6::zeros(),
         dt,
     );
-    let (a, alpha) = com_acceleration(&state.attitude, &vehicle.r_g, &nu, &nu_dot);
+    let (a, alpha) = step_com_acceleration(&state.attitude, &vehicle.r_g, &step, dt);
     let h = dt / substeps.max(1) as f64;
     for _ in 0..substeps.max(1) {
         state.v_com += h * a;
@@ -100,5 +100,5 @@ pub fn step(
         );
         state.com += h * state.v_com;
     }
-    nu_dot
+    step.nu_dot
 }

@@ -7,8 +7,8 @@ use nalgebra::{Vector3, Vector6};
 use crate::components::*;
 use crate::frames::{attitude_from_bevy, bevy_to_ned, ned_to_bevy};
 use crate::model::Effect;
-use crate::model::dynamics::{BodyState, current_body, step_acceleration};
-use crate::model::kinematics::{body_velocity, com_acceleration};
+use crate::model::dynamics::{BodyState, StepAcceleration, current_body, step_acceleration};
+use crate::model::kinematics::{body_velocity, step_com_acceleration};
 use crate::model::math::{ang, euler_zyx, lin};
 
 /// Counts fixed steps (first system of [`crate::HydroSystems::ReadState`]).
@@ -111,8 +111,8 @@ pub fn solve(
             nu: state.nu,
         };
         let controls = controls.clamped(&model.spec.limits);
-        let nu_dot = step_acceleration(model, &list, &input, &controls, &env, tau_ext, dt);
-        if let Some(reason) = divergence(&state.nu, &nu_dot, &settings) {
+        let step = step_acceleration(model, &list, &input, &controls, &env, tau_ext, dt);
+        if let Some(reason) = divergence(&state.nu, &step.nu_dot, &settings) {
             let who = name
                 .map(|n| n.to_string())
                 .unwrap_or_else(|| model.spec.name.clone());
@@ -126,7 +126,8 @@ pub fn solve(
             ));
             continue;
         }
-        state.nu_dot = nu_dot;
+        state.nu_dot = step.nu_dot;
+        state.nu_mid = step.nu_mid;
     }
 }
 
@@ -134,12 +135,19 @@ pub fn solve(
 /// (mass m, inertia I_G, gyroscopic term off) reach exactly ν̇ in its step:
 /// `F = m a_G`, `T = I_G,world α`.
 pub fn apply(
+    mode: Option<Res<TimestepMode>>,
+    time: Res<Time>,
     mut bodies: Query<(&HydroBody, &Transform, &HydroState, &mut ExternalForce), Without<Diverged>>,
 ) {
+    let dt = physics_dt(mode.as_deref(), &time);
     for (body, transform, state, mut force) in &mut bodies {
         let model = &body.model;
         let attitude = attitude_from_bevy(transform.rotation);
-        let (a, alpha) = com_acceleration(&attitude, &model.r_g, &state.nu, &state.nu_dot);
+        let step = StepAcceleration {
+            nu_dot: state.nu_dot,
+            nu_mid: state.nu_mid,
+        };
+        let (a, alpha) = step_com_acceleration(&attitude, &model.r_g, &step, dt);
         let r = attitude.to_rotation_matrix();
         let inertia_world = r.matrix() * model.inertia_cg() * r.matrix().transpose();
         let torque: Vector3<f64> = inertia_world * alpha;
