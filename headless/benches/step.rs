@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use bevy_hydrodynamics::model::dynamics::{BodyState, step_acceleration};
+use bevy_hydrodynamics::model::dynamics::{BodyState, Dynamics};
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{ControlInputs, Effect, Environment, all_effects};
 use divan::{Bencher, black_box};
@@ -44,15 +44,12 @@ fn remus_model_acceleration(bencher: Bencher) {
         propeller: 1.0,
     };
     let env = Environment::default();
-    bencher.bench_local(|| {
-        black_box(step_acceleration(
-            &loaded.vehicle,
-            &list,
-            black_box(&state),
-            &controls,
-            &env,
-            &Vector6::zeros(),
-            0.01,
-        ))
-    });
+    let dynamics = Dynamics {
+        vehicle: &loaded.vehicle,
+        effects: &list,
+        controls: &controls,
+        environment: &env,
+        tau_external: Vector6::zeros(),
+    };
+    bencher.bench_local(|| black_box(dynamics.step_acceleration(black_box(&state), 0.01)));
 }

@@ -30,6 +30,15 @@ fn write_case(dir: &Path, vehicle_text: &str) -> PathBuf {
     path
 }
 
+/// 1-based line of the REMUS file's mass.
+fn mass_line() -> usize {
+    remus()
+        .lines()
+        .position(|l| l.contains("mass: 30.479"))
+        .expect("mass line")
+        + 1
+}
+
 fn remus() -> String {
     std::fs::read_to_string(assets().join("vehicles/remus100.ron")).expect("vehicle")
 }
@@ -116,11 +125,7 @@ fn malformed_ron_exits_2_naming_file_and_line() {
         &remus().replace("mass: 30.479102956167175,", "mass: 30.4 x,"),
     );
     assert_eq!(o.code, Some(2));
-    let line = remus()
-        .lines()
-        .position(|l| l.contains("mass: 30.479"))
-        .expect("mass line")
-        + 1;
+    let line = mass_line();
     assert!(
         o.stderr.contains(&format!("vehicle.ron:{line}:")),
         "{}",
@@ -150,11 +155,7 @@ fn a_negative_mass_exits_2_naming_field_and_line() {
         &remus().replace("mass: 30.479102956167175", "mass: -1.0"),
     );
     assert_eq!(o.code, Some(2));
-    let line = remus()
-        .lines()
-        .position(|l| l.contains("mass: 30.479"))
-        .expect("mass line")
-        + 1;
+    let line = mass_line();
     assert!(
         o.stderr
             .contains(&format!("vehicle.ron:{line}: field `rigid_body.mass`")),
@@ -185,21 +186,18 @@ fn a_non_positive_definite_mass_matrix_exits_2() {
 
 #[test]
 fn a_non_symmetric_added_mass_exits_2() {
-    let sphere = r#"Vehicle(
-    name: "lopsided",
-    rigid_body: (mass: 10.0, r_g: (0.0, 0.0, 0.0), inertia: (0.1, 0.1, 0.1)),
-    buoyancy: (force: 98.1, r_b: (0.0, 0.0, 0.0)),
-    hydrodynamics: Physical(added_mass: [
-        (5.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-        (0.0, 5.0, 0.0, 0.0, 0.0, 0.0),
-        (0.0, 0.0, 5.0, 0.0, 0.0, 0.0),
-        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-        (0.0, 2.0, 0.0, 0.0, 0.0, 0.0),
-    ]),
-    hull: (length: 0.3, diameter: 0.3),
-)"#;
-    let (o, _) = run_case("asymmetric", sphere);
+    let sphere = std::fs::read_to_string(assets().join("vehicles/sphere.ron")).expect("sphere");
+    let start = sphere.find("added_mass: [").expect("added_mass");
+    let row = sphere[start..]
+        .lines()
+        .nth(2)
+        .expect("row 1")
+        .trim()
+        .trim_end_matches(',')
+        .to_string();
+    let lopsided = format!("{}1.5)", row.trim_end_matches("0.0)"));
+    let sphere = sphere.replacen(&row, &lopsided, 1);
+    let (o, _) = run_case("asymmetric", &sphere);
     assert_eq!(o.code, Some(2));
     assert!(
         o.stderr.contains("added_mass[1][5]") && o.stderr.contains("symmetric"),

@@ -7,8 +7,8 @@
 use bevy_hydrodynamics::model::effects::{CoefficientModel, Propeller, Restoring};
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{
-    BodyState, ControlInputs, Effect, Environment, Hydrodynamics, VehicleModel, VehicleSpec,
-    acceleration,
+    BodyState, ControlInputs, Dynamics, Effect, Environment, Hydrodynamics, VehicleModel,
+    VehicleSpec,
 };
 use nalgebra::{Matrix6, Vector6};
 use proptest::prelude::*;
@@ -143,7 +143,8 @@ proptest! {
         let controls = ControlInputs { rudder, stern_plane: stern, propeller: prop };
         let effects: [&dyn Effect; 3] = [&Restoring, &CoefficientModel, &Propeller];
         let state = BodyState { attitude: rzyx(phi, theta, psi), depth: 10.0, nu };
-        let ours = acceleration(&v, &effects, &state, &controls, &env, &Vector6::zeros());
+        let dynamics = Dynamics { vehicle: &v, effects: &effects, controls: &controls, environment: &env, tau_external: Vector6::zeros() };
+        let ours = dynamics.acceleration(&state);
         let theirs = prestero_nu_dot(&v, phi, theta, &nu, &controls, env.gravity);
         let scale = theirs.norm().max(1.0);
         prop_assert!((ours - theirs).norm() < 1e-10 * scale, "ours {ours}, Prestero {theirs}");

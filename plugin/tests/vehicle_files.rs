@@ -72,36 +72,31 @@ fn a_nan_coefficient_is_named() {
     assert_eq!(*line, Some(line_of(&text, "Zww: NaN")));
 }
 
-const PHYSICAL: &str = r#"Vehicle(
-    name: "sphere",
-    rigid_body: (mass: 10.0, r_g: (0.0, 0.0, 0.0), inertia: (0.1, 0.1, 0.1)),
-    buoyancy: (force: 98.1, r_b: (0.0, 0.0, 0.0)),
-    hydrodynamics: Physical(
-        added_mass: [
-            (5.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-            (0.0, 5.0, 0.0, 0.0, 0.0, 0.0),
-            (0.0, 0.0, 5.0, 0.0, 0.0, 0.0),
-            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-        ],
-    ),
-    hull: (length: 0.3, diameter: 0.3),
-)"#;
+const PHYSICAL: &str = include_str!("../../assets/vehicles/sphere.ron");
+
+/// The sphere's file with row `i` of its added-mass matrix replaced by `row`.
+fn with_added_mass_row(i: usize, row: &str) -> String {
+    let start = PHYSICAL.find("added_mass: [").expect("added_mass");
+    let old = PHYSICAL[start..]
+        .lines()
+        .nth(1 + i)
+        .expect("row")
+        .trim()
+        .trim_end_matches(',');
+    PHYSICAL.replacen(old, row, 1)
+}
 
 #[test]
 fn a_physical_vehicle_loads() {
     let v = load(PHYSICAL).expect("valid");
-    assert_eq!(v.m_a[(0, 0)], 5.0);
+    // ½ ρ V of a sphere of radius 0.1 m in sea water
+    let half_rho_v = 0.5 * 1030.0 * 4.0 / 3.0 * std::f64::consts::PI * 0.1f64.powi(3);
+    assert!((v.m_a[(0, 0)] - half_rho_v).abs() < 1e-12 && v.m_a[(3, 3)] == 0.0);
 }
 
 #[test]
 fn a_non_symmetric_added_mass_is_rejected() {
-    let text = PHYSICAL.replacen(
-        "(0.0, 5.0, 0.0, 0.0, 0.0, 0.0)",
-        "(0.0, 5.0, 0.0, 0.0, 0.0, 1.5)",
-        1,
-    );
+    let text = with_added_mass_row(1, "(0.0, 2.0, 0.0, 0.0, 0.0, 1.5)");
     let err = load(&text).expect_err("asymmetric");
     let FileError::Invalid { field, .. } = &err else {
         panic!("{err:?}")
@@ -112,11 +107,8 @@ fn a_non_symmetric_added_mass_is_rejected() {
 
 #[test]
 fn a_non_positive_definite_mass_matrix_is_rejected() {
-    let text = PHYSICAL.replacen(
-        "(5.0, 0.0, 0.0, 0.0, 0.0, 0.0)",
-        "(-15.0, 0.0, 0.0, 0.0, 0.0, 0.0)",
-        1,
-    );
+    // m = 4.3 kg: an added mass of −15 kg in surge leaves M with a negative entry
+    let text = with_added_mass_row(0, "(-15.0, 0.0, 0.0, 0.0, 0.0, 0.0)");
     let err = load(&text).expect_err("not positive definite").to_string();
     assert!(
         err.contains("positive") && err.contains("added_mass"),
@@ -127,8 +119,8 @@ fn a_non_positive_definite_mass_matrix_is_rejected() {
 #[test]
 fn negative_damping_is_rejected() {
     let text = PHYSICAL.replace(
-        "        ],\n    ),",
-        "        ],\n        linear_damping: (1.0, 1.0, -2.0, 0.0, 0.0, 0.0),\n    ),",
+        "linear_damping: (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)",
+        "linear_damping: (1.0, 1.0, -2.0, 0.0, 0.0, 0.0)",
     );
     let err = load(&text).expect_err("negative damping");
     let FileError::Invalid { field, .. } = &err else {

@@ -8,7 +8,7 @@ use bevy_hydrodynamics::model::damping::damping_force;
 use bevy_hydrodynamics::model::effects::{AddedMassCoriolis, Damping};
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{
-    BodyState, ControlInputs, Effect, Environment, Hydrodynamics, acceleration,
+    BodyState, ControlInputs, Dynamics, Effect, Environment, Hydrodynamics,
 };
 use nalgebra::Vector6;
 use proptest::prelude::*;
@@ -46,7 +46,9 @@ proptest! {
         let Hydrodynamics::Physical(p) = &v.spec.hydrodynamics else { unreachable!() };
         let effects: [&dyn Effect; 2] = [&AddedMassCoriolis, &Damping];
         let state = BodyState { attitude: rzyx(phi, theta, 0.3), depth: 5.0, nu };
-        let nu_dot = acceleration(&v, &effects, &state, &ControlInputs::default(), &Environment::default(), &Vector6::zeros());
+        let (controls, env) = (ControlInputs::default(), Environment::default());
+        let dynamics = Dynamics { vehicle: &v, effects: &effects, controls: &controls, environment: &env, tau_external: Vector6::zeros() };
+        let nu_dot = dynamics.acceleration(&state);
         let de_dt = nu.dot(&((v.m_rb + v.m_a) * nu_dot));
         let damping_power = nu.dot(&damping_force(&p.linear_damping, &p.quadratic_damping, &nu));
         prop_assert!((de_dt - damping_power).abs() < 1e-9 * (1.0 + damping_power.abs()), "dE/dt {de_dt} vs damping power {damping_power}");

@@ -6,7 +6,7 @@
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector6};
 
-use super::dynamics::{BodyState, step_acceleration};
+use super::dynamics::{BodyState, Dynamics};
 use super::effects::Effect;
 use super::environment::Environment;
 use super::kinematics::{body_velocity, step_com_acceleration, world_velocity};
@@ -79,15 +79,14 @@ pub fn step(
         nu,
     };
     let controls = controls.clamped(&vehicle.spec.limits);
-    let step = step_acceleration(
+    let dynamics = Dynamics {
         vehicle,
         effects,
-        &body,
-        &controls,
-        env,
-        &Vector6::zeros(),
-        dt,
-    );
+        controls: &controls,
+        environment: env,
+        tau_external: Vector6::zeros(),
+    };
+    let step = dynamics.step_acceleration(&body, dt);
     let (a, alpha) = step_com_acceleration(&state.attitude, &vehicle.r_g, &step, dt);
     let h = dt / substeps.max(1) as f64;
     for _ in 0..substeps.max(1) {

@@ -29,7 +29,7 @@ pub mod restoring;
 pub mod vehicle;
 
 pub use coefficients::PresteroCoefficients;
-pub use dynamics::{BodyState, acceleration, step_acceleration};
+pub use dynamics::{BodyState, Dynamics, StepAcceleration};
 pub use effects::{Effect, EffectContext, all_effects};
 pub use environment::Environment;
 pub use integrator::RigidState;

@@ -7,7 +7,7 @@ use nalgebra::{Vector3, Vector6};
 use crate::components::*;
 use crate::frames::{attitude_from_bevy, bevy_to_ned, ned_to_bevy};
 use crate::model::Effect;
-use crate::model::dynamics::{BodyState, StepAcceleration, current_body, step_acceleration};
+use crate::model::dynamics::{BodyState, Dynamics, StepAcceleration, current_body};
 use crate::model::kinematics::{body_velocity, step_com_acceleration};
 use crate::model::math::{ang, euler_zyx, lin};
 
@@ -111,7 +111,14 @@ pub fn solve(
             nu: state.nu,
         };
         let controls = controls.clamped(&model.spec.limits);
-        let step = step_acceleration(model, &list, &input, &controls, &env, tau_ext, dt);
+        let dynamics = Dynamics {
+            vehicle: model,
+            effects: &list,
+            controls: &controls,
+            environment: &env,
+            tau_external: tau_ext.0,
+        };
+        let step = dynamics.step_acceleration(&input, dt);
         if let Some(reason) = divergence(&state.nu, &step.nu_dot, &settings) {
             let who = name
                 .map(|n| n.to_string())
