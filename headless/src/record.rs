@@ -124,52 +124,41 @@ pub fn fit_circle(points: &[(f64, f64)]) -> Option<(Vector3<f64>, f64)> {
 /// Accumulates the summary's figures from every step (recorded or not).
 #[derive(Default, Clone, Debug)]
 pub struct SummaryBuilder {
-    rows: Vec<(f64, f64, f64, f64, f64, f64, f64)>, // t, x, y, z, theta, psi_unwrapped-free heading, u
-    speeds: Vec<(f64, f64)>,                        // |v|, r
-    max_abs_pitch: f64,
+    rows: Vec<Row>,
 }
 
 impl SummaryBuilder {
     /// Adds one state.
     pub fn add(&mut self, row: &Row) {
-        let (e, n) = (&row.eta, &row.nu);
-        self.rows.push((row.t, e[0], e[1], e[2], e[4], e[5], n[0]));
-        self.speeds.push((n.fixed_rows::<3>(0).norm(), n[5]));
-        self.max_abs_pitch = self.max_abs_pitch.max(e[4].abs());
+        self.rows.push(*row);
     }
 
     /// The summary of what was added.
     pub fn finish(&self, vehicle: &str, steps: u64, diverged: Option<DivergenceReport>) -> Summary {
-        let n = self.rows.len();
-        let half = &self.rows[n / 2..];
-        let speeds = &self.speeds[n / 2..];
-        let mean = |f: &dyn Fn(usize) -> f64| {
-            (0..half.len()).map(f).sum::<f64>() / half.len().max(1) as f64
-        };
-        let steady_u = mean(&|i| half[i].6);
-        let steady_speed = mean(&|i| speeds[i].0);
-        let steady_yaw_rate = mean(&|i| speeds[i].1);
-        let span_t = half.last().map_or(0.0, |l| l.0) - half.first().map_or(0.0, |f| f.0);
-        let turned = (steady_yaw_rate * span_t).abs();
-        let turning_diameter = if turned > 30f64.to_radians() {
-            let points: Vec<(f64, f64)> = half.iter().map(|r| (r.1, r.2)).collect();
+        let half = &self.rows[self.rows.len() / 2..];
+        let mean = |f: fn(&Row) -> f64| half.iter().map(f).sum::<f64>() / half.len().max(1) as f64;
+        let steady_yaw_rate = mean(|r| r.nu[5]);
+        let span_t = half.last().map_or(0.0, |l| l.t) - half.first().map_or(0.0, |f| f.t);
+        let turning_diameter = if (steady_yaw_rate * span_t).abs() > 30f64.to_radians() {
+            let points: Vec<(f64, f64)> = half.iter().map(|r| (r.eta[0], r.eta[1])).collect();
             fit_circle(&points).map(|(_, r)| 2.0 * r)
         } else {
             None
         };
-        let (first, last) = (self.rows.first(), self.rows.last());
+        let depth = |r: Option<&Row>| r.map_or(0.0, |r| r.eta[2]);
+        let max_abs_pitch = self.rows.iter().map(|r| r.eta[4].abs()).fold(0.0, f64::max);
         Summary {
             vehicle: vehicle.to_string(),
             steps,
-            duration: last.map_or(0.0, |l| l.0),
-            steady_u,
-            steady_speed,
+            duration: self.rows.last().map_or(0.0, |l| l.t),
+            steady_u: mean(|r| r.nu[0]),
+            steady_speed: mean(|r| r.nu.fixed_rows::<3>(0).norm()),
             steady_yaw_rate,
             steady_yaw_rate_deg: steady_yaw_rate.to_degrees(),
             turning_diameter,
-            final_depth_change: last.map_or(0.0, |l| l.3) - first.map_or(0.0, |f| f.3),
-            max_abs_pitch: self.max_abs_pitch,
-            max_abs_pitch_deg: self.max_abs_pitch.to_degrees(),
+            final_depth_change: depth(self.rows.last()) - depth(self.rows.first()),
+            max_abs_pitch,
+            max_abs_pitch_deg: max_abs_pitch.to_degrees(),
             diverged,
         }
     }
