@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod app;
+pub mod coefficients;
 pub mod record;
 pub mod run;
 pub mod scenario;

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use hydro_headless::{run, scenario};
+use hydro_headless::{coefficients, run, scenario};
 
 /// Exit code for bad input (unreadable, malformed or physically invalid files).
 const EXIT_BAD_INPUT: u8 = 2;
@@ -42,6 +42,18 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
     },
+    /// Print the coefficient table of a vehicle file (for a geometry vehicle: derived from its
+    /// hull and fins).
+    Coefficients {
+        /// Vehicle file (RON).
+        vehicle: PathBuf,
+        /// `text` (a table) or `ron` (a coefficient-model vehicle file on standard output).
+        #[arg(long, value_enum, default_value = "text")]
+        format: coefficients::Format,
+        /// Override any vehicle field, PATH=VALUE.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -57,6 +69,39 @@ fn main() -> ExitCode {
             set.extend(dt.map(|v| format!("dt={v}")));
             set.extend(duration.map(|v| format!("duration={v}")));
             run_scenario(&scenario, &out, &set)
+        }
+        Command::Coefficients {
+            vehicle,
+            format,
+            set,
+        } => print_coefficients(&vehicle, format, &set),
+    }
+}
+
+fn print_coefficients(
+    path: &std::path::Path,
+    format: coefficients::Format,
+    overrides: &[String],
+) -> ExitCode {
+    let vehicle = match bevy_hydrodynamics::files::load_vehicle(path, overrides) {
+        Ok(v) => v,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    let text = match format {
+        coefficients::Format::Text => coefficients::as_text(&vehicle),
+        coefficients::Format::Ron => coefficients::as_ron(&vehicle),
+    };
+    match text {
+        Ok(t) => {
+            print!("{t}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {}: {e}", path.display());
+            ExitCode::from(EXIT_BAD_INPUT)
         }
     }
 }

@@ -264,3 +264,44 @@ fn a_diverging_run_exits_3_naming_vehicle_and_step_and_keeps_rows() {
     let summary = std::fs::read_to_string(dir.join("summary.json")).expect("summary kept");
     assert!(summary.contains("\"diverged\": {"), "{summary}");
 }
+
+#[test]
+fn coefficients_of_a_geometry_vehicle_print_and_round_trip_as_ron() {
+    let vehicle = assets().join("vehicles/remus100_geometry.ron");
+    let v = vehicle.to_str().expect("utf-8");
+    let text = run(&["coefficients", v]);
+    assert_eq!(text.code, Some(0), "{}", text.stderr);
+    assert!(
+        text.stdout.contains("fin lift slope C_Lα") && text.stdout.contains("Yvv"),
+        "{}",
+        text.stdout
+    );
+    let ron = run(&["coefficients", v, "--format", "ron"]);
+    assert_eq!(ron.code, Some(0), "{}", ron.stderr);
+    let dir = temp_dir("coefficients");
+    let written = dir.join("remus_table.ron");
+    std::fs::write(&written, &ron.stdout).expect("write");
+    // the written file loads and prints the same table (without the geometry figures)
+    let again = run(&["coefficients", written.to_str().expect("utf-8")]);
+    assert_eq!(again.code, Some(0), "{}", again.stderr);
+    let table = |s: &str| {
+        s.split("coefficients\n")
+            .nth(1)
+            .map(str::to_string)
+            .expect("table")
+    };
+    assert_eq!(table(&text.stdout), table(&again.stdout));
+}
+
+#[test]
+fn coefficients_of_a_physical_vehicle_is_an_error() {
+    let o = run(&[
+        "coefficients",
+        assets()
+            .join("vehicles/sphere.ron")
+            .to_str()
+            .expect("utf-8"),
+    ]);
+    assert_eq!(o.code, Some(2));
+    assert!(o.stderr.contains("no coefficient table"), "{}", o.stderr);
+}

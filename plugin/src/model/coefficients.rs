@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use super::vehicle::ControlInputs;
 
 macro_rules! coefficient_table {
-    ($( $(#[doc = $doc:literal])* $name:ident ),* $(,)?) => {
+    ($( $(#[doc = $doc:literal])* $name:ident : $unit:literal ),* $(,)?) => {
         /// Dimensional manoeuvring coefficients (SI), named as in seed 001 Tables 3.1/3.2.
         #[allow(non_snake_case)]
         #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
@@ -26,99 +26,104 @@ macro_rules! coefficient_table {
             pub fn named(&self) -> Vec<(&'static str, f64)> {
                 vec![$((stringify!($name), self.$name)),*]
             }
+
+            /// The SI unit of each coefficient, in table order.
+            pub fn units() -> Vec<(&'static str, &'static str)> {
+                vec![$((stringify!($name), $unit)),*]
+            }
         }
     };
 }
 
 coefficient_table! {
     /// X_u|u|: axial drag [kg/m]
-    Xuu,
+    Xuu: "kg/m",
     /// X_u̇: axial added mass [kg]
-    Xud,
+    Xud: "kg",
     /// X_wq: added-mass cross term [kg/rad]
-    Xwq,
+    Xwq: "kg/rad",
     /// X_qq: added-mass cross term [kg·m/rad]
-    Xqq,
+    Xqq: "kg·m/rad",
     /// X_vr: added-mass cross term [kg/rad]
-    Xvr,
+    Xvr: "kg/rad",
     /// X_rr: added-mass cross term [kg·m/rad]
-    Xrr,
+    Xrr: "kg·m/rad",
     /// Y_v|v|: crossflow drag [kg/m]
-    Yvv,
+    Yvv: "kg/m",
     /// Y_r|r|: crossflow drag [kg·m/rad²]
-    Yrr,
+    Yrr: "kg·m/rad²",
     /// Y_uv: body lift [kg/m]
-    Yuv,
+    Yuv: "kg/m",
     /// Y_v̇: added mass [kg]
-    Yvd,
+    Yvd: "kg",
     /// Y_ṙ: added mass [kg·m/rad]
-    Yrd,
+    Yrd: "kg·m/rad",
     /// Y_ur: added-mass cross term and fin lift [kg/rad]
-    Yur,
+    Yur: "kg/rad",
     /// Y_wp: added-mass cross term [kg/rad]
-    Ywp,
+    Ywp: "kg/rad",
     /// Y_pq: added-mass cross term [kg·m/rad]
-    Ypq,
+    Ypq: "kg·m/rad",
     /// Y_uuδr: rudder lift [kg/(m·rad)]
-    Yuudr,
+    Yuudr: "kg/(m·rad)",
     /// Z_w|w|: crossflow drag [kg/m]
-    Zww,
+    Zww: "kg/m",
     /// Z_q|q|: crossflow drag [kg·m/rad²]
-    Zqq,
+    Zqq: "kg·m/rad²",
     /// Z_uw: body lift [kg/m]
-    Zuw,
+    Zuw: "kg/m",
     /// Z_ẇ: added mass [kg]
-    Zwd,
+    Zwd: "kg",
     /// Z_q̇: added mass [kg·m/rad]
-    Zqd,
+    Zqd: "kg·m/rad",
     /// Z_uq: added-mass cross term and fin lift [kg/rad]
-    Zuq,
+    Zuq: "kg/rad",
     /// Z_vp: added-mass cross term [kg/rad]
-    Zvp,
+    Zvp: "kg/rad",
     /// Z_rp: added-mass cross term [kg/rad]
-    Zrp,
+    Zrp: "kg/rad",
     /// Z_uuδs: stern-plane lift [kg/(m·rad)] (seed Table 3.1 mislabels it Z_uuδr)
-    Zuuds,
+    Zuuds: "kg/(m·rad)",
     /// K_p|p|: rolling resistance [kg·m²/rad²]
-    Kpp,
+    Kpp: "kg·m²/rad²",
     /// K_ṗ: roll added mass [kg·m²/rad]
-    Kpd,
+    Kpd: "kg·m²/rad",
     /// M_w|w|: crossflow drag [kg]
-    Mww,
+    Mww: "kg",
     /// M_q|q|: crossflow drag [kg·m²/rad²]
-    Mqq,
+    Mqq: "kg·m²/rad²",
     /// M_uw: body and fin lift and Munk moment [kg]
-    Muw,
+    Muw: "kg",
     /// M_ẇ: added mass [kg·m]
-    Mwd,
+    Mwd: "kg·m",
     /// M_q̇: added mass [kg·m²/rad]
-    Mqd,
+    Mqd: "kg·m²/rad",
     /// M_uq: added-mass cross term and fin lift [kg·m/rad]
-    Muq,
+    Muq: "kg·m/rad",
     /// M_vp: added-mass cross term [kg·m/rad]
-    Mvp,
+    Mvp: "kg·m/rad",
     /// M_rp: added-mass cross term [kg·m²/rad²]
-    Mrp,
+    Mrp: "kg·m²/rad²",
     /// M_uuδs: stern-plane lift moment [kg/rad]
-    Muuds,
+    Muuds: "kg/rad",
     /// N_v|v|: crossflow drag [kg]
-    Nvv,
+    Nvv: "kg",
     /// N_r|r|: crossflow drag [kg·m²/rad²]
-    Nrr,
+    Nrr: "kg·m²/rad²",
     /// N_uv: body and fin lift and Munk moment [kg]
-    Nuv,
+    Nuv: "kg",
     /// N_v̇: added mass [kg·m]
-    Nvd,
+    Nvd: "kg·m",
     /// N_ṙ: added mass [kg·m²/rad]
-    Nrd,
+    Nrd: "kg·m²/rad",
     /// N_ur: added-mass cross term and fin lift [kg·m/rad]
-    Nur,
+    Nur: "kg·m/rad",
     /// N_wp: added-mass cross term [kg·m/rad]
-    Nwp,
+    Nwp: "kg·m/rad",
     /// N_pq: added-mass cross term [kg·m²/rad²]
-    Npq,
+    Npq: "kg·m²/rad²",
     /// N_uuδr: rudder lift moment [kg/rad]
-    Nuudr,
+    Nuudr: "kg/rad",
 }
 
 impl PresteroCoefficients {

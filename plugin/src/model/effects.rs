@@ -63,9 +63,9 @@ impl Effect for CoefficientModel {
         "coefficient model"
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
-        match &ctx.vehicle.spec.hydrodynamics {
+        match &ctx.vehicle.hydrodynamics {
             Hydrodynamics::Coefficients(c) => PresteroCoefficients::tau(c, ctx.nu_r, ctx.controls),
-            Hydrodynamics::Physical(_) => Vector6::zeros(),
+            _ => Vector6::zeros(),
         }
     }
 }
@@ -79,9 +79,9 @@ impl Effect for AddedMassCoriolis {
         "added-mass Coriolis"
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
-        match &ctx.vehicle.spec.hydrodynamics {
+        match &ctx.vehicle.hydrodynamics {
             Hydrodynamics::Physical(_) => -c_a(&ctx.vehicle.m_a, ctx.nu_r) * ctx.nu_r,
-            Hydrodynamics::Coefficients(_) => Vector6::zeros(),
+            _ => Vector6::zeros(),
         }
     }
 }
@@ -95,13 +95,13 @@ impl Effect for Damping {
         "damping"
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
-        match &ctx.vehicle.spec.hydrodynamics {
+        match &ctx.vehicle.hydrodynamics {
             Hydrodynamics::Physical(PhysicalHydrodynamics {
                 linear_damping,
                 quadratic_damping,
                 ..
             }) => damping_force(linear_damping, quadratic_damping, ctx.nu_r),
-            Hydrodynamics::Coefficients(_) => Vector6::zeros(),
+            _ => Vector6::zeros(),
         }
     }
 }

@@ -22,6 +22,7 @@ pub mod damping;
 pub mod dynamics;
 pub mod effects;
 pub mod environment;
+pub mod geometry;
 pub mod integrator;
 pub mod kinematics;
 pub mod math;

@@ -5,6 +5,7 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::coefficients::PresteroCoefficients;
+use super::geometry::{GeometryFigures, GeometrySpec, derive};
 use super::math::{from_blocks, smtrx};
 
 /// Rigid-body mass properties, about the body origin (for REMUS the centre of buoyancy).
@@ -56,6 +57,9 @@ pub enum Hydrodynamics {
     Coefficients(Box<PresteroCoefficients>),
     /// Fossen's matrix form (C_A computed from M_A).
     Physical(PhysicalHydrodynamics),
+    /// Hull and fin geometry, turned into Prestero's coefficient table when the vehicle is
+    /// loaded ([`super::geometry::derive`]).
+    Geometry(Box<GeometrySpec>),
 }
 
 /// A propeller of constant thrust and torque at its nominal command (Prestero's model).
@@ -174,6 +178,10 @@ impl SpecError {
 pub struct VehicleModel {
     /// The description it was built from.
     pub spec: VehicleSpec,
+    /// The hydrodynamics the effects act on (a `Geometry` resolved to its coefficients).
+    pub hydrodynamics: Hydrodynamics,
+    /// For a vehicle described by geometry: the figures its coefficients came from.
+    pub geometry: Option<GeometryFigures>,
     /// Centre of gravity r_G [m].
     pub r_g: Vector3<f64>,
     /// Centre of buoyancy r_B [m].
@@ -273,7 +281,8 @@ impl VehicleSpec {
                 ));
             }
         }
-        self.validate_hydrodynamics()?;
+        let hydrodynamics = self.hydrodynamics.resolve()?.0;
+        validate_hydrodynamics(&hydrodynamics)?;
         let inertia = inertia_origin(rb);
         if inertia.cholesky().is_none() {
             return Err(SpecError::new(
@@ -290,7 +299,7 @@ impl VehicleSpec {
                 "the inertia about the centre of gravity (I_O + m S(r_G)²) is not positive definite: r_G is too far from the origin for these moments of inertia",
             ));
         }
-        let m = m_rb + self.hydrodynamics.added_mass();
+        let m = m_rb + hydrodynamics.added_mass();
         if !is_positive_definite(&(0.5 * (m + m.transpose()))) || m.try_inverse().is_none() {
             return Err(SpecError::new(
                 self.hydrodynamics.added_mass_field(),
@@ -299,68 +308,85 @@ impl VehicleSpec {
         }
         Ok(())
     }
+}
 
-    fn validate_hydrodynamics(&self) -> Result<(), SpecError> {
-        match &self.hydrodynamics {
-            Hydrodynamics::Coefficients(c) => {
-                for (name, v) in c.named() {
-                    check_finite(&format!("hydrodynamics.Coefficients.{name}"), &[v])?;
-                }
-                Ok(())
+/// Checks a resolved (coefficient or physical) description.
+fn validate_hydrodynamics(hydrodynamics: &Hydrodynamics) -> Result<(), SpecError> {
+    match hydrodynamics {
+        Hydrodynamics::Coefficients(c) => {
+            for (name, v) in c.named() {
+                check_finite(&format!("hydrodynamics.Coefficients.{name}"), &[v])?;
             }
-            Hydrodynamics::Physical(p) => {
-                if p.added_mass.len() != 6 {
-                    return Err(SpecError::new(
-                        "hydrodynamics.Physical.added_mass",
-                        format!(
-                            "{} rows: the added-mass matrix has 6 rows of 6",
-                            p.added_mass.len()
-                        ),
-                    ));
-                }
-                for (i, row) in p.added_mass.iter().enumerate() {
-                    check_finite(&format!("hydrodynamics.Physical.added_mass[{i}]"), row)?;
-                }
-                check_finite("hydrodynamics.Physical.linear_damping", &p.linear_damping)?;
-                check_finite(
-                    "hydrodynamics.Physical.quadratic_damping",
-                    &p.quadratic_damping,
-                )?;
-                check_non_negative("hydrodynamics.Physical.linear_damping", &p.linear_damping)?;
-                check_non_negative(
-                    "hydrodynamics.Physical.quadratic_damping",
-                    &p.quadratic_damping,
-                )?;
-                let m_a = self.hydrodynamics.added_mass();
-                let scale = m_a.abs().max().max(1.0);
-                for i in 0..6 {
-                    for j in (i + 1)..6 {
-                        if (m_a[(i, j)] - m_a[(j, i)]).abs() > 1e-9 * scale {
-                            return Err(SpecError::new(
-                                format!("hydrodynamics.Physical.added_mass[{i}][{j}]"),
-                                format!(
-                                    "the added-mass matrix must be symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
-                                    m_a[(i, j)],
-                                    m_a[(j, i)]
-                                ),
-                            ));
-                        }
+            Ok(())
+        }
+        Hydrodynamics::Physical(p) => {
+            if p.added_mass.len() != 6 {
+                return Err(SpecError::new(
+                    "hydrodynamics.Physical.added_mass",
+                    format!(
+                        "{} rows: the added-mass matrix has 6 rows of 6",
+                        p.added_mass.len()
+                    ),
+                ));
+            }
+            for (i, row) in p.added_mass.iter().enumerate() {
+                check_finite(&format!("hydrodynamics.Physical.added_mass[{i}]"), row)?;
+            }
+            check_finite("hydrodynamics.Physical.linear_damping", &p.linear_damping)?;
+            check_finite(
+                "hydrodynamics.Physical.quadratic_damping",
+                &p.quadratic_damping,
+            )?;
+            check_non_negative("hydrodynamics.Physical.linear_damping", &p.linear_damping)?;
+            check_non_negative(
+                "hydrodynamics.Physical.quadratic_damping",
+                &p.quadratic_damping,
+            )?;
+            let m_a = hydrodynamics.added_mass();
+            let scale = m_a.abs().max().max(1.0);
+            for i in 0..6 {
+                for j in (i + 1)..6 {
+                    if (m_a[(i, j)] - m_a[(j, i)]).abs() > 1e-9 * scale {
+                        return Err(SpecError::new(
+                            format!("hydrodynamics.Physical.added_mass[{i}][{j}]"),
+                            format!(
+                                "the added-mass matrix must be symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
+                                m_a[(i, j)],
+                                m_a[(j, i)]
+                            ),
+                        ));
                     }
                 }
-                if !is_positive_definite(&m_a) && m_a.symmetric_eigenvalues().min() < -1e-12 * scale
-                {
-                    return Err(SpecError::new(
-                        "hydrodynamics.Physical.added_mass",
-                        "the added-mass matrix must be positive semi-definite (it stores kinetic energy of the fluid)",
-                    ));
-                }
-                Ok(())
             }
+            if !is_positive_definite(&m_a) && m_a.symmetric_eigenvalues().min() < -1e-12 * scale {
+                return Err(SpecError::new(
+                    "hydrodynamics.Physical.added_mass",
+                    "the added-mass matrix must be positive semi-definite (it stores kinetic energy of the fluid)",
+                ));
+            }
+            Ok(())
         }
+        Hydrodynamics::Geometry(_) => Ok(()), // resolved before it gets here
     }
 }
 
 impl Hydrodynamics {
+    /// The description the effects act on: a geometry becomes its derived coefficient table
+    /// (with the figures behind it); the other two are themselves.
+    pub fn resolve(&self) -> Result<(Hydrodynamics, Option<GeometryFigures>), SpecError> {
+        match self {
+            Hydrodynamics::Geometry(g) => {
+                g.validate()?;
+                let derived = derive(g);
+                Ok((
+                    Hydrodynamics::Coefficients(Box::new(derived.coefficients)),
+                    Some(derived.figures),
+                ))
+            }
+            other => Ok((other.clone(), None)),
+        }
+    }
+
     /// The added-mass matrix M_A (Fossen's sign convention).
     pub fn added_mass(&self) -> Matrix6<f64> {
         match self {
@@ -368,6 +394,7 @@ impl Hydrodynamics {
             Hydrodynamics::Physical(p) => {
                 Matrix6::from_fn(|i, j| p.added_mass.get(i).map_or(0.0, |row| row[j]))
             }
+            Hydrodynamics::Geometry(g) => derive(g).coefficients.added_mass(),
         }
     }
 
@@ -375,6 +402,7 @@ impl Hydrodynamics {
         match self {
             Hydrodynamics::Coefficients(_) => "hydrodynamics.Coefficients",
             Hydrodynamics::Physical(_) => "hydrodynamics.Physical.added_mass",
+            Hydrodynamics::Geometry(_) => "hydrodynamics.Geometry",
         }
     }
 }
@@ -410,7 +438,8 @@ impl VehicleModel {
         let r_g = Vector3::from(rb.r_g);
         let inertia = inertia_origin(rb);
         let m_rb = rigid_body_mass_matrix(rb.mass, &r_g, &inertia);
-        let m_a = spec.hydrodynamics.added_mass();
+        let (hydrodynamics, geometry) = spec.hydrodynamics.resolve()?;
+        let m_a = hydrodynamics.added_mass();
         let m_inv = (m_rb + m_a)
             .try_inverse()
             .ok_or_else(|| SpecError::new("hydrodynamics", "M_RB + M_A is singular"))?;
@@ -421,6 +450,8 @@ impl VehicleModel {
             m_rb,
             m_a,
             m_inv,
+            hydrodynamics,
+            geometry,
             spec,
         })
     }

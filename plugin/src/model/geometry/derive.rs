@@ -1,0 +1,393 @@
+//! Prestero's (2001, ch. 4) coefficients from hull and fin geometry: Blevins' axial added mass,
+//! strip-theory crossflow added mass with the fin section, crossflow drag integrals, Hoerner's
+//! body lift, the Munk moment, Hoerner's fin lift, and the added-mass cross terms (eqs 4.22–4.26).
+
+use serde::{Deserialize, Serialize};
+
+use super::fins::CruciformFins;
+use super::hull::{HullShape, SLICES, integrate};
+use super::lamb::lamb_factors;
+use crate::model::PresteroCoefficients;
+
+/// How the axial drag coefficient is found.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub enum AxialDrag {
+    /// A given c_d on the frontal area.
+    Coefficient(f64),
+    /// Triantafyllou's form factor, c_d = c_sf π (A_p/A_f) [1 + 60 (d/l)³ + 0.0025 (l/d)] with
+    /// c_sf = 3.397·10⁻³ (Prestero eq 4.6).
+    FormFactor,
+}
+
+/// A vehicle described by its geometry.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GeometrySpec {
+    /// The hull.
+    pub hull: HullShape,
+    /// Distance of the body origin aft of the nose tip [m]; by default the centre of volume.
+    #[serde(default)]
+    pub origin_from_nose: Option<f64>,
+    /// The tail fins, if any.
+    #[serde(default)]
+    pub fins: Option<CruciformFins>,
+    /// Water density the dimensional coefficients are computed for [kg/m³].
+    pub water_density: f64,
+    /// Axial drag.
+    pub axial_drag: AxialDrag,
+    /// Hull crossflow drag coefficient c_dc [-] (Hoerner: 1.1 for a cylinder).
+    #[serde(default = "default_cdc")]
+    pub crossflow_drag: f64,
+}
+
+fn default_cdc() -> f64 {
+    1.1
+}
+
+/// What the geometry gives, beside the coefficient table.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct GeometryFigures {
+    /// Length l [m].
+    pub length: f64,
+    /// Maximum diameter d [m].
+    pub diameter: f64,
+    /// Displaced volume ∇ [m³].
+    pub volume: f64,
+    /// Centre of volume aft of the nose [m].
+    pub centre_of_volume_from_nose: f64,
+    /// Body origin aft of the nose [m].
+    pub origin_from_nose: f64,
+    /// Frontal area A_f = π d²/4 [m²].
+    pub frontal_area: f64,
+    /// Planform area A_p = ∫ 2R dx [m²].
+    pub planform_area: f64,
+    /// Axial drag coefficient used [-].
+    pub axial_drag_coefficient: f64,
+    /// Blevins α [-].
+    pub blevins_alpha: f64,
+    /// Hoerner body-lift coefficient c_ydβ [1/rad].
+    pub body_lift_coefficient: f64,
+    /// Fin effective aspect ratio ARe [-] (0 without fins).
+    pub fin_aspect_ratio: f64,
+    /// Fin lift slope C_Lα [1/rad] (0 without fins).
+    pub fin_lift_slope: f64,
+    /// Fin tip radius a_fin = R(x_fin) + b_fin [m] (0 without fins).
+    pub fin_tip_radius: f64,
+}
+
+/// The coefficient table and the figures behind it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DerivedCoefficients {
+    /// Prestero's coefficient table.
+    pub coefficients: PresteroCoefficients,
+    /// Geometry figures.
+    pub figures: GeometryFigures,
+}
+
+/// Lamb's exact transverse added mass m22 [kg] and rotational added inertia m55 [kg·m²] of a
+/// sphere or prolate spheroid about its centre, `None` for other hulls.
+pub fn exact_transverse_added_mass(hull: &HullShape, rho: f64) -> Option<(f64, f64)> {
+    let (a, b) = match *hull {
+        HullShape::Sphere { diameter } => (0.5 * diameter, 0.5 * diameter),
+        HullShape::ProlateSpheroid { length, diameter } => (0.5 * length, 0.5 * diameter),
+        _ => return None,
+    };
+    let (_, k2, kp) = lamb_factors(b / a);
+    let m = 4.0 / 3.0 * std::f64::consts::PI * rho * a * b * b;
+    Some((k2 * m, kp * m * (a * a + b * b) / 5.0))
+}
+
+/// Strip-theory transverse added mass m22 = ∫πρR² dx [kg] and m55 = ∫x²πρR² dx [kg·m²] of a
+/// bare hull about the point `origin_from_nose` [m] aft of its nose (Prestero eqs 4.18–4.20).
+pub fn strip_transverse_added_mass(
+    hull: &HullShape,
+    rho: f64,
+    origin_from_nose: f64,
+) -> (f64, f64) {
+    let pi = std::f64::consts::PI;
+    let m22 = hull.integrate(SLICES, |_, r| pi * rho * r * r);
+    let m55 = hull.integrate(SLICES, |x, r| {
+        (origin_from_nose - x).powi(2) * pi * rho * r * r
+    });
+    (m22, m55)
+}
+
+/// Hull integrals in body coordinates (x forward from the origin).
+struct Body<'a> {
+    hull: &'a HullShape,
+    origin: f64,
+}
+
+impl Body<'_> {
+    fn radius(&self, x_body: f64) -> f64 {
+        self.hull.radius(self.origin - x_body)
+    }
+    fn nose(&self) -> f64 {
+        self.origin
+    }
+    fn tail(&self) -> f64 {
+        self.origin - self.hull.length()
+    }
+    /// ∫ f(x, R) dx over body x in [a, b].
+    fn integral(&self, a: f64, b: f64, f: impl Fn(f64, f64) -> f64) -> f64 {
+        integrate(a, b, SLICES, |x| f(x, self.radius(x)))
+    }
+}
+
+/// Prestero's coefficients of a hull with optional cruciform fins (propeller terms excluded).
+pub fn derive(g: &GeometrySpec) -> DerivedCoefficients {
+    let pi = std::f64::consts::PI;
+    let rho = g.water_density;
+    let (l, d) = (g.hull.length(), g.hull.max_diameter());
+    let cov = g.hull.centre_of_volume();
+    let body = Body {
+        hull: &g.hull,
+        origin: g.origin_from_nose.unwrap_or(cov),
+    };
+    let (x_tail, x_nose) = (body.tail(), body.nose());
+    let a_f = 0.25 * pi * d * d;
+    let a_p = body.integral(x_tail, x_nose, |_, r| 2.0 * r);
+    let cd = match g.axial_drag {
+        AxialDrag::Coefficient(c) => c,
+        // Prestero eq 4.6 (Triantafyllou), with his A_p = l·d in the form factor
+        AxialDrag::FormFactor => {
+            3.397e-3 * pi * (l * d) / a_f * (1.0 + 60.0 * (d / l).powi(3) + 0.0025 * (l / d))
+        }
+    };
+    // fin section limits (aft, fwd) and fin strip properties
+    let fins = g.fins.as_ref();
+    let (x_f, x_f2) = fins.map_or((x_tail, x_tail), |f| (f.x_range[0], f.x_range[1]));
+    let x_fin = fins.map_or(0.0, |f| f.x_post);
+    let a_fin = fins.map_or(0.0, |f| body.radius(x_fin) + f.span);
+    let hull_strip = |_: f64, r: f64| pi * rho * r * r;
+    // Blevins (1979) crossflow added mass of a circle with two fins, Prestero eq 4.19
+    let fin_strip =
+        |_: f64, r: f64| pi * rho * (a_fin * a_fin - r * r + r.powi(4) / (a_fin * a_fin));
+    // ∫ xᵏ m_a(x) dx, k = 0, 1, 2: hull strips with the finned section's added mass over the fins
+    let hull_moment =
+        |k: i32, a: f64, b: f64| body.integral(a, b, |x, r| x.powi(k) * hull_strip(x, r));
+    let fin_excess = |k: i32| match fins {
+        Some(_) => body.integral(x_f, x_f2, |x, r| {
+            x.powi(k) * (fin_strip(x, r) - hull_strip(x, r))
+        }),
+        None => 0.0,
+    };
+    // the bare hull: Lamb's exact factors for a sphere or spheroid about its centre, strip
+    // theory (Prestero eqs 4.18–4.20) for a slender hull
+    let bare: [f64; 3] = match exact_transverse_added_mass(&g.hull, rho) {
+        Some((m22, m55)) if (body.origin - 0.5 * l).abs() < 1e-9 * l => [m22, 0.0, m55],
+        _ => [0, 1, 2].map(|k| hull_moment(k, x_tail, x_nose)),
+    };
+    let strip = |k: usize| bare[k] + fin_excess(k as i32);
+    // Prestero eqs 4.16–4.17: Blevins' α of the equivalent ellipsoid (= Lamb's k1); 4.18–4.20
+    let alpha = lamb_factors(d / l).0;
+    let xud = -(4.0 * alpha * pi * rho / 3.0) * (0.5 * l) * (0.5 * d).powi(2);
+    let yvd = -strip(0);
+    let mwd = strip(1);
+    let mqd = -strip(2);
+    let (zwd, nvd, yrd, zqd, nrd) = (yvd, -mwd, -mwd, mwd, mqd);
+    // Prestero eq 4.21: roll added mass of the fin section
+    let kpd = -integrate(x_f, x_f2, SLICES, |_| 2.0 / pi * rho * a_fin.powi(4));
+    // crossflow drag, Prestero eq 4.8 (with the moment arms written out, see the module docs)
+    let hull_cd = 0.5 * rho * g.crossflow_drag;
+    let fin_cd = fins.map_or(0.0, |f| 2.0 * 0.5 * rho * f.area * f.crossflow_drag); // two fins face each crossflow
+    let yvv = -hull_cd * body.integral(x_tail, x_nose, |_, r| 2.0 * r) - fin_cd;
+    let mww = hull_cd * body.integral(x_tail, x_nose, |x, r| 2.0 * x * r) + fin_cd * x_fin;
+    let yrr = -hull_cd * body.integral(x_tail, x_nose, |x, r| 2.0 * x * x.abs() * r)
+        - fin_cd * x_fin * x_fin.abs();
+    let mqq = -hull_cd * body.integral(x_tail, x_nose, |x, r| 2.0 * x.abs().powi(3) * r)
+        - fin_cd * x_fin.abs().powi(3);
+    // rolling resistance, Prestero eq 4.10–4.11: the fins' crossflow drag at their mean radius
+    let r_mean = fins.map_or(0.0, |f| body.radius(x_fin) + 0.5 * f.span);
+    let kpp = -fin_cd * r_mean.powi(3);
+    // axial drag, Prestero eq 4.5
+    let xuu = -0.5 * rho * cd * a_f;
+    // body lift (Hoerner), Prestero eqs 4.27–4.36: c_y^β = 0.003 /deg for 6.7 < l/d < 10
+    let c_ydb = 0.003 * 180.0 / pi * (l / d);
+    let body_lift = -0.5 * rho * d * d * c_ydb;
+    // centre of pressure 0.65 l aft of the nose (Prestero eq 4.33)
+    let x_cp = x_nose - 0.65 * l;
+    // fin lift, Prestero eqs 4.37–4.45 with the ½ of ½ρU²: L = ½ ρ C_Lα S_fin per u² per rad
+    let (are, cla) = fins.map_or((0.0, 0.0), |f| (f.effective_aspect_ratio(), f.lift_slope()));
+    let lift = fins.map_or(0.0, |f| 0.5 * rho * cla * f.area);
+    let coefficients = PresteroCoefficients {
+        Xuu: xuu,
+        Xud: xud,
+        // cross terms, Prestero eqs 4.22–4.26
+        Xwq: zwd,
+        Xqq: zqd,
+        Xvr: -yvd,
+        Xrr: -yrd,
+        Yvv: yvv,
+        Yrr: yrr,
+        Yuv: body_lift - lift,
+        Yvd: yvd,
+        Yrd: yrd,
+        Yur: xud - lift * x_fin,
+        Ywp: -zwd,
+        Ypq: -zqd,
+        Yuudr: lift,
+        Zww: yvv,
+        Zqq: -yrr,
+        Zuw: body_lift - lift,
+        Zwd: zwd,
+        Zqd: zqd,
+        Zuq: -xud + lift * x_fin,
+        Zvp: yvd,
+        Zrp: yrd,
+        Zuuds: -lift,
+        Kpp: kpp,
+        Kpd: kpd,
+        Mww: mww,
+        Mqq: mqq,
+        Muw: -(zwd - xud) - body_lift * x_cp + lift * x_fin,
+        Mwd: mwd,
+        Mqd: mqd,
+        Muq: -zqd - lift * x_fin * x_fin,
+        Mvp: -yrd,
+        Mrp: kpd - nrd,
+        Muuds: lift * x_fin,
+        Nvv: -mww,
+        Nrr: mqq,
+        Nuv: -(xud - yvd) + body_lift * x_cp - lift * x_fin,
+        Nvd: nvd,
+        Nrd: nrd,
+        Nur: yrd - lift * x_fin * x_fin,
+        Nwp: zqd,
+        Npq: -(kpd - mqd),
+        Nuudr: lift * x_fin,
+    };
+    DerivedCoefficients {
+        coefficients,
+        figures: GeometryFigures {
+            length: l,
+            diameter: d,
+            volume: g.hull.volume(),
+            centre_of_volume_from_nose: cov,
+            origin_from_nose: body.origin,
+            frontal_area: a_f,
+            planform_area: a_p,
+            axial_drag_coefficient: cd,
+            blevins_alpha: alpha,
+            body_lift_coefficient: c_ydb,
+            fin_aspect_ratio: are,
+            fin_lift_slope: cla,
+            fin_tip_radius: a_fin,
+        },
+    }
+}
+
+impl GeometrySpec {
+    /// Checks the dimensions: finite, positive, fins inside the hull.
+    pub fn validate(&self) -> Result<(), crate::model::SpecError> {
+        let bad = |field: &str, message: String| {
+            Err(crate::model::SpecError {
+                field: format!("hydrodynamics.Geometry.{field}"),
+                message,
+            })
+        };
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                bad(field, format!("{v}: must be a positive number"))
+            }
+        };
+        positive("water_density", self.water_density)?;
+        positive("crossflow_drag", self.crossflow_drag)?;
+        match self.hull {
+            HullShape::Myring {
+                a,
+                b,
+                c,
+                n,
+                d,
+                a_offset,
+                c_offset,
+                theta,
+            } => {
+                for (f, v) in [("hull.a", a), ("hull.c", c), ("hull.n", n), ("hull.d", d)] {
+                    positive(f, v)?;
+                }
+                for (f, v, max) in [
+                    ("hull.b", b, f64::INFINITY),
+                    ("hull.a_offset", a_offset, a),
+                    ("hull.c_offset", c_offset, c),
+                    ("hull.theta", theta, 1.5),
+                ] {
+                    if !(v.is_finite() && v >= 0.0 && v < max) {
+                        return bad(f, format!("{v}: must be ≥ 0 and below {max}"));
+                    }
+                }
+            }
+            HullShape::Cylinder {
+                length, diameter, ..
+            } => {
+                positive("hull.length", length)?;
+                positive("hull.diameter", diameter)?;
+            }
+            HullShape::Sphere { diameter } => positive("hull.diameter", diameter)?,
+            HullShape::ProlateSpheroid { length, diameter } => {
+                positive("hull.length", length)?;
+                positive("hull.diameter", diameter)?;
+                if diameter > length {
+                    return bad(
+                        "hull.diameter",
+                        format!(
+                            "{diameter} m is longer than the length {length} m: that is an oblate spheroid"
+                        ),
+                    );
+                }
+            }
+        }
+        if let AxialDrag::Coefficient(c) = self.axial_drag {
+            positive("axial_drag", c)?;
+        }
+        if let Some(origin) = self.origin_from_nose
+            && !(origin.is_finite() && (0.0..=self.hull.length()).contains(&origin))
+        {
+            return bad(
+                "origin_from_nose",
+                format!(
+                    "{origin} m: the origin must lie on the hull (0 to {} m)",
+                    self.hull.length()
+                ),
+            );
+        }
+        if let Some(f) = &self.fins {
+            for (field, v) in [
+                ("fins.area", f.area),
+                ("fins.span", f.span),
+                ("fins.mean_chord", f.mean_chord),
+                ("fins.lift_efficiency", f.lift_efficiency),
+                ("fins.crossflow_drag", f.crossflow_drag),
+                ("fins.stall_angle", f.stall_angle),
+            ] {
+                positive(field, v)?;
+            }
+            let origin = self
+                .origin_from_nose
+                .unwrap_or_else(|| self.hull.centre_of_volume());
+            let (tail, nose) = (origin - self.hull.length(), origin);
+            let [aft, fwd] = f.x_range;
+            if !(tail <= aft && aft < fwd && fwd <= nose) {
+                return bad(
+                    "fins.x_range",
+                    format!(
+                        "[{aft}, {fwd}] m must be increasing and lie on the hull ({tail:.4} to {nose:.4} m in body x)"
+                    ),
+                );
+            }
+            if !(tail..=nose).contains(&f.x_post) {
+                return bad(
+                    "fins.x_post",
+                    format!(
+                        "{} m lies off the hull ({tail:.4} to {nose:.4} m in body x)",
+                        f.x_post
+                    ),
+                );
+            }
+        }
+        Ok(())
+    }
+}

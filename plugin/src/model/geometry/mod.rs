@@ -1,0 +1,22 @@
+//! Vehicles from geometry: hull shapes, fins, and Prestero's (2001, ch. 4) formulas that turn
+//! them into a coefficient table.
+//!
+//! Where the formulas as Prestero printed them do not give his tabulated values (see
+//! `../shared/reference/remus100_geometry.md`), the code follows the physics and says so:
+//!
+//! - crossflow drag moments use the moment arms of strip theory: `M_w|w| = ½ρc_dc∫2xR dx +
+//!   2x_fin(½ρS c_df)` (a fin aft resists heave with a nose-down moment), `M_q|q| = N_r|r| =
+//!   −½ρc_dc∫2|x|³R dx − 2|x_fin|³(½ρS c_df)`; Prestero's −9.40 is not reproduced (≈ −8.4 here);
+//! - fin lift is `½ρ C_Lα S_fin` per u² per rad (10.7 kg/m for REMUS, against his 9.64);
+//! - the sideslip lift `Y_uv = Z_uw` includes the fins' share (−22.5 − 10.7), where his tables
+//!   list the body lift alone (−28.6, itself not −½ρd²c_ydβ = −22.5).
+
+pub mod derive;
+pub mod fins;
+pub mod hull;
+pub mod lamb;
+
+pub use derive::{AxialDrag, DerivedCoefficients, GeometryFigures, GeometrySpec, derive};
+pub use fins::CruciformFins;
+pub use hull::{EndShape, HullShape};
+pub use lamb::lamb_factors;

@@ -1,0 +1,143 @@
+//! Coefficients from geometry: REMUS from Prestero's geometry against his Tables 4.2/4.3 and
+//! Table 2.x figures, a sphere's exact added mass, and strip theory against Lamb's spheroids.
+
+use std::path::Path;
+
+use bevy_hydrodynamics::files::load_vehicle;
+use bevy_hydrodynamics::model::geometry::derive::{
+    exact_transverse_added_mass, strip_transverse_added_mass,
+};
+use bevy_hydrodynamics::model::geometry::{
+    AxialDrag, GeometrySpec, HullShape, derive, lamb_factors,
+};
+use bevy_hydrodynamics::model::{Hydrodynamics, VehicleModel};
+
+fn remus_geometry() -> VehicleModel {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/vehicles/remus100_geometry.ron");
+    load_vehicle(&path, &[]).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn within(name: &str, ours: f64, prestero: f64, tolerance: f64) {
+    let rel = (ours - prestero).abs() / prestero.abs();
+    println!(
+        "{name:8} ours {ours:>10.4}  Prestero {prestero:>10.4}  {:+.2} %",
+        100.0 * (ours - prestero) / prestero.abs()
+    );
+    assert!(
+        rel <= tolerance,
+        "{name}: {ours} against Prestero's {prestero} ({:.2} %)",
+        100.0 * rel
+    );
+}
+
+/// The values ../shared/reference/remus100_geometry.md says a faithful implementation of
+/// Prestero's formulas reproduces, within 3 %.
+#[test]
+fn remus_from_geometry_reproduces_prestero() {
+    let v = remus_geometry();
+    let Hydrodynamics::Coefficients(c) = &v.hydrodynamics else {
+        panic!("a geometry vehicle resolves to coefficients")
+    };
+    let g = v.geometry.as_ref().expect("figures");
+    within("Xud", c.Xud, -0.930, 0.03);
+    within("Yvd", c.Yvd, -35.5, 0.03);
+    within("Zwd", c.Zwd, -35.5, 0.03);
+    within("Mwd", c.Mwd, -1.93, 0.03);
+    within("Mqd", c.Mqd, -4.88, 0.03);
+    within("Yvv", c.Yvv, -131.0, 0.03);
+    within("C_La", g.fin_lift_slope, 3.12, 0.03);
+    within("ARe", g.fin_aspect_ratio, 2.21, 0.03);
+    within("volume", g.volume, 0.0315, 0.03);
+    within("A_p", g.planform_area, 0.226, 0.03);
+    within("c_ydb", g.body_lift_coefficient, 1.20, 0.03);
+    within("alpha", g.blevins_alpha, 0.0359, 0.03);
+    // Triantafyllou's c_d ≈ 0.114 (the reference page), not the 0.27 the thesis text names
+    within("c_d", g.axial_drag_coefficient, 0.114, 0.03);
+    // the symmetry relations Prestero uses (eqs 4.18–4.26)
+    assert_eq!(c.Nvd, -c.Mwd);
+    assert_eq!(c.Yrd, c.Nvd);
+    assert_eq!(c.Zqd, c.Mwd);
+    assert_eq!(c.Nrd, c.Mqd);
+    assert_eq!(c.Xwq, c.Zwd);
+    assert_eq!(c.Muuds, c.Nuudr);
+    // Munk moment, Prestero eq 4.24: M_uwa = −(Z_ẇ − X_u̇) ≈ 34.6 of his 24.0 total
+    let munk = -(c.Zwd - c.Xud);
+    within("M_uwa", munk, 34.6, 0.03);
+}
+
+#[test]
+fn a_sphere_has_half_its_displaced_mass_as_added_mass_and_nothing_else() {
+    let g = GeometrySpec {
+        hull: HullShape::Sphere { diameter: 0.4 },
+        origin_from_nose: None,
+        fins: None,
+        water_density: 1025.0,
+        axial_drag: AxialDrag::Coefficient(0.47),
+        crossflow_drag: 1.1,
+    };
+    let d = derive(&g);
+    let m_a = d.coefficients.added_mass();
+    let half_rho_v = 0.5 * 1025.0 * 4.0 / 3.0 * std::f64::consts::PI * 0.2f64.powi(3);
+    for i in 0..6 {
+        for j in 0..6 {
+            let expected = if i == j && i < 3 { half_rho_v } else { 0.0 };
+            assert!(
+                (m_a[(i, j)] - expected).abs() < 1e-6 * half_rho_v,
+                "M_A[{i}][{j}] = {} (expected {expected})",
+                m_a[(i, j)]
+            );
+        }
+    }
+    assert!(
+        (d.figures.volume - 2.0 * half_rho_v / 1025.0).abs() < 1e-6 * d.figures.volume,
+        "Simpson volume of the sphere"
+    );
+}
+
+/// Strip theory (πρR² per slice, Prestero eqs 4.18–4.20) against Lamb's exact k2 and k′ for
+/// prolate spheroids with b/a from 0.1 to 0.5. For an ellipsoid strip theory gives exactly
+/// k2 = 1 and k′ = a²/(a² + b²) (it ignores the end flow), so the error is known in closed form:
+/// 4 % in k2 and 12 % in k′ at b/a = 0.1, rising to 42 % and 234 % at 0.5. Blevins' axial factor
+/// is Lamb's k1 exactly.
+#[test]
+fn strip_theory_against_lamb_for_prolate_spheroids() {
+    let rho = 1000.0;
+    println!(" b/a    k2 Lamb  k2 strip  err %    k' Lamb  k' strip  err %");
+    for ratio in [0.1, 0.15, 0.2, 0.3, 0.4, 0.5] {
+        let (a, b) = (1.0, ratio);
+        let hull = HullShape::ProlateSpheroid {
+            length: 2.0 * a,
+            diameter: 2.0 * b,
+        };
+        let m = 4.0 / 3.0 * std::f64::consts::PI * rho * a * b * b;
+        let i_y = m * (a * a + b * b) / 5.0;
+        let (m22, m55) = strip_transverse_added_mass(&hull, rho, a);
+        let (k2_strip, kp_strip) = (m22 / m, m55 / i_y);
+        let (_, k2, kp) = lamb_factors(ratio);
+        let (e2, ep) = (k2_strip / k2 - 1.0, kp_strip / kp - 1.0);
+        println!(
+            " {ratio:.2}   {k2:.4}   {k2_strip:.4}   {:5.1}    {kp:.4}   {kp_strip:.4}   {:5.1}",
+            100.0 * e2,
+            100.0 * ep
+        );
+        // the numerical strip integrals equal their closed forms
+        assert!((k2_strip - 1.0).abs() < 1e-5, "strip k2 = {k2_strip}");
+        assert!(
+            (kp_strip - a * a / (a * a + b * b)).abs() < 1e-5,
+            "strip k' = {kp_strip}"
+        );
+        // and the error against Lamb is the known, bounded over-estimate
+        assert!(
+            e2 > 0.0 && e2 <= 1.0 / k2 - 1.0 + 1e-5 && e2 < 0.45,
+            "k2 error {e2} at b/a = {ratio}"
+        );
+        assert!(ep > 0.0, "strip theory over-estimates k′ at b/a = {ratio}");
+        if ratio <= 0.1 {
+            assert!(e2 < 0.05 && ep < 0.16, "slender limit: k2 {e2}, k' {ep}");
+        }
+        // the derivation uses Lamb's exact values for a spheroid about its centre
+        let (x22, x55) = exact_transverse_added_mass(&hull, rho).expect("spheroid");
+        assert!((x22 - k2 * m).abs() < 1e-9 * m && (x55 - kp * i_y).abs() < 1e-9 * i_y);
+    }
+}
