@@ -51,5 +51,5 @@ fn remus_model_acceleration(bencher: Bencher) {
         environment: &env,
         tau_external: Vector6::zeros(),
     };
-    bencher.bench_local(|| black_box(dynamics.step_acceleration(black_box(&state), 0.01)));
+    bencher.bench_local(|| black_box(dynamics.step_acceleration(black_box(&state), 0.01, 4)));
 }

@@ -19,6 +19,22 @@ pub struct BodyState {
     pub nu: Vector6<f64>,
 }
 
+impl BodyState {
+    /// The pose `lead` [s] ahead at the present velocity, with the same ν.
+    pub fn advanced(&self, lead: f64) -> Self {
+        if lead == 0.0 {
+            return *self;
+        }
+        let omega = self.attitude.transform_vector(&ang(&self.nu));
+        let velocity = self.attitude.transform_vector(&lin(&self.nu));
+        Self {
+            attitude: UnitQuaternion::from_scaled_axis(lead * omega) * self.attitude,
+            depth: self.depth + lead * velocity.z,
+            nu: self.nu,
+        }
+    }
+}
+
 /// The ocean current in body axes, ν_c = [Rᵀ v_c, 0] [m/s].
 pub fn current_body(attitude: &UnitQuaternion<f64>, env: &Environment) -> Vector6<f64> {
     stack(
@@ -58,12 +74,16 @@ impl Dynamics<'_> {
     /// `M_RB ν̇ + C_RB(ν) ν + M_A ν̇_r + [hydrodynamics](ν_r) + g(η) = τ`,
     ///
     /// with the current constant in the earth frame, so `ν̇_c = [−ω × v_c^b, 0]` and
-    /// `M ν̇ = Σ τ_effects + τ_external − C_RB(ν) ν + M_A ν̇_c`.
+    /// `M ν̇ = Σ τ_effects + τ_external − C_RB(ν) ν + M_A ν̇_c`. At the waterline M_A is
+    /// scaled by the submerged volume fraction f: `M = M_RB + f M_A`.
     pub fn acceleration(&self, state: &BodyState) -> Vector6<f64> {
         let (vehicle, env) = (self.vehicle, self.environment);
         let nu = &state.nu;
         let nu_c = current_body(&state.attitude, env);
         let nu_r = nu - nu_c;
+        let submersion = vehicle
+            .slices
+            .submersion(&state.attitude, state.depth, env.surface);
         let ctx = EffectContext {
             vehicle,
             attitude: &state.attitude,
@@ -72,6 +92,7 @@ impl Dynamics<'_> {
             nu_r: &nu_r,
             controls: self.controls,
             environment: env,
+            submersion: &submersion,
         };
         let tau: Vector6<f64> = self
             .effects
@@ -80,14 +101,48 @@ impl Dynamics<'_> {
             .sum::<Vector6<f64>>()
             + self.tau_external;
         let nu_c_dot = stack(&(-ang(nu).cross(&lin(&nu_c))), &Vector3::zeros());
-        vehicle.m_inv * (tau - c_rb(&vehicle.m_rb, nu) * nu + vehicle.m_a * nu_c_dot)
+        // added mass scales with the wetted fraction f (module docs of `waterline`); with M
+        // depending on the pose, Lagrange's equations add −ḟ M_A ν_r + ½ (ν_rᵀ M_A ν_r) ∇f, so that
+        // the changing added mass neither makes nor destroys energy
+        let f = submersion.fraction;
+        let mut rhs = tau - c_rb(&vehicle.m_rb, nu) * nu + f * (vehicle.m_a * nu_c_dot);
+        if f > 0.0 && f < 1.0 {
+            let grad = vehicle
+                .slices
+                .fraction_gradient(&state.attitude, state.depth, env.surface);
+            let m_a_nu = vehicle.m_a * nu_r;
+            rhs += -grad.dot(nu) * m_a_nu + 0.5 * nu_r.dot(&m_a_nu) * grad;
+        }
+        if f == 1.0 {
+            vehicle.m_inv * rhs
+        } else {
+            let m = vehicle.m_rb + f * vehicle.m_a;
+            m.lu().solve(&rhs).unwrap_or_else(|| vehicle.m_inv * rhs)
+        }
     }
 
-    /// The acceleration to hold over one step of `dt` [s]: the explicit midpoint rule on the
-    /// velocity equation with the pose held for the step, `ν̇(ν + ½ dt ν̇(ν))`. Second order in
-    /// dt for velocity-dependent forces (plain Euler is first order: 2·10⁻⁴ relative error in
-    /// the tanh surge test at dt = 0.01 s; this is limited by Rapier's f32, 2·10⁻⁶).
-    pub fn step_acceleration(&self, state: &BodyState, dt: f64) -> StepAcceleration {
+    /// The acceleration to hold over one step of `dt` [s] that a rigid-body engine splits into
+    /// `substeps` equal velocity increments, integrating the pose after each (Rapier's TGS
+    /// substeps; 1 is symplectic Euler).
+    ///
+    /// - Velocity-dependent forces: the explicit midpoint rule, `ν̇(ν + ½ dt ν̇(ν))`, second
+    ///   order in dt (plain Euler gives 2·10⁻⁴ relative error in the tanh surge test at
+    ///   dt = 0.01 s; this is limited by Rapier's f32, 2·10⁻⁶).
+    /// - Pose-dependent forces (restoring, the waterline): evaluated at the pose a lead
+    ///   β·dt ahead, β = (n − 1)/(2n) for n substeps. A force held over n substeps moves the
+    ///   body by (n + 1)/(2n)·dt²·a instead of symplectic Euler's dt²·a, and for a spring that
+    ///   makes each step expand phase space by 1 + ((n + 1)/(2n) − 1 + β) dt² ω²: β cancels
+    ///   it, so restoring oscillations neither grow nor decay (with β = 0 and n = 4 a
+    ///   floating sphere's heave grew by e^0.375 per second of ω² dt).
+    pub fn step_acceleration(
+        &self,
+        state: &BodyState,
+        dt: f64,
+        substeps: usize,
+    ) -> StepAcceleration {
+        let n = substeps.max(1) as f64;
+        let lead = dt * (n - 1.0) / (2.0 * n);
+        let state = &state.advanced(lead);
         let a1 = self.acceleration(state);
         let mid = BodyState {
             nu: state.nu + 0.5 * dt * a1,

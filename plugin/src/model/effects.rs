@@ -10,6 +10,7 @@ use super::damping::damping_force;
 use super::environment::Environment;
 use super::restoring::restoring_force;
 use super::vehicle::{ControlInputs, Hydrodynamics, PhysicalHydrodynamics, VehicleModel};
+use super::waterline::Submersion;
 
 /// What an effect may look at when it computes its force.
 #[derive(Clone, Copy, Debug)]
@@ -28,6 +29,8 @@ pub struct EffectContext<'a> {
     pub controls: &'a ControlInputs,
     /// The water.
     pub environment: &'a Environment,
+    /// How much of the hull is under the surface, and the centroid of that part.
+    pub submersion: &'a Submersion,
 }
 
 /// One physical effect's contribution to τ.
@@ -38,7 +41,9 @@ pub trait Effect: Send + Sync + 'static {
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64>;
 }
 
-/// Weight and buoyancy, `−g(η)`.
+/// Weight and buoyancy, `−g(η)`; at the waterline the buoyancy is the file's B times the
+/// submerged volume fraction, acting at the file's r_B moved by the shift of the submerged
+/// volume's centroid.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Restoring;
 
@@ -49,7 +54,15 @@ impl Effect for Restoring {
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         let v = ctx.vehicle;
         let weight = v.mass() * ctx.environment.gravity;
-        restoring_force(ctx.attitude, weight, v.spec.buoyancy.force, &v.r_g, &v.r_b)
+        let sub = ctx.submersion;
+        let r_b = v.r_b + (sub.centroid - v.slices.centroid);
+        restoring_force(
+            ctx.attitude,
+            weight,
+            sub.fraction * v.spec.buoyancy.force,
+            &v.r_g,
+            &r_b,
+        )
     }
 }
 
@@ -64,7 +77,9 @@ impl Effect for CoefficientModel {
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         match &ctx.vehicle.hydrodynamics {
-            Hydrodynamics::Coefficients(c) => PresteroCoefficients::tau(c, ctx.nu_r, ctx.controls),
+            Hydrodynamics::Coefficients(c) => {
+                ctx.submersion.fraction * PresteroCoefficients::tau(c, ctx.nu_r, ctx.controls)
+            }
             _ => Vector6::zeros(),
         }
     }
@@ -80,7 +95,9 @@ impl Effect for AddedMassCoriolis {
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         match &ctx.vehicle.hydrodynamics {
-            Hydrodynamics::Physical(_) => -c_a(&ctx.vehicle.m_a, ctx.nu_r) * ctx.nu_r,
+            Hydrodynamics::Physical(_) => {
+                -ctx.submersion.fraction * c_a(&ctx.vehicle.m_a, ctx.nu_r) * ctx.nu_r
+            }
             _ => Vector6::zeros(),
         }
     }
@@ -100,7 +117,9 @@ impl Effect for Damping {
                 linear_damping,
                 quadratic_damping,
                 ..
-            }) => damping_force(linear_damping, quadratic_damping, ctx.nu_r),
+            }) => {
+                ctx.submersion.fraction * damping_force(linear_damping, quadratic_damping, ctx.nu_r)
+            }
             _ => Vector6::zeros(),
         }
     }

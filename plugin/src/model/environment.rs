@@ -13,6 +13,9 @@ pub struct Environment {
     pub gravity: f64,
     /// Current velocity in earth axes (north, east, down) [m/s].
     pub current: [f64; 3],
+    /// Earth z (depth) of the flat free surface [m]: 0 is the surface; a vehicle deeper than
+    /// its own extent below it is fully submerged.
+    pub surface: f64,
 }
 
 impl Default for Environment {
@@ -21,6 +24,7 @@ impl Default for Environment {
             density: 1030.0,
             gravity: 9.81,
             current: [0.0; 3],
+            surface: 0.0,
         }
     }
 }
@@ -49,6 +53,12 @@ impl Environment {
             return bad(
                 "environment.gravity",
                 format!("{} m/s²: must be finite and non-negative", self.gravity),
+            );
+        }
+        if !self.surface.is_finite() {
+            return bad(
+                "environment.surface",
+                format!("{} m is not a finite number", self.surface),
             );
         }
         if let Some(i) = self.current.iter().position(|c| !c.is_finite()) {

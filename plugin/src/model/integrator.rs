@@ -86,7 +86,7 @@ pub fn step(
         environment: env,
         tau_external: Vector6::zeros(),
     };
-    let step = dynamics.step_acceleration(&body, dt);
+    let step = dynamics.step_acceleration(&body, dt, substeps);
     let (a, alpha) = step_com_acceleration(&state.attitude, &vehicle.r_g, &step, dt);
     let h = dt / substeps.max(1) as f64;
     for _ in 0..substeps.max(1) {

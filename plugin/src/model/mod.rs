@@ -28,6 +28,7 @@ pub mod kinematics;
 pub mod math;
 pub mod restoring;
 pub mod vehicle;
+pub mod waterline;
 
 pub use coefficients::PresteroCoefficients;
 pub use dynamics::{BodyState, Dynamics, StepAcceleration};

@@ -5,8 +5,9 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::coefficients::PresteroCoefficients;
-use super::geometry::{GeometryFigures, GeometrySpec, derive};
+use super::geometry::{EndShape, GeometryFigures, GeometrySpec, HullShape, derive};
 use super::math::{from_blocks, smtrx};
+use super::waterline::{HullSlices, WATERLINE_SLICES};
 
 /// Rigid-body mass properties, about the body origin (for REMUS the centre of buoyancy).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
@@ -94,14 +95,36 @@ impl Default for ControlLimits {
     }
 }
 
-/// Overall hull dimensions, used for the collision shape (a capsule) and by the demo.
+/// Overall hull dimensions: the collision shape (a capsule) and, for a vehicle not described
+/// by its geometry, the shape whose submerged part gives the buoyancy at the waterline (a
+/// cylinder with hemispherical ends).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct HullSpec {
-    /// Overall length [m].
+    /// Overall length [m] (at least the diameter).
     pub length: f64,
     /// Maximum diameter [m].
     pub diameter: f64,
+    /// Distance of the body origin aft of the nose [m]; by default half the length.
+    #[serde(default)]
+    pub origin_from_nose: Option<f64>,
+}
+
+impl HullSpec {
+    /// The capsule this describes, as a hull shape.
+    pub fn capsule(&self) -> HullShape {
+        HullShape::Cylinder {
+            length: self.length,
+            diameter: self.diameter,
+            nose: EndShape::Hemisphere,
+            tail: EndShape::Hemisphere,
+        }
+    }
+
+    /// The body origin's distance aft of the nose [m].
+    pub fn origin(&self) -> f64 {
+        self.origin_from_nose.unwrap_or(0.5 * self.length)
+    }
 }
 
 /// A vehicle as its RON file describes it (written `Vehicle(...)`).
@@ -182,6 +205,8 @@ pub struct VehicleModel {
     pub hydrodynamics: Hydrodynamics,
     /// For a vehicle described by geometry: the figures its coefficients came from.
     pub geometry: Option<GeometryFigures>,
+    /// The hull cut into discs, for the buoyancy at the waterline.
+    pub slices: HullSlices,
     /// Centre of gravity r_G [m].
     pub r_g: Vector3<f64>,
     /// Centre of buoyancy r_B [m].
@@ -439,6 +464,12 @@ impl VehicleModel {
         let inertia = inertia_origin(rb);
         let m_rb = rigid_body_mass_matrix(rb.mass, &r_g, &inertia);
         let (hydrodynamics, geometry) = spec.hydrodynamics.resolve()?;
+        let slices = match (&spec.hydrodynamics, &geometry) {
+            (Hydrodynamics::Geometry(g), Some(fig)) => {
+                HullSlices::new(&g.hull, fig.origin_from_nose, WATERLINE_SLICES)
+            }
+            _ => HullSlices::new(&spec.hull.capsule(), spec.hull.origin(), WATERLINE_SLICES),
+        };
         let m_a = hydrodynamics.added_mass();
         let m_inv = (m_rb + m_a)
             .try_inverse()
@@ -452,6 +483,7 @@ impl VehicleModel {
             m_inv,
             hydrodynamics,
             geometry,
+            slices,
             spec,
         })
     }

@@ -99,9 +99,14 @@ pub fn solve(
     count: Res<HydroStepCount>,
     mode: Option<Res<TimestepMode>>,
     time: Res<Time>,
+    contexts: Query<&RapierContextSimulation>,
     mut bodies: Query<SolveQuery, Without<Diverged>>,
 ) {
     let dt = physics_dt(mode.as_deref(), &time);
+    let substeps = contexts
+        .iter()
+        .next()
+        .map_or(1, |c| c.integration_parameters.num_solver_iterations);
     let list: Vec<&dyn Effect> = effects.0.iter().map(|e| e.as_ref()).collect();
     for (entity, body, transform, controls, tau_ext, mut state, name) in &mut bodies {
         let model = &body.model;
@@ -118,7 +123,7 @@ pub fn solve(
             environment: &env,
             tau_external: tau_ext.0,
         };
-        let step = dynamics.step_acceleration(&input, dt);
+        let step = dynamics.step_acceleration(&input, dt, substeps);
         if let Some(reason) = divergence(&state.nu, &step.nu_dot, &settings) {
             let who = name
                 .map(|n| n.to_string())

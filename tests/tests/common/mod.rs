@@ -91,6 +91,7 @@ pub fn sphere(ratio: f64) -> VehicleModel {
         hull: HullSpec {
             length: 2.0 * radius,
             diameter: 2.0 * radius,
+            origin_from_nose: None,
         },
     })
     .expect("valid sphere")
@@ -145,6 +146,7 @@ pub fn coupled_spec() -> VehicleSpec {
         hull: HullSpec {
             length: 1.3,
             diameter: 0.2,
+            origin_from_nose: None,
         },
     }
 }
