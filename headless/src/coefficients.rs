@@ -1,6 +1,7 @@
 //! `hydro-headless coefficients`: the coefficient table a vehicle file gives, as text or as a
 //! coefficient-model vehicle file.
 
+use bevy_hydrodynamics::model::geometry::derive;
 use bevy_hydrodynamics::model::{Hydrodynamics, PresteroCoefficients, VehicleModel, VehicleSpec};
 use ron::extensions::Extensions;
 use ron::ser::PrettyConfig;
@@ -14,10 +15,12 @@ pub enum Format {
     Ron,
 }
 
-/// The resolved coefficient table of a vehicle, if it has one (a `Physical` vehicle has none).
-fn table(vehicle: &VehicleModel) -> Option<&PresteroCoefficients> {
-    match &vehicle.hydrodynamics {
-        Hydrodynamics::Coefficients(c) => Some(c),
+/// The coefficient table of a vehicle: its own, or for a geometry vehicle the one derived from
+/// its hull and fins; a `Physical` vehicle has none.
+fn table(vehicle: &VehicleModel) -> Option<PresteroCoefficients> {
+    match &vehicle.spec.hydrodynamics {
+        Hydrodynamics::Coefficients(c) => Some((**c).clone()),
+        Hydrodynamics::Geometry(g) => Some(derive(g).coefficients),
         _ => None,
     }
 }

@@ -8,7 +8,7 @@ use bevy_hydrodynamics::model::geometry::derive::{
     exact_transverse_added_mass, strip_transverse_added_mass,
 };
 use bevy_hydrodynamics::model::geometry::{
-    AxialDrag, GeometrySpec, HullShape, derive, lamb_factors,
+    AxialDrag, GeometryModel, GeometrySpec, HullShape, derive, lamb_factors,
 };
 use bevy_hydrodynamics::model::{Hydrodynamics, VehicleModel};
 
@@ -36,9 +36,10 @@ fn within(name: &str, ours: f64, prestero: f64, tolerance: f64) {
 #[test]
 fn remus_from_geometry_reproduces_prestero() {
     let v = remus_geometry();
-    let Hydrodynamics::Coefficients(c) = &v.hydrodynamics else {
-        panic!("a geometry vehicle resolves to coefficients")
+    let Hydrodynamics::Geometry(spec) = &v.spec.hydrodynamics else {
+        panic!("a geometry vehicle")
     };
+    let c = &derive(spec).coefficients;
     let g = v.geometry.as_ref().expect("figures");
     within("Xud", c.Xud, -0.930, 0.03);
     within("Yvd", c.Yvd, -35.5, 0.03);
@@ -75,6 +76,7 @@ fn a_sphere_has_half_its_displaced_mass_as_added_mass_and_nothing_else() {
         water_density: 1025.0,
         axial_drag: AxialDrag::Coefficient(0.47),
         crossflow_drag: 1.1,
+        model: GeometryModel::Surfaces,
     };
     let d = derive(&g);
     let m_a = d.coefficients.added_mass();

@@ -85,7 +85,8 @@ impl Effect for CoefficientModel {
     }
 }
 
-/// Added-mass Coriolis and Munk moment `−C_A(ν_r) ν_r`, for physical-model vehicles only.
+/// Added-mass Coriolis and Munk moment `−C_A(ν_r) ν_r`, for physical-model and geometry
+/// vehicles (a coefficient table holds it in its cross terms).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct AddedMassCoriolis;
 
@@ -95,7 +96,7 @@ impl Effect for AddedMassCoriolis {
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         match &ctx.vehicle.hydrodynamics {
-            Hydrodynamics::Physical(_) => {
+            Hydrodynamics::Physical(_) | Hydrodynamics::Surfaces(_) => {
                 -ctx.submersion.fraction * c_a(&ctx.vehicle.m_a, ctx.nu_r) * ctx.nu_r
             }
             _ => Vector6::zeros(),
@@ -103,7 +104,8 @@ impl Effect for AddedMassCoriolis {
     }
 }
 
-/// Linear and quadratic damping `−D(ν_r) ν_r`, for physical-model vehicles only.
+/// Linear and quadratic damping `−D(ν_r) ν_r` of physical-model vehicles, and the hull drag
+/// (axial and strip crossflow) of geometry vehicles at run time.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Damping;
 
@@ -120,6 +122,24 @@ impl Effect for Damping {
             }) => {
                 ctx.submersion.fraction * damping_force(linear_damping, quadratic_damping, ctx.nu_r)
             }
+            Hydrodynamics::Surfaces(s) => ctx.submersion.fraction * s.hull_drag(ctx.nu_r),
+            _ => Vector6::zeros(),
+        }
+    }
+}
+
+/// Lift of a geometry vehicle at run time: Hoerner's body lift and every fin as a lifting
+/// surface in its local flow, with stall ([`crate::model::geometry::SurfaceModel::lift`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Lift;
+
+impl Effect for Lift {
+    fn name(&self) -> &'static str {
+        "lift"
+    }
+    fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
+        match &ctx.vehicle.hydrodynamics {
+            Hydrodynamics::Surfaces(s) => ctx.submersion.fraction * s.lift(ctx.nu_r, ctx.controls),
             _ => Vector6::zeros(),
         }
     }
@@ -148,6 +168,7 @@ pub fn all_effects() -> Vec<std::sync::Arc<dyn Effect>> {
         std::sync::Arc::new(CoefficientModel),
         std::sync::Arc::new(AddedMassCoriolis),
         std::sync::Arc::new(Damping),
+        std::sync::Arc::new(Lift),
         std::sync::Arc::new(Propeller),
     ]
 }

@@ -5,7 +5,9 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::coefficients::PresteroCoefficients;
-use super::geometry::{EndShape, GeometryFigures, GeometrySpec, HullShape, derive};
+use super::geometry::{
+    EndShape, GeometryFigures, GeometryModel, GeometrySpec, HullShape, SurfaceModel, derive,
+};
 use super::math::{from_blocks, smtrx};
 use super::waterline::{HullSlices, WATERLINE_SLICES};
 
@@ -58,9 +60,13 @@ pub enum Hydrodynamics {
     Coefficients(Box<PresteroCoefficients>),
     /// Fossen's matrix form (C_A computed from M_A).
     Physical(PhysicalHydrodynamics),
-    /// Hull and fin geometry, turned into Prestero's coefficient table when the vehicle is
-    /// loaded ([`super::geometry::derive`]).
+    /// Hull and fin geometry: simulated by its run-time physical model, or turned into
+    /// Prestero's coefficient table when the vehicle is loaded ([`GeometrySpec::model`]).
     Geometry(Box<GeometrySpec>),
+    /// A geometry's run-time physical model (what `Geometry(model: Surfaces)` resolves to; not
+    /// written in files).
+    #[serde(skip)]
+    Surfaces(Box<SurfaceModel>),
 }
 
 /// A propeller of constant thrust and torque at its nominal command (Prestero's model).
@@ -391,7 +397,8 @@ fn validate_hydrodynamics(hydrodynamics: &Hydrodynamics) -> Result<(), SpecError
             }
             Ok(())
         }
-        Hydrodynamics::Geometry(_) => Ok(()), // resolved before it gets here
+        // derived from a checked geometry; the total mass matrix is checked by the caller
+        Hydrodynamics::Geometry(_) | Hydrodynamics::Surfaces(_) => Ok(()),
     }
 }
 
@@ -403,10 +410,15 @@ impl Hydrodynamics {
             Hydrodynamics::Geometry(g) => {
                 g.validate()?;
                 let derived = derive(g);
-                Ok((
-                    Hydrodynamics::Coefficients(Box::new(derived.coefficients)),
-                    Some(derived.figures),
-                ))
+                let resolved = match g.model {
+                    GeometryModel::Table => {
+                        Hydrodynamics::Coefficients(Box::new(derived.coefficients))
+                    }
+                    GeometryModel::Surfaces => {
+                        Hydrodynamics::Surfaces(Box::new(SurfaceModel::new(g)))
+                    }
+                };
+                Ok((resolved, Some(derived.figures)))
             }
             other => Ok((other.clone(), None)),
         }
@@ -420,6 +432,7 @@ impl Hydrodynamics {
                 Matrix6::from_fn(|i, j| p.added_mass.get(i).map_or(0.0, |row| row[j]))
             }
             Hydrodynamics::Geometry(g) => derive(g).coefficients.added_mass(),
+            Hydrodynamics::Surfaces(s) => s.m_a,
         }
     }
 
@@ -427,7 +440,7 @@ impl Hydrodynamics {
         match self {
             Hydrodynamics::Coefficients(_) => "hydrodynamics.Coefficients",
             Hydrodynamics::Physical(_) => "hydrodynamics.Physical.added_mass",
-            Hydrodynamics::Geometry(_) => "hydrodynamics.Geometry",
+            Hydrodynamics::Geometry(_) | Hydrodynamics::Surfaces(_) => "hydrodynamics.Geometry",
         }
     }
 }

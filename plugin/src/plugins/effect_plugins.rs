@@ -33,12 +33,16 @@ effect_plugin! {
     CoefficientModelPlugin => effects::CoefficientModel
 }
 effect_plugin! {
-    /// −C_A(ν_r) ν_r from the added mass (Fossen 2011 eq. 6.43) for `Physical` vehicles.
+    /// −C_A(ν_r) ν_r from the added mass (Fossen 2011 eq. 6.43) for `Physical` and geometry vehicles.
     AddedMassCoriolisPlugin => effects::AddedMassCoriolis
 }
 effect_plugin! {
-    /// Linear and quadratic damping −D(ν_r) ν_r for `Physical` vehicles.
+    /// Linear and quadratic damping −D(ν_r) ν_r for `Physical` vehicles; hull drag for geometry ones.
     DampingPlugin => effects::Damping
+}
+effect_plugin! {
+    /// Body lift and fin lift and drag with stall, for geometry vehicles at run time.
+    LiftPlugin => effects::Lift
 }
 effect_plugin! {
     /// Constant-thrust propeller scaled by the propeller command.

@@ -52,6 +52,7 @@ impl PluginGroup for HydroPlugins {
             .add(CoefficientModelPlugin)
             .add(AddedMassCoriolisPlugin)
             .add(DampingPlugin)
+            .add(LiftPlugin)
             .add(PropellerPlugin)
     }
 }

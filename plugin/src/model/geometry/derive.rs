@@ -38,6 +38,21 @@ pub struct GeometrySpec {
     /// Hull crossflow drag coefficient c_dc [-] (Hoerner: 1.1 for a cylinder).
     #[serde(default = "default_cdc")]
     pub crossflow_drag: f64,
+    /// How the vehicle is simulated.
+    #[serde(default)]
+    pub model: GeometryModel,
+}
+
+/// How a vehicle described by its geometry is simulated.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum GeometryModel {
+    /// The physical model at run time: added mass and C_A from the geometry, hull drag from
+    /// the local crossflow of each strip, body lift, and each fin a lifting surface in its own
+    /// flow with stall ([`super::SurfaceModel`]).
+    #[default]
+    Surfaces,
+    /// Prestero's coefficient table derived from the geometry, run as a coefficient model.
+    Table,
 }
 
 fn default_cdc() -> f64 {
@@ -207,9 +222,10 @@ pub fn derive(g: &GeometrySpec) -> DerivedCoefficients {
     let body_lift = -0.5 * rho * d * d * c_ydb;
     // centre of pressure 0.65 l aft of the nose (Prestero eq 4.33)
     let x_cp = x_nose - 0.65 * l;
-    // fin lift, Prestero eqs 4.37–4.45 with the ½ of ½ρU²: L = ½ ρ C_Lα S_fin per u² per rad
+    // fin lift, Prestero eqs 4.37–4.45: each fin of a pair gives ½ρ u² S_fin C_Lα δ, the pair
+    // L = ρ C_Lα S_fin per u² per rad (his eq 4.45 as printed; his tables list 9.64, about half)
     let (are, cla) = fins.map_or((0.0, 0.0), |f| (f.effective_aspect_ratio(), f.lift_slope()));
-    let lift = fins.map_or(0.0, |f| 0.5 * rho * cla * f.area);
+    let lift = fins.map_or(0.0, |f| rho * cla * f.area);
     let coefficients = PresteroCoefficients {
         Xuu: xuu,
         Xud: xud,

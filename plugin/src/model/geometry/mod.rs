@@ -7,16 +7,24 @@
 //! - crossflow drag moments use the moment arms of strip theory: `M_w|w| = ½ρc_dc∫2xR dx +
 //!   2x_fin(½ρS c_df)` (a fin aft resists heave with a nose-down moment), `M_q|q| = N_r|r| =
 //!   −½ρc_dc∫2|x|³R dx − 2|x_fin|³(½ρS c_df)`; Prestero's −9.40 is not reproduced (≈ −8.4 here);
-//! - fin lift is `½ρ C_Lα S_fin` per u² per rad (10.7 kg/m for REMUS, against his 9.64);
-//! - the sideslip lift `Y_uv = Z_uw` includes the fins' share (−22.5 − 10.7), where his tables
-//!   list the body lift alone (−28.6, itself not −½ρd²c_ydβ = −22.5).
+//! - fin lift is `½ρ C_Lα S_fin` per fin per u² per rad, `ρ C_Lα S_fin` = 21.3 kg/(m·rad) for a
+//!   REMUS pair (his eq 4.45 as printed), against the 9.64 of his tables (≈ half: the tables
+//!   were tuned to field data; the run-time fin model uses the same per-fin lift);
+//! - the sideslip lift `Y_uv = Z_uw` includes the fins' share (−22.5 − 21.3), where his tables
+//!   list the body lift alone (−28.6, itself not −½ρd²c_ydβ = −22.5);
+//! - the centre of pressure of the body lift is 0.65 l aft of the nose (his eq 4.33), 0.253 m
+//!   aft of the CB for REMUS where his Table A.1 lists 0.321 m.
 
 pub mod derive;
 pub mod fins;
 pub mod hull;
 pub mod lamb;
+pub mod surfaces;
 
-pub use derive::{AxialDrag, DerivedCoefficients, GeometryFigures, GeometrySpec, derive};
+pub use derive::{
+    AxialDrag, DerivedCoefficients, GeometryFigures, GeometryModel, GeometrySpec, derive,
+};
 pub use fins::CruciformFins;
 pub use hull::{EndShape, HullShape};
 pub use lamb::lamb_factors;
+pub use surfaces::{Fin, FinInput, SurfaceModel};

@@ -1,0 +1,233 @@
+//! The physical model of a vehicle described by its geometry, evaluated at run time: added mass
+//! from the geometry (with C_A from it), hull drag by strips from the local crossflow, Hoerner's
+//! body lift, and each fin as a lifting surface in its own local flow, with stall.
+
+use nalgebra::{Matrix6, Vector3, Vector6};
+
+use super::derive::{GeometrySpec, derive};
+use super::fins::CruciformFins;
+use crate::model::ControlInputs;
+use crate::model::math::{ang, lin, stack};
+
+/// Which command deflects a fin.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FinInput {
+    /// The rudder δr.
+    Rudder,
+    /// The stern planes δs.
+    SternPlane,
+}
+
+/// One lifting surface.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fin {
+    /// Where its forces act (mid-span at the fin post), body axes [m].
+    pub position: Vector3<f64>,
+    /// Unit vector along the span, root to tip.
+    pub span: Vector3<f64>,
+    /// Unit vector the leading edge turns towards for a positive deflection.
+    pub lead: Vector3<f64>,
+    /// Planform area S [m²].
+    pub area: f64,
+    /// Lift slope dC_L/dα below stall [1/rad].
+    pub lift_slope: f64,
+    /// Effective aspect ratio (induced drag) [-].
+    pub aspect_ratio: f64,
+    /// Stall angle α_s [rad].
+    pub stall_angle: f64,
+    /// Zero-lift drag coefficient [-].
+    pub zero_lift_drag: f64,
+    /// Drag coefficient of the fully stalled fin, flow normal to it (its crossflow drag c_df) [-].
+    pub crossflow_drag: f64,
+    /// The command that deflects it.
+    pub input: FinInput,
+}
+
+/// Angle over which the attached-flow lift dies away past the stall angle [rad].
+pub const STALL_WIDTH: f64 = 0.1;
+
+/// Section drag at zero lift of a thin symmetric foil (flat-plate turbulent skin friction on both
+/// sides, Hoerner 1965 ch. 2: about 2 × 0.004 at Re ≈ 10⁵–10⁶).
+pub const ZERO_LIFT_DRAG: f64 = 0.008;
+
+impl Fin {
+    /// Lift coefficient at angle of attack α [rad]: C_Lα·α up to the stall angle α_s; beyond
+    /// it the attached-flow lift decays within about 0.1 rad (6°) onto the separated-flow lift
+    /// of a flat plate, c_df·sin 2α, which is nil broadside. Odd in α; a flow from behind acts
+    /// as from ahead.
+    pub fn lift_coefficient(&self, alpha: f64) -> f64 {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let a = alpha.abs().min(PI - alpha.abs());
+        let sign = alpha.signum() * if alpha.abs() > FRAC_PI_2 { -1.0 } else { 1.0 };
+        let cl = if a <= self.stall_angle {
+            self.lift_slope * a
+        } else {
+            let plate = |x: f64| self.crossflow_drag * (2.0 * x).sin();
+            let excess = self.lift_slope * self.stall_angle - plate(self.stall_angle);
+            plate(a)
+                + excess * (-(a - self.stall_angle) / STALL_WIDTH).exp() * (FRAC_PI_2 - a)
+                    / (FRAC_PI_2 - self.stall_angle)
+        };
+        sign * cl
+    }
+
+    /// Drag coefficient [-]: zero-lift drag, induced drag C_L²/(π ARe), and beyond stall a
+    /// separated-flow drag growing from 0 at α_s to the fin's crossflow drag c_df at 90° (as
+    /// sin²α), so that a fin broadside to the flow has the drag of Prestero's eq 4.8.
+    pub fn drag_coefficient(&self, alpha: f64) -> f64 {
+        let cl = self.lift_coefficient(alpha);
+        let induced = cl * cl / (std::f64::consts::PI * self.aspect_ratio);
+        let (s2, s2_stall) = (alpha.sin().powi(2), self.stall_angle.sin().powi(2));
+        let stalled = self.crossflow_drag * ((s2 - s2_stall) / (1.0 - s2_stall)).max(0.0);
+        self.zero_lift_drag + induced + stalled
+    }
+
+    /// Angle of attack [rad] and the fin's velocity through the water in its own plane [m/s] for
+    /// the body velocity relative to the water `nu_r` and deflection `delta` [rad].
+    pub fn local_flow(&self, nu_r: &Vector6<f64>, delta: f64) -> (f64, Vector3<f64>) {
+        let v = lin(nu_r) + ang(nu_r).cross(&self.position);
+        let v_plane = v - v.dot(&self.span) * self.span;
+        let chord = delta.cos() * Vector3::x() + delta.sin() * self.lead;
+        let normal = self.span.cross(&chord);
+        (v_plane.dot(&normal).atan2(v_plane.dot(&chord)), v_plane)
+    }
+
+    /// Force and moment about the body origin [N, N·m] in water of density `rho` [kg/m³].
+    pub fn tau(&self, nu_r: &Vector6<f64>, delta: f64, rho: f64) -> Vector6<f64> {
+        let (alpha, v) = self.local_flow(nu_r, delta);
+        let speed2 = v.norm_squared();
+        if speed2 == 0.0 {
+            return Vector6::zeros();
+        }
+        let dir = v / speed2.sqrt();
+        let q = 0.5 * rho * speed2 * self.area;
+        // lift ⟂ the local flow in the fin's normal plane; + α lifts along −(span × flow)
+        let lift = -q * self.lift_coefficient(alpha) * self.span.cross(&dir);
+        let drag = -q * self.drag_coefficient(alpha) * dir;
+        let f = lift + drag;
+        stack(&f, &self.position.cross(&f))
+    }
+}
+
+/// The four fins of a cruciform set: upper and lower rudders (trailing edge to port for +δr),
+/// port and starboard stern planes (trailing edge down for +δs).
+pub fn cruciform(fins: &CruciformFins, root_radius: f64) -> Vec<Fin> {
+    let (x, y, z) = (Vector3::x(), Vector3::y(), Vector3::z());
+    [
+        (-z, y, FinInput::Rudder),
+        (z, y, FinInput::Rudder),
+        (-y, -z, FinInput::SternPlane),
+        (y, -z, FinInput::SternPlane),
+    ]
+    .into_iter()
+    .map(|(span, lead, input)| Fin {
+        position: fins.x_post * x + (root_radius + 0.5 * fins.span) * span,
+        span,
+        lead,
+        area: fins.area,
+        lift_slope: fins.lift_slope(),
+        aspect_ratio: fins.effective_aspect_ratio(),
+        stall_angle: fins.stall_angle,
+        zero_lift_drag: ZERO_LIFT_DRAG,
+        crossflow_drag: fins.crossflow_drag,
+        input,
+    })
+    .collect()
+}
+
+/// A geometry vehicle's run-time physical model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SurfaceModel {
+    /// Added mass from the geometry (Fossen's sign convention).
+    pub m_a: Matrix6<f64>,
+    /// Axial drag X_u|u| [kg/m].
+    pub axial_drag: f64,
+    /// Hull strips: body x [m] and radius [m].
+    pub strips: Vec<(f64, f64)>,
+    /// Strip width [m].
+    pub dx: f64,
+    /// Crossflow drag factor ½ρ c_dc [kg/m³].
+    pub crossflow: f64,
+    /// Body lift −½ρ d² c_ydβ [kg/m] (Y = this · u v, Z = this · u w).
+    pub body_lift: f64,
+    /// Where the body lift acts, body x [m].
+    pub x_cp: f64,
+    /// The fins.
+    pub fins: Vec<Fin>,
+    /// Water density [kg/m³].
+    pub density: f64,
+}
+
+/// Strips for the crossflow drag.
+const DRAG_STRIPS: usize = 100;
+
+impl SurfaceModel {
+    /// Builds the run-time model of a geometry description.
+    pub fn new(g: &GeometrySpec) -> Self {
+        let derived = derive(g);
+        let fig = &derived.figures;
+        let l = fig.length;
+        let dx = l / DRAG_STRIPS as f64;
+        let strips = (0..DRAG_STRIPS)
+            .map(|i| {
+                let s = (i as f64 + 0.5) * dx;
+                (fig.origin_from_nose - s, g.hull.radius(s))
+            })
+            .collect();
+        let body_lift =
+            -0.5 * g.water_density * fig.diameter * fig.diameter * fig.body_lift_coefficient;
+        let fins = g.fins.as_ref().map_or(vec![], |f| {
+            cruciform(f, g.hull.radius(fig.origin_from_nose - f.x_post))
+        });
+        Self {
+            m_a: derived.coefficients.added_mass(),
+            axial_drag: derived.coefficients.Xuu,
+            strips,
+            dx,
+            crossflow: 0.5 * g.water_density * g.crossflow_drag,
+            body_lift,
+            // Prestero eq 4.33: 0.65 l aft of the nose
+            x_cp: fig.origin_from_nose - 0.65 * l,
+            fins,
+            density: g.water_density,
+        }
+    }
+
+    /// Hull drag [N, N·m]: axial X_u|u| u|u|, and per strip the crossflow drag
+    /// −½ρ c_dc 2R |V_c| V_c of the local crossflow V_c = (v + x r, w − x q) (strip theory;
+    /// Prestero's separate Y_v|v|, Y_r|r|, M_q|q|, … terms are its uncoupled special cases).
+    pub fn hull_drag(&self, nu_r: &Vector6<f64>) -> Vector6<f64> {
+        let [u, v, w, _, q, r] = [nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]];
+        let mut tau = Vector6::new(self.axial_drag * u * u.abs(), 0.0, 0.0, 0.0, 0.0, 0.0);
+        for &(x, radius) in &self.strips {
+            let (vy, vz) = (v + x * r, w - x * q);
+            let speed = vy.hypot(vz);
+            let k = -self.crossflow * 2.0 * radius * speed * self.dx;
+            let (fy, fz) = (k * vy, k * vz);
+            tau[1] += fy;
+            tau[2] += fz;
+            tau[4] -= x * fz;
+            tau[5] += x * fy;
+        }
+        tau
+    }
+
+    /// Hoerner's body lift acting at x_cp, and every fin's lift and drag [N, N·m].
+    pub fn lift(&self, nu_r: &Vector6<f64>, controls: &ControlInputs) -> Vector6<f64> {
+        let (u, v, w) = (nu_r[0], nu_r[1], nu_r[2]);
+        let (fy, fz) = (self.body_lift * u * v, self.body_lift * u * w);
+        let body = Vector6::new(0.0, fy, fz, 0.0, -self.x_cp * fz, self.x_cp * fy);
+        let fins: Vector6<f64> = self
+            .fins
+            .iter()
+            .map(|fin| {
+                let delta = match fin.input {
+                    FinInput::Rudder => controls.rudder,
+                    FinInput::SternPlane => controls.stern_plane,
+                };
+                fin.tau(nu_r, delta, self.density)
+            })
+            .sum();
+        body + fins
+    }
+}
