@@ -32,3 +32,42 @@ fn remus_from_geometry_runs_the_turn() {
         geometry.turning_diameter
     );
 }
+
+#[test]
+fn the_hybrid_auv_from_its_geometry_runs_straight() {
+    let loaded = common::scenario(
+        "remus_straight_neutral.ron",
+        &[
+            "vehicle=../vehicles/hybrid_auv.ron",
+            "vehicle_overrides=[]",
+            "duration=30",
+        ],
+    );
+    let g = loaded.vehicle.geometry.clone().expect("a geometry vehicle");
+    // the seeds' dimensions: 0.214 m diameter; 1.81 m long as assumed in the file
+    assert!((g.diameter - 0.214).abs() < 1e-12 && (g.length - 1.81).abs() < 1e-12);
+    // neutral as written: B = ρ g ∇ of the modelled hull, to the file's 5 digits
+    let b = 1025.0 * 9.81 * g.volume;
+    assert!(
+        (b - loaded.vehicle.spec.buoyancy.force).abs() < 1e-3 * b,
+        "B {b} vs file {}",
+        loaded.vehicle.spec.buoyancy.force
+    );
+    let summary = run_with(loaded, |_| Ok(())).expect("run");
+    println!(
+        "hybrid AUV, 3 N thrust: u = {:.3} m/s, r = {:.4} deg/s, depth change {:.3} m",
+        summary.steady_u, summary.steady_yaw_rate_deg, summary.final_depth_change
+    );
+    assert!(summary.diverged.is_none());
+    // a symmetric vehicle with no propeller torque does not turn
+    assert!(
+        summary.steady_yaw_rate.abs() < 1e-6,
+        "yaw rate {}",
+        summary.steady_yaw_rate
+    );
+    assert!(
+        summary.steady_u > 0.5 && summary.steady_u < 2.0,
+        "u = {}",
+        summary.steady_u
+    );
+}
