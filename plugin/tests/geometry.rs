@@ -143,3 +143,55 @@ fn strip_theory_against_lamb_for_prolate_spheroids() {
         assert!((x22 - k2 * m).abs() < 1e-9 * m && (x55 - kp * i_y).abs() < 1e-9 * i_y);
     }
 }
+
+/// The coefficients the reference page says Prestero's formulas, as printed, do not give his
+/// tabulated values for: ours are pinned to the reference's independent cross-checks, and
+/// printed beside Prestero's (the module docs of `model::geometry` explain each).
+#[test]
+fn documented_deviations_from_prestero_match_the_independent_checks() {
+    let v = remus_geometry();
+    let Hydrodynamics::Geometry(spec) = &v.spec.hydrodynamics else {
+        panic!("a geometry vehicle")
+    };
+    let d = derive(spec);
+    let c = &d.coefficients;
+    let fins = spec.fins.as_ref().expect("fins");
+    let fin_cd = 2.0 * 0.5 * 1030.0 * fins.area * fins.crossflow_drag;
+    for (name, ours, prestero) in [
+        ("Xuu", c.Xuu, -1.62),
+        ("Mww", c.Mww, 3.18),
+        ("Yrr", c.Yrr, 0.632),
+        ("Mqq", c.Mqq, -9.40),
+        ("Kpd", c.Kpd, -0.0141),
+        ("Kpp", c.Kpp, -0.0013),
+        ("Yuv", c.Yuv, -28.6),
+        ("Muw", c.Muw, 24.0),
+        ("Yuudr", c.Yuudr, 9.64),
+        ("Muuds", c.Muuds, -6.15),
+        ("Muq", c.Muq, -2.0),
+    ] {
+        println!("{name:6} ours {ours:>10.4}  Prestero Tables 4.2/4.3 {prestero:>10.4}");
+    }
+    let close = |ours: f64, check: f64, tol: f64, what: &str| {
+        assert!(
+            (ours - check).abs() <= tol * check.abs(),
+            "{what}: {ours} vs the reference's {check}"
+        )
+    };
+    // Triantafyllou's c_d: −1.67 (the tabulated −1.62 corresponds to c_d ≈ 0.11)
+    close(c.Xuu, -1.67, 0.01, "X_u|u|");
+    // eq 4.8 as printed, with −2 x_fin(½ρ S c_df): 0.45; ours carries the moment arm's sign
+    close(
+        c.Mww - 2.0 * fin_cd * fins.x_post,
+        0.45,
+        0.03,
+        "M_w|w| with the printed fin sign",
+    );
+    close(c.Yrr, 3.06, 0.01, "Y_r|r|");
+    // with |x|³: ≈ −8.4
+    close(c.Mqq, -8.4, 0.02, "M_q|q|");
+    // body lift alone −½ρd²c_ydβ = −22.5; ours adds the pair of fins, ρ C_Lα S_fin
+    let fin_lift = 1030.0 * d.figures.fin_lift_slope * fins.area;
+    close(c.Yuv + fin_lift, -22.5, 0.01, "body lift");
+    close(c.Yuudr, fin_lift, 1e-12, "Y_uuδr = ρ C_Lα S_fin");
+}
