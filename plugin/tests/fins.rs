@@ -4,7 +4,10 @@
 use std::path::Path;
 
 use bevy_hydrodynamics::files::load_vehicle;
-use bevy_hydrodynamics::model::geometry::{FinInput, SurfaceModel, derive};
+use bevy_hydrodynamics::model::geometry::surfaces::surface;
+use bevy_hydrodynamics::model::geometry::{
+    FinInput, SurfaceInput, SurfaceModel, SurfaceSpec, derive,
+};
 use bevy_hydrodynamics::model::{ControlInputs, Hydrodynamics, PresteroCoefficients, VehicleModel};
 use nalgebra::Vector6;
 
@@ -154,4 +157,83 @@ fn the_surface_model_agrees_with_the_derived_table_at_small_angles() {
     let v_sway = Vector6::new(0.0, 0.3, 0.0, 0.0, 0.0, 0.0);
     let y = s.hull_drag(&v_sway)[1] + s.lift(&v_sway, &ControlInputs::default())[1];
     close(y, c.Yvv * 0.3 * 0.3, "Y from sway");
+}
+
+fn spec_like(
+    fin: &bevy_hydrodynamics::model::geometry::Fin,
+    input: SurfaceInput,
+    max_deflection: f64,
+) -> SurfaceSpec {
+    SurfaceSpec {
+        section: "NACA 0012".into(),
+        position: fin.position.into(),
+        span_direction: fin.span.into(),
+        lead_direction: fin.lead.into(),
+        area: fin.area,
+        span: 0.0857,
+        mean_chord: 0.0747,
+        aspect_ratio: Some(fin.aspect_ratio),
+        lift_efficiency: 0.9,
+        crossflow_drag: fin.crossflow_drag,
+        stall_angle: fin.stall_angle,
+        max_deflection,
+        input,
+    }
+}
+
+/// A surface described on its own behaves as the same fin of the cruciform set, is clamped to
+/// its own deflection limit, and a fixed one still lifts in sideslip.
+#[test]
+fn extra_surfaces_lift_like_fins_and_respect_their_limits() {
+    let v = remus();
+    let (s, _) = model(&v);
+    let plane = s
+        .fins
+        .iter()
+        .find(|f| f.input == FinInput::SternPlane)
+        .expect("a stern plane");
+    let same = surface(&spec_like(plane, SurfaceInput::SternPlane, f64::INFINITY));
+    let nu = Vector6::new(1.4, 0.1, -0.05, 0.02, 0.03, -0.04);
+    assert!(
+        (same.tau(&nu, 0.1, 1030.0) - plane.tau(&nu, 0.1, 1030.0)).norm()
+            < 1e-9 * plane.tau(&nu, 0.1, 1030.0).norm()
+    );
+    // clamped to 0.1 rad when mounted on a vehicle
+    let mut limited = v.spec.clone();
+    let bevy_hydrodynamics::model::Hydrodynamics::Geometry(g) = &mut limited.hydrodynamics else {
+        unreachable!()
+    };
+    g.fins = None;
+    g.surfaces = vec![spec_like(plane, SurfaceInput::SternPlane, 0.1)];
+    let limited = VehicleModel::new(limited).expect("valid");
+    let (ls, _) = model(&limited);
+    let at = |cmd: f64| {
+        ls.lift(
+            &surge(1.5),
+            &ControlInputs {
+                stern_plane: cmd,
+                ..Default::default()
+            },
+        )
+    };
+    assert_eq!(at(0.4), at(0.1));
+    assert!(at(0.05)[2].abs() < at(0.1)[2].abs());
+    // a fixed dorsal fin on top resists sideslip: v > 0 gives Y < 0
+    let rudder = s
+        .fins
+        .iter()
+        .find(|f| f.input == FinInput::Rudder && f.span.z < 0.0)
+        .expect("upper rudder");
+    let dorsal = surface(&spec_like(rudder, SurfaceInput::Fixed, 0.0));
+    let t = dorsal.tau(&Vector6::new(1.5, 0.2, 0.0, 0.0, 0.0, 0.0), 0.0, 1030.0);
+    assert!(t[1] < 0.0, "{t}");
+}
+
+#[test]
+fn a_swept_surface_is_rejected_with_its_field() {
+    let v = remus();
+    let (s, _) = model(&v);
+    let mut bad = spec_like(&s.fins[0], SurfaceInput::Fixed, 0.0);
+    bad.span_direction = [0.3, 0.0, -1.0];
+    assert!(bad.validate().expect_err("swept").0 == "span_direction");
 }

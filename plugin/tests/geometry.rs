@@ -73,6 +73,7 @@ fn a_sphere_has_half_its_displaced_mass_as_added_mass_and_nothing_else() {
         hull: HullShape::Sphere { diameter: 0.4 },
         origin_from_nose: None,
         fins: None,
+        surfaces: vec![],
         water_density: 1025.0,
         axial_drag: AxialDrag::Coefficient(0.47),
         crossflow_drag: 1.1,

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::fins::CruciformFins;
+use super::fins::{CruciformFins, SurfaceSpec};
 use super::hull::{HullShape, SLICES, integrate};
 use super::lamb::lamb_factors;
 use crate::model::PresteroCoefficients;
@@ -31,6 +31,10 @@ pub struct GeometrySpec {
     /// The tail fins, if any.
     #[serde(default)]
     pub fins: Option<CruciformFins>,
+    /// Further lifting surfaces anywhere on the body (each its own lift and drag with stall at
+    /// run time; their added mass is not counted).
+    #[serde(default)]
+    pub surfaces: Vec<SurfaceSpec>,
     /// Water density the dimensional coefficients are computed for [kg/m³].
     pub water_density: f64,
     /// Axial drag.
@@ -369,6 +373,13 @@ impl GeometrySpec {
                     self.hull.length()
                 ),
             );
+        }
+        for (i, sf) in self.surfaces.iter().enumerate() {
+            sf.validate()
+                .map_err(|(field, message)| crate::model::SpecError {
+                    field: format!("hydrodynamics.Geometry.surfaces[{i}].{field}"),
+                    message,
+                })?;
         }
         if let Some(f) = &self.fins {
             for (field, v) in [

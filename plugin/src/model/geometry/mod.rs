@@ -24,7 +24,7 @@ pub mod surfaces;
 pub use derive::{
     AxialDrag, DerivedCoefficients, GeometryFigures, GeometryModel, GeometrySpec, derive,
 };
-pub use fins::CruciformFins;
+pub use fins::{CruciformFins, SurfaceInput, SurfaceSpec};
 pub use hull::{EndShape, HullShape};
 pub use lamb::lamb_factors;
 pub use surfaces::{Fin, FinInput, SurfaceModel};

@@ -5,18 +5,12 @@
 use nalgebra::{Matrix6, Vector3, Vector6};
 
 use super::derive::{GeometrySpec, derive};
-use super::fins::CruciformFins;
+use super::fins::{CruciformFins, SurfaceSpec};
 use crate::model::ControlInputs;
 use crate::model::math::{ang, lin, stack};
 
 /// Which command deflects a fin.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FinInput {
-    /// The rudder δr.
-    Rudder,
-    /// The stern planes δs.
-    SternPlane,
-}
+pub use super::fins::SurfaceInput as FinInput;
 
 /// One lifting surface.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,6 +35,8 @@ pub struct Fin {
     pub crossflow_drag: f64,
     /// The command that deflects it.
     pub input: FinInput,
+    /// Largest deflection [rad] (∞: only the vehicle's limits apply).
+    pub max_deflection: f64,
 }
 
 /// Angle over which the attached-flow lift dies away past the stall angle [rad].
@@ -131,8 +127,29 @@ pub fn cruciform(fins: &CruciformFins, root_radius: f64) -> Vec<Fin> {
         zero_lift_drag: ZERO_LIFT_DRAG,
         crossflow_drag: fins.crossflow_drag,
         input,
+        max_deflection: f64::INFINITY,
     })
     .collect()
+}
+
+/// A lifting surface from its description.
+pub fn surface(spec: &SurfaceSpec) -> Fin {
+    let span = Vector3::from(spec.span_direction).normalize();
+    let lead = Vector3::from(spec.lead_direction);
+    let lead = (lead - lead.dot(&span) * span).normalize();
+    Fin {
+        position: Vector3::from(spec.position),
+        span,
+        lead,
+        area: spec.area,
+        lift_slope: spec.lift_slope(),
+        aspect_ratio: spec.effective_aspect_ratio(),
+        stall_angle: spec.stall_angle,
+        zero_lift_drag: ZERO_LIFT_DRAG,
+        crossflow_drag: spec.crossflow_drag,
+        input: spec.input,
+        max_deflection: spec.max_deflection,
+    }
 }
 
 /// A geometry vehicle's run-time physical model.
@@ -176,9 +193,10 @@ impl SurfaceModel {
             .collect();
         let body_lift =
             -0.5 * g.water_density * fig.diameter * fig.diameter * fig.body_lift_coefficient;
-        let fins = g.fins.as_ref().map_or(vec![], |f| {
+        let mut fins = g.fins.as_ref().map_or(vec![], |f| {
             cruciform(f, g.hull.radius(fig.origin_from_nose - f.x_post))
         });
+        fins.extend(g.surfaces.iter().map(surface));
         Self {
             m_a: derived.coefficients.added_mass(),
             axial_drag: derived.coefficients.Xuu,
@@ -221,10 +239,12 @@ impl SurfaceModel {
             .fins
             .iter()
             .map(|fin| {
-                let delta = match fin.input {
+                let command = match fin.input {
                     FinInput::Rudder => controls.rudder,
                     FinInput::SternPlane => controls.stern_plane,
+                    FinInput::Fixed => 0.0,
                 };
+                let delta = command.clamp(-fin.max_deflection, fin.max_deflection);
                 fin.tau(nu_r, delta, self.density)
             })
             .sum();
