@@ -259,6 +259,11 @@ impl VehicleSpec {
     /// Checks every number for finiteness and physical validity (positive mass and inertia,
     /// symmetric added mass, positive-definite mass matrices, dissipative damping).
     pub fn validate(&self) -> Result<(), SpecError> {
+        self.validate_resolved(&self.hydrodynamics.resolve()?.0)
+    }
+
+    /// [`Self::validate`] with the hydrodynamics already resolved.
+    fn validate_resolved(&self, hydrodynamics: &Hydrodynamics) -> Result<(), SpecError> {
         let rb = &self.rigid_body;
         check_finite("rigid_body.mass", &[rb.mass])?;
         check_finite("rigid_body.r_g", &rb.r_g)?;
@@ -312,8 +317,7 @@ impl VehicleSpec {
                 ));
             }
         }
-        let hydrodynamics = self.hydrodynamics.resolve()?.0;
-        validate_hydrodynamics(&hydrodynamics)?;
+        validate_hydrodynamics(hydrodynamics)?;
         let inertia = inertia_origin(rb);
         if inertia.cholesky().is_none() {
             return Err(SpecError::new(
@@ -412,10 +416,10 @@ impl Hydrodynamics {
                 let derived = derive(g);
                 let resolved = match g.model {
                     GeometryModel::Table => {
-                        Hydrodynamics::Coefficients(Box::new(derived.coefficients))
+                        Hydrodynamics::Coefficients(Box::new(derived.coefficients.clone()))
                     }
                     GeometryModel::Surfaces => {
-                        Hydrodynamics::Surfaces(Box::new(SurfaceModel::new(g)))
+                        Hydrodynamics::Surfaces(Box::new(SurfaceModel::new(g, &derived)))
                     }
                 };
                 Ok((resolved, Some(derived.figures)))
@@ -471,12 +475,12 @@ pub fn rigid_body_mass_matrix(
 impl VehicleModel {
     /// Validates a description and prepares it.
     pub fn new(spec: VehicleSpec) -> Result<Self, SpecError> {
-        spec.validate()?;
+        let (hydrodynamics, geometry) = spec.hydrodynamics.resolve()?;
+        spec.validate_resolved(&hydrodynamics)?;
         let rb = &spec.rigid_body;
         let r_g = Vector3::from(rb.r_g);
         let inertia = inertia_origin(rb);
         let m_rb = rigid_body_mass_matrix(rb.mass, &r_g, &inertia);
-        let (hydrodynamics, geometry) = spec.hydrodynamics.resolve()?;
         let slices = match (&spec.hydrodynamics, &geometry) {
             (Hydrodynamics::Geometry(g), Some(fig)) => {
                 HullSlices::new(&g.hull, fig.origin_from_nose, WATERLINE_SLICES)

@@ -4,7 +4,7 @@
 
 use nalgebra::{Matrix6, Vector3, Vector6};
 
-use super::derive::{GeometrySpec, derive};
+use super::derive::{DerivedCoefficients, GeometrySpec};
 use super::fins::{CruciformFins, SurfaceSpec};
 use crate::model::ControlInputs;
 use crate::model::math::{ang, lin, stack};
@@ -179,9 +179,8 @@ pub struct SurfaceModel {
 const DRAG_STRIPS: usize = 100;
 
 impl SurfaceModel {
-    /// Builds the run-time model of a geometry description.
-    pub fn new(g: &GeometrySpec) -> Self {
-        let derived = derive(g);
+    /// Builds the run-time model of a geometry description and what [`derive`] gave for it.
+    pub fn new(g: &GeometrySpec, derived: &DerivedCoefficients) -> Self {
         let fig = &derived.figures;
         let l = fig.length;
         let dx = l / DRAG_STRIPS as f64;
