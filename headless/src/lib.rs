@@ -8,6 +8,8 @@
 //! println!("turning diameter {:?} m", outcome.summary.turning_diameter);
 //! ```
 #![warn(missing_docs)]
+// Units are written in brackets in the docs, `[m]`, `[rad/s]`, which rustdoc would read as links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod app;
 pub mod coefficients;

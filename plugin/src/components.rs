@@ -8,7 +8,7 @@ use nalgebra::Vector6;
 use crate::model::{ControlInputs, Environment, VehicleModel};
 
 /// A hydrodynamic body: its model. Put it on an entity with a Rapier `RigidBody::Dynamic`
-/// (see [`crate::spawn::HydroBodyBundle`], which adds the rest).
+/// (see [`crate::spawn::hydro_body_bundle`], which adds the rest).
 #[derive(Component, Clone, Debug)]
 #[require(Controls, HydroState, ExternalGeneralizedForce)]
 pub struct HydroBody {

@@ -1,5 +1,7 @@
 #![doc = include_str!("../../README.md")]
 #![warn(missing_docs)]
+// Units are written in brackets in the docs, `[m]`, `[rad/s]`, which rustdoc would read as links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 pub use nalgebra;
 
