@@ -153,93 +153,156 @@ impl Body<'_> {
     }
 }
 
-/// Prestero's coefficients of a hull with optional cruciform fins (propeller terms excluded).
-pub fn derive(g: &GeometrySpec) -> DerivedCoefficients {
+/// Added-mass derivatives of hull and fins [kg, kg·m, kg·m²] (Prestero eqs 4.16–4.21).
+struct AddedMass {
+    xud: f64,
+    yvd: f64,
+    mwd: f64,
+    mqd: f64,
+    kpd: f64,
+    /// Blevins' α.
+    alpha: f64,
+}
+
+/// The fin set's strip-theory figures, or none.
+#[derive(Clone, Copy)]
+struct FinStrip {
+    /// Body x of the fin section's ends [m].
+    x_range: (f64, f64),
+    /// Fin tip radius a_fin [m].
+    a_fin: f64,
+}
+
+fn fin_strip(body: &Body, fins: Option<&CruciformFins>) -> Option<FinStrip> {
+    fins.map(|f| FinStrip {
+        x_range: (f.x_range[0], f.x_range[1]),
+        a_fin: body.radius(f.x_post) + f.span,
+    })
+}
+
+/// Prestero eqs 4.16–4.21: Blevins' axial added mass of the equivalent ellipsoid (his α is
+/// Lamb's k1), crossflow added mass by strips with Blevins' finned section over the fins (Lamb's
+/// exact factors for a bare sphere or spheroid about its centre), roll added mass of the fins.
+fn added_mass(g: &GeometrySpec, body: &Body, fins: Option<FinStrip>) -> AddedMass {
     let pi = std::f64::consts::PI;
     let rho = g.water_density;
     let (l, d) = (g.hull.length(), g.hull.max_diameter());
-    let cov = g.hull.centre_of_volume();
-    let body = Body {
-        hull: &g.hull,
-        origin: g.origin_from_nose.unwrap_or(cov),
+    let (x_tail, x_nose) = (body.tail(), body.nose());
+    let hull_strip = |r: f64| pi * rho * r * r;
+    // ∫ xᵏ m_a(x) dx, k = 0, 1, 2, of the bare hull
+    let bare: [f64; 3] = match exact_transverse_added_mass(&g.hull, rho) {
+        Some((m22, m55)) if (body.origin - 0.5 * l).abs() < 1e-9 * l => [m22, 0.0, m55],
+        _ => [0, 1, 2].map(|k| body.integral(x_tail, x_nose, |x, r| x.powi(k) * hull_strip(r))),
     };
+    // Blevins (1979) crossflow added mass of a circle with two fins, Prestero eq 4.19, in place
+    // of the bare circle's over the fin section
+    let excess = |k: i32| {
+        fins.map_or(0.0, |f| {
+            let a2 = f.a_fin * f.a_fin;
+            body.integral(f.x_range.0, f.x_range.1, |x, r| {
+                x.powi(k) * (pi * rho * (a2 - r * r + r.powi(4) / a2) - hull_strip(r))
+            })
+        })
+    };
+    let strip = |k: usize| bare[k] + excess(k as i32);
+    let alpha = lamb_factors(d / l).0;
+    AddedMass {
+        xud: -(4.0 * alpha * pi * rho / 3.0) * (0.5 * l) * (0.5 * d).powi(2),
+        yvd: -strip(0),
+        mwd: strip(1),
+        mqd: -strip(2),
+        // Prestero eq 4.21
+        kpd: fins.map_or(0.0, |f| {
+            -integrate(f.x_range.0, f.x_range.1, SLICES, |_| {
+                2.0 / pi * rho * f.a_fin.powi(4)
+            })
+        }),
+        alpha,
+    }
+}
+
+/// Drag derivatives (Prestero eqs 4.5–4.11) and the axial drag coefficient used.
+struct Drag {
+    xuu: f64,
+    yvv: f64,
+    mww: f64,
+    yrr: f64,
+    mqq: f64,
+    kpp: f64,
+    cd: f64,
+}
+
+/// Axial drag (eq 4.5 with Triantafyllou's c_d, eq 4.6, or a given one), crossflow drag by
+/// strips with the moment arms written out (eq 4.8, see the module docs), and the fins' rolling
+/// resistance at their mean radius (eqs 4.10–4.11).
+fn drag(g: &GeometrySpec, body: &Body, fins: Option<&CruciformFins>) -> Drag {
+    let pi = std::f64::consts::PI;
+    let rho = g.water_density;
+    let (l, d) = (g.hull.length(), g.hull.max_diameter());
     let (x_tail, x_nose) = (body.tail(), body.nose());
     let a_f = 0.25 * pi * d * d;
-    let a_p = body.integral(x_tail, x_nose, |_, r| 2.0 * r);
     let cd = match g.axial_drag {
         AxialDrag::Coefficient(c) => c,
-        // Prestero eq 4.6 (Triantafyllou), with his A_p = l·d in the form factor
+        // with Prestero's A_p = l·d in the form factor
         AxialDrag::FormFactor => {
             3.397e-3 * pi * (l * d) / a_f * (1.0 + 60.0 * (d / l).powi(3) + 0.0025 * (l / d))
         }
     };
-    // fin section limits (aft, fwd) and fin strip properties
-    let fins = g.fins.as_ref();
-    let (x_f, x_f2) = fins.map_or((x_tail, x_tail), |f| (f.x_range[0], f.x_range[1]));
-    let x_fin = fins.map_or(0.0, |f| f.x_post);
-    let a_fin = fins.map_or(0.0, |f| body.radius(x_fin) + f.span);
-    let hull_strip = |_: f64, r: f64| pi * rho * r * r;
-    // Blevins (1979) crossflow added mass of a circle with two fins, Prestero eq 4.19
-    let fin_strip =
-        |_: f64, r: f64| pi * rho * (a_fin * a_fin - r * r + r.powi(4) / (a_fin * a_fin));
-    // ∫ xᵏ m_a(x) dx, k = 0, 1, 2: hull strips with the finned section's added mass over the fins
-    let hull_moment =
-        |k: i32, a: f64, b: f64| body.integral(a, b, |x, r| x.powi(k) * hull_strip(x, r));
-    let fin_excess = |k: i32| match fins {
-        Some(_) => body.integral(x_f, x_f2, |x, r| {
-            x.powi(k) * (fin_strip(x, r) - hull_strip(x, r))
-        }),
-        None => 0.0,
-    };
-    // the bare hull: Lamb's exact factors for a sphere or spheroid about its centre, strip
-    // theory (Prestero eqs 4.18–4.20) for a slender hull
-    let bare: [f64; 3] = match exact_transverse_added_mass(&g.hull, rho) {
-        Some((m22, m55)) if (body.origin - 0.5 * l).abs() < 1e-9 * l => [m22, 0.0, m55],
-        _ => [0, 1, 2].map(|k| hull_moment(k, x_tail, x_nose)),
-    };
-    let strip = |k: usize| bare[k] + fin_excess(k as i32);
-    // Prestero eqs 4.16–4.17: Blevins' α of the equivalent ellipsoid (= Lamb's k1); 4.18–4.20
-    let alpha = lamb_factors(d / l).0;
-    let xud = -(4.0 * alpha * pi * rho / 3.0) * (0.5 * l) * (0.5 * d).powi(2);
-    let yvd = -strip(0);
-    let mwd = strip(1);
-    let mqd = -strip(2);
-    let (zwd, nvd, yrd, zqd, nrd) = (yvd, -mwd, -mwd, mwd, mqd);
-    // Prestero eq 4.21: roll added mass of the fin section
-    let kpd = -integrate(x_f, x_f2, SLICES, |_| 2.0 / pi * rho * a_fin.powi(4));
-    // crossflow drag, Prestero eq 4.8 (with the moment arms written out, see the module docs)
     let hull_cd = 0.5 * rho * g.crossflow_drag;
-    let fin_cd = fins.map_or(0.0, |f| 2.0 * 0.5 * rho * f.area * f.crossflow_drag); // two fins face each crossflow
-    let yvv = -hull_cd * body.integral(x_tail, x_nose, |_, r| 2.0 * r) - fin_cd;
-    let mww = hull_cd * body.integral(x_tail, x_nose, |x, r| 2.0 * x * r) + fin_cd * x_fin;
-    let yrr = -hull_cd * body.integral(x_tail, x_nose, |x, r| 2.0 * x * x.abs() * r)
-        - fin_cd * x_fin * x_fin.abs();
-    let mqq = -hull_cd * body.integral(x_tail, x_nose, |x, r| 2.0 * x.abs().powi(3) * r)
-        - fin_cd * x_fin.abs().powi(3);
-    // rolling resistance, Prestero eq 4.10–4.11: the fins' crossflow drag at their mean radius
-    let r_mean = fins.map_or(0.0, |f| body.radius(x_fin) + 0.5 * f.span);
-    let kpp = -fin_cd * r_mean.powi(3);
-    // axial drag, Prestero eq 4.5
-    let xuu = -0.5 * rho * cd * a_f;
-    // body lift (Hoerner), Prestero eqs 4.27–4.36: c_y^β = 0.003 /deg for 6.7 < l/d < 10
-    let c_ydb = 0.003 * 180.0 / pi * (l / d);
-    let body_lift = -0.5 * rho * d * d * c_ydb;
+    let hull = |f: fn(f64, f64) -> f64| hull_cd * body.integral(x_tail, x_nose, f);
+    // two fins face each crossflow
+    let fin_cd = fins.map_or(0.0, |f| 2.0 * 0.5 * rho * f.area * f.crossflow_drag);
+    let x_fin = fins.map_or(0.0, |f| f.x_post);
+    let r_mean = fins.map_or(0.0, |f| body.radius(f.x_post) + 0.5 * f.span);
+    Drag {
+        xuu: -0.5 * rho * cd * a_f,
+        yvv: -hull(|_, r| 2.0 * r) - fin_cd,
+        mww: hull(|x, r| 2.0 * x * r) + fin_cd * x_fin,
+        yrr: -hull(|x, r| 2.0 * x * x.abs() * r) - fin_cd * x_fin * x_fin.abs(),
+        mqq: -hull(|x, r| 2.0 * x.abs().powi(3) * r) - fin_cd * x_fin.abs().powi(3),
+        kpp: -fin_cd * r_mean.powi(3),
+        cd,
+    }
+}
+
+/// Body lift −½ρd²c_ydβ [kg/m], its centre of pressure (body x) [m] and c_ydβ [1/rad]
+/// (Hoerner, Prestero eqs 4.27–4.36: c_y^β = 0.003 per degree × l/d, given for
+/// 6.7 < l/d < 10 and used here for any l/d ≥ 2; a blunter body gets none).
+pub fn body_lift(g: &GeometrySpec, origin_from_nose: f64) -> (f64, f64, f64) {
+    let (l, d) = (g.hull.length(), g.hull.max_diameter());
+    let c_ydb = if l / d >= 2.0 {
+        0.003 * 180.0 / std::f64::consts::PI * (l / d)
+    } else {
+        0.0
+    };
     // centre of pressure 0.65 l aft of the nose (Prestero eq 4.33)
-    let x_cp = x_nose - 0.65 * l;
-    // fin lift, Prestero eqs 4.37–4.45: each fin of a pair gives ½ρ u² S_fin C_Lα δ, the pair
-    // L = ρ C_Lα S_fin per u² per rad (his eq 4.45 as printed; his tables list 9.64, about half)
-    let (are, cla) = fins.map_or((0.0, 0.0), |f| (f.effective_aspect_ratio(), f.lift_slope()));
-    let lift = fins.map_or(0.0, |f| rho * cla * f.area);
-    let coefficients = PresteroCoefficients {
-        Xuu: xuu,
+    (
+        -0.5 * g.water_density * d * d * c_ydb,
+        origin_from_nose - 0.65 * l,
+        c_ydb,
+    )
+}
+
+/// Prestero's table from its parts: the added-mass cross terms of eqs 4.22–4.26, the Munk
+/// moment, body lift at x_cp and fin lift L per u² per rad at x_fin (eqs 4.37–4.45).
+fn table(
+    am: &AddedMass,
+    dr: &Drag,
+    (body_lift, x_cp): (f64, f64),
+    lift: f64,
+    x_fin: f64,
+) -> PresteroCoefficients {
+    let (xud, yvd, mwd, mqd, kpd) = (am.xud, am.yvd, am.mwd, am.mqd, am.kpd);
+    let (zwd, nvd, yrd, zqd, nrd) = (yvd, -mwd, -mwd, mwd, mqd);
+    PresteroCoefficients {
+        Xuu: dr.xuu,
         Xud: xud,
-        // cross terms, Prestero eqs 4.22–4.26
         Xwq: zwd,
         Xqq: zqd,
         Xvr: -yvd,
         Xrr: -yrd,
-        Yvv: yvv,
-        Yrr: yrr,
+        Yvv: dr.yvv,
+        Yrr: dr.yrr,
         Yuv: body_lift - lift,
         Yvd: yvd,
         Yrd: yrd,
@@ -247,8 +310,8 @@ pub fn derive(g: &GeometrySpec) -> DerivedCoefficients {
         Ywp: -zwd,
         Ypq: -zqd,
         Yuudr: lift,
-        Zww: yvv,
-        Zqq: -yrr,
+        Zww: dr.yvv,
+        Zqq: -dr.yrr,
         Zuw: body_lift - lift,
         Zwd: zwd,
         Zqd: zqd,
@@ -256,10 +319,10 @@ pub fn derive(g: &GeometrySpec) -> DerivedCoefficients {
         Zvp: yvd,
         Zrp: yrd,
         Zuuds: -lift,
-        Kpp: kpp,
+        Kpp: dr.kpp,
         Kpd: kpd,
-        Mww: mww,
-        Mqq: mqq,
+        Mww: dr.mww,
+        Mqq: dr.mqq,
         Muw: -(zwd - xud) - body_lift * x_cp + lift * x_fin,
         Mwd: mwd,
         Mqd: mqd,
@@ -267,8 +330,8 @@ pub fn derive(g: &GeometrySpec) -> DerivedCoefficients {
         Mvp: -yrd,
         Mrp: kpd - nrd,
         Muuds: lift * x_fin,
-        Nvv: -mww,
-        Nrr: mqq,
+        Nvv: -dr.mww,
+        Nrr: dr.mqq,
         Nuv: -(xud - yvd) + body_lift * x_cp - lift * x_fin,
         Nvd: nvd,
         Nrd: nrd,
@@ -276,7 +339,33 @@ pub fn derive(g: &GeometrySpec) -> DerivedCoefficients {
         Nwp: zqd,
         Npq: -(kpd - mqd),
         Nuudr: lift * x_fin,
+    }
+}
+
+/// Prestero's coefficients of a hull with optional cruciform fins (propeller terms excluded).
+pub fn derive(g: &GeometrySpec) -> DerivedCoefficients {
+    let (l, d) = (g.hull.length(), g.hull.max_diameter());
+    let cov = g.hull.centre_of_volume();
+    let body = Body {
+        hull: &g.hull,
+        origin: g.origin_from_nose.unwrap_or(cov),
     };
+    let fins = g.fins.as_ref();
+    let strip = fin_strip(&body, fins);
+    let am = added_mass(g, &body, strip);
+    let dr = drag(g, &body, fins);
+    let (lift_body, x_cp, c_ydb) = body_lift(g, body.origin);
+    // each fin of a pair gives ½ρ u² S_fin C_Lα δ: the pair L = ρ C_Lα S_fin (Prestero eq 4.45
+    // as printed; his tables list 9.64 kg/(m·rad), about half)
+    let (are, cla) = fins.map_or((0.0, 0.0), |f| (f.effective_aspect_ratio(), f.lift_slope()));
+    let lift = fins.map_or(0.0, |f| g.water_density * cla * f.area);
+    let coefficients = table(
+        &am,
+        &dr,
+        (lift_body, x_cp),
+        lift,
+        fins.map_or(0.0, |f| f.x_post),
+    );
     DerivedCoefficients {
         coefficients,
         figures: GeometryFigures {
@@ -285,14 +374,14 @@ pub fn derive(g: &GeometrySpec) -> DerivedCoefficients {
             volume: g.hull.volume(),
             centre_of_volume_from_nose: cov,
             origin_from_nose: body.origin,
-            frontal_area: a_f,
-            planform_area: a_p,
-            axial_drag_coefficient: cd,
-            blevins_alpha: alpha,
+            frontal_area: 0.25 * std::f64::consts::PI * d * d,
+            planform_area: body.integral(body.tail(), body.nose(), |_, r| 2.0 * r),
+            axial_drag_coefficient: dr.cd,
+            blevins_alpha: am.alpha,
             body_lift_coefficient: c_ydb,
             fin_aspect_ratio: are,
             fin_lift_slope: cla,
-            fin_tip_radius: a_fin,
+            fin_tip_radius: strip.map_or(0.0, |f| f.a_fin),
         },
     }
 }

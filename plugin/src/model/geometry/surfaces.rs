@@ -190,8 +190,7 @@ impl SurfaceModel {
                 (fig.origin_from_nose - s, g.hull.radius(s))
             })
             .collect();
-        let body_lift =
-            -0.5 * g.water_density * fig.diameter * fig.diameter * fig.body_lift_coefficient;
+        let (body_lift, x_cp, _) = super::derive::body_lift(g, fig.origin_from_nose);
         let mut fins = g.fins.as_ref().map_or(vec![], |f| {
             cruciform(f, g.hull.radius(fig.origin_from_nose - f.x_post))
         });
@@ -203,8 +202,7 @@ impl SurfaceModel {
             dx,
             crossflow: 0.5 * g.water_density * g.crossflow_drag,
             body_lift,
-            // Prestero eq 4.33: 0.65 l aft of the nose
-            x_cp: fig.origin_from_nose - 0.65 * l,
+            x_cp,
             fins,
             density: g.water_density,
         }
