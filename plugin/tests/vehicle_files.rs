@@ -160,3 +160,36 @@ fn overrides_change_fields_and_report_bad_paths() {
         .to_string();
     assert!(err.contains("forse") && err.contains(PATH), "{err}");
 }
+
+const GEOMETRY: &str = include_str!("../../assets/vehicles/remus100_geometry.ron");
+
+#[test]
+fn bad_geometry_is_named_with_field_and_line() {
+    for (from, to, field) in [
+        (
+            "area: 0.00665",
+            "area: -0.00665",
+            "hydrodynamics.Geometry.fins.area",
+        ),
+        (
+            "x_range: (-0.685, -0.611)",
+            "x_range: (-0.611, -0.685)",
+            "hydrodynamics.Geometry.fins.x_range",
+        ),
+        ("n: 2.0", "n: 0.0", "hydrodynamics.Geometry.hull.n"),
+        (
+            "water_density: 1030.0",
+            "water_density: NaN",
+            "hydrodynamics.Geometry.water_density",
+        ),
+    ] {
+        let text = GEOMETRY.replace(from, to);
+        assert_ne!(text, GEOMETRY, "{from} is in the file");
+        let err = load(&text).expect_err("invalid geometry");
+        let FileError::Invalid { field: f, line, .. } = &err else {
+            panic!("{err:?}")
+        };
+        assert_eq!(f, field);
+        assert_eq!(*line, Some(line_of(&text, to)), "{err}");
+    }
+}

@@ -471,16 +471,11 @@ impl GeometrySpec {
                 })?;
         }
         if let Some(f) = &self.fins {
-            for (field, v) in [
-                ("fins.area", f.area),
-                ("fins.span", f.span),
-                ("fins.mean_chord", f.mean_chord),
-                ("fins.lift_efficiency", f.lift_efficiency),
-                ("fins.crossflow_drag", f.crossflow_drag),
-                ("fins.stall_angle", f.stall_angle),
-            ] {
-                positive(field, v)?;
-            }
+            f.validate()
+                .map_err(|(field, message)| crate::model::SpecError {
+                    field: format!("hydrodynamics.Geometry.fins.{field}"),
+                    message,
+                })?;
             let origin = self
                 .origin_from_nose
                 .unwrap_or_else(|| self.hull.centre_of_volume());

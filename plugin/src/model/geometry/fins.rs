@@ -39,10 +39,36 @@ impl CruciformFins {
         2.0 * self.span * self.span / self.area
     }
 
-    /// Lift slope dC_L/dα = [1/(2aπ) + 1/(π ARe)]⁻¹ [1/rad] (Hoerner 1985 p. 3-2; Prestero eq 4.37).
+    /// Lift slope [1/rad], [`hoerner_lift_slope`].
     pub fn lift_slope(&self) -> f64 {
-        let pi = std::f64::consts::PI;
-        1.0 / (1.0 / (2.0 * self.lift_efficiency * pi) + 1.0 / (pi * self.effective_aspect_ratio()))
+        hoerner_lift_slope(self.lift_efficiency, self.effective_aspect_ratio())
+    }
+
+    /// Checks the numbers; the error names the field.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        all_positive(&[
+            ("area", self.area),
+            ("span", self.span),
+            ("mean_chord", self.mean_chord),
+            ("lift_efficiency", self.lift_efficiency),
+            ("crossflow_drag", self.crossflow_drag),
+            ("stall_angle", self.stall_angle),
+        ])
+    }
+}
+
+/// Lift slope dC_L/dα = [1/(2aπ) + 1/(π ARe)]⁻¹ [1/rad] of a fin of effective aspect ratio
+/// `aspect_ratio` with Hoerner's efficiency `a` (Hoerner 1985 p. 3-2; Prestero eq 4.37).
+pub fn hoerner_lift_slope(a: f64, aspect_ratio: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    1.0 / (1.0 / (2.0 * a * pi) + 1.0 / (pi * aspect_ratio))
+}
+
+/// The first of `fields` that is not a positive finite number, as (field, message).
+fn all_positive(fields: &[(&str, f64)]) -> Result<(), (String, String)> {
+    match fields.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+        Some((field, v)) => Err((field.to_string(), format!("{v}: must be a positive number"))),
+        None => Ok(()),
     }
 }
 
@@ -102,15 +128,14 @@ impl SurfaceSpec {
             .unwrap_or(2.0 * self.span * self.span / self.area)
     }
 
-    /// Lift slope [1/rad] (Hoerner, as [`CruciformFins::lift_slope`]).
+    /// Lift slope [1/rad], [`hoerner_lift_slope`].
     pub fn lift_slope(&self) -> f64 {
-        let pi = std::f64::consts::PI;
-        1.0 / (1.0 / (2.0 * self.lift_efficiency * pi) + 1.0 / (pi * self.effective_aspect_ratio()))
+        hoerner_lift_slope(self.lift_efficiency, self.effective_aspect_ratio())
     }
 
     /// Checks the numbers; the error names the field.
     pub fn validate(&self) -> Result<(), (String, String)> {
-        let positive = [
+        let mut positive = vec![
             ("area", self.area),
             ("span", self.span),
             ("mean_chord", self.mean_chord),
@@ -118,14 +143,8 @@ impl SurfaceSpec {
             ("crossflow_drag", self.crossflow_drag),
             ("stall_angle", self.stall_angle),
         ];
-        for (field, v) in positive
-            .into_iter()
-            .chain(self.aspect_ratio.map(|a| ("aspect_ratio", a)))
-        {
-            if !(v.is_finite() && v > 0.0) {
-                return Err((field.into(), format!("{v}: must be a positive number")));
-            }
-        }
+        positive.extend(self.aspect_ratio.map(|a| ("aspect_ratio", a)));
+        all_positive(&positive)?;
         if !(self.max_deflection.is_finite() && self.max_deflection >= 0.0) {
             return Err((
                 "max_deflection".into(),
