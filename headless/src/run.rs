@@ -5,12 +5,9 @@ use std::io::BufWriter;
 use std::path::Path;
 
 use bevy::prelude::*;
-use bevy_hydrodynamics::frames::{attitude_from_bevy, bevy_to_ned};
-use bevy_hydrodynamics::model::kinematics::body_velocity;
-use bevy_hydrodynamics::model::math::euler_zyx;
+use bevy_hydrodynamics::frames::model_state;
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::Velocity;
-use nalgebra::Vector6;
 
 use crate::app::headless_app;
 use crate::record::{CsvWriter, DivergenceReport, Row, Summary, SummaryBuilder};
@@ -70,18 +67,10 @@ impl Simulation {
             .get::<Velocity>(self.vehicle)
             .copied()
             .unwrap_or_default();
-        let attitude = attitude_from_bevy(transform.rotation);
-        let p = bevy_to_ned(transform.translation);
-        let (phi, theta, psi) = euler_zyx(&attitude);
-        let nu = body_velocity(
-            &attitude,
-            &model.r_g,
-            &bevy_to_ned(velocity.linear),
-            &bevy_to_ned(velocity.angular),
-        );
+        let (_, eta, nu) = model_state(&model.r_g, &transform, &velocity);
         Row {
             t: self.time(),
-            eta: Vector6::new(p.x, p.y, p.z, phi, theta, psi),
+            eta,
             nu,
             inputs: self.loaded.scenario.inputs_at(self.time()),
         }

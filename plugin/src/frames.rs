@@ -13,7 +13,12 @@
 //! forces, torques and angular velocities alike, in the body and in the world.
 
 use bevy::math::{Quat, Vec3};
-use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
+use bevy::transform::components::Transform;
+use bevy_rapier3d::prelude::Velocity;
+use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3, Vector6};
+
+use crate::model::kinematics::body_velocity;
+use crate::model::math::euler_zyx;
 
 /// The rotation taking NED (or FRD) coordinates to Bevy coordinates.
 fn ned_to_bevy_rotation() -> UnitQuaternion<f64> {
@@ -47,6 +52,27 @@ pub fn attitude_from_bevy(q: Quat) -> UnitQuaternion<f64> {
     p.inverse() * b * p
 }
 
+/// A rigid body's Bevy pose (its `Transform`, at the body origin) and Rapier velocity (world,
+/// at the centre of mass `r_g` [m, body axes]) in the model's terms: the body-to-earth attitude,
+/// η = (x, y, z, φ, θ, ψ) and ν at the origin.
+pub fn model_state(
+    r_g: &Vector3<f64>,
+    transform: &Transform,
+    velocity: &Velocity,
+) -> (UnitQuaternion<f64>, Vector6<f64>, Vector6<f64>) {
+    let attitude = attitude_from_bevy(transform.rotation);
+    let origin = bevy_to_ned(transform.translation);
+    let (phi, theta, psi) = euler_zyx(&attitude);
+    let eta = Vector6::new(origin.x, origin.y, origin.z, phi, theta, psi);
+    let nu = body_velocity(
+        &attitude,
+        r_g,
+        &bevy_to_ned(velocity.linear),
+        &bevy_to_ned(velocity.angular),
+    );
+    (attitude, eta, nu)
+}
+
 /// Depth [m] of a Bevy world position (depth = −Y).
 pub fn depth_of(translation: Vec3) -> f64 {
     -(translation.y as f64)
@@ -55,7 +81,7 @@ pub fn depth_of(translation: Vec3) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::math::{euler_zyx, rzyx};
+    use crate::model::math::rzyx;
 
     #[test]
     fn axes_map_as_the_table_says() {

@@ -5,11 +5,11 @@ use bevy_rapier3d::prelude::*;
 use nalgebra::{Vector3, Vector6};
 
 use crate::components::*;
-use crate::frames::{attitude_from_bevy, bevy_to_ned, ned_to_bevy};
+use crate::frames::{attitude_from_bevy, model_state, ned_to_bevy};
 use crate::model::Effect;
 use crate::model::dynamics::{BodyState, Dynamics, StepAcceleration, current_body};
-use crate::model::kinematics::{body_velocity, step_com_acceleration};
-use crate::model::math::{ang, euler_zyx, lin};
+use crate::model::kinematics::step_com_acceleration;
+use crate::model::math::{ang, lin};
 
 /// Counts fixed steps (first system of [`crate::HydroSystems::ReadState`]).
 pub fn count_step(mut count: ResMut<HydroStepCount>) {
@@ -23,16 +23,8 @@ pub fn read_state(
     mut bodies: Query<(&HydroBody, &Transform, &Velocity, &mut HydroState), Without<Diverged>>,
 ) {
     for (body, transform, velocity, mut state) in &mut bodies {
-        let attitude = attitude_from_bevy(transform.rotation);
-        let origin = bevy_to_ned(transform.translation);
-        let nu = body_velocity(
-            &attitude,
-            &body.model.r_g,
-            &bevy_to_ned(velocity.linear),
-            &bevy_to_ned(velocity.angular),
-        );
-        let (phi, theta, psi) = euler_zyx(&attitude);
-        state.eta = Vector6::new(origin.x, origin.y, origin.z, phi, theta, psi);
+        let (attitude, eta, nu) = model_state(&body.model.r_g, transform, velocity);
+        state.eta = eta;
         state.nu = nu;
         state.nu_r = nu - current_body(&attitude, &env);
     }
