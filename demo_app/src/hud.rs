@@ -1,0 +1,313 @@
+//! The HUD (egui): the vehicle's state and commands, time and real-time factor, live plots of
+//! depth and heading over the last minute, the help panel, file and divergence errors; and the
+//! trail of the path (gizmos). The windows take no input: every key and drag goes to the demo
+//! (egui would otherwise move its focus with Tab and press buttons with Space).
+
+use std::collections::VecDeque;
+
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+use bevy_hydrodynamics::prelude::*;
+use egui_plot::{Line, Plot, PlotPoints};
+
+use crate::camera::CameraMode;
+use crate::keyboard::{BINDINGS, HelpVisible};
+use crate::options::StartPlan;
+use crate::simulation::{
+    DemoVehicle, HISTORY_SECONDS, Pilot, PilotMode, SimClock, SimStatus, Telemetry, VehiclePlaced,
+    commands_now,
+};
+use crate::vehicle_files::CurrentVehicle;
+
+/// Simulation time against wall-clock time over the last seconds.
+#[derive(Resource, Default, Debug)]
+pub struct RealTimeFactor {
+    samples: VecDeque<(f64, f64)>,
+}
+
+impl RealTimeFactor {
+    /// Simulated seconds per real second over the last two seconds (none before two samples).
+    pub fn value(&self) -> Option<f64> {
+        let (first, last) = (self.samples.front()?, self.samples.back()?);
+        let real = last.0 - first.0;
+        (real > 0.0).then(|| (last.1 - first.1) / real)
+    }
+
+    fn sample(&mut self, real: f64, sim: f64) {
+        if self.samples.back().is_some_and(|s| sim < s.1) {
+            self.samples.clear();
+        }
+        self.samples.push_back((real, sim));
+        while self.samples.front().is_some_and(|s| s.0 < real - 2.0) {
+            self.samples.pop_front();
+        }
+    }
+}
+
+/// The path behind the vehicle (Bevy world positions).
+#[derive(Resource, Default, Debug)]
+pub struct Trail(pub VecDeque<Vec3>);
+
+/// Points kept in the trail.
+const TRAIL_POINTS: usize = 2000;
+
+/// HUD, help and trail.
+pub struct HudPlugin;
+
+impl Plugin for HudPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<RealTimeFactor>()
+            .init_resource::<Trail>()
+            .add_systems(Update, (measure_real_time, grow_trail, draw_trail))
+            .add_systems(
+                EguiPrimaryContextPass,
+                (state_panel, plots_panel, help_panel, errors_panel),
+            );
+    }
+}
+
+fn measure_real_time(time: Res<Time<Real>>, clock: Res<SimClock>, mut rtf: ResMut<RealTimeFactor>) {
+    rtf.sample(time.elapsed_secs_f64(), clock.time());
+}
+
+fn grow_trail(
+    mut trail: ResMut<Trail>,
+    mut placed: MessageReader<VehiclePlaced>,
+    vehicle: Query<(&Transform, &HydroBody), With<DemoVehicle>>,
+) {
+    if placed.read().count() > 0 {
+        trail.0.clear();
+    }
+    let Ok((t, body)) = vehicle.single() else {
+        return;
+    };
+    let spacing = 0.1 * body.model.spec.hull.length as f32;
+    if trail
+        .0
+        .back()
+        .is_none_or(|p| p.distance(t.translation) > spacing)
+    {
+        trail.0.push_back(t.translation);
+        if trail.0.len() > TRAIL_POINTS {
+            trail.0.pop_front();
+        }
+    }
+}
+
+fn draw_trail(trail: Res<Trail>, mut gizmos: Gizmos) {
+    gizmos.linestrip(trail.0.iter().copied(), Color::srgb(0.3, 1.0, 0.8));
+}
+
+fn degrees(rad: f64) -> String {
+    format!("{:+.1}°", rad.to_degrees())
+}
+
+fn control_bar(ui: &mut egui::Ui, name: &str, value: f64, limit: f64, text: String) {
+    ui.label(name);
+    let fraction = if limit > 0.0 {
+        (0.5 + 0.5 * value / limit) as f32
+    } else {
+        0.5
+    };
+    ui.add(
+        egui::ProgressBar::new(fraction.clamp(0.0, 1.0))
+            .text(text)
+            .desired_width(150.0),
+    );
+    ui.end_row();
+}
+
+#[allow(clippy::too_many_arguments)]
+fn state_panel(
+    mut contexts: EguiContexts,
+    telemetry: Res<Telemetry>,
+    clock: Res<SimClock>,
+    rtf: Res<RealTimeFactor>,
+    time: Res<Time<Virtual>>,
+    pilot: Res<Pilot>,
+    camera: Res<CameraMode>,
+    current: Res<CurrentVehicle>,
+    plan: Res<StartPlan>,
+    vehicle: Query<&HydroBody, With<DemoVehicle>>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    egui::Window::new("Vehicle")
+        .anchor(egui::Align2::LEFT_TOP, [8.0, 8.0])
+        .resizable(false)
+        .collapsible(false)
+        .interactable(false)
+        .show(ctx, |ui| {
+            let file = plan
+                .vehicle_files
+                .get(current.index)
+                .map_or("-", |s| s.as_str());
+            let Ok(body) = vehicle.single() else {
+                ui.label(format!("{file}: no valid vehicle yet"));
+                return;
+            };
+            ui.strong(format!("{}  ({file})", body.model.spec.name));
+            let mode = match pilot.mode {
+                PilotMode::Manual => "keyboard",
+                PilotMode::Scenario => "scenario schedule",
+            };
+            ui.label(format!("commands: {mode}   camera: {}", camera.name()));
+            ui.separator();
+            egui::Grid::new("state").num_columns(2).show(ui, |ui| {
+                if let Some(row) = &telemetry.latest {
+                    let speed = row.nu.fixed_rows::<3>(0).norm();
+                    for (name, value) in [
+                        ("depth", format!("{:.2} m", row.eta[2])),
+                        ("speed", format!("{speed:.3} m/s (u {:+.3})", row.nu[0])),
+                        (
+                            "heading",
+                            format!("{:.1}°", row.eta[5].to_degrees().rem_euclid(360.0)),
+                        ),
+                        ("pitch", degrees(row.eta[4])),
+                        ("roll", degrees(row.eta[3])),
+                    ] {
+                        ui.label(name);
+                        ui.monospace(value);
+                        ui.end_row();
+                    }
+                }
+                let limits = &body.model.spec.limits;
+                // what the next step applies
+                let c = commands_now(&pilot, &plan, &clock).clamped(limits);
+                control_bar(ui, "rudder", c.rudder, limits.rudder, degrees(c.rudder));
+                control_bar(
+                    ui,
+                    "stern planes",
+                    c.stern_plane,
+                    limits.stern_plane,
+                    degrees(c.stern_plane),
+                );
+                control_bar(
+                    ui,
+                    "throttle",
+                    c.propeller,
+                    limits.propeller,
+                    format!("{:+.2}", c.propeller),
+                );
+            });
+            ui.separator();
+            let rtf = rtf.value().map_or("-".into(), |r| format!("{r:.2}"));
+            let state = if time.is_paused() { "  PAUSED" } else { "" };
+            ui.monospace(format!(
+                "t = {:.2} s   step {}\nreal-time factor {rtf}   time scale ×{}{state}",
+                clock.time(),
+                clock.steps,
+                time.relative_speed_f64()
+            ));
+        });
+    Ok(())
+}
+
+fn plots_panel(mut contexts: EguiContexts, telemetry: Res<Telemetry>) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    let t_end = telemetry.history.back().map_or(0.0, |h| h[0]);
+    let series = |k: usize| -> PlotPoints {
+        telemetry
+            .history
+            .iter()
+            .map(|h| [h[0] - t_end, h[k]])
+            .collect::<Vec<_>>()
+            .into()
+    };
+    egui::Window::new("Last minute")
+        .anchor(egui::Align2::LEFT_BOTTOM, [8.0, -8.0])
+        .resizable(false)
+        .collapsible(false)
+        .interactable(false)
+        .show(ctx, |ui| {
+            for (id, label, k, invert, span) in [
+                ("depth", "depth [m]", 1, true, 1.0),
+                ("heading", "heading [°], unwrapped", 2, false, 10.0),
+            ] {
+                ui.label(label);
+                // at least `span` tall around the data, so a steady value is a line, not noise
+                let (lo, hi) = telemetry
+                    .history
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
+                        (lo.min(h[k]), hi.max(h[k]))
+                    });
+                let middle = if lo.is_finite() { 0.5 * (lo + hi) } else { 0.0 };
+                Plot::new(id)
+                    .width(300.0)
+                    .height(90.0)
+                    .include_x(-HISTORY_SECONDS)
+                    .include_x(0.0)
+                    .include_y(middle - 0.5 * span)
+                    .include_y(middle + 0.5 * span)
+                    .invert_y(invert)
+                    .allow_drag(false)
+                    .allow_zoom(false)
+                    .allow_scroll(false)
+                    .show(ui, |plot| plot.line(Line::new(label, series(k))));
+            }
+        });
+    Ok(())
+}
+
+fn help_panel(mut contexts: EguiContexts, help: Res<HelpVisible>) -> Result {
+    if !help.0 {
+        return Ok(());
+    }
+    let ctx = contexts.ctx_mut()?;
+    egui::Window::new("Keys (H to hide)")
+        .anchor(egui::Align2::RIGHT_TOP, [-8.0, 8.0])
+        .resizable(false)
+        .collapsible(false)
+        .interactable(false)
+        .show(ctx, |ui| {
+            egui::Grid::new("keys")
+                .num_columns(2)
+                .striped(true)
+                .show(ui, |ui| {
+                    for b in BINDINGS {
+                        ui.monospace(b.label);
+                        ui.label(b.what);
+                        ui.end_row();
+                    }
+                    ui.monospace("mouse drag");
+                    ui.label("look (free) / orbit (orbit); wheel: zoom");
+                    ui.end_row();
+                });
+        });
+    Ok(())
+}
+
+fn errors_panel(
+    mut contexts: EguiContexts,
+    current: Res<CurrentVehicle>,
+    status: Res<SimStatus>,
+) -> Result {
+    let messages: Vec<(&str, &String)> = [
+        ("Vehicle file", current.error.as_ref()),
+        ("Simulation", status.diverged.as_ref()),
+    ]
+    .into_iter()
+    .filter_map(|(k, m)| m.map(|m| (k, m)))
+    .collect();
+    if messages.is_empty() {
+        return Ok(());
+    }
+    let ctx = contexts.ctx_mut()?;
+    egui::Window::new("Problem")
+        .anchor(egui::Align2::CENTER_TOP, [0.0, 8.0])
+        .resizable(false)
+        .collapsible(false)
+        .interactable(false)
+        .show(ctx, |ui| {
+            for (kind, message) in messages {
+                ui.colored_label(
+                    egui::Color32::from_rgb(255, 110, 90),
+                    format!("{kind}: {message}"),
+                );
+            }
+            if current.model.is_some() && current.error.is_some() {
+                ui.label("Still flying the last good version; save a fixed file to reload.");
+            }
+        });
+    Ok(())
+}
