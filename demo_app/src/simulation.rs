@@ -227,7 +227,9 @@ fn place_vehicle(
     if up_to_date && !reset {
         return;
     }
-    let carry_on = !reset && current.change == Some(VehicleChange::Reloaded);
+    // an edit carries on from the current state, unless that state has diverged
+    let carry_on =
+        !reset && current.change == Some(VehicleChange::Reloaded) && status.diverged.is_none();
     let initial = match old {
         Some((_, _, body, transform, velocity)) if carry_on => {
             current_state(&body.model, transform, velocity)
