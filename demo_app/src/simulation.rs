@@ -58,14 +58,17 @@ impl SimClock {
 
 /// How long the live history is [s].
 pub const HISTORY_SECONDS: f64 = 60.0;
+/// Time between the live history's samples [s] (600 points a minute for the plots).
+pub const HISTORY_SPACING: f64 = 0.1;
 
 /// The latest state and the last minute of it.
 #[derive(Resource, Default, Debug)]
 pub struct Telemetry {
     /// The state after the latest step (or at placement).
     pub latest: Option<Row>,
-    /// (t [s], depth [m], heading [°]) over the last [`HISTORY_SECONDS`]; the heading is
-    /// unwrapped (continuous through north), so a turn shows as a slope, not a saw.
+    /// (t [s], depth [m], heading [°]) every [`HISTORY_SPACING`] over the last
+    /// [`HISTORY_SECONDS`]; the heading is unwrapped (continuous through north), so a turn
+    /// shows as a slope, not a saw.
     pub history: VecDeque<[f64; 3]>,
     /// Every row since placement, kept only when `keep_all` is set (tests).
     pub all: Vec<Row>,
@@ -75,8 +78,16 @@ pub struct Telemetry {
 
 impl Telemetry {
     fn push(&mut self, row: Row) {
+        if self.keep_all {
+            self.all.push(row);
+        }
+        self.latest = Some(row);
+        let last = self.history.back().copied();
+        if last.is_some_and(|h| row.t - h[0] < HISTORY_SPACING - 1e-9) {
+            return;
+        }
         let mut heading = row.eta[5].to_degrees().rem_euclid(360.0);
-        if let Some(last) = self.history.back() {
+        if let Some(last) = last {
             // the multiple of 360° closest to the previous sample
             heading += 360.0 * ((last[2] - heading) / 360.0).round();
         }
@@ -88,10 +99,6 @@ impl Telemetry {
         {
             self.history.pop_front();
         }
-        if self.keep_all {
-            self.all.push(row);
-        }
-        self.latest = Some(row);
     }
 
     fn clear(&mut self) {
@@ -312,5 +319,41 @@ fn watch_divergence(
         error!("{message}");
         status.diverged = Some(message);
         time.pause();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bevy_hydrodynamics::nalgebra::Vector6;
+
+    fn row(t: f64, depth: f64, psi: f64) -> Row {
+        Row {
+            t,
+            eta: Vector6::new(0.0, 0.0, depth, 0.0, 0.0, psi),
+            nu: Vector6::zeros(),
+            inputs: ControlInputs::default(),
+        }
+    }
+
+    #[test]
+    fn the_history_keeps_a_minute_sampled_every_tenth_of_a_second_with_heading_unwrapped() {
+        let mut telemetry = Telemetry::default();
+        // 90 s at 100 steps/s, turning at 12°/s through north several times
+        for k in 0..=9000 {
+            let t = k as f64 * 0.01;
+            let psi = (12.0 * t).to_radians();
+            let wrapped = psi.sin().atan2(psi.cos());
+            telemetry.push(row(t, 10.0 + t, wrapped));
+        }
+        let h = &telemetry.history;
+        assert_eq!(h.len(), 601, "60 s every 0.1 s, both ends");
+        assert!((h[0][0] - 30.0).abs() < 1e-9 && (h[600][0] - 90.0).abs() < 1e-9);
+        for pair in h.iter().collect::<Vec<_>>().windows(2) {
+            let step = pair[1][2] - pair[0][2];
+            assert!((step - 1.2).abs() < 1e-6, "continuous heading: {step}°");
+        }
+        assert_eq!(telemetry.latest.map(|r| r.t), Some(90.0));
+        assert!(telemetry.all.is_empty(), "rows kept only when asked");
     }
 }
