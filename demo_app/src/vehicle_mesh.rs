@@ -9,8 +9,8 @@ use bevy::asset::RenderAssetUsages;
 use bevy::mesh::{Indices, PrimitiveTopology};
 use bevy::prelude::*;
 use bevy_hydrodynamics::frames::ned_to_bevy;
-use bevy_hydrodynamics::model::geometry::{HullShape, SurfaceInput};
-use bevy_hydrodynamics::model::vehicle::Hydrodynamics;
+use bevy_hydrodynamics::model::geometry::{CruciformFins, Fin, HullShape, SurfaceInput, surfaces};
+use bevy_hydrodynamics::model::vehicle::{ControlLimits, Hydrodynamics};
 use bevy_hydrodynamics::model::{ControlInputs, VehicleModel};
 use bevy_hydrodynamics::nalgebra::Vector3;
 use bevy_hydrodynamics::prelude::*;
@@ -52,52 +52,47 @@ pub fn hull_profile(model: &VehicleModel) -> (HullShape, f64) {
     (shape, hull.origin())
 }
 
-/// One movable or fixed lifting surface, in body axes.
+/// One movable or fixed lifting surface as drawn: the plugin's own [`Fin`] (position, span and
+/// lead directions, the command that turns it — the same the physics uses) with its size.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FinLayout {
-    /// Centre of the fin (mid-span, mid-chord) [m].
-    pub centre: Vector3<f64>,
-    /// Root-to-tip direction (unit).
-    pub span_direction: Vector3<f64>,
-    /// Where the leading edge turns for a positive command (unit).
-    pub lead_direction: Vector3<f64>,
+    /// The fin as the physics sees it; `fin.position` is the centre of the drawn box.
+    pub fin: Fin,
     /// Span [m].
     pub span: f64,
     /// Chord [m].
     pub chord: f64,
-    /// The command that turns it, and its own limit [rad].
-    pub input: SurfaceInput,
-    /// Largest deflection [rad].
+    /// Largest deflection shown [rad]: the vehicle's limit for its command and the fin's own.
     pub limit: f64,
 }
 
-/// The cruciform's four fins (rudders above and below, stern planes to port and starboard):
-/// δr > 0 turns the leading edges to starboard (trailing edges to port), δs > 0 turns them up
-/// (trailing edges down).
-fn cruciform(
-    x: f64,
+impl FinLayout {
+    fn new(fin: Fin, span: f64, chord: f64, limits: &ControlLimits) -> Self {
+        let limit = match fin.input {
+            SurfaceInput::Rudder => limits.rudder,
+            SurfaceInput::SternPlane => limits.stern_plane,
+            SurfaceInput::Fixed => 0.0,
+        }
+        .min(fin.max_deflection);
+        Self {
+            fin,
+            span,
+            chord,
+            limit,
+        }
+    }
+}
+
+/// A cruciform set (the plugin's [`surfaces::cruciform`]) drawn with this span and chord.
+fn cruciform_layouts(
+    fins: &CruciformFins,
     root_radius: f64,
-    span: f64,
-    chord: f64,
-    model: &VehicleModel,
+    limits: &ControlLimits,
 ) -> Vec<FinLayout> {
-    let limits = &model.spec.limits;
-    let fin = |dir: Vector3<f64>, lead: Vector3<f64>, input, limit| FinLayout {
-        centre: Vector3::new(x, 0.0, 0.0) + dir * (root_radius + 0.5 * span),
-        span_direction: dir,
-        lead_direction: lead,
-        span,
-        chord,
-        input,
-        limit,
-    };
-    let (y, z) = (Vector3::y(), Vector3::z());
-    vec![
-        fin(-z, y, SurfaceInput::Rudder, limits.rudder),
-        fin(z, y, SurfaceInput::Rudder, limits.rudder),
-        fin(-y, -z, SurfaceInput::SternPlane, limits.stern_plane),
-        fin(y, -z, SurfaceInput::SternPlane, limits.stern_plane),
-    ]
+    surfaces::cruciform(fins, root_radius)
+        .into_iter()
+        .map(|fin| FinLayout::new(fin, fins.span, fins.mean_chord, limits))
+        .collect()
 }
 
 /// The vehicle's fins: from its geometry where it has one; a cruciform in REMUS's proportions
@@ -108,51 +103,46 @@ pub fn fin_layouts(model: &VehicleModel) -> Vec<FinLayout> {
     match &model.spec.hydrodynamics {
         Hydrodynamics::Geometry(g) => {
             let mut fins = g.fins.as_ref().map_or_else(Vec::new, |f| {
-                let root = shape.radius(origin - f.x_post);
-                cruciform(f.x_post, root, f.span, f.mean_chord, model)
+                cruciform_layouts(f, shape.radius(origin - f.x_post), limits)
             });
-            fins.extend(g.surfaces.iter().map(|s| {
-                let limit = match s.input {
-                    SurfaceInput::Rudder => s.max_deflection.min(limits.rudder),
-                    SurfaceInput::SternPlane => s.max_deflection.min(limits.stern_plane),
-                    SurfaceInput::Fixed => 0.0,
-                };
-                FinLayout {
-                    centre: Vector3::from(s.position),
-                    span_direction: Vector3::from(s.span_direction).normalize(),
-                    lead_direction: Vector3::from(s.lead_direction).normalize(),
-                    span: s.span,
-                    chord: s.mean_chord,
-                    input: s.input,
-                    limit,
-                }
-            }));
+            fins.extend(
+                g.surfaces
+                    .iter()
+                    .map(|s| FinLayout::new(surfaces::surface(s), s.span, s.mean_chord, limits)),
+            );
             fins
         }
         Hydrodynamics::Coefficients(_) => {
-            let l = shape.length();
+            // only the layout is drawn: the coefficients hold the fin forces
             let d = shape.max_diameter();
-            let from_nose = 0.9 * l;
-            cruciform(
-                origin - from_nose,
-                shape.radius(from_nose),
-                0.4 * d,
-                0.45 * d,
-                model,
-            )
+            let from_nose = 0.9 * shape.length();
+            let (span, chord) = (0.4 * d, 0.45 * d);
+            let x_post = origin - from_nose;
+            let fins = CruciformFins {
+                section: "drawn only".into(),
+                area: span * chord,
+                span,
+                mean_chord: chord,
+                x_post,
+                x_range: [x_post - 0.5 * chord, x_post + 0.5 * chord],
+                lift_efficiency: 0.9,
+                crossflow_drag: 0.6,
+                stall_angle: 0.25,
+            };
+            cruciform_layouts(&fins, shape.radius(from_nose), limits)
         }
         Hydrodynamics::Physical { .. } | Hydrodynamics::Surfaces(_) => Vec::new(),
     }
 }
 
 /// The deflection [rad] a fin shows for `inputs` (clamped to its limit).
-pub fn deflection(fin: &FinLayout, inputs: &ControlInputs) -> f64 {
-    let command = match fin.input {
+pub fn deflection(layout: &FinLayout, inputs: &ControlInputs) -> f64 {
+    let command = match layout.fin.input {
         SurfaceInput::Rudder => inputs.rudder,
         SurfaceInput::SternPlane => inputs.stern_plane,
         SurfaceInput::Fixed => 0.0,
     };
-    command.clamp(-fin.limit, fin.limit)
+    command.clamp(-layout.limit, layout.limit)
 }
 
 /// Mesh vertices in Bevy's local axes, given in body axes.
@@ -256,14 +246,14 @@ pub struct PropellerVisual {
 const PROPELLER_REV_PER_S: f32 = 4.0;
 
 /// The box's axes for a fin: local X along the chord (forward), Y along the span; and the axis
-/// (±Y) about which a positive command turns the leading edge towards `lead_direction`.
-fn fin_frame(fin: &FinLayout) -> (Quat, Vec3) {
+/// (±Y) about which a positive command turns the leading edge towards the fin's `lead`.
+fn fin_frame(fin: &Fin) -> (Quat, Vec3) {
     let x = ned_to_bevy(&Vector3::x());
-    let y = ned_to_bevy(&fin.span_direction).normalize();
+    let y = ned_to_bevy(&fin.span).normalize();
     let z = x.cross(y);
     let base = Quat::from_mat3(&Mat3::from_cols(x, y, z)).normalize();
     // a rotation θ about local Y moves the leading edge (+X) towards −Z
-    let lead = ned_to_bevy(&fin.lead_direction);
+    let lead = ned_to_bevy(&fin.lead);
     let sign = if (-z).dot(lead) >= 0.0 { 1.0 } else { -1.0 };
     (base, Vec3::Y * sign)
 }
@@ -297,7 +287,7 @@ fn dress_vehicle(
             ChildOf(entity),
         ));
         for layout in fin_layouts(model) {
-            let (base, axis) = fin_frame(&layout);
+            let (base, axis) = fin_frame(&layout.fin);
             let size = Vec3::new(
                 layout.chord as f32,
                 layout.span as f32,
@@ -307,7 +297,7 @@ fn dress_vehicle(
                 Name::new("fin"),
                 Mesh3d(meshes.add(Cuboid::from_size(size))),
                 MeshMaterial3d(dark.clone()),
-                Transform::from_translation(ned_to_bevy(&layout.centre)).with_rotation(base),
+                Transform::from_translation(ned_to_bevy(&layout.fin.position)).with_rotation(base),
                 FinVisual { layout, base, axis },
                 ChildOf(entity),
             ));
@@ -400,7 +390,7 @@ mod tests {
 
     /// Where the trailing edge of `fin` goes (body axes) at deflection `angle`.
     fn trailing_edge(fin: &FinLayout, angle: f32) -> Vector3<f64> {
-        let (base, axis) = fin_frame(fin);
+        let (base, axis) = fin_frame(&fin.fin);
         let rotation = base * Quat::from_axis_angle(axis, angle);
         let edge = rotation * Vec3::new(-0.5 * fin.chord as f32, 0.0, 0.0);
         bevy_to_ned(edge)
@@ -415,7 +405,7 @@ mod tests {
                 let zero = trailing_edge(fin, 0.0);
                 assert!(zero.x < 0.0 && zero.y.abs() < 1e-6 && zero.z.abs() < 1e-6);
                 let edge = trailing_edge(fin, 0.2);
-                match fin.input {
+                match fin.fin.input {
                     // δr > 0: trailing edge to port (−y)
                     SurfaceInput::Rudder => assert!(edge.y < -0.01 * fin.chord, "{name}: {edge}"),
                     // δs > 0: trailing edge down (+z)
