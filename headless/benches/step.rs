@@ -3,9 +3,10 @@
 
 use std::path::Path;
 
+use bevy_hydrodynamics::model::dynamics::Actuation;
 use bevy_hydrodynamics::model::dynamics::{BodyState, Dynamics};
 use bevy_hydrodynamics::model::math::rzyx;
-use bevy_hydrodynamics::model::{ControlInputs, Effect, Environment, all_effects};
+use bevy_hydrodynamics::model::{Effect, Environment, all_effects};
 use divan::{Bencher, black_box};
 use hydro_headless::run::Simulation;
 use hydro_headless::scenario;
@@ -38,16 +39,14 @@ fn remus_model_acceleration(bencher: Bencher) {
         depth: 50.0,
         nu: Vector6::new(1.4, 0.05, -0.1, 0.02, -0.01, -0.1),
     };
-    let controls = ControlInputs {
-        rudder: 0.17,
-        stern_plane: 0.0,
-        propeller: 1.0,
-    };
     let env = Environment::default();
+    // propeller at 1500 rpm, rudder 0.17 rad, stern planes 0 (remus100.ron's channel order)
+    let acting = [25.0, 0.17, 0.0];
+    let actuation = Actuation::new(&loaded.vehicle, &acting, &env);
     let dynamics = Dynamics {
         vehicle: &loaded.vehicle,
         effects: &list,
-        controls: &controls,
+        actuation,
         environment: &env,
         tau_external: Vector6::zeros(),
     };

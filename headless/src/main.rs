@@ -37,7 +37,7 @@ enum Command {
         /// Override the scenario's duration [s].
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
-        /// Override any scenario field, PATH=VALUE (e.g. `inputs[0].rudder=0.2`); a PATH starting
+        /// Override any scenario field, PATH=VALUE (e.g. `inputs[0].commands.rudder=0.2`); a PATH starting
         /// with `vehicle.` overrides the vehicle file (e.g. `vehicle.buoyancy.force=299`).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
@@ -131,7 +131,11 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
         None => println!("turning diameter   - (not turning)"),
     }
     println!("final depth change {:.4} m", s.final_depth_change);
+    println!("max depth change   {:.4} m", s.max_depth_excursion);
     println!("max |pitch|        {:.4} deg", s.max_abs_pitch_deg);
+    for (channel, steps) in &s.clamped {
+        eprintln!("warning: `{channel}` was commanded beyond its range (clamped) in {steps} steps");
+    }
     println!("wrote              {}", out.display());
     if let Some(d) = &s.diverged {
         eprintln!(

@@ -2,15 +2,29 @@
 
 use std::io::Write;
 
-use bevy_hydrodynamics::model::ControlInputs;
+use std::collections::BTreeMap;
+
+use bevy_hydrodynamics::model::VehicleModel;
 use nalgebra::{Matrix3, Vector3, Vector6};
 use serde::Serialize;
 
-/// The CSV header: time, η, ν, then the inputs.
-pub const CSV_HEADER: &str = "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern_plane,propeller";
+/// The CSV columns every run has: time, η, ν.
+pub const STATE_COLUMNS: &str = "t,x,y,z,phi,theta,psi,u,v,w,p,q,r";
+
+/// The CSV header for a vehicle: time, η, ν, then each channel's command (clamped: what
+/// acted over the step that ended at t), each actuator's state (`propeller.n`, `rudder.delta`) and its reported figures
+/// (`propeller.thrust`).
+pub fn csv_header(vehicle: &VehicleModel) -> String {
+    let set = &vehicle.actuators;
+    let mut cols = vec![STATE_COLUMNS.to_string()];
+    cols.extend(set.channel_names().iter().map(|c| c.to_string()));
+    cols.extend(set.state_names());
+    cols.extend(set.output_names().iter().cloned());
+    cols.join(",")
+}
 
 /// One recorded sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Row {
     /// Time [s].
     pub t: f64,
@@ -18,8 +32,11 @@ pub struct Row {
     pub eta: Vector6<f64>,
     /// ν = (u, v, w [m/s], p, q, r [rad/s]).
     pub nu: Vector6<f64>,
-    /// Inputs in force from this time on.
-    pub inputs: ControlInputs,
+    /// The commands that acted over the step that ended at `t`, one per channel (clamped to
+    /// their ranges; at t = 0 the initial ones).
+    pub commands: Vec<f64>,
+    /// Each actuator's state now, then the actuators' reported figures over the last step.
+    pub actuators: Vec<f64>,
 }
 
 impl Row {
@@ -28,11 +45,8 @@ impl Row {
         let mut cols = vec![self.t];
         cols.extend(self.eta.iter());
         cols.extend(self.nu.iter());
-        cols.extend([
-            self.inputs.rudder,
-            self.inputs.stern_plane,
-            self.inputs.propeller,
-        ]);
+        cols.extend(&self.commands);
+        cols.extend(&self.actuators);
         cols.iter()
             .map(|c| c.to_string())
             .collect::<Vec<_>>()
@@ -46,9 +60,9 @@ pub struct CsvWriter<W: Write> {
 }
 
 impl<W: Write> CsvWriter<W> {
-    /// Starts a CSV with its header.
-    pub fn new(mut out: W) -> std::io::Result<Self> {
-        writeln!(out, "{CSV_HEADER}")?;
+    /// Starts a CSV with its header ([`csv_header`]).
+    pub fn new(mut out: W, header: &str) -> std::io::Result<Self> {
+        writeln!(out, "{header}")?;
         Ok(Self { out })
     }
 
@@ -94,14 +108,19 @@ pub struct Summary {
     /// The same in [deg/s].
     pub steady_yaw_rate_deg: f64,
     /// Diameter of the circle fitted (least squares) to the horizontal track over the last
-    /// half [m]; `null` when the vehicle turns by less than 30° over it.
+    /// half [m]; `null` when the vehicle turns by less than 30° over it, or when the track is
+    /// not as long as the arc it turned through (±50 %: turning on the spot).
     pub turning_diameter: Option<f64>,
     /// Depth at the end minus depth at the start [m] (+ = deeper).
     pub final_depth_change: f64,
+    /// Largest |depth − depth at the start| of the run [m] (the depth excursion).
+    pub max_depth_excursion: f64,
     /// Largest |θ| of the run [rad].
     pub max_abs_pitch: f64,
     /// The same in [deg].
     pub max_abs_pitch_deg: f64,
+    /// Channels whose command was clamped to its range, with the number of steps it was.
+    pub clamped: BTreeMap<String, u64>,
     /// Present when the run diverged.
     pub diverged: Option<DivergenceReport>,
 }
@@ -125,12 +144,20 @@ pub fn fit_circle(points: &[(f64, f64)]) -> Option<(Vector3<f64>, f64)> {
 #[derive(Default, Clone, Debug)]
 pub struct SummaryBuilder {
     rows: Vec<Row>,
+    /// Steps each channel's command was clamped, by channel.
+    pub clamped: BTreeMap<String, u64>,
 }
 
 impl SummaryBuilder {
-    /// Adds one state.
+    /// Adds one state (the summary needs t, η and ν only).
     pub fn add(&mut self, row: &Row) {
-        self.rows.push(*row);
+        self.rows.push(Row {
+            t: row.t,
+            eta: row.eta,
+            nu: row.nu,
+            commands: Vec::new(),
+            actuators: Vec::new(),
+        });
     }
 
     /// The summary of what was added.
@@ -139,9 +166,18 @@ impl SummaryBuilder {
         let mean = |f: fn(&Row) -> f64| half.iter().map(f).sum::<f64>() / half.len().max(1) as f64;
         let steady_yaw_rate = mean(|r| r.nu[5]);
         let span_t = half.last().map_or(0.0, |l| l.t) - half.first().map_or(0.0, |f| f.t);
-        let turning_diameter = if (steady_yaw_rate * span_t).abs() > 30f64.to_radians() {
+        let turned = (steady_yaw_rate * span_t).abs();
+        let turning_diameter = if turned > 30f64.to_radians() {
             let points: Vec<(f64, f64)> = half.iter().map(|r| (r.eta[0], r.eta[1])).collect();
-            fit_circle(&points).map(|(_, r)| 2.0 * r)
+            let path: f64 = points
+                .windows(2)
+                .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+                .sum();
+            // a track that is a circle is as long as the arc it turned through; one that is
+            // not (turning on the spot) has no diameter
+            fit_circle(&points)
+                .filter(|(_, r)| path > 1e-3 && (path - r * turned).abs() < 0.5 * path)
+                .map(|(_, r)| 2.0 * r)
         } else {
             None
         };
@@ -157,8 +193,14 @@ impl SummaryBuilder {
             steady_yaw_rate_deg: steady_yaw_rate.to_degrees(),
             turning_diameter,
             final_depth_change: depth(self.rows.last()) - depth(self.rows.first()),
+            max_depth_excursion: self
+                .rows
+                .iter()
+                .map(|r| (r.eta[2] - depth(self.rows.first())).abs())
+                .fold(0.0, f64::max),
             max_abs_pitch,
             max_abs_pitch_deg: max_abs_pitch.to_degrees(),
+            clamped: self.clamped.clone(),
             diverged,
         }
     }

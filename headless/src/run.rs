@@ -10,7 +10,7 @@ use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::Velocity;
 
 use crate::app::headless_app;
-use crate::record::{CsvWriter, DivergenceReport, Row, Summary, SummaryBuilder};
+use crate::record::{CsvWriter, DivergenceReport, Row, Summary, SummaryBuilder, csv_header};
 use crate::scenario::LoadedScenario;
 
 /// A scenario's app, ready to step.
@@ -40,7 +40,13 @@ impl Simulation {
                 loaded.vehicle.clone(),
                 &s.initial_state(),
             ))
+            .insert(ActuatorStates(loaded.initial_actuators.clone()))
             .id();
+        if loaded.vehicle.allocator.is_some() {
+            app.world_mut()
+                .entity_mut(vehicle)
+                .insert(Allocation::default());
+        }
         app.update();
         Self {
             app,
@@ -68,20 +74,43 @@ impl Simulation {
             .copied()
             .unwrap_or_default();
         let (_, eta, nu) = model_state(&model.r_g, &transform, &velocity);
+        let (mut commands, mut actuators) = (Vec::new(), Vec::new());
+        if let Some(a) = world.get::<ActuatorStates>(self.vehicle) {
+            commands.extend(&a.commands);
+            actuators.extend(&a.state);
+            actuators.extend(&a.outputs);
+        }
         Row {
             t: self.time(),
             eta,
             nu,
-            inputs: self.loaded.scenario.inputs_at(self.time()),
+            commands,
+            actuators,
         }
+    }
+
+    /// Channels whose command was clamped in the last step.
+    pub fn clamped(&self) -> Vec<usize> {
+        self.app
+            .world()
+            .get::<ActuatorStates>(self.vehicle)
+            .map(|a| (0..a.clamped.len()).filter(|&i| a.clamped[i]).collect())
+            .unwrap_or_default()
     }
 
     /// Sets the scheduled inputs and runs one fixed step. Returns the divergence, if any.
     pub fn step(&mut self) -> Option<DivergenceReport> {
-        let inputs = self.loaded.scenario.inputs_at(self.time());
+        let t = self.time();
         let world = self.app.world_mut();
         if let Some(mut c) = world.get_mut::<Controls>(self.vehicle) {
-            c.0 = inputs;
+            c.values.clear();
+            c.values.extend_from_slice(self.loaded.schedule.at(t));
+        }
+        if let Some(tau) = self.loaded.schedule.allocation_at(t)
+            && let Some(mut a) = world.get_mut::<Allocation>(self.vehicle)
+        {
+            a.tau = tau;
+            a.enabled = true;
         }
         self.app.update();
         self.step += 1;
@@ -133,6 +162,10 @@ pub fn run_with(
         if diverged.is_some() {
             break;
         }
+        for i in sim.clamped() {
+            let name = &sim.loaded.vehicle.actuators.channels[i].name;
+            *summary.clamped.entry(name.clone()).or_default() += 1;
+        }
         let row = sim.row();
         summary.add(&row);
         if sim.step.is_multiple_of(every) || sim.step == total {
@@ -154,7 +187,8 @@ pub fn run_to_dir(loaded: LoadedScenario, out_dir: &Path) -> Result<RunOutcome, 
     std::fs::create_dir_all(out_dir).map_err(io(out_dir))?;
     let csv_path = out_dir.join("telemetry.csv");
     let file = File::create(&csv_path).map_err(io(&csv_path))?;
-    let mut csv = CsvWriter::new(BufWriter::new(file)).map_err(io(&csv_path))?;
+    let header = csv_header(&loaded.vehicle);
+    let mut csv = CsvWriter::new(BufWriter::new(file), &header).map_err(io(&csv_path))?;
     let summary = run_with(loaded, |row| csv.write(row)).map_err(io(&csv_path))?;
     csv.flush().map_err(io(&csv_path))?;
     let json_path = out_dir.join("summary.json");

@@ -1,13 +1,14 @@
 //! Scenario files: a vehicle, an initial state, the water, an input schedule, how long and how
 //! finely to run, and what to record.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use bevy_hydrodynamics::InitialState;
 use bevy_hydrodynamics::files::{self, FileError};
 use bevy_hydrodynamics::model::math::rzyx;
-use bevy_hydrodynamics::model::{ControlInputs, Environment, SpecError, VehicleModel};
+use bevy_hydrodynamics::model::{ActuatorState, Environment, SpecError, VehicleModel};
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
@@ -23,23 +24,121 @@ pub struct InitialSpec {
     /// Body velocity ν = (u, v, w, p, q, r) [m/s, rad/s].
     #[serde(default)]
     pub velocity: [f64; 6],
+    /// Initial state of actuators, by name, in their channel's unit (a vehicle under way
+    /// starts with its shaft turning: `{"propeller": 25.0}`); the others start at the state
+    /// their file gives. Their commands start there too.
+    #[serde(default)]
+    pub actuators: BTreeMap<String, f64>,
 }
 
-/// From time `t` on, these inputs (an input left out keeps its previous value; all start at 0).
+/// From time `t` on, these commands, by channel (`{"rudder": 0.17, "propeller": 25.0}`); a
+/// channel left out keeps its previous command (at first its actuator's initial state).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct InputStep {
     /// Time the step takes effect [s].
     pub t: f64,
-    /// Rudder δr [rad], + turns to port.
+    /// Commands by channel name, in the channels' units.
     #[serde(default)]
-    pub rudder: Option<f64>,
-    /// Stern planes δs [rad], + dives.
+    pub commands: BTreeMap<String, f64>,
+    /// A desired generalized force τ = (X, Y, Z [N], K, M, N [N·m]) for the vehicle's thrust
+    /// allocation, from `t` on (body axes about the origin; only the allocation's DOFs
+    /// count): the allocation then drives the thrusters, whatever `commands` says for them.
     #[serde(default)]
-    pub stern_plane: Option<f64>,
-    /// Propeller command n [-], 1 = nominal thrust.
-    #[serde(default)]
-    pub propeller: Option<f64>,
+    pub allocation: Option<[f64; 6]>,
+}
+
+/// A scenario's input schedule resolved to the vehicle's channels: the full command vector
+/// from each change on, looked up with a cursor (O(1) per step when time moves forward).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct InputSchedule {
+    times: Vec<f64>,
+    commands: Vec<Vec<f64>>,
+    allocation: Vec<Option<Vector6<f64>>>,
+    initial: Vec<f64>,
+}
+
+impl InputSchedule {
+    /// Resolves `inputs` against the vehicle's channels, starting from `initial` (one per
+    /// channel). A channel the vehicle does not have is an error naming it and the valid ones.
+    pub fn new(
+        inputs: &[InputStep],
+        vehicle: &VehicleModel,
+        initial: Vec<f64>,
+    ) -> Result<Self, SpecError> {
+        let set = &vehicle.actuators;
+        let mut current = initial.clone();
+        let mut tau = None;
+        let mut schedule = Self {
+            initial,
+            ..Self::default()
+        };
+        for (i, step) in inputs.iter().enumerate() {
+            for (name, &value) in &step.commands {
+                let Some(k) = set.channel(name) else {
+                    return Err(bad(
+                        &format!("inputs[{i}].commands.{name}"),
+                        unknown_channel(name, vehicle),
+                    ));
+                };
+                current[k] = value;
+            }
+            if let Some(t) = step.allocation {
+                if vehicle.allocator.is_none() {
+                    return Err(bad(
+                        &format!("inputs[{i}].allocation"),
+                        format!(
+                            "the vehicle `{}` has no `allocation` in its file",
+                            vehicle.spec.name
+                        ),
+                    ));
+                }
+                tau = Some(Vector6::from(t));
+            }
+            schedule.times.push(step.t);
+            schedule.commands.push(current.clone());
+            schedule.allocation.push(tau);
+        }
+        Ok(schedule)
+    }
+
+    /// How many steps of the schedule have begun at time `t` [s] (a step takes effect from
+    /// 1 ns before its time).
+    fn begun(&self, t: f64) -> usize {
+        self.times.partition_point(|&s| s <= t + 1e-9)
+    }
+
+    /// The commands in force at time `t` [s], one per channel.
+    pub fn at(&self, t: f64) -> &[f64] {
+        match self.begun(t) {
+            0 => &self.initial,
+            k => &self.commands[k - 1],
+        }
+    }
+
+    /// The desired τ for the allocation at time `t` [s], once one has been given.
+    pub fn allocation_at(&self, t: f64) -> Option<Vector6<f64>> {
+        match self.begun(t) {
+            0 => None,
+            k => self.allocation[k - 1],
+        }
+    }
+}
+
+/// The message for a channel the vehicle does not have.
+fn unknown_channel(name: &str, vehicle: &VehicleModel) -> String {
+    let valid = vehicle.actuators.channel_names();
+    if valid.is_empty() {
+        format!(
+            "no channel `{name}`: the vehicle `{}` has no actuators",
+            vehicle.spec.name
+        )
+    } else {
+        format!(
+            "no channel `{name}`; the vehicle's channels are: {}",
+            valid.join(", ")
+        )
+    }
 }
 
 /// What to record.
@@ -115,6 +214,10 @@ pub struct LoadedScenario {
     pub vehicle_path: PathBuf,
     /// Its vehicle (after overrides).
     pub vehicle: Arc<VehicleModel>,
+    /// The actuators at the start.
+    pub initial_actuators: ActuatorState,
+    /// The input schedule, resolved to the vehicle's channels.
+    pub schedule: InputSchedule,
 }
 
 fn bad(field: &str, message: String) -> SpecError {
@@ -179,15 +282,20 @@ impl Scenario {
                 ));
             }
             last = step.t;
-            for (name, v) in [
-                ("rudder", step.rudder),
-                ("stern_plane", step.stern_plane),
-                ("propeller", step.propeller),
-            ] {
-                if v.is_some_and(|v| !v.is_finite()) {
+            if let Some(j) = step
+                .allocation
+                .and_then(|a| a.iter().position(|v| !v.is_finite()))
+            {
+                return Err(bad(
+                    &format!("inputs[{i}].allocation[{j}]"),
+                    "not a finite number".into(),
+                ));
+            }
+            for (name, v) in &step.commands {
+                if !v.is_finite() {
                     return Err(bad(
-                        &format!("inputs[{i}].{name}"),
-                        "not a finite number".into(),
+                        &format!("inputs[{i}].commands.{name}"),
+                        format!("{v} is not a finite number"),
                     ));
                 }
             }
@@ -202,15 +310,32 @@ impl Scenario {
         Ok(())
     }
 
-    /// The inputs in force at time `t` [s].
-    pub fn inputs_at(&self, t: f64) -> ControlInputs {
-        let mut c = ControlInputs::default();
-        for step in self.inputs.iter().take_while(|s| s.t <= t + 1e-9) {
-            c.rudder = step.rudder.unwrap_or(c.rudder);
-            c.stern_plane = step.stern_plane.unwrap_or(c.stern_plane);
-            c.propeller = step.propeller.unwrap_or(c.propeller);
+    /// The vehicle's actuators at the start: their files' initial states with the scenario's
+    /// `initial.actuators` over them (an unknown name or a state outside its channel's range
+    /// is an error naming it).
+    pub fn initial_actuators(&self, vehicle: &VehicleModel) -> Result<ActuatorState, SpecError> {
+        let set = &vehicle.actuators;
+        let mut state = set.initial_state();
+        for (name, &value) in &self.initial.actuators {
+            let field = format!("initial.actuators.{name}");
+            let Some(k) = set.channel(name) else {
+                return Err(bad(&field, unknown_channel(name, vehicle)));
+            };
+            let ch = &set.channels[k];
+            if !(value.is_finite() && (ch.min..=ch.max).contains(&value)) {
+                return Err(bad(
+                    &field,
+                    format!(
+                        "{value} {}: outside the channel's range ({}, {})",
+                        ch.unit, ch.min, ch.max
+                    ),
+                ));
+            }
+            state.state[k] = value;
+            state.acting[k] = value;
+            state.commands[k] = value;
         }
-        c
+        Ok(state)
     }
 
     /// The initial state in the model's terms.
@@ -247,10 +372,16 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
             .map(|o| o["vehicle.".len()..].to_string()),
     );
     let vehicle = files::load_vehicle(&vehicle_path, &vehicle_overrides)?;
+    let invalid = |e| FileError::invalid(path, &text, e);
+    let initial_actuators = scenario.initial_actuators(&vehicle).map_err(invalid)?;
+    let schedule = InputSchedule::new(&scenario.inputs, &vehicle, initial_actuators.state.clone())
+        .map_err(invalid)?;
     Ok(LoadedScenario {
         path: path.to_path_buf(),
         scenario,
         vehicle_path,
         vehicle: Arc::new(vehicle),
+        initial_actuators,
+        schedule,
     })
 }

@@ -214,7 +214,10 @@ fn bad_scenario_values_and_overrides_exit_2() {
     let out = dir.to_str().expect("utf-8");
     for (args, expect) in [
         (vec!["--dt", "-0.01"], "field `dt`"),
-        (vec!["--set", "inputs[3].rudder=0.1"], "out of range"),
+        (
+            vec!["--set", "inputs[3].commands.rudder=0.1"],
+            "out of range",
+        ),
         (vec!["--set", "vehicle.hull.length=0"], "hull.length"),
         (vec!["--set", "nonsense"], "PATH=VALUE"),
     ] {

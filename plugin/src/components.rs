@@ -5,21 +5,113 @@ use std::sync::Arc;
 use bevy::prelude::*;
 use nalgebra::Vector6;
 
-use crate::model::{ControlInputs, Environment, VehicleModel};
+use crate::model::{ActuatorState, Environment, VehicleModel};
 
 /// A hydrodynamic body: its model. Put it on an entity with a Rapier `RigidBody::Dynamic`
 /// (see [`crate::spawn::hydro_body_bundle`], which adds the rest).
 #[derive(Component, Clone, Debug)]
-#[require(Controls, HydroState, ExternalGeneralizedForce)]
+#[require(Controls, ActuatorStates, HydroState, ExternalGeneralizedForce)]
 pub struct HydroBody {
     /// The vehicle's checked model.
     pub model: Arc<VehicleModel>,
 }
 
-/// The vehicle's actuator commands: rudder δr [rad], stern planes δs [rad], propeller n [-].
-/// Clamped to the vehicle's limits before use.
-#[derive(Component, Clone, Copy, Debug, Default, Deref, DerefMut, PartialEq)]
-pub struct Controls(pub ControlInputs);
+/// The vehicle's commands, one per channel its actuators declare (named after them: REMUS has
+/// `propeller` [rev/s], `rudder` [rad], `stern_plane` [rad]), in the channels' units. Each is
+/// clamped to its channel's range before use ([`ActuatorStates`] says which were).
+///
+/// ```
+/// # use bevy_hydrodynamics::Controls;
+/// let mut controls = Controls::new(&["propeller", "rudder"]);
+/// controls.set("rudder", 0.1).unwrap();
+/// assert_eq!(controls.get("rudder"), Some(0.1));
+/// assert!(controls.set("elevator", 0.1).unwrap_err().to_string().contains("propeller, rudder"));
+/// ```
+#[derive(Component, Clone, Debug, Default, PartialEq)]
+pub struct Controls {
+    /// The channels' names, in order.
+    pub channels: Arc<[String]>,
+    /// The commands, in the channels' order.
+    pub values: Vec<f64>,
+}
+
+/// A channel that the vehicle does not have.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("no channel `{name}`; the vehicle's channels are: {}", valid.join(", "))]
+pub struct UnknownChannel {
+    /// The name asked for.
+    pub name: String,
+    /// The channels there are.
+    pub valid: Vec<String>,
+}
+
+impl Controls {
+    /// Commands for these channels, all 0.
+    pub fn new(channels: &[&str]) -> Self {
+        Self {
+            channels: channels.iter().map(|c| c.to_string()).collect(),
+            values: vec![0.0; channels.len()],
+        }
+    }
+
+    /// A vehicle's channels, each commanded to its actuator's initial state (a propeller
+    /// turning at its initial speed keeps turning).
+    pub fn for_model(model: &VehicleModel) -> Self {
+        Self {
+            channels: model
+                .actuators
+                .channel_names()
+                .iter()
+                .map(|c| c.to_string())
+                .collect(),
+            values: model.actuators.initial_state().state,
+        }
+    }
+
+    /// Index of a channel.
+    pub fn index(&self, name: &str) -> Result<usize, UnknownChannel> {
+        self.channels
+            .iter()
+            .position(|c| c == name)
+            .ok_or_else(|| UnknownChannel {
+                name: name.to_string(),
+                valid: self.channels.to_vec(),
+            })
+    }
+
+    /// Sets a channel's command.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), UnknownChannel> {
+        let i = self.index(name)?;
+        self.values[i] = value;
+        Ok(())
+    }
+
+    /// A channel's command.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.index(name).ok().map(|i| self.values[i])
+    }
+}
+
+/// The actuators' state: commands in force (clamped), which were clamped, each actuator's
+/// state (shaft speed, deflection, volume, position) and reported figures (thrust, …); see
+/// [`crate::model::actuators`]. Written by the Actuate step.
+#[derive(Component, Clone, Debug, Default, Deref, DerefMut, PartialEq)]
+pub struct ActuatorStates(pub ActuatorState);
+
+/// A desired generalized force for the thrust allocation (the vehicle file's `allocation`):
+/// while `enabled`, the Actuate step turns `tau` into the thrusters' commands in [`Controls`]
+/// and writes back what it could not meet.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Allocation {
+    /// Desired τ [N, N·m], body axes about the body origin; only the allocation's DOFs count.
+    pub tau: Vector6<f64>,
+    /// Whether the allocation drives the thrusters.
+    pub enabled: bool,
+    /// The part of `tau` on those DOFs that the last allocation could not meet [N, N·m].
+    pub unmet: Vector6<f64>,
+    /// Whether a thruster was at its limit in the last allocation.
+    pub saturated: bool,
+}
 
 /// An extra generalized force τ [N, N·m] in body axes about the body origin, held for each
 /// step (for user effects, thrusters written elsewhere, disturbances).

@@ -152,16 +152,59 @@ pub fn apply_override(root: &mut serde_json::Value, spec: &str) -> Result<(), St
 }
 
 /// 1-based line where the dotted `field` path is written in RON `text`, found by looking for
-/// each segment (`name:` or `Name(`) after the previous one. `None` when not written there.
+/// each segment (`name:`, `"name":` or `Name(`) after the previous one, and for an index `[n]`
+/// the n-th element of the list that follows. `None` when not written there.
 pub fn line_of_field(text: &str, field: &str) -> Option<usize> {
     let mut at = 0;
-    for seg in path_segments(field)
-        .iter()
-        .filter(|s| s.parse::<usize>().is_err())
-    {
-        at += find_key(&text[at..], seg)?;
+    for seg in path_segments(field) {
+        at += match seg.parse::<usize>() {
+            Ok(n) => find_element(&text[at..], n)?,
+            Err(_) => find_key(&text[at..], &seg)?,
+        };
     }
     Some(text[..at].matches('\n').count() + 1)
+}
+
+/// Offset of the n-th element of the first list or tuple in `text` (strings and `//` comments
+/// skipped).
+fn find_element(text: &str, n: usize) -> Option<usize> {
+    let open = text.find(['[', '('])?;
+    let (mut depth, mut count, mut chars) =
+        (0usize, 0usize, text[open..].char_indices().peekable());
+    let mut in_string = false;
+    while let Some((i, c)) = chars.next() {
+        if in_string {
+            match c {
+                '\\' => {
+                    chars.next();
+                }
+                '"' => in_string = false,
+                _ => {}
+            }
+            continue;
+        }
+        if c == '/' && chars.peek().is_some_and(|(_, c)| *c == '/') {
+            while chars.next_if(|(_, c)| *c != '\n').is_some() {}
+            continue;
+        }
+        let closing = matches!(c, ']' | ')' | '}');
+        if depth == 1 && count == n && !c.is_whitespace() && c != ',' && !closing {
+            return Some(open + i);
+        }
+        match c {
+            '"' => in_string = true,
+            '[' | '(' | '{' => depth += 1,
+            ']' | ')' | '}' => {
+                depth = depth.checked_sub(1)?;
+                if depth == 0 {
+                    return None;
+                }
+            }
+            ',' if depth == 1 => count += 1,
+            _ => {}
+        }
+    }
+    None
 }
 
 fn find_key(text: &str, key: &str) -> Option<usize> {
@@ -175,6 +218,7 @@ fn find_key(text: &str, key: &str) -> Option<usize> {
             .next_back()
             .is_none_or(|c| !is_ident(c));
         let after = text[end..].trim_start();
+        let after = after.strip_prefix('"').unwrap_or(after).trim_start();
         if before_ok && (after.starts_with(':') || after.starts_with('(')) {
             return Some(start);
         }

@@ -19,11 +19,11 @@ pub use spawn::{InitialState, hydro_body_bundle};
 /// The types most apps need.
 pub mod prelude {
     pub use crate::components::{
-        Controls, Diverged, ExternalGeneralizedForce, HydroBody, HydroSettings, HydroState,
-        WaterEnvironment,
+        ActuatorStates, Allocation, Controls, Diverged, ExternalGeneralizedForce, HydroBody,
+        HydroSettings, HydroState, UnknownChannel, WaterEnvironment,
     };
     pub use crate::files::{FileError, load_vehicle};
-    pub use crate::model::{ControlInputs, Environment, VehicleModel};
+    pub use crate::model::{ActuatorState, Environment, FinDeflections, VehicleModel};
     pub use crate::plugins::*;
     pub use crate::spawn::{InitialState, hydro_body_bundle};
 }

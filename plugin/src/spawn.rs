@@ -7,7 +7,7 @@ use bevy::prelude::*;
 use bevy_rapier3d::prelude::*;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
 
-use crate::components::HydroBody;
+use crate::components::{ActuatorStates, Controls, HydroBody};
 use crate::frames::{attitude_to_bevy, ned_to_bevy};
 use crate::model::VehicleModel;
 use crate::model::kinematics::world_velocity;
@@ -63,7 +63,7 @@ fn principal_inertia(model: &VehicleModel) -> (Vec3, Quat) {
 /// the model's mass, centre of mass and inertia (colliders add none), no Rapier gravity (the
 /// model holds the weight), no Rapier damping (the model holds it), never sleeping, a capsule
 /// collider from the hull dimensions (centred on the hull: `hull.origin_from_nose`), and the
-/// initial pose and velocity.
+/// initial pose and velocity, and the actuators at their initial state with their commands.
 pub fn hydro_body_bundle(model: Arc<VehicleModel>, initial: &InitialState) -> impl Bundle {
     let (inertia, frame) = principal_inertia(&model);
     let (v_com, omega) = world_velocity(&initial.attitude, &model.r_g, &initial.nu);
@@ -72,11 +72,16 @@ pub fn hydro_body_bundle(model: Arc<VehicleModel>, initial: &InitialState) -> im
     let half_height = (0.5 * (hull.length - hull.diameter)).max(0.0) as f32;
     // the capsule is centred on the hull, which need not be centred on the body origin
     let hull_centre = Vector3::new(hull.origin() - 0.5 * hull.length, 0.0, 0.0);
-    let collider = Collider::compound(vec![(
-        ned_to_bevy(&hull_centre),
-        Quat::IDENTITY,
-        Collider::capsule_z(half_height, radius),
-    )]);
+    let shape = match hull.open_frame {
+        // Bevy-local x = body y (width), y = −body z (height), z = −body x (length)
+        Some((width, height)) => Collider::cuboid(
+            (0.5 * width) as f32,
+            (0.5 * height) as f32,
+            (0.5 * hull.length) as f32,
+        ),
+        None => Collider::capsule_z(half_height, radius),
+    };
+    let collider = Collider::compound(vec![(ned_to_bevy(&hull_centre), Quat::IDENTITY, shape)]);
     let mass = MassProperties {
         local_center_of_mass: ned_to_bevy(&model.r_g),
         mass: model.mass() as f32,
@@ -102,6 +107,8 @@ pub fn hydro_body_bundle(model: Arc<VehicleModel>, initial: &InitialState) -> im
             angular: ned_to_bevy(&omega),
         },
         ExternalForce::default(),
+        Controls::for_model(&model),
+        ActuatorStates(model.actuators.initial_state()),
         HydroBody { model },
     )
 }

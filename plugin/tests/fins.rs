@@ -8,7 +8,9 @@ use bevy_hydrodynamics::model::geometry::surfaces::surface;
 use bevy_hydrodynamics::model::geometry::{
     FinInput, SurfaceInput, SurfaceModel, SurfaceSpec, derive,
 };
-use bevy_hydrodynamics::model::{ControlInputs, Hydrodynamics, PresteroCoefficients, VehicleModel};
+use bevy_hydrodynamics::model::{
+    FinDeflections, Hydrodynamics, PresteroCoefficients, VehicleModel,
+};
 use nalgebra::Vector6;
 
 fn remus() -> VehicleModel {
@@ -90,7 +92,7 @@ fn fins_at_zero_deflection_in_straight_flow_make_no_lift() {
             "{tau}"
         );
     }
-    let all = s.lift(&surge(1.5), &ControlInputs::default());
+    let all = s.lift(&surge(1.5), &FinDeflections::default());
     for i in 1..6 {
         assert!(
             all[i].abs() < 1e-9,
@@ -131,7 +133,7 @@ fn the_surface_model_agrees_with_the_derived_table_at_small_angles() {
     let (u, delta) = (1.5, 0.01);
     let rudder = s.lift(
         &surge(u),
-        &ControlInputs {
+        &FinDeflections {
             rudder: delta,
             ..Default::default()
         },
@@ -146,7 +148,7 @@ fn the_surface_model_agrees_with_the_derived_table_at_small_angles() {
     close(rudder[5], c.Nuudr * u * u * delta, "N from δr");
     let planes = s.lift(
         &surge(u),
-        &ControlInputs {
+        &FinDeflections {
             stern_plane: delta,
             ..Default::default()
         },
@@ -155,7 +157,7 @@ fn the_surface_model_agrees_with_the_derived_table_at_small_angles() {
     close(planes[4], c.Muuds * u * u * delta, "M from δs");
     // pure sway: hull strips plus the rudders broadside give Y_v|v| v|v|
     let v_sway = Vector6::new(0.0, 0.3, 0.0, 0.0, 0.0, 0.0);
-    let y = s.hull_drag(&v_sway)[1] + s.lift(&v_sway, &ControlInputs::default())[1];
+    let y = s.hull_drag(&v_sway)[1] + s.lift(&v_sway, &FinDeflections::default())[1];
     close(y, c.Yvv * 0.3 * 0.3, "Y from sway");
 }
 
@@ -210,7 +212,7 @@ fn extra_surfaces_lift_like_fins_and_respect_their_limits() {
     let at = |cmd: f64| {
         ls.lift(
             &surge(1.5),
-            &ControlInputs {
+            &FinDeflections {
                 stern_plane: cmd,
                 ..Default::default()
             },

@@ -4,10 +4,11 @@
 //! text, rebuilt the same way from eq. 3.5 and 3.8), for random states and a CG offset in
 //! every axis.
 
-use bevy_hydrodynamics::model::effects::{CoefficientModel, Propeller, Restoring};
+use bevy_hydrodynamics::model::dynamics::Actuation;
+use bevy_hydrodynamics::model::effects::{ActuatorForces, CoefficientModel, Restoring};
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{
-    BodyState, ControlInputs, Dynamics, Effect, Environment, Hydrodynamics, VehicleModel,
+    BodyState, Dynamics, Effect, Environment, FinDeflections, Hydrodynamics, VehicleModel,
     VehicleSpec,
 };
 use nalgebra::{Matrix6, Vector6};
@@ -33,7 +34,8 @@ fn prestero_nu_dot(
     phi: f64,
     theta: f64,
     nu: &Vector6<f64>,
-    c: &ControlInputs,
+    c: &FinDeflections,
+    prop: f64,
     g: f64,
 ) -> Vector6<f64> {
     let Hydrodynamics::Coefficients(k) = &v.spec.hydrodynamics else {
@@ -48,10 +50,9 @@ fn prestero_nu_dot(
     let (sf, cf) = phi.sin_cos();
     let (st, ct) = theta.sin_cos();
     let (dr, ds) = (c.rudder, c.stern_plane);
-    let (xp, kp) = (
-        c.propeller * v.spec.propeller.thrust,
-        c.propeller * v.spec.propeller.torque,
-    );
+    // Prestero's X_prop = 3.86 N, K_prop = −0.543 N·m at 1500 rpm (Table C.9), scaled by
+    // the square of the shaft speed as a fraction `prop` of 1500 rpm
+    let (xp, kp) = (3.86 * prop * prop, -0.543 * prop * prop);
     // eq 3.9 (K and N in Fossen's signs: the seed's slips there vanish for x_g = y_g = 0)
     let xhs = -(w_ - b_) * st;
     let yhs = (w_ - b_) * ct * sf;
@@ -140,12 +141,16 @@ proptest! {
         let v = remus([xg, yg, zg]);
         let nu = Vector6::from(nu);
         let env = Environment::default();
-        let controls = ControlInputs { rudder, stern_plane: stern, propeller: prop };
-        let effects: [&dyn Effect; 3] = [&Restoring, &CoefficientModel, &Propeller];
+        let fins = FinDeflections { rudder, stern_plane: stern };
+        let thrusters = ActuatorForces { kind: "thruster" };
+        let effects: [&dyn Effect; 3] = [&Restoring, &CoefficientModel, &thrusters];
         let state = BodyState { attitude: rzyx(phi, theta, psi), depth: 10.0, nu };
-        let dynamics = Dynamics { vehicle: &v, effects: &effects, controls: &controls, environment: &env, tau_external: Vector6::zeros() };
+        // propeller, rudder, stern planes (remus100.ron's order)
+        let acting = [25.0 * prop, rudder, stern];
+        let actuation = Actuation { acting: &acting, deflections: fins, mass: None };
+        let dynamics = Dynamics { vehicle: &v, effects: &effects, actuation, environment: &env, tau_external: Vector6::zeros() };
         let ours = dynamics.acceleration(&state);
-        let theirs = prestero_nu_dot(&v, phi, theta, &nu, &controls, env.gravity);
+        let theirs = prestero_nu_dot(&v, phi, theta, &nu, &fins, prop, env.gravity);
         let scale = theirs.norm().max(1.0);
         prop_assert!((ours - theirs).norm() < 1e-10 * scale, "ours {ours}, Prestero {theirs}");
     }

@@ -9,7 +9,7 @@ use bevy::prelude::*;
 use bevy_hydrodynamics::frames::bevy_to_ned;
 use bevy_hydrodynamics::model::integrator::{self, RigidState};
 use bevy_hydrodynamics::model::math::rzyx;
-use bevy_hydrodynamics::model::{ControlInputs, Effect, Environment, all_effects};
+use bevy_hydrodynamics::model::{ActuatorState, Effect, Environment, all_effects};
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::Velocity;
 use hydro_headless::app::headless_app;
@@ -188,7 +188,8 @@ fn a_rotating_body_with_cg_offset_and_full_added_mass_matches_the_model() {
             &model,
             &list,
             &mut state,
-            &ControlInputs::default(),
+            &mut ActuatorState::default(),
+            &[],
             &Environment::default(),
             dt,
             SUBSTEPS,

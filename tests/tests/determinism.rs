@@ -2,14 +2,14 @@
 
 mod common;
 
-use hydro_headless::record::CsvWriter;
+use hydro_headless::record::{CsvWriter, csv_header};
 use hydro_headless::run::run_with;
 
 fn csv_of(file: &str) -> Vec<u8> {
     let mut out = Vec::new();
     {
-        let mut csv = CsvWriter::new(&mut out).expect("header");
         let scenario = common::scenario(file, &["duration=30"]);
+        let mut csv = CsvWriter::new(&mut out, &csv_header(&scenario.vehicle)).expect("header");
         run_with(scenario, |row| csv.write(row)).expect("run");
     }
     out

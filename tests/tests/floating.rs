@@ -3,7 +3,7 @@
 mod common;
 
 use hydro_headless::run::Simulation;
-use hydro_headless::scenario::InputStep;
+use hydro_headless::scenario::InputSchedule;
 
 fn sphere_sim(density_ratio: f64, depth: f64, seconds: f64) -> Simulation {
     // sphere.ron: r = 0.1 m, neutrally buoyant; a lighter sphere has less mass (and inertia)
@@ -98,12 +98,15 @@ fn a_buoyant_remus_rises_and_floats_level_with_freeboard_for_ten_minutes() {
         ],
     );
     let mut loaded = loaded;
-    loaded.scenario.inputs = vec![InputStep {
-        t: 0.0,
-        rudder: Some(0.0),
-        stern_plane: Some(0.0),
-        propeller: Some(0.0),
-    }];
+    loaded.schedule = InputSchedule::new(
+        &[common::commands(
+            0.0,
+            &[("rudder", 0.0), ("stern_plane", 0.0), ("propeller", 0.0)],
+        )],
+        &loaded.vehicle,
+        loaded.initial_actuators.state.clone(),
+    )
+    .expect("valid schedule");
     let vehicle = loaded.vehicle.clone();
     let mut sim = Simulation::new(loaded);
     let mut worst_speed: f64 = 0.0;

@@ -5,11 +5,10 @@ mod common;
 
 use bevy_hydrodynamics::model::coriolis::{c_a, c_rb};
 use bevy_hydrodynamics::model::damping::damping_force;
+use bevy_hydrodynamics::model::dynamics::Actuation;
 use bevy_hydrodynamics::model::effects::{AddedMassCoriolis, Damping};
 use bevy_hydrodynamics::model::math::rzyx;
-use bevy_hydrodynamics::model::{
-    BodyState, ControlInputs, Dynamics, Effect, Environment, Hydrodynamics,
-};
+use bevy_hydrodynamics::model::{BodyState, Dynamics, Effect, Environment, Hydrodynamics};
 use nalgebra::Vector6;
 use proptest::prelude::*;
 
@@ -46,8 +45,8 @@ proptest! {
         let Hydrodynamics::Physical(p) = &v.spec.hydrodynamics else { unreachable!() };
         let effects: [&dyn Effect; 2] = [&AddedMassCoriolis, &Damping];
         let state = BodyState { attitude: rzyx(phi, theta, 0.3), depth: 5.0, nu };
-        let (controls, env) = (ControlInputs::default(), Environment::default());
-        let dynamics = Dynamics { vehicle: &v, effects: &effects, controls: &controls, environment: &env, tau_external: Vector6::zeros() };
+        let env = Environment::default();
+        let dynamics = Dynamics { vehicle: &v, effects: &effects, actuation: Actuation::default(), environment: &env, tau_external: Vector6::zeros() };
         let nu_dot = dynamics.acceleration(&state);
         let de_dt = nu.dot(&((v.m_rb + v.m_a) * nu_dot));
         let damping_power = nu.dot(&damping_force(&p.linear_damping, &p.quadratic_damping, &nu));

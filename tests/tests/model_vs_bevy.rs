@@ -19,16 +19,19 @@ fn remus_turn_matches_the_model_alone() {
     let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
     let substeps = IntegrationParameters::default().num_solver_iterations;
     let dt = s.dt as f32 as f64; // Rapier's step is an f32
+    let mut actuators = loaded.initial_actuators.clone();
+    let schedule = loaded.schedule.clone();
     let mut sim = Simulation::new(loaded);
     let (mut distance, mut worst, mut last) = (0.0, 0.0f64, init.position);
     while sim.step < s.steps() {
-        let controls = s.inputs_at(sim.time());
+        let commands = schedule.at(sim.time()).to_vec();
         assert!(sim.step().is_none(), "diverged");
         integrator::step(
             &model,
             &list,
             &mut pure,
-            &controls,
+            &mut actuators,
+            &commands,
             &s.environment,
             dt,
             substeps,

@@ -15,8 +15,8 @@ fn run(overrides: &[&str], seconds: f64) -> hydro_headless::record::Row {
 
 #[test]
 fn positive_stern_plane_pitches_nose_down_and_dives() {
-    let base = run(&["inputs[0].stern_plane=0"], 5.0);
-    let dive = run(&["inputs[0].stern_plane=0.1745"], 5.0);
+    let base = run(&["inputs[0].commands.stern_plane=0"], 5.0);
+    let dive = run(&["inputs[0].commands.stern_plane=0.1745"], 5.0);
     assert!(
         dive.eta[4] < base.eta[4] - 0.05,
         "pitch {} vs {} without fins",
@@ -29,7 +29,7 @@ fn positive_stern_plane_pitches_nose_down_and_dives() {
         dive.eta[2],
         base.eta[2]
     );
-    let rise = run(&["inputs[0].stern_plane=-0.1745"], 5.0);
+    let rise = run(&["inputs[0].commands.stern_plane=-0.1745"], 5.0);
     assert!(
         rise.eta[4] > base.eta[4] + 0.05 && rise.eta[2] < base.eta[2] - 0.2,
         "−δs rises"
@@ -38,7 +38,7 @@ fn positive_stern_plane_pitches_nose_down_and_dives() {
 
 #[test]
 fn positive_rudder_turns_to_port() {
-    let turn = run(&["inputs[0].rudder=0.1745"], 10.0);
+    let turn = run(&["inputs[0].commands.rudder=0.1745"], 10.0);
     assert!(
         turn.nu[5] < -0.05,
         "yaw rate r = {} rad/s (port is negative)",
@@ -54,7 +54,7 @@ fn positive_rudder_turns_to_port() {
         "the track bends west (y < 0): y = {}",
         turn.eta[1]
     );
-    let starboard = run(&["inputs[0].rudder=-0.1745"], 10.0);
+    let starboard = run(&["inputs[0].commands.rudder=-0.1745"], 10.0);
     assert!(
         starboard.nu[5] > 0.05 && starboard.eta[5] > 0.5,
         "−δr turns to starboard"

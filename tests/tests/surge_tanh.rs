@@ -5,7 +5,6 @@
 mod common;
 
 use hydro_headless::run::Simulation;
-use hydro_headless::scenario::InputStep;
 
 #[test]
 fn surge_from_rest_follows_tanh() {
@@ -15,17 +14,15 @@ fn surge_from_rest_follows_tanh() {
         &[
             "buoyancy.force=299.0",
             "rigid_body.r_g=[0,0,0]",
-            "propeller.torque=0",
+            "actuators[0].Thruster.torque_coefficient=0",
         ],
     );
     let m = v.mass();
     let (xuu, xud, xprop): (f64, f64, f64) = (-1.62, -0.93, 3.86);
-    let inputs = vec![InputStep {
-        t: 0.0,
-        rudder: Some(0.0),
-        stern_plane: Some(0.0),
-        propeller: Some(1.0),
-    }];
+    let inputs = vec![common::commands(
+        0.0,
+        &[("rudder", 0.0), ("stern_plane", 0.0), ("propeller", 25.0)],
+    )];
     let mut sim = Simulation::new(common::custom(
         v,
         common::at([0.0, 0.0, 50.0], [0.0; 6]),

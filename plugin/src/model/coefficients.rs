@@ -9,7 +9,7 @@
 use nalgebra::{Matrix6, Vector6};
 use serde::{Deserialize, Serialize};
 
-use super::vehicle::ControlInputs;
+use super::actuators::FinDeflections;
 
 macro_rules! coefficient_table {
     ($( $(#[doc = $doc:literal])* $name:ident : $unit:literal ),* $(,)?) => {
@@ -149,9 +149,9 @@ impl PresteroCoefficients {
     /// velocity relative to the water `nu_r = [u, v, w, p, q, r]`.
     ///
     /// Fin lift uses `u²δ` as Prestero does (his eq. 4.54), so it keeps its sign when backing.
-    pub fn tau(&self, nu_r: &Vector6<f64>, controls: &ControlInputs) -> Vector6<f64> {
+    pub fn tau(&self, nu_r: &Vector6<f64>, deflections: &FinDeflections) -> Vector6<f64> {
         let [u, v, w, p, q, r] = [nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]];
-        let (dr, ds) = (controls.rudder, controls.stern_plane);
+        let (dr, ds) = (deflections.rudder, deflections.stern_plane);
         let uu = u * u;
         // seed 001 eq 3.8, X row; X_rr r² restored (missing from seed Table 3.1)
         let x = self.Xuu * u * u.abs()

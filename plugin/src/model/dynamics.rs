@@ -2,11 +2,12 @@
 
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
 
+use super::actuators::FinDeflections;
 use super::coriolis::c_rb;
 use super::effects::{Effect, EffectContext};
 use super::environment::Environment;
 use super::math::{ang, lin, stack};
-use super::vehicle::{ControlInputs, VehicleModel};
+use super::vehicle::{MassMatrices, VehicleModel};
 
 /// Everything the Solve step needs about one vehicle at the start of a step.
 #[derive(Clone, Copy, Debug)]
@@ -43,6 +44,38 @@ pub fn current_body(attitude: &UnitQuaternion<f64>, env: &Environment) -> Vector
     )
 }
 
+/// What the actuators do over one step, fixed while ν̇ is evaluated.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Actuation<'a> {
+    /// Each actuator's state at the middle of the step.
+    pub acting: &'a [f64],
+    /// The control surfaces' deflections.
+    pub deflections: FinDeflections,
+    /// M_RB and (M_RB + M_A)⁻¹ with the actuators' masses, where they change it.
+    pub mass: Option<MassMatrices>,
+}
+
+impl<'a> Actuation<'a> {
+    /// The actuation at the acting states `acting` (one per actuator of `vehicle`) in `env`.
+    pub fn new(vehicle: &VehicleModel, acting: &'a [f64], env: &Environment) -> Self {
+        let set = &vehicle.actuators;
+        let masses = if set.changes_mass() {
+            set.point_masses(acting, env.density)
+        } else {
+            Vec::new()
+        };
+        // at their reference state the actuators leave the file's mass matrices as they are
+        let mass = (!masses.is_empty())
+            .then(|| vehicle.mass_matrices(&masses))
+            .flatten();
+        Self {
+            acting,
+            deflections: set.deflections(acting),
+            mass,
+        }
+    }
+}
+
 /// One vehicle's equations of motion over a step: everything that stays fixed while ν̇ is
 /// evaluated.
 #[derive(Clone, Copy)]
@@ -51,8 +84,8 @@ pub struct Dynamics<'a> {
     pub vehicle: &'a VehicleModel,
     /// The effects whose forces are summed.
     pub effects: &'a [&'a dyn Effect],
-    /// Actuator commands, already clamped to the vehicle's limits.
-    pub controls: &'a ControlInputs,
+    /// What the actuators do over the step.
+    pub actuation: Actuation<'a>,
     /// The water.
     pub environment: &'a Environment,
     /// Extra generalized force held over the step [N, N·m].
@@ -90,7 +123,8 @@ impl Dynamics<'_> {
             depth: state.depth,
             nu,
             nu_r: &nu_r,
-            controls: self.controls,
+            deflections: &self.actuation.deflections,
+            actuators: self.actuation.acting,
             environment: env,
             submersion: &submersion,
         };
@@ -105,7 +139,11 @@ impl Dynamics<'_> {
         // depending on the pose, Lagrange's equations add −ḟ M_A ν_r + ½ (ν_rᵀ M_A ν_r) ∇f, so that
         // the changing added mass neither makes nor destroys energy
         let f = submersion.fraction;
-        let mut rhs = tau - c_rb(&vehicle.m_rb, nu) * nu + f * (vehicle.m_a * nu_c_dot);
+        let (m_rb, m_inv) = match &self.actuation.mass {
+            Some(m) => (&m.m_rb, &m.m_inv),
+            None => (&vehicle.m_rb, &vehicle.m_inv),
+        };
+        let mut rhs = tau - c_rb(m_rb, nu) * nu + f * (vehicle.m_a * nu_c_dot);
         if f > 0.0 && f < 1.0 {
             let grad = vehicle
                 .slices
@@ -114,10 +152,10 @@ impl Dynamics<'_> {
             rhs += -grad.dot(nu) * m_a_nu + 0.5 * nu_r.dot(&m_a_nu) * grad;
         }
         if f == 1.0 {
-            vehicle.m_inv * rhs
+            m_inv * rhs
         } else {
-            let m = vehicle.m_rb + f * vehicle.m_a;
-            m.lu().solve(&rhs).unwrap_or_else(|| vehicle.m_inv * rhs)
+            let m = m_rb + f * vehicle.m_a;
+            m.lu().solve(&rhs).unwrap_or_else(|| m_inv * rhs)
         }
     }
 

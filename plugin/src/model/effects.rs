@@ -4,12 +4,13 @@
 
 use nalgebra::{UnitQuaternion, Vector6};
 
+use super::actuators::{ActuatorContext, FinDeflections};
 use super::coefficients::PresteroCoefficients;
 use super::coriolis::c_a;
 use super::damping::damping_force;
 use super::environment::Environment;
 use super::restoring::restoring_force;
-use super::vehicle::{ControlInputs, Hydrodynamics, PhysicalHydrodynamics, VehicleModel};
+use super::vehicle::{Hydrodynamics, PhysicalHydrodynamics, VehicleModel};
 use super::waterline::Submersion;
 
 /// What an effect may look at when it computes its force.
@@ -25,8 +26,10 @@ pub struct EffectContext<'a> {
     pub nu: &'a Vector6<f64>,
     /// Velocity relative to the water ν_r = ν − ν_c [m/s, rad/s].
     pub nu_r: &'a Vector6<f64>,
-    /// Actuator commands, already clamped to the vehicle's limits.
-    pub controls: &'a ControlInputs,
+    /// Fin deflections δr, δs over the step (the control surfaces' acting state).
+    pub deflections: &'a FinDeflections,
+    /// Each actuator's state at the middle of the step (see [`super::actuators`]).
+    pub actuators: &'a [f64],
     /// The water.
     pub environment: &'a Environment,
     /// How much of the hull is under the surface, and the centroid of that part.
@@ -39,6 +42,11 @@ pub trait Effect: Send + Sync + 'static {
     fn name(&self) -> &'static str;
     /// The generalized force [N, N·m] in body axes about the body origin.
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64>;
+    /// The actuator kind whose forces this effect sums, if it is one: its actuators' states
+    /// are stepped only while the effect is registered.
+    fn actuator_kind(&self) -> Option<&'static str> {
+        None
+    }
 }
 
 /// Weight and buoyancy, `−g(η)`; at the waterline the buoyancy is the file's B times the
@@ -78,7 +86,7 @@ impl Effect for CoefficientModel {
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         match &ctx.vehicle.hydrodynamics {
             Hydrodynamics::Coefficients(c) => {
-                ctx.submersion.fraction * PresteroCoefficients::tau(c, ctx.nu_r, ctx.controls)
+                ctx.submersion.fraction * PresteroCoefficients::tau(c, ctx.nu_r, ctx.deflections)
             }
             _ => Vector6::zeros(),
         }
@@ -139,27 +147,47 @@ impl Effect for Lift {
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         match &ctx.vehicle.hydrodynamics {
-            Hydrodynamics::Surfaces(s) => ctx.submersion.fraction * s.lift(ctx.nu_r, ctx.controls),
+            Hydrodynamics::Surfaces(s) => {
+                ctx.submersion.fraction * s.lift(ctx.nu_r, ctx.deflections)
+            }
             _ => Vector6::zeros(),
         }
     }
 }
 
-/// Constant-thrust propeller, `[n X_prop, 0, 0, n K_prop, 0, 0]` (seed 001 eq. 3.8, Prestero
-/// Table C.9: X_prop = 3.86 N, K_prop = −0.543 N·m at 1500 rpm).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Propeller;
+/// The forces of every actuator of one kind ([`super::actuators`]): thrust and reaction torque
+/// of thrusters, the weight or buoyancy of ballast, the weight moment of a moving mass. Fin
+/// servos have none of their own (their deflection enters the hydrodynamic model).
+#[derive(Clone, Copy, Debug)]
+pub struct ActuatorForces {
+    /// The kind (`Actuator::kind`).
+    pub kind: &'static str,
+}
 
-impl Effect for Propeller {
+impl Effect for ActuatorForces {
     fn name(&self) -> &'static str {
-        "propeller"
+        self.kind
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
-        let p = &ctx.vehicle.spec.propeller;
-        let n = ctx.controls.propeller;
-        Vector6::new(n * p.thrust, 0.0, 0.0, n * p.torque, 0.0, 0.0)
+        let actuators = &ctx.vehicle.actuators;
+        if actuators.actuators.is_empty() {
+            return Vector6::zeros();
+        }
+        let actx = ActuatorContext {
+            attitude: ctx.attitude,
+            nu_r: ctx.nu_r,
+            environment: ctx.environment,
+            submerged: ctx.submersion.fraction,
+        };
+        actuators.tau_of_kind(self.kind, ctx.actuators, &actx)
+    }
+    fn actuator_kind(&self) -> Option<&'static str> {
+        Some(self.kind)
     }
 }
+
+/// The actuator kinds built in, each with its plugin.
+pub const ACTUATOR_KINDS: [&str; 4] = ["thruster", "control surface", "ballast", "moving mass"];
 
 /// Every built-in effect, in the order the plugins register them.
 pub fn all_effects() -> Vec<std::sync::Arc<dyn Effect>> {
@@ -169,6 +197,13 @@ pub fn all_effects() -> Vec<std::sync::Arc<dyn Effect>> {
         std::sync::Arc::new(AddedMassCoriolis),
         std::sync::Arc::new(Damping),
         std::sync::Arc::new(Lift),
-        std::sync::Arc::new(Propeller),
+        std::sync::Arc::new(ActuatorForces { kind: "thruster" }),
+        std::sync::Arc::new(ActuatorForces {
+            kind: "control surface",
+        }),
+        std::sync::Arc::new(ActuatorForces { kind: "ballast" }),
+        std::sync::Arc::new(ActuatorForces {
+            kind: "moving mass",
+        }),
     ]
 }

@@ -6,12 +6,13 @@
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector6};
 
-use super::dynamics::{BodyState, Dynamics};
+use super::actuators::{ActuatorContext, ActuatorState};
+use super::dynamics::{Actuation, BodyState, Dynamics, current_body};
 use super::effects::Effect;
 use super::environment::Environment;
 use super::kinematics::{body_velocity, step_com_acceleration, world_velocity};
 use super::math::euler_zyx;
-use super::vehicle::{ControlInputs, VehicleModel};
+use super::vehicle::VehicleModel;
 
 /// Pose and velocity of a rigid body in earth (NED) axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,13 +62,55 @@ impl RigidState {
     }
 }
 
-/// Advances the state by one step of `dt` [s] in `substeps` equal parts (as Rapier does) and
-/// returns the body acceleration used.
+/// The enabled actuator kinds of an effect list: those whose
+/// [`ActuatorForces`](super::effects::ActuatorForces) effect is in it.
+pub fn enabled_kinds(effects: &[&dyn Effect]) -> Vec<&'static str> {
+    effects.iter().filter_map(|e| e.actuator_kind()).collect()
+}
+
+/// Moves the actuators over a step of `dt` [s] towards `commands` (one per channel), the kinds
+/// of `effects` only, and records their reported figures (thrust, …) at the step's start.
+pub fn actuate(
+    vehicle: &VehicleModel,
+    effects: &[&dyn Effect],
+    actuators: &mut ActuatorState,
+    commands: &[f64],
+    body: &BodyState,
+    env: &Environment,
+    dt: f64,
+) {
+    let set = &vehicle.actuators;
+    let kinds = enabled_kinds(effects);
+    set.actuate(commands, actuators, dt, |k| kinds.contains(&k));
+    if set.output_names().is_empty() {
+        return;
+    }
+    let nu_r = body.nu - current_body(&body.attitude, env);
+    let submerged = vehicle
+        .slices
+        .submersion(&body.attitude, body.depth, env.surface)
+        .fraction;
+    let ctx = ActuatorContext {
+        attitude: &body.attitude,
+        nu_r: &nu_r,
+        environment: env,
+        submerged,
+    };
+    let mut outputs = std::mem::take(&mut actuators.outputs);
+    set.outputs(&actuators.acting, &ctx, &mut outputs);
+    actuators.outputs = outputs;
+}
+
+/// Advances the state by one step of `dt` [s] in `substeps` equal parts (as Rapier does), the
+/// actuators with it towards `commands` (one per channel), and returns the body acceleration
+/// used.
+#[allow(clippy::too_many_arguments)]
 pub fn step(
     vehicle: &VehicleModel,
     effects: &[&dyn Effect],
     state: &mut RigidState,
-    controls: &ControlInputs,
+    actuators: &mut ActuatorState,
+    commands: &[f64],
     env: &Environment,
     dt: f64,
     substeps: usize,
@@ -78,11 +121,11 @@ pub fn step(
         depth: state.origin(vehicle).z,
         nu,
     };
-    let controls = controls.clamped(&vehicle.spec.limits);
+    actuate(vehicle, effects, actuators, commands, &body, env, dt);
     let dynamics = Dynamics {
         vehicle,
         effects,
-        controls: &controls,
+        actuation: Actuation::new(vehicle, &actuators.acting, env),
         environment: env,
         tau_external: Vector6::zeros(),
     };

@@ -9,6 +9,7 @@
 //! | D(ν_r) | [`damping`] |
 //! | g(η) | [`restoring`] |
 //! | Prestero's coefficient model | [`coefficients`] |
+//! | τ of propellers, thrusters, fins, ballast, moving masses; allocation | [`actuators`] |
 //! | τ of each effect | [`effects`] |
 //! | solving for ν̇ | [`dynamics`] |
 //! | body ↔ centre-of-mass velocities | [`kinematics`] |
@@ -16,6 +17,7 @@
 //!
 //! Axes are SNAME/Fossen: body x forward, y starboard, z down; earth x north, y east, z down.
 
+pub mod actuators;
 pub mod coefficients;
 pub mod coriolis;
 pub mod damping;
@@ -30,12 +32,12 @@ pub mod restoring;
 pub mod vehicle;
 pub mod waterline;
 
+pub use actuators::{ActuatorSet, ActuatorSpec, ActuatorState, FinDeflections};
 pub use coefficients::PresteroCoefficients;
 pub use dynamics::{BodyState, Dynamics, StepAcceleration};
 pub use effects::{Effect, EffectContext, all_effects};
 pub use environment::Environment;
 pub use integrator::RigidState;
 pub use vehicle::{
-    ControlInputs, ControlLimits, Hydrodynamics, PhysicalHydrodynamics, SpecError, VehicleModel,
-    VehicleSpec,
+    Hydrodynamics, MassMatrices, PhysicalHydrodynamics, SpecError, VehicleModel, VehicleSpec,
 };

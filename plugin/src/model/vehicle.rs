@@ -4,6 +4,9 @@
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
+use super::actuators::{
+    ActuatorSet, ActuatorSpec, AllocationSpec, Allocator, PointMass, VehicleScale,
+};
 use super::coefficients::PresteroCoefficients;
 use super::geometry::{
     EndShape, GeometryFigures, GeometryModel, GeometrySpec, HullShape, SurfaceModel, derive,
@@ -69,38 +72,6 @@ pub enum Hydrodynamics {
     Surfaces(Box<SurfaceModel>),
 }
 
-/// A propeller of constant thrust and torque at its nominal command (Prestero's model).
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
-#[serde(deny_unknown_fields)]
-pub struct PropellerSpec {
-    /// Thrust X_prop at command 1 [N], along body +x.
-    pub thrust: f64,
-    /// Torque K_prop at command 1 [N·m], about body +x.
-    pub torque: f64,
-}
-
-/// Largest actuator commands; inputs are clamped to ±these values.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct ControlLimits {
-    /// Largest rudder deflection |δr| [rad].
-    pub rudder: f64,
-    /// Largest stern-plane deflection |δs| [rad].
-    pub stern_plane: f64,
-    /// Largest propeller command |n| [-] (1 = nominal thrust).
-    pub propeller: f64,
-}
-
-impl Default for ControlLimits {
-    fn default() -> Self {
-        Self {
-            rudder: std::f64::consts::FRAC_PI_6,
-            stern_plane: std::f64::consts::FRAC_PI_6,
-            propeller: 1.0,
-        }
-    }
-}
-
 /// Overall hull dimensions: the collision shape (a capsule) and, for a vehicle not described
 /// by its geometry, the shape whose submerged part gives the buoyancy at the waterline (a
 /// cylinder with hemispherical ends).
@@ -114,6 +85,10 @@ pub struct HullSpec {
     /// Distance of the body origin aft of the nose [m]; by default half the length.
     #[serde(default)]
     pub origin_from_nose: Option<f64>,
+    /// For an open-frame vehicle (an ROV): its width and height [m]; the collider is then a
+    /// box `length × width × height` centred on the hull.
+    #[serde(default)]
+    pub open_frame: Option<(f64, f64)>,
 }
 
 impl HullSpec {
@@ -145,42 +120,15 @@ pub struct VehicleSpec {
     pub buoyancy: BuoyancySpec,
     /// The hydrodynamic model.
     pub hydrodynamics: Hydrodynamics,
-    /// Propeller (none: zero thrust).
+    /// Propellers, thrusters, fin servos, buoyancy engines, moving masses
+    /// ([`super::actuators`]); each declares a command channel named after it.
     #[serde(default)]
-    pub propeller: PropellerSpec,
-    /// Actuator limits.
+    pub actuators: Vec<ActuatorSpec>,
+    /// Thrust allocation: a desired τ on these DOFs → thruster commands.
     #[serde(default)]
-    pub limits: ControlLimits,
+    pub allocation: Option<AllocationSpec>,
     /// Hull dimensions for the collider.
     pub hull: HullSpec,
-}
-
-/// Actuator commands of a vehicle.
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
-#[serde(deny_unknown_fields)]
-pub struct ControlInputs {
-    /// Rudder angle δr [rad], + = trailing edge to port (turns the vehicle to port).
-    #[serde(default)]
-    pub rudder: f64,
-    /// Stern-plane angle δs [rad], + = trailing edge down (pitches nose down, dives).
-    #[serde(default)]
-    pub stern_plane: f64,
-    /// Propeller command n [-]: thrust and torque are n times the file's nominal values.
-    #[serde(default)]
-    pub propeller: f64,
-}
-
-impl ControlInputs {
-    /// These inputs clamped to ±limits.
-    pub fn clamped(&self, limits: &ControlLimits) -> Self {
-        Self {
-            rudder: self.rudder.clamp(-limits.rudder, limits.rudder),
-            stern_plane: self
-                .stern_plane
-                .clamp(-limits.stern_plane, limits.stern_plane),
-            propeller: self.propeller.clamp(-limits.propeller, limits.propeller),
-        }
-    }
 }
 
 /// What is wrong with a vehicle description: the field (dotted path) and why.
@@ -224,6 +172,20 @@ pub struct VehicleModel {
     /// Added-mass matrix M_A.
     pub m_a: Matrix6<f64>,
     /// Inverse of M = M_RB + M_A.
+    pub m_inv: Matrix6<f64>,
+    /// The actuators, with their command channels.
+    pub actuators: ActuatorSet,
+    /// The thrust allocation, if the file asks for one.
+    pub allocator: Option<Allocator>,
+}
+
+/// The rigid-body mass matrix and the inverse of the total mass matrix with the actuators'
+/// point masses added ([`VehicleModel::mass_matrices`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MassMatrices {
+    /// M_RB with the point masses [kg, kg·m, kg·m²].
+    pub m_rb: Matrix6<f64>,
+    /// (M_RB + M_A)⁻¹.
     pub m_inv: Matrix6<f64>,
 }
 
@@ -271,8 +233,6 @@ impl VehicleSpec {
         check_finite("rigid_body.products_of_inertia", &rb.products_of_inertia)?;
         check_finite("buoyancy.force", &[self.buoyancy.force])?;
         check_finite("buoyancy.r_b", &self.buoyancy.r_b)?;
-        check_finite("propeller.thrust", &[self.propeller.thrust])?;
-        check_finite("propeller.torque", &[self.propeller.torque])?;
         if rb.mass <= 0.0 {
             return Err(SpecError::new(
                 "rigid_body.mass",
@@ -303,19 +263,13 @@ impl VehicleSpec {
                 return Err(SpecError::new(name, format!("{v} m: must be positive")));
             }
         }
-        let l = &self.limits;
-        for (name, v) in [
-            ("limits.rudder", l.rudder),
-            ("limits.stern_plane", l.stern_plane),
-            ("limits.propeller", l.propeller),
-        ] {
-            check_finite(name, &[v])?;
-            if v < 0.0 {
-                return Err(SpecError::new(
-                    name,
-                    format!("{v}: a limit cannot be negative"),
-                ));
-            }
+        if let Some((w, h)) = self.hull.open_frame
+            && !(w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0)
+        {
+            return Err(SpecError::new(
+                "hull.open_frame",
+                format!("({w}, {h}) m: width and height must be positive"),
+            ));
         }
         validate_hydrodynamics(hydrodynamics)?;
         let inertia = inertia_origin(rb);
@@ -491,7 +445,19 @@ impl VehicleModel {
         let m_inv = (m_rb + m_a)
             .try_inverse()
             .ok_or_else(|| SpecError::new("hydrodynamics", "M_RB + M_A is singular"))?;
+        let scale = VehicleScale {
+            length: spec.hull.length,
+            volume: slices.volume,
+        };
+        let actuators = ActuatorSet::new(&spec.actuators, &scale)?;
+        let allocator = spec
+            .allocation
+            .as_ref()
+            .map(|a| Allocator::new(a, &actuators))
+            .transpose()?;
         Ok(Self {
+            actuators,
+            allocator,
             r_g,
             r_b: Vector3::from(spec.buoyancy.r_b),
             inertia_origin: inertia,
@@ -503,6 +469,19 @@ impl VehicleModel {
             slices,
             spec,
         })
+    }
+
+    /// M_RB and (M_RB + M_A)⁻¹ with point masses added to the file's rigid body (each a
+    /// particle: `[[m I, −m S(r)], [m S(r), −m S(r)²]]`, Fossen 2011 eq. 3.44 with the
+    /// parallel-axis inertia of eq. 3.37); `None` where the total is singular.
+    pub fn mass_matrices(&self, masses: &[PointMass]) -> Option<MassMatrices> {
+        let mut m_rb = self.m_rb;
+        for p in masses {
+            let s = smtrx(&p.position);
+            m_rb += rigid_body_mass_matrix(p.mass, &p.position, &(-p.mass * s * s));
+        }
+        let m_inv = (m_rb + self.m_a).try_inverse()?;
+        Some(MassMatrices { m_rb, m_inv })
     }
 
     /// Dry mass m [kg].

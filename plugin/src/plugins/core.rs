@@ -14,7 +14,12 @@ use crate::components::*;
 pub enum HydroSystems {
     /// Pose and velocity from Rapier → η, ν, ν_r in [`HydroState`].
     ReadState,
-    /// Controllers and user systems: set [`Controls`] and [`ExternalGeneralizedForce`] here.
+    /// Controllers and user systems: set [`Controls`] (or [`Allocation`]) here.
+    Control,
+    /// Thrust allocation ([`Allocation`] → thruster commands) and the actuators' dynamics
+    /// (shaft speed, servo, pump, moving mass) over the step → [`ActuatorStates`].
+    Actuate,
+    /// User effects: set [`ExternalGeneralizedForce`] here.
     Effects,
     /// ν̇ from the model and every registered effect.
     Solve,
@@ -47,6 +52,8 @@ impl Plugin for HydroCorePlugin {
             self.schedule,
             (
                 HydroSystems::ReadState,
+                HydroSystems::Control,
+                HydroSystems::Actuate,
                 HydroSystems::Effects,
                 HydroSystems::Solve,
                 HydroSystems::Apply,
@@ -60,6 +67,7 @@ impl Plugin for HydroCorePlugin {
                 (systems::count_step, systems::read_state)
                     .chain()
                     .in_set(HydroSystems::ReadState),
+                systems::actuate.in_set(HydroSystems::Actuate),
                 systems::solve.in_set(HydroSystems::Solve),
                 systems::apply.in_set(HydroSystems::Apply),
                 systems::disable_gyroscopic_forces

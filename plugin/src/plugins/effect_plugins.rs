@@ -2,27 +2,7 @@
 //! step, so leaving a plugin out (`HydroPlugins::default().build().disable::<DampingPlugin>()`)
 //! removes exactly that term.
 
-use std::sync::Arc;
-
-use bevy::prelude::*;
-
-use crate::components::HydroEffects;
 use crate::model::effects;
-
-macro_rules! effect_plugin {
-    ($(#[doc = $doc:literal])* $plugin:ident => $effect:expr) => {
-        $(#[doc = $doc])*
-        #[derive(Debug, Clone, Copy, Default)]
-        pub struct $plugin;
-
-        impl Plugin for $plugin {
-            fn build(&self, app: &mut App) {
-                app.init_resource::<HydroEffects>();
-                app.world_mut().resource_mut::<HydroEffects>().0.push(Arc::new($effect));
-            }
-        }
-    };
-}
 
 effect_plugin! {
     /// Weight and buoyancy, −g(η) (Fossen 2011 eq. 4.5). Hydro bodies take no Rapier gravity.
@@ -43,8 +23,4 @@ effect_plugin! {
 effect_plugin! {
     /// Body lift and fin lift and drag with stall, for geometry vehicles at run time.
     LiftPlugin => effects::Lift
-}
-effect_plugin! {
-    /// Constant-thrust propeller scaled by the propeller command.
-    PropellerPlugin => effects::Propeller
 }

@@ -5,19 +5,40 @@ use bevy::ecs::intern::Interned;
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
 
+/// Defines a plugin that registers one [`crate::model::Effect`] with the Solve step.
+macro_rules! effect_plugin {
+    ($(#[doc = $doc:literal])* $plugin:ident => $effect:expr) => {
+        $(#[doc = $doc])*
+        #[derive(Debug, Clone, Copy, Default)]
+        pub struct $plugin;
+
+        impl bevy::prelude::Plugin for $plugin {
+            fn build(&self, app: &mut bevy::prelude::App) {
+                app.init_resource::<crate::components::HydroEffects>();
+                app.world_mut()
+                    .resource_mut::<crate::components::HydroEffects>()
+                    .0
+                    .push(std::sync::Arc::new($effect));
+            }
+        }
+    };
+}
+
+pub mod actuator_plugins;
 pub mod core;
 pub mod effect_plugins;
 pub mod systems;
 
 pub use self::core::{HydroCorePlugin, HydroSystems};
+pub use actuator_plugins::*;
 pub use effect_plugins::*;
 
-/// Every hydrodynamic plugin: the core and one plugin per effect.
+/// Every hydrodynamic plugin: the core, one plugin per effect and one per actuator kind.
 ///
 /// ```no_run
 /// use bevy::prelude::*;
 /// use bevy_hydrodynamics::prelude::*;
-/// App::new().add_plugins(HydroPlugins::default().build().disable::<PropellerPlugin>());
+/// App::new().add_plugins(HydroPlugins::default().build().disable::<ThrusterPlugin>());
 /// ```
 #[derive(Debug, Clone)]
 pub struct HydroPlugins {
@@ -53,6 +74,9 @@ impl PluginGroup for HydroPlugins {
             .add(AddedMassCoriolisPlugin)
             .add(DampingPlugin)
             .add(LiftPlugin)
-            .add(PropellerPlugin)
+            .add(ThrusterPlugin)
+            .add(ControlSurfacePlugin)
+            .add(BallastPlugin)
+            .add(MovingMassPlugin)
     }
 }

@@ -7,7 +7,8 @@ use nalgebra::{Vector3, Vector6};
 use crate::components::*;
 use crate::frames::{attitude_from_bevy, model_state, ned_to_bevy};
 use crate::model::Effect;
-use crate::model::dynamics::{BodyState, Dynamics, StepAcceleration, current_body};
+use crate::model::dynamics::{Actuation, BodyState, Dynamics, StepAcceleration, current_body};
+use crate::model::integrator;
 use crate::model::kinematics::step_com_acceleration;
 use crate::model::math::{ang, lin};
 
@@ -69,12 +70,76 @@ fn divergence(
     None
 }
 
+/// The effects as a list of references.
+fn effect_list(effects: &HydroEffects) -> Vec<&dyn Effect> {
+    effects.0.iter().map(|e| e.as_ref()).collect()
+}
+
+/// What the Actuate step reads and writes of each body.
+type ActuateQuery<'a> = (
+    &'a HydroBody,
+    &'a Transform,
+    &'a HydroState,
+    &'a mut Controls,
+    &'a mut ActuatorStates,
+    Option<&'a mut Allocation>,
+);
+
+/// Actuate: an enabled [`Allocation`] writes the thrusters' commands; then every actuator of
+/// an enabled kind moves over the step towards its (clamped) command
+/// ([`integrator::actuate`], exactly as the model alone does).
+pub fn actuate(
+    env: Res<WaterEnvironment>,
+    effects: Res<HydroEffects>,
+    mode: Option<Res<TimestepMode>>,
+    time: Res<Time>,
+    mut bodies: Query<ActuateQuery, Without<Diverged>>,
+) {
+    let dt = physics_dt(mode.as_deref(), &time);
+    let list = effect_list(&effects);
+    for (body, transform, state, mut controls, mut actuators, allocation) in &mut bodies {
+        let model = &body.model;
+        if model.actuators.actuators.is_empty() {
+            continue;
+        }
+        if let (Some(mut wanted), Some(allocator)) = (allocation, &model.allocator)
+            && wanted.enabled
+        {
+            if controls.values.len() < model.actuators.channels.len() {
+                *controls = Controls::for_model(model);
+            }
+            let result = allocator.command(
+                &model.actuators,
+                &wanted.tau,
+                env.density,
+                &mut controls.values,
+            );
+            wanted.unmet = result.unmet;
+            wanted.saturated = result.saturated;
+        }
+        let input = BodyState {
+            attitude: attitude_from_bevy(transform.rotation),
+            depth: state.eta[2],
+            nu: state.nu,
+        };
+        integrator::actuate(
+            model,
+            &list,
+            &mut actuators.0,
+            &controls.values,
+            &input,
+            &env,
+            dt,
+        );
+    }
+}
+
 /// What the Solve step reads and writes of each body.
 type SolveQuery<'a> = (
     Entity,
     &'a HydroBody,
     &'a Transform,
-    &'a Controls,
+    &'a ActuatorStates,
     &'a ExternalGeneralizedForce,
     &'a mut HydroState,
     Option<&'a Name>,
@@ -99,19 +164,18 @@ pub fn solve(
         .iter()
         .next()
         .map_or(1, |c| c.integration_parameters.num_solver_iterations);
-    let list: Vec<&dyn Effect> = effects.0.iter().map(|e| e.as_ref()).collect();
-    for (entity, body, transform, controls, tau_ext, mut state, name) in &mut bodies {
+    let list = effect_list(&effects);
+    for (entity, body, transform, actuators, tau_ext, mut state, name) in &mut bodies {
         let model = &body.model;
         let input = BodyState {
             attitude: attitude_from_bevy(transform.rotation),
             depth: state.eta[2],
             nu: state.nu,
         };
-        let controls = controls.clamped(&model.spec.limits);
         let dynamics = Dynamics {
             vehicle: model,
             effects: &list,
-            controls: &controls,
+            actuation: Actuation::new(model, &actuators.acting, &env),
             environment: &env,
             tau_external: tau_ext.0,
         };

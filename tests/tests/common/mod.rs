@@ -5,14 +5,13 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use bevy_hydrodynamics::files::load_vehicle;
-use bevy_hydrodynamics::model::vehicle::{
-    BuoyancySpec, ControlLimits, HullSpec, PropellerSpec, RigidBodySpec,
-};
+use bevy_hydrodynamics::model::vehicle::{BuoyancySpec, HullSpec, RigidBodySpec};
 use bevy_hydrodynamics::model::{
     Environment, Hydrodynamics, PhysicalHydrodynamics, VehicleModel, VehicleSpec,
 };
 use hydro_headless::scenario::{
-    self, DivergenceSpec, InitialSpec, InputStep, LoadedScenario, RecordSpec, Scenario,
+    self, DivergenceSpec, InitialSpec, InputSchedule, InputStep, LoadedScenario, RecordSpec,
+    Scenario,
 };
 
 /// The repository's `assets/` folder.
@@ -32,6 +31,15 @@ pub fn scenario(file: &str, overrides: &[&str]) -> LoadedScenario {
     scenario::load(&assets().join("scenarios").join(file), &o).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Commands from `t` on, by channel.
+pub fn commands(t: f64, commands: &[(&str, f64)]) -> InputStep {
+    InputStep {
+        t,
+        commands: commands.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+        allocation: None,
+    }
+}
+
 /// A scenario around an in-memory vehicle.
 pub fn custom(
     vehicle: VehicleModel,
@@ -40,21 +48,29 @@ pub fn custom(
     duration: f64,
     dt: f64,
 ) -> LoadedScenario {
+    let scenario = Scenario {
+        vehicle: "<test>".into(),
+        vehicle_overrides: vec![],
+        initial,
+        environment: Environment::default(),
+        inputs,
+        duration,
+        dt,
+        record: RecordSpec::default(),
+        divergence: DivergenceSpec::default(),
+    };
+    let initial_actuators = scenario
+        .initial_actuators(&vehicle)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let schedule = InputSchedule::new(&scenario.inputs, &vehicle, initial_actuators.state.clone())
+        .unwrap_or_else(|e| panic!("{e}"));
     LoadedScenario {
         path: PathBuf::from("<test>"),
-        scenario: Scenario {
-            vehicle: "<test>".into(),
-            vehicle_overrides: vec![],
-            initial,
-            environment: Environment::default(),
-            inputs,
-            duration,
-            dt,
-            record: RecordSpec::default(),
-            divergence: DivergenceSpec::default(),
-        },
+        scenario,
         vehicle_path: PathBuf::from("<test>"),
         vehicle: Arc::new(vehicle),
+        initial_actuators,
+        schedule,
     }
 }
 
@@ -86,12 +102,13 @@ pub fn sphere(ratio: f64) -> VehicleModel {
             linear_damping: [0.0; 6],
             quadratic_damping: [0.0; 6],
         }),
-        propeller: PropellerSpec::default(),
-        limits: ControlLimits::default(),
+        actuators: vec![],
+        allocation: None,
         hull: HullSpec {
             length: 2.0 * radius,
             diameter: 2.0 * radius,
             origin_from_nose: None,
+            open_frame: None,
         },
     })
     .expect("valid sphere")
@@ -103,6 +120,7 @@ pub fn at(position: [f64; 3], velocity: [f64; 6]) -> InitialSpec {
         position,
         attitude: [0.0; 3],
         velocity,
+        actuators: Default::default(),
     }
 }
 
@@ -141,12 +159,13 @@ pub fn coupled_spec() -> VehicleSpec {
             linear_damping: [2.0, 8.0, 8.0, 0.2, 3.0, 3.0],
             quadratic_damping: [1.6, 130.0, 130.0, 0.1, 9.0, 9.0],
         }),
-        propeller: PropellerSpec::default(),
-        limits: ControlLimits::default(),
+        actuators: vec![],
+        allocation: None,
         hull: HullSpec {
             length: 1.3,
             diameter: 0.2,
             origin_from_nose: None,
+            open_frame: None,
         },
     }
 }
@@ -161,4 +180,53 @@ pub fn coupled_neutral() -> VehicleModel {
     spec.rigid_body.r_g = [0.0; 3];
     spec.buoyancy.force = spec.rigid_body.mass * 9.81;
     VehicleModel::new(spec).expect("valid")
+}
+
+/// Runs a shipped scenario; every recorded row and the summary.
+pub fn run_rows(
+    file: &str,
+    overrides: &[&str],
+) -> (
+    Vec<hydro_headless::record::Row>,
+    hydro_headless::record::Summary,
+) {
+    let mut rows = Vec::new();
+    let summary = hydro_headless::run::run_with(scenario(file, overrides), |row| {
+        rows.push(row.clone());
+        Ok(())
+    })
+    .expect("run");
+    assert!(
+        summary.diverged.is_none(),
+        "{file} diverged: {:?}",
+        summary.diverged
+    );
+    (rows, summary)
+}
+
+/// Column `name` of a vehicle's telemetry rows (a channel, `name.state` or `name.output`).
+pub fn column(
+    vehicle: &VehicleModel,
+    rows: &[hydro_headless::record::Row],
+    name: &str,
+) -> Vec<f64> {
+    let set = &vehicle.actuators;
+    let n = set.channels.len();
+    let k = if let Some(k) = set.channel(name) {
+        k
+    } else if let Some(k) = set.state_names().iter().position(|s| s == name) {
+        n + k
+    } else {
+        let k = set.output_names().iter().position(|s| s == name);
+        n + n + k.unwrap_or_else(|| panic!("no column {name}"))
+    };
+    rows.iter()
+        .map(|r| {
+            if k < n {
+                r.commands[k]
+            } else {
+                r.actuators[k - n]
+            }
+        })
+        .collect()
 }

@@ -6,7 +6,7 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 
 use super::derive::{DerivedCoefficients, GeometrySpec};
 use super::fins::{CruciformFins, SurfaceSpec};
-use crate::model::ControlInputs;
+use crate::model::actuators::FinDeflections;
 use crate::model::math::{ang, lin, stack};
 
 /// Which command deflects a fin.
@@ -228,7 +228,7 @@ impl SurfaceModel {
     }
 
     /// Hoerner's body lift acting at x_cp, and every fin's lift and drag [N, N·m].
-    pub fn lift(&self, nu_r: &Vector6<f64>, controls: &ControlInputs) -> Vector6<f64> {
+    pub fn lift(&self, nu_r: &Vector6<f64>, deflections: &FinDeflections) -> Vector6<f64> {
         let (u, v, w) = (nu_r[0], nu_r[1], nu_r[2]);
         let (fy, fz) = (self.body_lift * u * v, self.body_lift * u * w);
         let body = Vector6::new(0.0, fy, fz, 0.0, -self.x_cp * fz, self.x_cp * fy);
@@ -236,12 +236,9 @@ impl SurfaceModel {
             .fins
             .iter()
             .map(|fin| {
-                let command = match fin.input {
-                    FinInput::Rudder => controls.rudder,
-                    FinInput::SternPlane => controls.stern_plane,
-                    FinInput::Fixed => 0.0,
-                };
-                let delta = command.clamp(-fin.max_deflection, fin.max_deflection);
+                let delta = deflections
+                    .of(fin.input)
+                    .clamp(-fin.max_deflection, fin.max_deflection);
                 fin.tau(nu_r, delta, self.density)
             })
             .sum();

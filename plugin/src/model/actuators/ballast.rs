@@ -1,0 +1,191 @@
+//! A buoyancy engine (seeds 002/004's ballast pump): a volume of water V between limits at a
+//! position, pumped towards its command at a limited rate ([`Response::rate_limit`], m³/s).
+//! Both designs a user meets:
+//!
+//! - **internal tank** (`InternalTank`): sea water is let in; the vehicle's mass grows by
+//!   `ρ ΔV` at the tank (its M_RB, r_G and inertia follow) and its weight by `ρ g ΔV`, acting
+//!   at the tank; the displaced volume stays;
+//! - **external bladder** (`ExternalBladder`): oil is pumped from inside into a bladder
+//!   outside; the mass stays, the displaced volume grows by ΔV at the bladder, so B grows by
+//!   `ρ g ΔV` acting there (r_B moves), scaled by the submerged fraction.
+//!
+//! ΔV = V − V_ref, where V_ref is the volume at which the file's rigid body and buoyancy hold.
+//! Pumping exchanges no momentum with the hull by itself: the model's ν is continuous and only
+//! the mass matrix and the restoring forces change (the intake water's momentum flux, ρ V̇ u,
+//! about 10⁻⁴ N for a glider's pump, is left out).
+
+use nalgebra::Vector6;
+use serde::{Deserialize, Serialize};
+
+use super::response::Response;
+use super::{
+    Actuator, ActuatorContext, ChannelSpec, PointMass, VehicleScale, check_range, position_within,
+    spec_error,
+};
+use crate::model::restoring::restoring_force;
+use crate::model::vehicle::SpecError;
+use nalgebra::Vector3;
+
+/// Which kind of buoyancy engine.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BallastDesign {
+    /// Sea water in an internal tank: mass, r_G and inertia change.
+    InternalTank,
+    /// Oil in an external bladder: displaced volume, B and r_B change.
+    ExternalBladder,
+}
+
+/// A buoyancy engine as its file describes it: `Ballast(name: "ballast", design: InternalTank, ...)`.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BallastSpec {
+    /// Name; also its command channel (volume [m³]).
+    pub name: String,
+    /// Internal tank or external bladder.
+    pub design: BallastDesign,
+    /// Centre of the tank or bladder, body axes about the origin [m].
+    pub position: [f64; 3],
+    /// Range of the volume (low, high) [m³], low ≥ 0.
+    pub volume_range: (f64, f64),
+    /// Volume at which the file's rigid body and buoyancy hold [m³].
+    #[serde(default)]
+    pub reference_volume: f64,
+    /// Volume at the start of a run [m³]; default the reference volume.
+    #[serde(default)]
+    pub initial_volume: Option<f64>,
+    /// How the volume follows its command: the pump rate as `rate_limit` [m³/s].
+    #[serde(default)]
+    pub response: Response,
+}
+
+/// A checked buoyancy engine.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ballast {
+    /// What the file said.
+    pub spec: BallastSpec,
+    /// Its position [m].
+    pub position: Vector3<f64>,
+}
+
+impl Ballast {
+    /// Checks a spec; `field` is its place in the file.
+    pub fn new(spec: &BallastSpec, field: &str, scale: &VehicleScale) -> Result<Self, SpecError> {
+        let position = position_within(
+            &format!("{field}.position"),
+            spec.position,
+            0.5 * scale.length,
+            "half the vehicle's length",
+        )?;
+        let range_field = format!("{field}.volume_range");
+        check_range(&range_field, spec.volume_range, "m³")?;
+        let (lo, hi) = spec.volume_range;
+        if lo < 0.0 {
+            return Err(spec_error(
+                range_field,
+                format!("{lo} m³: a volume cannot be negative"),
+            ));
+        }
+        if hi > scale.volume {
+            return Err(spec_error(
+                range_field,
+                format!("{hi} m³ is larger than the hull ({:.5} m³)", scale.volume),
+            ));
+        }
+        for (name, v) in [
+            ("reference_volume", Some(spec.reference_volume)),
+            ("initial_volume", spec.initial_volume),
+        ] {
+            if let Some(v) = v
+                && !(v.is_finite() && (lo..=hi).contains(&v))
+            {
+                return Err(spec_error(
+                    format!("{field}.{name}"),
+                    format!("{v} m³ is outside the volume range ({lo}, {hi})"),
+                ));
+            }
+        }
+        spec.response.validate(&format!("{field}.response"))?;
+        Ok(Self {
+            spec: spec.clone(),
+            position,
+        })
+    }
+
+    /// Change of the vehicle's net buoyancy B − W at volume V [m³] [N] (+ = lighter).
+    pub fn net_buoyancy(&self, volume: f64, density: f64, gravity: f64) -> f64 {
+        let dv = volume - self.spec.reference_volume;
+        match self.spec.design {
+            BallastDesign::InternalTank => -density * gravity * dv,
+            BallastDesign::ExternalBladder => density * gravity * dv,
+        }
+    }
+}
+
+impl Actuator for Ballast {
+    fn kind(&self) -> &'static str {
+        "ballast"
+    }
+    fn name(&self) -> &str {
+        &self.spec.name
+    }
+    fn channel(&self) -> ChannelSpec {
+        ChannelSpec {
+            name: self.spec.name.clone(),
+            min: self.spec.volume_range.0,
+            max: self.spec.volume_range.1,
+            unit: "m³",
+        }
+    }
+    fn state_name(&self) -> &'static str {
+        "volume"
+    }
+    fn initial_state(&self) -> f64 {
+        self.spec
+            .initial_volume
+            .unwrap_or(self.spec.reference_volume)
+    }
+    fn response(&self) -> &Response {
+        &self.spec.response
+    }
+    fn tau(&self, volume: f64, ctx: &ActuatorContext) -> Vector6<f64> {
+        let env = ctx.environment;
+        let dv = volume - self.spec.reference_volume;
+        let r = &self.position;
+        match self.spec.design {
+            // the extra water's weight at the tank (Fossen 2011 eq. 4.5 with W = ρ g ΔV)
+            BallastDesign::InternalTank => {
+                restoring_force(ctx.attitude, env.density * env.gravity * dv, 0.0, r, r)
+            }
+            // the extra displaced volume's buoyancy at the bladder, while it is under water
+            BallastDesign::ExternalBladder => restoring_force(
+                ctx.attitude,
+                0.0,
+                ctx.submerged * env.density * env.gravity * dv,
+                r,
+                r,
+            ),
+        }
+    }
+    fn output_names(&self) -> &'static [&'static str] {
+        &["net_buoyancy"]
+    }
+    fn outputs(&self, volume: f64, ctx: &ActuatorContext) -> Vec<f64> {
+        let env = ctx.environment;
+        vec![self.net_buoyancy(volume, env.density, env.gravity)]
+    }
+    fn changes_mass(&self) -> bool {
+        self.spec.design == BallastDesign::InternalTank
+    }
+    fn point_masses(&self, volume: f64, density: f64) -> Vec<PointMass> {
+        match self.spec.design {
+            BallastDesign::InternalTank if volume != self.spec.reference_volume => {
+                vec![PointMass {
+                    mass: density * (volume - self.spec.reference_volume),
+                    position: self.position,
+                }]
+            }
+            BallastDesign::InternalTank => Vec::new(),
+            BallastDesign::ExternalBladder => Vec::new(),
+        }
+    }
+}

@@ -1,0 +1,443 @@
+//! Actuators: what a vehicle file lists under `actuators`, each with a name, a kind and its
+//! parameters, and its own state integrated in the fixed step.
+//!
+//! | kind | file | command channel | state | what it does |
+//! |---|---|---|---|---|
+//! | `Thruster` | [`thruster`] | shaft speed n [rev/s] | n | `T = K_T ρ D⁴ |n| n` along its axis at its position, reaction torque `Q = K_Q ρ D⁵ |n| n` |
+//! | `ControlSurface` | [`servo`] | deflection δ [rad] | δ | the rudder δr or the stern planes δs the hydrodynamic model uses |
+//! | `Ballast` | [`ballast`] | volume V [m³] | V | an internal tank (mass and r_G change) or an external bladder (B and r_B change) |
+//! | `MovingMass` | [`moving_mass`] | position s [m] | s | a mass sliding along a body axis (r_G and inertia change) |
+//!
+//! Every kind follows its command through the same [`Response`] (first-order lag and rate
+//! limit, solved exactly). Commands are named channels that the actuators declare (one per
+//! actuator, named after it); they are resolved to indices once, when the vehicle is loaded, so
+//! the per-step path looks no name up. Commands outside a channel's range are clamped, and the
+//! clamping is reported ([`ActuatorState::clamped`]).
+//!
+//! Over a step of length dt, the forces act with each actuator's state at the middle of the
+//! step (its response advanced by dt/2 from the state at the step's start), which is second
+//! order in dt; the state then moves on by the whole step. An actuator without dynamics is at
+//! its command over the whole step.
+//!
+//! A kind is one file here (a spec, a type implementing [`Actuator`], one variant of
+//! [`ActuatorSpec`]) and one plugin ([`crate::plugins::actuator_plugins`]) that registers an
+//! [`ActuatorForces`](crate::model::effects::ActuatorForces) effect for it: leaving the plugin
+//! out leaves that kind's actuators at their initial state and takes their forces out.
+
+pub mod allocation;
+pub mod ballast;
+pub mod moving_mass;
+pub mod response;
+pub mod servo;
+pub mod thruster;
+
+use std::ops::Range;
+use std::sync::Arc;
+
+use nalgebra::{UnitQuaternion, Vector3, Vector6};
+use serde::{Deserialize, Serialize};
+
+use super::environment::Environment;
+use super::geometry::SurfaceInput;
+use super::vehicle::SpecError;
+
+pub use allocation::{AllocationResult, AllocationSpec, Allocator, Dof};
+pub use ballast::{Ballast, BallastDesign, BallastSpec};
+pub use moving_mass::{MovingMass, MovingMassSpec};
+pub use response::Response;
+pub use servo::{ControlSurface, ControlSurfaceSpec};
+pub use thruster::{Thruster, ThrusterSpec};
+
+pub(crate) fn spec_error(field: impl Into<String>, message: impl Into<String>) -> SpecError {
+    SpecError {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+/// One named command channel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChannelSpec {
+    /// Its name (the actuator's).
+    pub name: String,
+    /// Lowest command.
+    pub min: f64,
+    /// Highest command.
+    pub max: f64,
+    /// Unit of the command.
+    pub unit: &'static str,
+}
+
+/// The fin deflections the hydrodynamic model sees [rad]: rudder δr (+ = trailing edge to
+/// port, turns to port) and stern planes δs (+ = trailing edge down, dives).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FinDeflections {
+    /// Rudder δr [rad].
+    pub rudder: f64,
+    /// Stern planes δs [rad].
+    pub stern_plane: f64,
+}
+
+impl FinDeflections {
+    /// The deflection a fin with this input sees [rad].
+    pub fn of(&self, input: SurfaceInput) -> f64 {
+        match input {
+            SurfaceInput::Rudder => self.rudder,
+            SurfaceInput::SternPlane => self.stern_plane,
+            SurfaceInput::Fixed => 0.0,
+        }
+    }
+}
+
+/// A mass added to (or, negative, taken from) the file's rigid body at a point [kg, m].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointMass {
+    /// Mass [kg] (negative: removed).
+    pub mass: f64,
+    /// Where, body axes about the origin [m].
+    pub position: Vector3<f64>,
+}
+
+/// What an actuator's force may depend on.
+#[derive(Clone, Copy, Debug)]
+pub struct ActuatorContext<'a> {
+    /// Body-to-earth rotation.
+    pub attitude: &'a UnitQuaternion<f64>,
+    /// Velocity relative to the water ν_r [m/s, rad/s].
+    pub nu_r: &'a Vector6<f64>,
+    /// The water.
+    pub environment: &'a Environment,
+    /// Submerged volume fraction of the hull [-].
+    pub submerged: f64,
+}
+
+/// One actuator of a vehicle. Implementations are pure: the state lives outside.
+pub trait Actuator: Send + Sync + std::fmt::Debug + 'static {
+    /// The kind (`"thruster"`, `"control surface"`, …), which the kind's plugin enables.
+    fn kind(&self) -> &'static str;
+    /// Its name in the file; also its command channel's name.
+    fn name(&self) -> &str;
+    /// Its command channel: range and unit.
+    fn channel(&self) -> ChannelSpec;
+    /// Name of its state variable (telemetry column `name.state`) [the channel's unit].
+    fn state_name(&self) -> &'static str;
+    /// Its state when a run starts, unless the scenario says otherwise.
+    fn initial_state(&self) -> f64 {
+        0.0
+    }
+    /// How the state follows the command.
+    fn response(&self) -> &Response;
+    /// Generalized force [N, N·m] in body axes about the origin at state `x`.
+    fn tau(&self, _x: f64, _ctx: &ActuatorContext) -> Vector6<f64> {
+        Vector6::zeros()
+    }
+    /// Names of the figures it reports beside its state (telemetry `name.output`).
+    fn output_names(&self) -> &'static [&'static str] {
+        &[]
+    }
+    /// Those figures at state `x`.
+    fn outputs(&self, _x: f64, _ctx: &ActuatorContext) -> Vec<f64> {
+        Vec::new()
+    }
+    /// The fin deflection it sets, if it is a control surface.
+    fn deflection(&self, _x: f64) -> Option<(SurfaceInput, f64)> {
+        None
+    }
+    /// Whether it changes the vehicle's mass properties ([`Self::point_masses`]).
+    fn changes_mass(&self) -> bool {
+        false
+    }
+    /// Mass it adds to the file's rigid body at state `x` in water of density ρ [kg/m³]
+    /// (ballast water, a shifted mass); none at its reference state.
+    fn point_masses(&self, _x: f64, _density: f64) -> Vec<PointMass> {
+        Vec::new()
+    }
+    /// This actuator as a thruster, for thrust allocation.
+    fn as_thruster(&self) -> Option<&Thruster> {
+        None
+    }
+}
+
+/// An actuator as a vehicle file writes it: `Thruster(name: "propeller", ...)`.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub enum ActuatorSpec {
+    /// A propeller or thruster ([`thruster`]).
+    Thruster(ThrusterSpec),
+    /// A fin servo ([`servo`]).
+    ControlSurface(ControlSurfaceSpec),
+    /// A buoyancy engine ([`ballast`]).
+    Ballast(BallastSpec),
+    /// A sliding internal mass ([`moving_mass`]).
+    MovingMass(MovingMassSpec),
+}
+
+/// The vehicle's size, for checking that actuators fit it.
+#[derive(Clone, Copy, Debug)]
+pub struct VehicleScale {
+    /// Overall length [m].
+    pub length: f64,
+    /// Hull volume [m³].
+    pub volume: f64,
+}
+
+impl ActuatorSpec {
+    /// Checks the spec (`field` is its place in the file, `actuators[i]`) and builds it.
+    pub fn build(&self, field: &str, scale: &VehicleScale) -> Result<Arc<dyn Actuator>, SpecError> {
+        Ok(match self {
+            ActuatorSpec::Thruster(s) => {
+                Arc::new(Thruster::new(s, &format!("{field}.Thruster"), scale)?)
+            }
+            ActuatorSpec::ControlSurface(s) => {
+                Arc::new(ControlSurface::new(s, &format!("{field}.ControlSurface"))?)
+            }
+            ActuatorSpec::Ballast(s) => {
+                Arc::new(Ballast::new(s, &format!("{field}.Ballast"), scale)?)
+            }
+            ActuatorSpec::MovingMass(s) => {
+                Arc::new(MovingMass::new(s, &format!("{field}.MovingMass"), scale)?)
+            }
+        })
+    }
+}
+
+/// Checks a `(low, high)` range: finite and in order.
+pub(crate) fn check_range(field: &str, (lo, hi): (f64, f64), unit: &str) -> Result<(), SpecError> {
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Err(spec_error(
+            field,
+            format!("({lo}, {hi}) {unit}: limits must be finite"),
+        ));
+    }
+    if lo > hi {
+        return Err(spec_error(
+            field,
+            format!("({lo}, {hi}) {unit}: the limits are in the wrong order (low, high)"),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks a vector for finite entries and returns it.
+pub(crate) fn finite_vector(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, SpecError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(spec_error(
+            format!("{field}[{i}]"),
+            format!("{} is not a finite number", v[i]),
+        )),
+        None => Ok(Vector3::from(v)),
+    }
+}
+
+/// Checks a direction: finite and not of zero length; returns it normalised.
+pub(crate) fn unit_vector(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, SpecError> {
+    let d = finite_vector(field, v)?;
+    let n = d.norm();
+    if !(n > 1e-9) {
+        return Err(spec_error(
+            field,
+            format!("{v:?}: a direction cannot have zero length"),
+        ));
+    }
+    Ok(d / n)
+}
+
+/// Checks a position: finite and within `limit` [m] of the origin (`what` says what the limit
+/// is, for the message).
+pub(crate) fn position_within(
+    field: &str,
+    v: [f64; 3],
+    limit: f64,
+    what: &str,
+) -> Result<Vector3<f64>, SpecError> {
+    let r = finite_vector(field, v)?;
+    if r.norm() > limit {
+        return Err(spec_error(
+            field,
+            format!(
+                "{v:?} m is {:.3} m from the body origin, more than {what} ({limit:.3} m): not on this vehicle",
+                r.norm()
+            ),
+        ));
+    }
+    Ok(r)
+}
+
+/// The state of a vehicle's actuators, one entry per actuator.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ActuatorState {
+    /// The commands that act (clamped to their ranges), one per channel.
+    pub commands: Vec<f64>,
+    /// Whether the last command of each channel was clamped.
+    pub clamped: Vec<bool>,
+    /// Each actuator's state now.
+    pub state: Vec<f64>,
+    /// Each actuator's state at the middle of the step being taken: what the forces use.
+    pub acting: Vec<f64>,
+    /// Each actuator's reported figures over the last step ([`ActuatorSet::output_names`]).
+    pub outputs: Vec<f64>,
+}
+
+/// A vehicle's actuators, with their channel table, checked and ready to step.
+#[derive(Clone, Debug, Default)]
+pub struct ActuatorSet {
+    /// The actuators, in file order.
+    pub actuators: Vec<Arc<dyn Actuator>>,
+    /// Their command channels, in the same order.
+    pub channels: Vec<ChannelSpec>,
+    output_ranges: Vec<Range<usize>>,
+    output_names: Vec<String>,
+    has_mass: bool,
+}
+
+impl ActuatorSet {
+    /// Builds and checks every actuator of a file; names must be unique, and at most one
+    /// control surface may set each of δr and δs.
+    pub fn new(specs: &[ActuatorSpec], scale: &VehicleScale) -> Result<Self, SpecError> {
+        let mut set = Self::default();
+        for (i, spec) in specs.iter().enumerate() {
+            let field = format!("actuators[{i}]");
+            let actuator = spec.build(&field, scale)?;
+            if set.channel(actuator.name()).is_some() {
+                return Err(spec_error(
+                    format!("{field}.name"),
+                    format!("`{}`: two actuators have this name", actuator.name()),
+                ));
+            }
+            if let Some((role, _)) = actuator.deflection(0.0)
+                && set
+                    .actuators
+                    .iter()
+                    .any(|a| a.deflection(0.0).is_some_and(|(r, _)| r == role))
+            {
+                return Err(spec_error(
+                    format!("{field}.ControlSurface.role"),
+                    format!("{role:?}: another control surface already sets it"),
+                ));
+            }
+            let start = set.output_names.len();
+            set.output_names.extend(
+                actuator
+                    .output_names()
+                    .iter()
+                    .map(|o| format!("{}.{o}", actuator.name())),
+            );
+            set.output_ranges.push(start..set.output_names.len());
+            set.has_mass |= actuator.changes_mass();
+            set.channels.push(actuator.channel());
+            set.actuators.push(actuator);
+        }
+        Ok(set)
+    }
+
+    /// Index of the channel called `name`.
+    pub fn channel(&self, name: &str) -> Option<usize> {
+        self.channels.iter().position(|c| c.name == name)
+    }
+
+    /// Every channel's name, in order.
+    pub fn channel_names(&self) -> Vec<&str> {
+        self.channels.iter().map(|c| c.name.as_str()).collect()
+    }
+
+    /// Names of the state variables, `name.state` (`propeller.n`, `rudder.delta`).
+    pub fn state_names(&self) -> Vec<String> {
+        self.actuators
+            .iter()
+            .map(|a| format!("{}.{}", a.name(), a.state_name()))
+            .collect()
+    }
+
+    /// Names of the reported figures, `name.output` (`propeller.thrust`).
+    pub fn output_names(&self) -> &[String] {
+        &self.output_names
+    }
+
+    /// Whether any actuator changes the vehicle's mass properties.
+    pub fn changes_mass(&self) -> bool {
+        self.has_mass
+    }
+
+    /// The state when a run starts: every actuator at its initial state, commands at their
+    /// initial states too.
+    pub fn initial_state(&self) -> ActuatorState {
+        let state: Vec<f64> = self.actuators.iter().map(|a| a.initial_state()).collect();
+        ActuatorState {
+            commands: state.clone(),
+            clamped: vec![false; state.len()],
+            acting: state.clone(),
+            outputs: vec![0.0; self.output_names.len()],
+            state,
+        }
+    }
+
+    /// Clamps `commands` (one per channel) to their ranges and moves every actuator whose
+    /// kind `enabled` accepts over a step of `dt` [s]: `acting` at the step's middle, `state`
+    /// at its end. A disabled kind keeps its state.
+    pub fn actuate(
+        &self,
+        commands: &[f64],
+        st: &mut ActuatorState,
+        dt: f64,
+        enabled: impl Fn(&'static str) -> bool,
+    ) {
+        for (i, (a, ch)) in self.actuators.iter().zip(&self.channels).enumerate() {
+            let raw = commands.get(i).copied().unwrap_or(st.commands[i]);
+            let command = raw.clamp(ch.min, ch.max);
+            st.clamped[i] = command != raw;
+            st.commands[i] = command;
+            if !enabled(a.kind()) {
+                st.acting[i] = st.state[i];
+                continue;
+            }
+            let response = a.response();
+            st.acting[i] = response.advance(st.state[i], command, 0.5 * dt);
+            st.state[i] = response.advance(st.state[i], command, dt);
+        }
+    }
+
+    /// The fin deflections at the actuators' acting state.
+    pub fn deflections(&self, acting: &[f64]) -> FinDeflections {
+        let mut d = FinDeflections::default();
+        for (a, &x) in self.actuators.iter().zip(acting) {
+            match a.deflection(x) {
+                Some((SurfaceInput::Rudder, v)) => d.rudder = v,
+                Some((SurfaceInput::SternPlane, v)) => d.stern_plane = v,
+                _ => {}
+            }
+        }
+        d
+    }
+
+    /// Σ τ of the actuators of one kind at state `acting` [N, N·m].
+    pub fn tau_of_kind(&self, kind: &str, acting: &[f64], ctx: &ActuatorContext) -> Vector6<f64> {
+        self.actuators
+            .iter()
+            .zip(acting)
+            .filter(|(a, _)| a.kind() == kind)
+            .map(|(a, &x)| a.tau(x, ctx))
+            .sum()
+    }
+
+    /// Every actuator's reported figures at state `acting`, in [`Self::output_names`] order.
+    pub fn outputs(&self, acting: &[f64], ctx: &ActuatorContext, out: &mut Vec<f64>) {
+        out.clear();
+        for (a, &x) in self.actuators.iter().zip(acting) {
+            out.extend(a.outputs(x, ctx));
+        }
+    }
+
+    /// The masses the actuators add to the file's rigid body at state `acting` in water of
+    /// density ρ [kg/m³].
+    pub fn point_masses(&self, acting: &[f64], density: f64) -> Vec<PointMass> {
+        self.actuators
+            .iter()
+            .zip(acting)
+            .flat_map(|(a, &x)| a.point_masses(x, density))
+            .collect()
+    }
+
+    /// The outputs' index range of actuator `i`.
+    pub fn output_range(&self, i: usize) -> Range<usize> {
+        self.output_ranges[i].clone()
+    }
+}

@@ -1,0 +1,341 @@
+//! The actuator kinds alone (pure model): each one's law, its dynamics, its limits, and the
+//! allocation, against closed forms and a second method.
+
+use std::path::Path;
+
+use bevy_hydrodynamics::files::vehicle_from_str;
+use bevy_hydrodynamics::model::actuators::{
+    ActuatorContext, AllocationSpec, Allocator, Dof, Response,
+};
+use bevy_hydrodynamics::model::math::rzyx;
+use bevy_hydrodynamics::model::{Environment, VehicleModel};
+use nalgebra::{DMatrix, DVector, Vector6};
+use proptest::prelude::*;
+
+fn load(file: &str) -> VehicleModel {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../assets/vehicles")
+        .join(file);
+    let text = std::fs::read_to_string(&path).expect("vehicle file");
+    vehicle_from_str(&path, &text, &[]).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn ctx<'a>(
+    nu_r: &'a Vector6<f64>,
+    env: &'a Environment,
+    q: &'a nalgebra::UnitQuaternion<f64>,
+) -> ActuatorContext<'a> {
+    ActuatorContext {
+        attitude: q,
+        nu_r,
+        environment: env,
+        submerged: 1.0,
+    }
+}
+
+#[test]
+fn remus_propeller_gives_prestero_thrust_and_torque_at_1500_rpm() {
+    let v = load("remus100.ron");
+    let t = v.actuators.actuators[0].as_thruster().expect("a thruster");
+    let rho = 1030.0;
+    // Prestero Table C.9: X_prop = 3.86 N, K_prop = −0.543 N·m at 1500 rpm
+    assert!((t.thrust(25.0, 0.0, rho) - 3.86).abs() < 1e-12);
+    assert!((t.torque(25.0, rho) + 0.543).abs() < 1e-12);
+    // quadratic in n: half the speed, a quarter of the thrust; reversing reverses it
+    assert!((t.thrust(12.5, 0.0, rho) - 3.86 / 4.0).abs() < 1e-12);
+    assert!((t.thrust(-25.0, 0.0, rho) + 3.86).abs() < 1e-12);
+    assert!((t.torque(-25.0, rho) - 0.543).abs() < 1e-12);
+    // and proportional to the water's density
+    assert!((t.thrust(25.0, 0.0, 1000.0) - 3.86 * 1000.0 / 1030.0).abs() < 1e-12);
+}
+
+#[test]
+fn rov_thrusters_are_weaker_astern_and_their_torque_reacts_about_the_axis() {
+    let v = load("rrc_rov.ron");
+    let env = Environment::default();
+    let (q, nu) = (rzyx(0.0, 0.0, 0.0), Vector6::zeros());
+    let port = &v.actuators.actuators[0];
+    let t = port.as_thruster().expect("thruster");
+    let ahead = port.tau(30.0, &ctx(&nu, &env, &q));
+    let astern = port.tau(-30.0, &ctx(&nu, &env, &q));
+    // T = K_T ρ D⁴ n|n|: 0.4 ahead, 0.3 astern
+    let t_ahead = 0.4 * env.density * 0.1f64.powi(4) * 900.0;
+    assert!((ahead[0] - t_ahead).abs() < 1e-9, "{ahead}");
+    assert!((astern[0] + 0.75 * t_ahead).abs() < 1e-9, "{astern}");
+    // at y = −0.35 m pushing +x: yaw moment N = x F_y − y F_x = +0.35 T (turns to starboard)
+    assert!((ahead[5] - 0.35 * t_ahead).abs() < 1e-9);
+    // the reaction torque Q = K_Q ρ D⁵ n|n| acts about the thrust axis (roll, here)
+    assert!((ahead[3] - 0.05 * env.density * 0.1f64.powi(5) * 900.0).abs() < 1e-12);
+    assert_eq!((ahead[1], ahead[2], ahead[4]), (0.0, 0.0, 0.0));
+    assert_eq!(
+        t.thrust_range(env.density).1,
+        t.thrust(50.0, 0.0, env.density)
+    );
+}
+
+#[test]
+fn thrust_falls_with_the_advance_ratio_when_a_slope_is_given() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/vehicles/remus100.ron"),
+    )
+    .expect("file");
+    let v = vehicle_from_str(
+        Path::new("remus100.ron"),
+        &text,
+        &[
+            "actuators[0].Thruster.advance_coefficient=-0.01".into(),
+            "actuators[0].Thruster.wake_fraction=0.2".into(),
+        ],
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let t = v.actuators.actuators[0].as_thruster().expect("thruster");
+    let nu = Vector6::new(1.5, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let va = t.advance_speed(&nu);
+    assert!((va - 0.8 * 1.5).abs() < 1e-12, "V_a = (1 − w) u");
+    // Fossen 2011 eq. 9.7: T = ρ D⁴ K_T0 |n| n + α ρ D³ V_a |n|
+    let (rho, d, n) = (1030.0, 0.14f64, 25.0);
+    let expected = 3.86 - 0.01 * rho * d.powi(3) * va * n;
+    assert!((t.thrust(n, va, rho) - expected).abs() < 1e-12);
+    assert!(t.thrust(n, va, rho) < t.thrust(n, 0.0, rho));
+}
+
+#[test]
+fn shaft_speed_follows_a_first_order_step_response() {
+    let v = load("hybrid_auv.ron");
+    let set = &v.actuators;
+    let mut st = set.initial_state();
+    let k = set.channel("propeller").expect("propeller");
+    let mut commands = st.state.clone();
+    commands[k] = 20.0;
+    let (dt, tau) = (0.01, 0.2);
+    for step in 1..=100 {
+        set.actuate(&commands, &mut st, dt, |_| true);
+        let t = step as f64 * dt;
+        let exact = 20.0 * (1.0 - (-t / tau).exp());
+        assert!(
+            (st.state[k] - exact).abs() < 1e-9,
+            "t = {t}: {} vs {exact}",
+            st.state[k]
+        );
+        // forces act with the state at mid-step
+        let mid = 20.0 * (1.0 - (-(t - 0.5 * dt) / tau).exp());
+        assert!((st.acting[k] - mid).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn commands_beyond_a_range_are_clamped_and_say_so() {
+    let v = load("remus100.ron");
+    let set = &v.actuators;
+    let mut st = set.initial_state();
+    set.actuate(&[40.0, -1.0, 0.1], &mut st, 0.01, |_| true);
+    assert_eq!(st.commands, vec![25.0, -0.5236, 0.1]);
+    assert_eq!(st.clamped, vec![true, true, false]);
+    assert_eq!(
+        st.state,
+        vec![25.0, -0.5236, 0.1],
+        "ideal actuators reach the clamped command"
+    );
+}
+
+#[test]
+fn fin_servos_move_at_their_rate_limit() {
+    let v = load("hybrid_auv.ron");
+    let set = &v.actuators;
+    let mut st = set.initial_state();
+    let k = set.channel("rudder").expect("rudder");
+    let mut commands = st.state.clone();
+    commands[k] = 0.5;
+    for _ in 0..25 {
+        set.actuate(&commands, &mut st, 0.01, |_| true);
+    }
+    // 60°/s for 0.25 s
+    assert!((st.state[k] - 1.0472 * 0.25).abs() < 1e-12);
+    assert!((set.deflections(&st.acting).rudder - 1.0472 * 0.245).abs() < 1e-12);
+    for _ in 0..100 {
+        set.actuate(&commands, &mut st, 0.01, |_| true);
+    }
+    assert_eq!(st.state[k], 0.5, "stops at its command");
+}
+
+#[test]
+fn ballast_ramps_at_the_pump_rate_and_stops_at_its_limits() {
+    let v = load("hybrid_auv.ron");
+    let set = &v.actuators;
+    let mut st = set.initial_state();
+    let k = set.channel("ballast").expect("ballast");
+    assert_eq!(st.state[k], 0.0004, "starts at its trim volume");
+    let mut commands = st.state.clone();
+    commands[k] = 1.0; // far beyond the tank: clamped to 0.8 L
+    for step in 1..=1000 {
+        set.actuate(&commands, &mut st, 0.1, |_| true);
+        let expected = (0.0004 + 2e-5 * 0.1 * step as f64).min(0.0008);
+        assert!((st.state[k] - expected).abs() < 1e-15, "step {step}");
+    }
+    assert_eq!(st.state[k], 0.0008);
+    assert!(st.clamped[k]);
+}
+
+#[test]
+fn internal_ballast_adds_its_water_to_the_mass_matrix() {
+    let v = load("hybrid_auv.ron");
+    let set = &v.actuators;
+    let k = set.channel("ballast").expect("ballast");
+    let mut acting = set.initial_state().state;
+    assert!(set.point_masses(&acting, 1025.0).is_empty(), "none at trim");
+    acting[k] = 0.0008;
+    let masses = set.point_masses(&acting, 1025.0);
+    let m = v.mass_matrices(&masses).expect("invertible");
+    let dm = 1025.0 * 0.0004;
+    assert!((m.m_rb[(0, 0)] - (v.mass() + dm)).abs() < 1e-12);
+    // the water sits 0.45 m forward: first moment m x on the (2, 4) block, m x² in I_yy
+    assert!((m.m_rb[(2, 4)] - (v.m_rb[(2, 4)] - dm * 0.45)).abs() < 1e-12);
+    assert!((m.m_rb[(4, 4)] - (v.m_rb[(4, 4)] + dm * 0.45 * 0.45)).abs() < 1e-12);
+    // its weight pitches the nose down at level trim: M = x × F, F down → M = −x F_z < 0
+    let env = Environment {
+        density: 1025.0,
+        ..Environment::default()
+    };
+    let (q, nu) = (rzyx(0.0, 0.0, 0.0), Vector6::zeros());
+    let tau = set.actuators[k].tau(0.0008, &ctx(&nu, &env, &q));
+    assert!((tau[2] - dm * 9.81).abs() < 1e-12 && (tau[4] + 0.45 * dm * 9.81).abs() < 1e-12);
+}
+
+#[test]
+fn moving_mass_shifts_the_centre_of_gravity() {
+    let v = load("hybrid_auv.ron");
+    let set = &v.actuators;
+    let k = set.channel("moving_mass").expect("moving mass");
+    let mut acting = set.initial_state().state;
+    acting[k] = -0.2058;
+    let m = v
+        .mass_matrices(&set.point_masses(&acting, 1025.0))
+        .expect("invertible");
+    // mass unchanged; first moment m x_G = 6 × (−0.2058): x_G = −0.02 m (seed 002)
+    assert!((m.m_rb[(0, 0)] - v.mass()).abs() < 1e-12);
+    let x_g = -m.m_rb[(2, 4)] / v.mass();
+    assert!((x_g + 0.02).abs() < 1e-4, "x_G = {x_g}");
+}
+
+fn allocator(file: &str) -> (VehicleModel, Allocator) {
+    let v = load(file);
+    let a = v.allocator.clone().expect("an allocation");
+    (v, a)
+}
+
+#[test]
+fn weighted_pseudo_inverse_equals_the_svd_one() {
+    for file in ["rrc_rov.ron", "x4_auv_sphere.ron"] {
+        let (_, a) = allocator(file);
+        let b = a.commanded_rows();
+        let free = vec![true; b.ncols()];
+        let ours = a.pseudo_inverse(&free);
+        // unit weights: the Moore–Penrose pseudo-inverse
+        let svd = b.clone().pseudo_inverse(1e-12).expect("svd");
+        assert!(
+            (&ours - &svd).norm() < 1e-10 * svd.norm(),
+            "{file}: {ours} vs {svd}"
+        );
+        assert!((&b * &ours - DMatrix::identity(b.nrows(), b.nrows())).norm() < 1e-10);
+    }
+}
+
+proptest! {
+    /// Any τ within the thrusters' reach is allocated exactly.
+    #[test]
+    fn reachable_tau_is_allocated_exactly(x in -20.0f64..20.0, z in -20.0f64..20.0, n in -5.0f64..5.0) {
+        let (v, a) = allocator("rrc_rov.ron");
+        let tau = Vector6::new(x, 0.0, z, 0.0, 0.0, n);
+        let limits = vec![(-1e3, 1e3); a.thrusters.len()];
+        let r = a.allocate(&tau, &limits);
+        prop_assert!(!r.saturated);
+        prop_assert!(r.unmet.norm() < 1e-9);
+        let f = DVector::from_vec(r.thrusts.clone());
+        let got = &a.matrix * f;
+        for d in [Dof::Surge, Dof::Heave, Dof::Yaw] {
+            prop_assert!((got[d.index()] - tau[d.index()]).abs() < 1e-9);
+        }
+        // and through the shaft speeds, with the thrusters' real limits
+        let mut commands = vec![0.0; v.actuators.channels.len()];
+        let r = a.command(&v.actuators, &tau, 1030.0, &mut commands);
+        let env = Environment::default();
+        let (q, nu) = (rzyx(0.0, 0.0, 0.0), Vector6::zeros());
+        let total: Vector6<f64> = v.actuators.actuators.iter().zip(&commands)
+            .map(|(t, &n)| t.tau(n, &ctx(&nu, &env, &q))).sum();
+        for d in [Dof::Surge, Dof::Heave, Dof::Yaw] {
+            prop_assert!((total[d.index()] - tau[d.index()]).abs() < 1e-6, "{d:?}: {} vs {}", total[d.index()], tau[d.index()]);
+        }
+        prop_assert!(r.unmet.norm() < 1e-9);
+    }
+}
+
+#[test]
+fn saturated_allocation_redistributes_and_reports_what_it_cannot_meet() {
+    let (_, a) = allocator("rrc_rov.ron");
+    let limits = vec![(-30.0, 40.0); 4];
+    // surge 60 N with a yaw moment: the starboard thruster would need more than 40 N
+    let tau = Vector6::new(60.0, 0.0, 0.0, 0.0, 0.0, -8.0);
+    let r = a.allocate(&tau, &limits);
+    assert!(r.saturated);
+    for (f, (lo, hi)) in r.thrusts.iter().zip(&limits) {
+        assert!(
+            *f >= *lo - 1e-12 && *f <= *hi + 1e-12,
+            "{f} outside its limits"
+        );
+    }
+    let got = &a.matrix * DVector::from_vec(r.thrusts.clone());
+    // what it reports as unmet is exactly what is missing
+    for d in [Dof::Surge, Dof::Heave, Dof::Yaw] {
+        assert!((tau[d.index()] - got[d.index()] - r.unmet[d.index()]).abs() < 1e-9);
+    }
+    assert!(r.unmet.norm() > 0.5, "something is unmet: {}", r.unmet);
+    // the saturated thruster is at its limit; the other took up what it could
+    assert!(r.thrusts.iter().any(|f| (f - 40.0).abs() < 1e-12));
+    // far beyond reach, every thruster ends at a limit and the unmet part is reported
+    let r = a.allocate(&Vector6::new(1e4, 0.0, 1e4, 0.0, 0.0, 0.0), &limits);
+    assert!(
+        r.thrusts.iter().all(|f| (f - 40.0).abs() < 1e-12),
+        "{:?}",
+        r.thrusts
+    );
+    assert!((r.unmet[0] - (1e4 - 80.0)).abs() < 1e-9 && (r.unmet[2] - (1e4 - 80.0)).abs() < 1e-9);
+}
+
+#[test]
+fn an_allocation_that_cannot_reach_a_dof_is_refused() {
+    let v = load("rrc_rov.ron");
+    // no thruster pushes sideways
+    let spec = AllocationSpec {
+        dofs: vec![Dof::Surge, Dof::Sway],
+        thrusters: None,
+        weights: None,
+    };
+    let e = Allocator::new(&spec, &v.actuators).expect_err("sway is unreachable");
+    assert_eq!(e.field, "allocation.dofs[1]");
+    assert!(e.message.contains("Sway"), "{e}");
+    // surge and yaw need both laterals; with one of them they are not independent
+    let spec = AllocationSpec {
+        dofs: vec![Dof::Surge, Dof::Yaw],
+        thrusters: Some(vec!["lateral_port".into()]),
+        weights: None,
+    };
+    let e = Allocator::new(&spec, &v.actuators).expect_err("rank 1");
+    assert!(e.message.contains("rank 1"), "{e}");
+}
+
+#[test]
+fn response_validates_its_numbers() {
+    let bad = Response {
+        time_constant: Some(-1.0),
+        rate_limit: None,
+    };
+    assert!(bad.validate("x").is_err());
+    let bad = Response {
+        time_constant: None,
+        rate_limit: Some(0.0),
+    };
+    assert_eq!(
+        bad.validate("x").expect_err("zero rate").field,
+        "x.rate_limit"
+    );
+}
