@@ -9,6 +9,17 @@ use bevy_rapier3d::prelude::*;
 /// non-hydrodynamic bodies (hydro bodies take theirs from the model), and the hydrodynamic
 /// plugins with `environment`.
 pub fn add_physics(app: &mut App, dt: f64, environment: Environment) {
+    add_physics_with(app, dt, environment, HydroPlugins::default().build());
+}
+
+/// [`add_physics`] with a chosen set of hydrodynamic plugins
+/// (`HydroPlugins::default().build().disable::<ThrusterPlugin>()`).
+pub fn add_physics_with(
+    app: &mut App,
+    dt: f64,
+    environment: Environment,
+    plugins: bevy::app::PluginGroupBuilder,
+) {
     let rapier_configuration = RapierConfiguration {
         gravity: Vec3::new(0.0, -environment.gravity as f32, 0.0),
         ..RapierConfiguration::new(1.0)
@@ -22,7 +33,7 @@ pub fn add_physics(app: &mut App, dt: f64, environment: Environment) {
             .in_fixed_schedule()
             .with_custom_initialization(init),
     )
-    .add_plugins(HydroPlugins::default())
+    .add_plugins(plugins)
     .insert_resource(TimestepMode::Fixed {
         dt: dt as f32,
         substeps: 1,
@@ -35,9 +46,18 @@ pub fn add_physics(app: &mut App, dt: f64, environment: Environment) {
 /// advanced by exactly one fixed step per `update()`. The first `update()` runs start-up and
 /// no fixed step.
 pub fn headless_app(dt: f64, environment: Environment) -> App {
+    headless_app_with(dt, environment, HydroPlugins::default().build())
+}
+
+/// [`headless_app`] with a chosen set of hydrodynamic plugins.
+pub fn headless_app_with(
+    dt: f64,
+    environment: Environment,
+    plugins: bevy::app::PluginGroupBuilder,
+) -> App {
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, bevy::transform::TransformPlugin));
-    add_physics(&mut app, dt, environment);
+    add_physics_with(&mut app, dt, environment, plugins);
     app.insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
     app
 }

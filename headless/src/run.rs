@@ -9,7 +9,7 @@ use bevy_hydrodynamics::frames::model_state;
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::Velocity;
 
-use crate::app::headless_app;
+use crate::app::headless_app_with;
 use crate::record::{CsvWriter, DivergenceReport, Row, Summary, SummaryBuilder, csv_header};
 use crate::scenario::LoadedScenario;
 
@@ -28,8 +28,13 @@ pub struct Simulation {
 impl Simulation {
     /// Builds the app, spawns the vehicle and runs start-up (no step yet).
     pub fn new(loaded: LoadedScenario) -> Self {
+        Self::with_plugins(loaded, HydroPlugins::default().build())
+    }
+
+    /// [`Self::new`] with a chosen set of hydrodynamic plugins.
+    pub fn with_plugins(loaded: LoadedScenario, plugins: bevy::app::PluginGroupBuilder) -> Self {
         let s = &loaded.scenario;
-        let mut app = headless_app(s.dt, s.environment);
+        let mut app = headless_app_with(s.dt, s.environment, plugins);
         app.insert_resource(HydroSettings {
             max_speed: s.divergence.max_speed,
             max_angular_speed: s.divergence.max_angular_speed,

@@ -127,13 +127,20 @@ pub fn apply_override(root: &mut serde_json::Value, spec: &str) -> Result<(), St
     let new: serde_json::Value = serde_json::from_str(raw.trim())
         .unwrap_or_else(|_| serde_json::Value::String(raw.trim().to_string()));
     let mut node = root;
-    for seg in path_segments(path.trim()) {
+    let segments = path_segments(path.trim());
+    for (k, seg) in segments.iter().enumerate() {
         node = match node {
             serde_json::Value::Object(map) => {
-                let known: Vec<String> = map.keys().cloned().collect();
-                map.get_mut(&seg).ok_or_else(|| {
-                    format!("no field `{seg}` here (fields: {})", known.join(", "))
-                })?
+                // a new last key is added (a map entry: `inputs[0].commands.rudder`); the
+                // file's type then says whether it may be there
+                if k + 1 < segments.len() && !map.contains_key(seg) {
+                    let known: Vec<String> = map.keys().cloned().collect();
+                    return Err(format!(
+                        "no field `{seg}` here (fields: {})",
+                        known.join(", ")
+                    ));
+                }
+                map.entry(seg.clone()).or_insert(serde_json::Value::Null)
             }
             serde_json::Value::Array(items) => {
                 let len = items.len();
