@@ -43,6 +43,32 @@ pub fn current_body(attitude: &UnitQuaternion<f64>, env: &Environment) -> Vector
     )
 }
 
+/// The force of the added mass the body takes up as it enters the water [N, N·m]:
+/// `−max(ḟ, 0) M_A ν_r`, with ḟ = ∇fᵀν the rate of change of the submerged fraction.
+///
+/// Von Kármán's (1929, NACA TN 321) impact model: the force on an entering body is the rate of
+/// change of the entrained water's momentum, `−d(f M_A ν_r)/dt`; the `−f M_A ν̇_r` half is in
+/// the mass matrix, this is the other half. On entry the body shares its momentum with the
+/// water it sets moving (an inelastic collision: it loses ½ḟ ν_rᵀM_Aν_r of kinetic energy per
+/// second). On exit nothing is returned: the water the body carried stays behind with its
+/// energy (in the real flow it runs off the body and radiates waves), so leaving the water
+/// neither speeds the body up nor slows it down. Either way `dE/dt = −½|ḟ| ν_rᵀM_Aν_r ≤ 0` for
+/// E = ½ν_rᵀ(M_RB + f M_A)ν_r: no surface crossing makes energy. (A conservative Lagrangian with
+/// M(η) would hand the entrained water's energy back on exit: a sphere rising at 1 m/s would
+/// leave at √(1 + a/m) m/s.)
+fn water_entry_force(
+    vehicle: &VehicleModel,
+    state: &BodyState,
+    env: &Environment,
+    nu_r: &Vector6<f64>,
+) -> Vector6<f64> {
+    let grad = vehicle
+        .slices
+        .fraction_gradient(&state.attitude, state.depth, env.surface);
+    let f_dot = grad.dot(&state.nu);
+    -f_dot.max(0.0) * (vehicle.m_a * nu_r)
+}
+
 /// One vehicle's equations of motion over a step: everything that stays fixed while ν̇ is
 /// evaluated.
 #[derive(Clone, Copy)]
@@ -75,7 +101,9 @@ impl Dynamics<'_> {
     ///
     /// with the current constant in the earth frame, so `ν̇_c = [−ω × v_c^b, 0]` and
     /// `M ν̇ = Σ τ_effects + τ_external − C_RB(ν) ν + M_A ν̇_c`. At the waterline M_A is
-    /// scaled by the submerged volume fraction f: `M = M_RB + f M_A`.
+    /// scaled by the submerged volume fraction f, `M = M_RB + f M_A`, and the added mass taken
+    /// up on entry takes its momentum from the body (von Kármán's impact model, see
+    /// `water_entry_force`).
     pub fn acceleration(&self, state: &BodyState) -> Vector6<f64> {
         let (vehicle, env) = (self.vehicle, self.environment);
         let nu = &state.nu;
@@ -101,17 +129,11 @@ impl Dynamics<'_> {
             .sum::<Vector6<f64>>()
             + self.tau_external;
         let nu_c_dot = stack(&(-ang(nu).cross(&lin(&nu_c))), &Vector3::zeros());
-        // added mass scales with the wetted fraction f (module docs of `waterline`); with M
-        // depending on the pose, Lagrange's equations add −ḟ M_A ν_r + ½ (ν_rᵀ M_A ν_r) ∇f, so that
-        // the changing added mass neither makes nor destroys energy
+        // added mass scales with the wetted fraction f (module docs of `waterline`)
         let f = submersion.fraction;
         let mut rhs = tau - c_rb(&vehicle.m_rb, nu) * nu + f * (vehicle.m_a * nu_c_dot);
         if f > 0.0 && f < 1.0 {
-            let grad = vehicle
-                .slices
-                .fraction_gradient(&state.attitude, state.depth, env.surface);
-            let m_a_nu = vehicle.m_a * nu_r;
-            rhs += -grad.dot(nu) * m_a_nu + 0.5 * nu_r.dot(&m_a_nu) * grad;
+            rhs += water_entry_force(vehicle, state, env, &nu_r);
         }
         if f == 1.0 {
             vehicle.m_inv * rhs
