@@ -13,7 +13,12 @@
 //! - the sideslip lift `Y_uv = Z_uw` includes the fins' share (−22.5 − 21.3), where his tables
 //!   list the body lift alone (−28.6, itself not −½ρd²c_ydβ = −22.5);
 //! - the centre of pressure of the body lift is 0.65 l aft of the nose (his eq 4.33), 0.253 m
-//!   aft of the CB for REMUS where his Table A.1 lists 0.321 m.
+//!   aft of the CB for REMUS where his Table A.1 lists 0.321 m;
+//! - at run time (`model: Surfaces`) the body lift acts on the crossflow at that centre of
+//!   pressure with |u| (`Y = −½ρd²c_ydβ |u| (v + x_cp r)`), mirrored to 0.65 l from the tail
+//!   when backing, so it always opposes the crossflow and never does work; the derived table
+//!   (`model: Table`) keeps Prestero's `Y_uv u v`, which pushes along the crossflow for u < 0.
+//!   Neither has an axial component (Prestero's model).
 
 pub mod derive;
 pub mod fins;

@@ -165,10 +165,15 @@ pub struct SurfaceModel {
     pub dx: f64,
     /// Crossflow drag factor ½ρ c_dc [kg/m³].
     pub crossflow: f64,
-    /// Body lift −½ρ d² c_ydβ [kg/m] (Y = this · u v, Z = this · u w).
+    /// Body lift −½ρ d² c_ydβ [kg/m] (Y = this · |u| v, Z = this · |u| w at the centre of
+    /// pressure).
     pub body_lift: f64,
-    /// Where the body lift acts, body x [m].
+    /// Where the body lift acts with the flow from ahead (u > 0), body x [m]: 0.65 l aft of the
+    /// nose (Prestero eq 4.33).
     pub x_cp: f64,
+    /// Where it acts with the flow from behind (u < 0), body x [m]: 0.65 l forward of the tail,
+    /// the end the flow then meets first.
+    pub x_cp_astern: f64,
     /// The fins.
     pub fins: Vec<Fin>,
     /// Water density [kg/m³].
@@ -203,6 +208,8 @@ impl SurfaceModel {
             crossflow: 0.5 * g.water_density * g.crossflow_drag,
             body_lift,
             x_cp,
+            // mirrored about the hull's mid-length, body x = origin − l/2
+            x_cp_astern: 2.0 * (fig.origin_from_nose - 0.5 * l) - x_cp,
             fins,
             density: g.water_density,
         }
@@ -227,11 +234,9 @@ impl SurfaceModel {
         tau
     }
 
-    /// Hoerner's body lift acting at x_cp, and every fin's lift and drag [N, N·m].
+    /// Hoerner's body lift at its centre of pressure ([`Self::body_lift_force`]) and every
+    /// fin's lift and drag [N, N·m].
     pub fn lift(&self, nu_r: &Vector6<f64>, controls: &ControlInputs) -> Vector6<f64> {
-        let (u, v, w) = (nu_r[0], nu_r[1], nu_r[2]);
-        let (fy, fz) = (self.body_lift * u * v, self.body_lift * u * w);
-        let body = Vector6::new(0.0, fy, fz, 0.0, -self.x_cp * fz, self.x_cp * fy);
         let fins: Vector6<f64> = self
             .fins
             .iter()
@@ -245,6 +250,23 @@ impl SurfaceModel {
                 fin.tau(nu_r, delta, self.density)
             })
             .sum();
-        body + fins
+        self.body_lift_force(nu_r) + fins
+    }
+
+    /// Hoerner's body lift [N, N·m] (Prestero eqs 4.27–4.36): `Y = −½ρd²c_ydβ |u| v_cp`,
+    /// `Z = −½ρd²c_ydβ |u| w_cp`, acting at the centre of pressure x_cp, with the crossflow
+    /// there, `v_cp = v + x_cp r`, `w_cp = w − x_cp q`. At ω = 0 and u > 0 this is Prestero's
+    /// `Y_uv u v`, `Z_uw u w` with their moments `x_cp·Y`, `−x_cp·Z`. With |u| and the crossflow
+    /// at the point where the force acts it always opposes that crossflow, so its power
+    /// `−½ρd²c_ydβ |u| (v_cp² + w_cp²)` is never positive, ahead or astern; astern
+    /// (u < 0) the centre of pressure is mirrored to 0.65 l from the tail. It has no axial
+    /// component (Prestero's model: the induced drag of the body's lift is not counted; the
+    /// axial drag X_u|u| holds all of it).
+    pub fn body_lift_force(&self, nu_r: &Vector6<f64>) -> Vector6<f64> {
+        let (u, v, w, q, r) = (nu_r[0], nu_r[1], nu_r[2], nu_r[4], nu_r[5]);
+        let x_cp = if u < 0.0 { self.x_cp_astern } else { self.x_cp };
+        let k = self.body_lift * u.abs();
+        let (fy, fz) = (k * (v + x_cp * r), k * (w - x_cp * q));
+        Vector6::new(0.0, fy, fz, 0.0, -x_cp * fz, x_cp * fy)
     }
 }
