@@ -116,6 +116,15 @@ pub fn exact_transverse_added_mass(hull: &HullShape, rho: f64) -> Option<(f64, f
     Some((k2 * m, kp * m * (a * a + b * b) / 5.0))
 }
 
+/// Lamb's exact transverse added mass of a body of revolution about its centre C (m22 [kg],
+/// m55 [kg·m²]) as the strip moments `[∫m_a dx, ∫x m_a dx, ∫x² m_a dx]` about an origin with C
+/// at body x = `x_c` [m]: `[m22, m22 x_c, m55 + m22 x_c²]`. These are the transverse entries of
+/// `M_A,O = Hᵀ(r_C) M_A,C H(r_C)`, r_C = (x_c, 0, 0) (Fossen 2011 eq. 3.42 ff.: the velocity of C
+/// is (v + x_c r, w − x_c q)), so the matrix is the same physical one wherever the origin is.
+fn lamb_about_origin(m22: f64, m55: f64, x_c: f64) -> [f64; 3] {
+    [m22, m22 * x_c, m55 + m22 * x_c * x_c]
+}
+
 /// Strip-theory transverse added mass m22 = ∫πρR² dx [kg] and m55 = ∫x²πρR² dx [kg·m²] of a
 /// bare hull about the point `origin_from_nose` [m] aft of its nose (Prestero eqs 4.18–4.20).
 pub fn strip_transverse_added_mass(
@@ -182,7 +191,8 @@ fn fin_strip(body: &Body, fins: Option<&CruciformFins>) -> Option<FinStrip> {
 
 /// Prestero eqs 4.16–4.21: Blevins' axial added mass of the equivalent ellipsoid (his α is
 /// Lamb's k1), crossflow added mass by strips with Blevins' finned section over the fins (Lamb's
-/// exact factors for a bare sphere or spheroid about its centre), roll added mass of the fins.
+/// exact factors for a sphere or spheroid, moved from its centre to the origin), roll added
+/// mass of the fins.
 fn added_mass(g: &GeometrySpec, body: &Body, fins: Option<FinStrip>) -> AddedMass {
     let pi = std::f64::consts::PI;
     let rho = g.water_density;
@@ -191,7 +201,7 @@ fn added_mass(g: &GeometrySpec, body: &Body, fins: Option<FinStrip>) -> AddedMas
     let hull_strip = |r: f64| pi * rho * r * r;
     // ∫ xᵏ m_a(x) dx, k = 0, 1, 2, of the bare hull
     let bare: [f64; 3] = match exact_transverse_added_mass(&g.hull, rho) {
-        Some((m22, m55)) if (body.origin - 0.5 * l).abs() < 1e-9 * l => [m22, 0.0, m55],
+        Some((m22, m55)) => lamb_about_origin(m22, m55, body.origin - 0.5 * l),
         _ => [0, 1, 2].map(|k| body.integral(x_tail, x_nose, |x, r| x.powi(k) * hull_strip(r))),
     };
     // Blevins (1979) crossflow added mass of a circle with two fins, Prestero eq 4.19, in place
