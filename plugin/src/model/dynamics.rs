@@ -101,7 +101,8 @@ impl Dynamics<'_> {
     ///
     /// with the current constant in the earth frame, so `ν̇_c = [−ω × v_c^b, 0]` and
     /// `M ν̇ = Σ τ_effects + τ_external − C_RB(ν) ν + M_A ν̇_c`. At the waterline M_A is
-    /// scaled by the submerged volume fraction f, `M = M_RB + f M_A`, and the added mass taken
+    /// scaled by the submerged volume fraction f and by the water's density relative to the
+    /// file's, `M = M_RB + f (ρ/ρ_ref) M_A`, and the added mass taken
     /// up on entry takes its momentum from the body (von Kármán's impact model, see
     /// `water_entry_force`).
     pub fn acceleration(&self, state: &BodyState) -> Vector6<f64> {
@@ -129,16 +130,18 @@ impl Dynamics<'_> {
             .sum::<Vector6<f64>>()
             + self.tau_external;
         let nu_c_dot = stack(&(-ang(nu).cross(&lin(&nu_c))), &Vector3::zeros());
-        // added mass scales with the wetted fraction f (module docs of `waterline`)
+        // added mass scales with the wetted fraction f (module docs of `waterline`) and with
+        // ρ/ρ_ref: s = f ρ/ρ_ref
         let f = submersion.fraction;
-        let mut rhs = tau - c_rb(&vehicle.m_rb, nu) * nu + f * (vehicle.m_a * nu_c_dot);
+        let s = ctx.wetted();
+        let mut rhs = tau - c_rb(&vehicle.m_rb, nu) * nu + s * (vehicle.m_a * nu_c_dot);
         if f > 0.0 && f < 1.0 {
-            rhs += water_entry_force(vehicle, state, env, &nu_r);
+            rhs += vehicle.density_ratio(env) * water_entry_force(vehicle, state, env, &nu_r);
         }
-        if f == 1.0 {
+        if s == 1.0 {
             vehicle.m_inv * rhs
         } else {
-            let m = vehicle.m_rb + f * vehicle.m_a;
+            let m = vehicle.m_rb + s * vehicle.m_a;
             m.lu().solve(&rhs).unwrap_or_else(|| vehicle.m_inv * rhs)
         }
     }

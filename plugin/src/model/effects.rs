@@ -33,6 +33,14 @@ pub struct EffectContext<'a> {
     pub submersion: &'a Submersion,
 }
 
+impl EffectContext<'_> {
+    /// The factor every hydrodynamic force and the added mass carry [-]: the submerged fraction
+    /// times ρ/ρ_ref (forces and added mass are the water's density times geometry).
+    pub fn wetted(&self) -> f64 {
+        self.submersion.fraction * self.vehicle.density_ratio(self.environment)
+    }
+}
+
 /// One physical effect's contribution to τ.
 pub trait Effect: Send + Sync + 'static {
     /// Short name, for diagnostics.
@@ -41,9 +49,9 @@ pub trait Effect: Send + Sync + 'static {
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64>;
 }
 
-/// Weight and buoyancy, `−g(η)`; at the waterline the buoyancy is the file's B times the
-/// submerged volume fraction, acting at the file's r_B moved by the shift of the submerged
-/// volume's centroid.
+/// Weight and buoyancy, `−g(η)`: W = m g and the buoyancy ρ g ∇ of the water the vehicle is in
+/// ([`VehicleModel::buoyancy`]) times the submerged volume fraction, acting at the file's r_B
+/// moved by the shift of the submerged volume's centroid.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Restoring;
 
@@ -59,7 +67,7 @@ impl Effect for Restoring {
         restoring_force(
             ctx.attitude,
             weight,
-            sub.fraction * v.spec.buoyancy.force,
+            sub.fraction * v.buoyancy(ctx.environment),
             &v.r_g,
             &r_b,
         )
@@ -78,7 +86,7 @@ impl Effect for CoefficientModel {
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         match &ctx.vehicle.hydrodynamics {
             Hydrodynamics::Coefficients(c) => {
-                ctx.submersion.fraction * PresteroCoefficients::tau(c, ctx.nu_r, ctx.controls)
+                ctx.wetted() * PresteroCoefficients::tau(c, ctx.nu_r, ctx.controls)
             }
             _ => Vector6::zeros(),
         }
@@ -97,7 +105,7 @@ impl Effect for AddedMassCoriolis {
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         match &ctx.vehicle.hydrodynamics {
             Hydrodynamics::Physical(_) | Hydrodynamics::Surfaces(_) => {
-                -ctx.submersion.fraction * c_a(&ctx.vehicle.m_a, ctx.nu_r) * ctx.nu_r
+                -ctx.wetted() * c_a(&ctx.vehicle.m_a, ctx.nu_r) * ctx.nu_r
             }
             _ => Vector6::zeros(),
         }
@@ -119,10 +127,8 @@ impl Effect for Damping {
                 linear_damping,
                 quadratic_damping,
                 ..
-            }) => {
-                ctx.submersion.fraction * damping_force(linear_damping, quadratic_damping, ctx.nu_r)
-            }
-            Hydrodynamics::Surfaces(s) => ctx.submersion.fraction * s.hull_drag(ctx.nu_r),
+            }) => ctx.wetted() * damping_force(linear_damping, quadratic_damping, ctx.nu_r),
+            Hydrodynamics::Surfaces(s) => ctx.wetted() * s.hull_drag(ctx.nu_r),
             _ => Vector6::zeros(),
         }
     }
@@ -139,7 +145,7 @@ impl Effect for Lift {
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         match &ctx.vehicle.hydrodynamics {
-            Hydrodynamics::Surfaces(s) => ctx.submersion.fraction * s.lift(ctx.nu_r, ctx.controls),
+            Hydrodynamics::Surfaces(s) => ctx.wetted() * s.lift(ctx.nu_r, ctx.controls),
             _ => Vector6::zeros(),
         }
     }

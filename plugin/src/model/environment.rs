@@ -7,9 +7,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct Environment {
-    /// Water density ρ [kg/m³].
+    /// Water density ρ [kg/m³]. A vehicle's buoyancy ρ g ∇, its added mass and every
+    /// hydrodynamic force scale with it by ρ/ρ_ref, ρ_ref being the density its file gives them
+    /// at (`VehicleSpec::reference_density`, sea water 1030 kg/m³ by default).
     pub density: f64,
-    /// Gravitational acceleration g [m/s²]; weight W = m g.
+    /// Gravitational acceleration g [m/s²]; weight W = m g, buoyancy B = ρ g ∇.
     pub gravity: f64,
     /// Current velocity in earth axes (north, east, down) [m/s].
     pub current: [f64; 3],

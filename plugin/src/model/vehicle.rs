@@ -26,11 +26,23 @@ pub struct RigidBodySpec {
     pub products_of_inertia: [f64; 3],
 }
 
+/// Standard gravity g₀ [m/s²] at which a file's buoyant force is given (and the default of
+/// [`super::Environment::gravity`]).
+pub const STANDARD_GRAVITY: f64 = 9.81;
+
+/// Sea water, ρ = 1030 kg/m³: the density a file's buoyancy, added mass and coefficients are
+/// given at unless it says otherwise (Prestero's value for REMUS, and
+/// [`super::Environment::density`]'s default).
+pub const SEA_WATER_DENSITY: f64 = 1030.0;
+
 /// Buoyancy: the weight of the displaced water and where it acts.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BuoyancySpec {
-    /// Buoyant force B = ρ g ∇ [N].
+    /// Buoyant force B = ρ_ref g₀ ∇ [N] of the whole vehicle under water, at the vehicle's
+    /// reference density ([`VehicleSpec::reference_density`]) and standard gravity g₀ =
+    /// 9.81 m/s². It fixes the displaced volume ∇; in water of density ρ under gravity g the
+    /// buoyancy is ρ g ∇ ([`VehicleModel::buoyancy`]).
     pub force: f64,
     /// Centre of buoyancy r_B in body axes, relative to the origin [m].
     pub r_b: [f64; 3],
@@ -153,6 +165,12 @@ pub struct VehicleSpec {
     pub limits: ControlLimits,
     /// Hull dimensions for the collider.
     pub hull: HullSpec,
+    /// Water density ρ_ref [kg/m³] that `buoyancy.force`, the added mass and the hydrodynamic
+    /// coefficients are given at; in water of density ρ they all scale by ρ/ρ_ref. By default
+    /// a geometry's `water_density` (the density its coefficients are derived for), else sea
+    /// water, 1030 kg/m³.
+    #[serde(default)]
+    pub reference_density: Option<f64>,
 }
 
 /// Actuator commands of a vehicle.
@@ -225,6 +243,8 @@ pub struct VehicleModel {
     pub m_a: Matrix6<f64>,
     /// Inverse of M = M_RB + M_A.
     pub m_inv: Matrix6<f64>,
+    /// Density ρ_ref the buoyancy, M_A and the hydrodynamic coefficients are given at [kg/m³].
+    pub reference_density: f64,
 }
 
 fn check_finite(field: &str, values: &[f64]) -> Result<(), SpecError> {
@@ -288,6 +308,7 @@ impl VehicleSpec {
                 ),
             ));
         }
+        self.resolved_reference_density()?;
         if self.buoyancy.force < 0.0 {
             return Err(SpecError::new(
                 "buoyancy.force",
@@ -342,6 +363,37 @@ impl VehicleSpec {
             ));
         }
         Ok(())
+    }
+}
+
+impl VehicleSpec {
+    /// The density ρ_ref [kg/m³] the file's numbers are given at: `reference_density`, or a
+    /// geometry's `water_density`, or sea water; an error when the two disagree.
+    pub fn resolved_reference_density(&self) -> Result<f64, SpecError> {
+        let geometry = match &self.hydrodynamics {
+            Hydrodynamics::Geometry(g) => Some(g.water_density),
+            _ => None,
+        };
+        let rho = match (self.reference_density, geometry) {
+            (Some(r), Some(g)) if r != g => {
+                return Err(SpecError::new(
+                    "reference_density",
+                    format!(
+                        "{r} kg/m³ disagrees with hydrodynamics.Geometry.water_density = {g} kg/m³ (leave one out)"
+                    ),
+                ));
+            }
+            (Some(r), _) => r,
+            (None, Some(g)) => g,
+            (None, None) => SEA_WATER_DENSITY,
+        };
+        if !(rho.is_finite() && rho > 0.0) {
+            return Err(SpecError::new(
+                "reference_density",
+                format!("{rho} kg/m³: must be positive"),
+            ));
+        }
+        Ok(rho)
     }
 }
 
@@ -487,6 +539,7 @@ impl VehicleModel {
             }
             _ => HullSlices::new(&spec.hull.capsule(), spec.hull.origin(), WATERLINE_SLICES),
         };
+        let reference_density = spec.resolved_reference_density()?;
         let m_a = hydrodynamics.added_mass();
         let m_inv = (m_rb + m_a)
             .try_inverse()
@@ -498,6 +551,7 @@ impl VehicleModel {
             m_rb,
             m_a,
             m_inv,
+            reference_density,
             hydrodynamics,
             geometry,
             slices,
@@ -508,6 +562,24 @@ impl VehicleModel {
     /// Dry mass m [kg].
     pub fn mass(&self) -> f64 {
         self.spec.rigid_body.mass
+    }
+
+    /// ρ/ρ_ref [-]: how much denser the water is than the one the file's buoyancy, added mass
+    /// and coefficients are given at (all of them are the water's density times geometry).
+    pub fn density_ratio(&self, env: &super::Environment) -> f64 {
+        env.density / self.reference_density
+    }
+
+    /// Buoyancy of the whole vehicle under water [N]: the weight of the displaced volume in this
+    /// water, `ρ g ∇ = B_file (ρ/ρ_ref)(g/g₀)` (Archimedes; Fossen 2011 eq. 4.4). The one place
+    /// B is computed ([`super::effects::Restoring`] scales it by the submerged fraction).
+    pub fn buoyancy(&self, env: &super::Environment) -> f64 {
+        self.spec.buoyancy.force * self.density_ratio(env) * (env.gravity / STANDARD_GRAVITY)
+    }
+
+    /// Displaced volume ∇ = B_file/(ρ_ref g₀) [m³].
+    pub fn displaced_volume(&self) -> f64 {
+        self.spec.buoyancy.force / (self.reference_density * STANDARD_GRAVITY)
     }
 
     /// Inertia tensor about the centre of gravity, `I_G = I_O + m S(r_G)²` [kg·m²]

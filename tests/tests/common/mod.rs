@@ -93,6 +93,7 @@ pub fn sphere(ratio: f64) -> VehicleModel {
             diameter: 2.0 * radius,
             origin_from_nose: None,
         },
+        reference_density: None,
     })
     .expect("valid sphere")
 }
@@ -148,6 +149,7 @@ pub fn coupled_spec() -> VehicleSpec {
             diameter: 0.2,
             origin_from_nose: None,
         },
+        reference_density: None,
     }
 }
 
