@@ -44,10 +44,25 @@ fn backing_with_sideslip_the_body_lift_opposes_the_sideslip() {
     let nu_r = Vector6::new(-1.0, 0.2, 0.0, 0.0, 0.0, 0.0);
     let tau = hull_only(&v).lift(&nu_r, &ControlInputs::default());
     let power = nu_r.dot(&tau);
-    println!("astern: τ = {tau:?}, power {power} W (hand: Y = {y} N, N = {} N·m)", x_cp_astern * y);
-    assert!((tau[1] - y).abs() < 1e-9 * y.abs(), "Y = {} N, by hand {y} N", tau[1]);
-    assert!((tau[5] - x_cp_astern * y).abs() < 1e-9 * y.abs(), "N = {} N·m", tau[5]);
-    assert_eq!((tau[0], tau[2], tau[3], tau[4]), (0.0, 0.0, 0.0, 0.0), "no X (Prestero), no Z, K, M");
+    println!(
+        "astern: τ = {tau:?}, power {power} W (hand: Y = {y} N, N = {} N·m)",
+        x_cp_astern * y
+    );
+    assert!(
+        (tau[1] - y).abs() < 1e-9 * y.abs(),
+        "Y = {} N, by hand {y} N",
+        tau[1]
+    );
+    assert!(
+        (tau[5] - x_cp_astern * y).abs() < 1e-9 * y.abs(),
+        "N = {} N·m",
+        tau[5]
+    );
+    assert_eq!(
+        (tau[0], tau[2], tau[3], tau[4]),
+        (0.0, 0.0, 0.0, 0.0),
+        "no X (Prestero), no Z, K, M"
+    );
     assert!(power < 0.0, "the body lift does {power} W of work");
 }
 

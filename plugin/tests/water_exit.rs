@@ -52,7 +52,10 @@ fn cross(z0: f64, w0: f64, z1: f64) -> (f64, f64) {
     let mut s = RigidState::from_origin(&v, Vector3::new(0.0, 0.0, z0), rzyx(0.0, 0.0, 0.0), &nu);
     let energy = |s: &RigidState| {
         let nu = s.nu(&v);
-        let f = v.slices.submersion(&s.attitude, s.origin(&v).z, 0.0).fraction;
+        let f = v
+            .slices
+            .submersion(&s.attitude, s.origin(&v).z, 0.0)
+            .fraction;
         0.5 * nu.dot(&((v.m_rb + f * v.m_a) * nu))
     };
     let (mut last, mut rise) = (energy(&s), 0.0f64);
@@ -70,7 +73,10 @@ fn cross(z0: f64, w0: f64, z1: f64) -> (f64, f64) {
 #[test]
 fn a_sphere_leaving_the_water_is_no_faster_than_it_came() {
     let (w_exit, rise) = cross(1.0, -1.0, -1.0);
-    println!("exit: 1.0 m/s in, {} m/s out; largest energy rise {rise:e} J", -w_exit);
+    println!(
+        "exit: 1.0 m/s in, {} m/s out; largest energy rise {rise:e} J",
+        -w_exit
+    );
     assert!(-w_exit <= 1.0 + 1e-9, "left at {} m/s", -w_exit);
     assert!((-w_exit - 1.0).abs() < 1e-9, "nothing acts while it leaves");
     assert!(rise <= 1e-12, "energy rose by {rise} J in a step");
@@ -82,7 +88,11 @@ fn a_sphere_leaving_the_water_is_no_faster_than_it_came() {
 fn a_sphere_entering_the_water_shares_its_momentum_with_the_added_mass() {
     let (w_in, rise) = cross(-1.0, 1.0, 1.0);
     println!("entry: 1.0 m/s in, {w_in} m/s once under; largest energy rise {rise:e} J");
-    assert!((w_in - 1.0 / 1.5).abs() < 1e-4, "w = {w_in} m/s, momentum gives {}", 1.0 / 1.5);
+    assert!(
+        (w_in - 1.0 / 1.5).abs() < 1e-4,
+        "w = {w_in} m/s, momentum gives {}",
+        1.0 / 1.5
+    );
     assert!(rise <= 1e-12, "energy rose by {rise} J in a step");
 }
 
