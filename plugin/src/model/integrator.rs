@@ -1,16 +1,18 @@
 //! The model alone, integrated without Bevy or Rapier the way Rapier 0.35 integrates a free
-//! rigid body: the step's force is held and split over the solver's substeps
-//! (`IntegrationParameters::num_solver_iterations`, 4 by default); in each, symplectic Euler
-//! about the centre of mass (velocities first, then the pose with the new velocities), the
+//! rigid body: the step's force is held and split over the pipeline steps and their solver
+//! substeps ([`super::stepping`]; one pipeline step of
+//! `IntegrationParameters::num_solver_iterations` = 4 substeps by default); in each, symplectic
+//! Euler about the centre of mass (velocities first, then the pose with the new velocities), the
 //! rotation by Rapier's linearized exponential map. The Bevy + Rapier path must reproduce it.
 
-use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{UnitQuaternion, Vector3, Vector6};
 
 use super::dynamics::{BodyState, Dynamics};
 use super::effects::Effect;
 use super::environment::Environment;
 use super::kinematics::{body_velocity, step_com_acceleration, world_velocity};
 use super::math::euler_zyx;
+use super::stepping::{RapierStepping, rapier_torque, rotate, world_inertia};
 use super::vehicle::{ControlInputs, VehicleModel};
 
 /// Pose and velocity of a rigid body in earth (NED) axes.
@@ -61,8 +63,8 @@ impl RigidState {
     }
 }
 
-/// Advances the state by one step of `dt` [s] in `substeps` equal parts (as Rapier does) and
-/// returns the body acceleration used.
+/// Advances the state by one step of `dt` [s] in `substeps` equal parts (one Rapier pipeline
+/// step) and returns the body acceleration used.
 pub fn step(
     vehicle: &VehicleModel,
     effects: &[&dyn Effect],
@@ -71,6 +73,22 @@ pub fn step(
     env: &Environment,
     dt: f64,
     substeps: usize,
+) -> Vector6<f64> {
+    let stepping = RapierStepping::single(dt, substeps);
+    step_as_rapier(vehicle, effects, state, controls, env, &stepping)
+}
+
+/// Advances the state by one step as Rapier runs it ([`RapierStepping`]: pipeline steps, each
+/// of solver substeps) and returns the body acceleration used. The force is held; the torque is
+/// the one the plugin hands Rapier ([`rapier_torque`]), turned into an angular acceleration with
+/// the world inertia at the start of each pipeline step, as Rapier does.
+pub fn step_as_rapier(
+    vehicle: &VehicleModel,
+    effects: &[&dyn Effect],
+    state: &mut RigidState,
+    controls: &ControlInputs,
+    env: &Environment,
+    stepping: &RapierStepping,
 ) -> Vector6<f64> {
     let nu = state.nu(vehicle);
     let body = BodyState {
@@ -86,18 +104,27 @@ pub fn step(
         environment: env,
         tau_external: Vector6::zeros(),
     };
-    let step = dynamics.step_acceleration(&body, dt, substeps);
+    let dt = stepping.dt;
+    let step = dynamics.step_acceleration(&body, dt, stepping.total_substeps());
     let (a, alpha) = step_com_acceleration(&state.attitude, &vehicle.r_g, &step, dt);
-    let h = dt / substeps.max(1) as f64;
-    for _ in 0..substeps.max(1) {
-        state.v_com += h * a;
-        state.omega += h * alpha;
-        // Rapier's rotation update, normalize((1, ½ω h) ⊗ q) (`RigidBodyVelocity::integrate_linearized`)
-        let half = 0.5 * h * state.omega;
-        state.attitude = UnitQuaternion::new_normalize(
-            Quaternion::new(1.0, half.x, half.y, half.z) * state.attitude.into_inner(),
-        );
-        state.com += h * state.v_com;
+    let inertia = vehicle.inertia_cg();
+    let torque = rapier_torque(&state.attitude, &state.omega, &alpha, &inertia, stepping);
+    let h = stepping.substep();
+    for _ in 0..stepping.pipeline() {
+        let alpha_j = if stepping.pipeline() == 1 {
+            alpha
+        } else {
+            world_inertia(&state.attitude, &inertia)
+                .try_inverse()
+                .expect("invertible inertia")
+                * torque
+        };
+        for _ in 0..stepping.solver() {
+            state.v_com += h * a;
+            state.omega += h * alpha_j;
+            state.attitude = rotate(&state.attitude, &state.omega, h);
+            state.com += h * state.v_com;
+        }
     }
     step.nu_dot
 }

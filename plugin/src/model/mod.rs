@@ -12,6 +12,7 @@
 //! | τ of each effect | [`effects`] |
 //! | solving for ν̇ | [`dynamics`] |
 //! | body ↔ centre-of-mass velocities | [`kinematics`] |
+//! | how Rapier steps a body, the torque to hand it | [`stepping`] |
 //! | the model integrated alone | [`integrator`] |
 //!
 //! Axes are SNAME/Fossen: body x forward, y starboard, z down; earth x north, y east, z down.
@@ -27,6 +28,7 @@ pub mod integrator;
 pub mod kinematics;
 pub mod math;
 pub mod restoring;
+pub mod stepping;
 pub mod vehicle;
 pub mod waterline;
 

@@ -1,8 +1,10 @@
 //! The systems of the four chained steps: read state, (effects), solve, apply.
 
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy_rapier3d::prelude::*;
-use nalgebra::{Vector3, Vector6};
+use bevy_rapier3d::rapier::dynamics::IntegrationParameters;
+use nalgebra::Vector6;
 
 use crate::components::*;
 use crate::frames::{attitude_from_bevy, model_state, ned_to_bevy};
@@ -10,6 +12,7 @@ use crate::model::Effect;
 use crate::model::dynamics::{BodyState, Dynamics, StepAcceleration, current_body};
 use crate::model::kinematics::step_com_acceleration;
 use crate::model::math::{ang, lin};
+use crate::model::stepping::{RapierStepping, rapier_torque};
 
 /// Counts fixed steps (first system of [`crate::HydroSystems::ReadState`]).
 pub fn count_step(mut count: ResMut<HydroStepCount>) {
@@ -30,13 +33,64 @@ pub fn read_state(
     }
 }
 
-/// The step length Rapier integrates with [s].
-fn physics_dt(mode: Option<&TimestepMode>, time: &Time) -> f64 {
+/// The step Rapier integrates per update [s] and its pipeline steps per update, as
+/// bevy_rapier 0.36 computes them (`RapierContextSimulation::step_simulation`, in f32).
+/// `Interpolated` runs a varying number of steps per update and cannot be served exactly
+/// ([`timestep_support`]): this is one of them, dt·time_scale.
+fn rapier_step(mode: Option<&TimestepMode>, time: &Time) -> (f64, usize) {
     match mode {
-        Some(TimestepMode::Fixed { dt, .. }) | Some(TimestepMode::Interpolated { dt, .. }) => {
-            *dt as f64
-        }
-        _ => time.delta_secs_f64(),
+        Some(TimestepMode::Fixed { dt, substeps }) => (*dt as f64, *substeps),
+        Some(TimestepMode::Variable {
+            max_dt,
+            time_scale,
+            substeps,
+        }) => (
+            (time.delta_secs() * time_scale).min(*max_dt) as f64,
+            *substeps,
+        ),
+        Some(TimestepMode::Interpolated {
+            dt,
+            time_scale,
+            substeps,
+        }) => ((dt * time_scale) as f64, *substeps),
+        None => (time.delta_secs_f64(), 1),
+    }
+}
+
+/// How Rapier steps one body this update: the timestep mode's step and pipeline steps, and the
+/// solver substeps of the body's own context (`num_solver_iterations`) plus its
+/// `AdditionalSolverIterations`. (A body in contact with a dynamic body that has more
+/// additional iterations shares that body's count in Rapier; that is not seen here.)
+fn body_stepping(
+    mode: Option<&TimestepMode>,
+    time: &Time,
+    context: Option<&RapierContextSimulation>,
+    extra: Option<&AdditionalSolverIterations>,
+) -> RapierStepping {
+    let (dt, pipeline_steps) = rapier_step(mode, time);
+    let solver = context.map_or(
+        IntegrationParameters::default().num_solver_iterations,
+        |c| c.integration_parameters.num_solver_iterations,
+    );
+    RapierStepping {
+        dt,
+        pipeline_steps,
+        solver_substeps: solver + extra.map_or(0, |e| e.0),
+    }
+}
+
+/// The Rapier contexts: the one a body links to, or the default one (a body not yet created in
+/// Rapier joins it in this step).
+#[derive(SystemParam)]
+pub struct Contexts<'w, 's> {
+    all: Query<'w, 's, &'static RapierContextSimulation>,
+    default: Query<'w, 's, &'static RapierContextSimulation, With<DefaultRapierContext>>,
+}
+
+impl Contexts<'_, '_> {
+    fn of(&self, link: Option<&RapierContextEntityLink>) -> Option<&RapierContextSimulation> {
+        link.and_then(|l| self.all.get(l.0).ok())
+            .or_else(|| self.default.iter().next())
     }
 }
 
@@ -73,11 +127,13 @@ fn divergence(
 type SolveQuery<'a> = (
     Entity,
     &'a HydroBody,
-    &'a Transform,
-    &'a Controls,
-    &'a ExternalGeneralizedForce,
+    (&'a Transform, &'a Controls, &'a ExternalGeneralizedForce),
     &'a mut HydroState,
     Option<&'a Name>,
+    (
+        Option<&'a RapierContextEntityLink>,
+        Option<&'a AdditionalSolverIterations>,
+    ),
 );
 
 /// Solve: ν̇ = M⁻¹(Σ τ − C_RB ν + M_A ν̇_c) by the explicit midpoint rule over the step; marks
@@ -91,16 +147,14 @@ pub fn solve(
     count: Res<HydroStepCount>,
     mode: Option<Res<TimestepMode>>,
     time: Res<Time>,
-    contexts: Query<&RapierContextSimulation>,
+    contexts: Contexts,
     mut bodies: Query<SolveQuery, Without<Diverged>>,
 ) {
-    let dt = physics_dt(mode.as_deref(), &time);
-    let substeps = contexts
-        .iter()
-        .next()
-        .map_or(1, |c| c.integration_parameters.num_solver_iterations);
     let list: Vec<&dyn Effect> = effects.0.iter().map(|e| e.as_ref()).collect();
-    for (entity, body, transform, controls, tau_ext, mut state, name) in &mut bodies {
+    for (entity, body, (transform, controls, tau_ext), mut state, name, (link, extra)) in
+        &mut bodies
+    {
+        let stepping = body_stepping(mode.as_deref(), &time, contexts.of(link), extra);
         let model = &body.model;
         let input = BodyState {
             attitude: attitude_from_bevy(transform.rotation),
@@ -115,7 +169,7 @@ pub fn solve(
             environment: &env,
             tau_external: tau_ext.0,
         };
-        let step = dynamics.step_acceleration(&input, dt, substeps);
+        let step = dynamics.step_acceleration(&input, stepping.dt, stepping.total_substeps());
         if let Some(reason) = divergence(&state.nu, &step.nu_dot, &settings) {
             let who = name
                 .map(|n| n.to_string())
@@ -135,26 +189,40 @@ pub fn solve(
     }
 }
 
+/// What the Apply step reads and writes of each body.
+type ApplyQuery<'a> = (
+    &'a HydroBody,
+    &'a Transform,
+    &'a HydroState,
+    &'a mut ExternalForce,
+    (
+        Option<&'a RapierContextEntityLink>,
+        Option<&'a AdditionalSolverIterations>,
+    ),
+);
+
 /// Apply: the world force and torque about the centre of mass that make Rapier's rigid body
-/// (mass m, inertia I_G, gyroscopic term off) reach exactly ν̇ in its step:
-/// `F = m a_G`, `T = I_G,world α`.
+/// (mass m, inertia I_G, gyroscopic term off) reach exactly ν̇ over its step: `F = m a_G`, and
+/// the torque of [`rapier_torque`] (`T = I_G,world α` for one pipeline step; for several, the
+/// one whose angular accelerations over Rapier's pipeline steps, each with the world inertia
+/// refreshed, add up to α dt).
 pub fn apply(
     mode: Option<Res<TimestepMode>>,
     time: Res<Time>,
-    mut bodies: Query<(&HydroBody, &Transform, &HydroState, &mut ExternalForce), Without<Diverged>>,
+    contexts: Contexts,
+    mut bodies: Query<ApplyQuery, Without<Diverged>>,
 ) {
-    let dt = physics_dt(mode.as_deref(), &time);
-    for (body, transform, state, mut force) in &mut bodies {
+    for (body, transform, state, mut force, (link, extra)) in &mut bodies {
+        let stepping = body_stepping(mode.as_deref(), &time, contexts.of(link), extra);
         let model = &body.model;
         let attitude = attitude_from_bevy(transform.rotation);
         let step = StepAcceleration {
             nu_dot: state.nu_dot,
             nu_mid: state.nu_mid,
         };
-        let (a, alpha) = step_com_acceleration(&attitude, &model.r_g, &step, dt);
-        let r = attitude.to_rotation_matrix();
-        let inertia_world = r.matrix() * model.inertia_cg() * r.matrix().transpose();
-        let torque: Vector3<f64> = inertia_world * alpha;
+        let (a, alpha) = step_com_acceleration(&attitude, &model.r_g, &step, stepping.dt);
+        let omega = attitude.transform_vector(&ang(&state.nu));
+        let torque = rapier_torque(&attitude, &omega, &alpha, &model.inertia_cg(), &stepping);
         let new = ExternalForce {
             force: ned_to_bevy(&(model.mass() * a)),
             torque: ned_to_bevy(&torque),
@@ -186,13 +254,27 @@ pub fn disable_gyroscopic_forces(
     }
 }
 
-/// Warns once at start-up when Rapier is not on a fixed step.
+/// Whether the hydrodynamics can hand Rapier exact forces in this timestep mode: `Fixed` (any
+/// number of substeps) and `Variable` (its clamped, scaled step) can; `Interpolated` cannot,
+/// since Rapier then runs 0, 1 or several steps per update with the force computed for one.
+pub fn timestep_support(mode: &TimestepMode) -> Result<(), String> {
+    match mode {
+        TimestepMode::Fixed { .. } | TimestepMode::Variable { .. } => Ok(()),
+        TimestepMode::Interpolated { .. } => Err(format!(
+            "bevy_hydrodynamics: Rapier's TimestepMode is {mode:?}, which runs a varying number of physics steps per update, each with the force the hydrodynamics computed for one step of dt·time_scale: the motion is not the model's. Use TimestepMode::Fixed {{ dt, substeps }} with Rapier and the hydrodynamics in the fixed schedule (RapierPhysicsPlugin::in_fixed_schedule(), Time::<Fixed> at the same dt)"
+        )),
+    }
+}
+
+/// At start-up: an error for a timestep mode the hydrodynamics cannot serve exactly
+/// ([`timestep_support`]), a warning for a variable step (exact, but not reproducible).
 pub fn warn_if_not_fixed(mode: Option<Res<TimestepMode>>) {
-    if let Some(mode) = mode
-        && !matches!(*mode, TimestepMode::Fixed { .. })
-    {
+    let Some(mode) = mode else { return };
+    if let Err(message) = timestep_support(&mode) {
+        error!("{message}");
+    } else if !matches!(*mode, TimestepMode::Fixed { .. }) {
         warn!(
-            "bevy_hydrodynamics: Rapier's TimestepMode is {mode:?}; use TimestepMode::Fixed with the hydrodynamics in the fixed schedule for exact, deterministic steps"
+            "bevy_hydrodynamics: Rapier's TimestepMode is {mode:?}; use TimestepMode::Fixed with the hydrodynamics in the fixed schedule for deterministic steps"
         );
     }
 }
