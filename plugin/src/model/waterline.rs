@@ -1,9 +1,11 @@
 //! Buoyancy at the waterline: how much of an axisymmetric hull is under the free surface, and
 //! where the centroid of that part lies, from circular slices along the hull.
 //!
-//! Each slice is a disc perpendicular to the body x axis. Pitched by θ, a disc of radius R
-//! spans ±R cos θ in depth; the free surface cuts it along a chord, and the submerged segment's
-//! area and centroid follow in closed form. Roll turns the direction in which the disc sinks, so
+//! Each slice is a short cylinder perpendicular to the body x axis. Pitched by θ, its disc of
+//! radius R spans ±R cos θ in depth; the free surface cuts it along a chord, and the submerged
+//! segment's area and centroid follow in closed form, averaged in closed form over the slice's
+//! thickness (its faces lie dx |sin θ| apart in depth), so that a hull standing upright is cut
+//! smoothly rather than disc by disc. Roll turns the direction in which the disc sinks, so
 //! the centre of buoyancy moves sideways in body axes as the hull rolls at the surface.
 //!
 //! Approximations (stated in the docs): the fins and appendages are not counted; the surface is
@@ -76,6 +78,65 @@ fn segment(q: f64) -> (f64, f64) {
     (area / PI, centroid)
 }
 
+/// Antiderivative of the segment's area (in R²) over q: `∫ (acos q − q√(1 − q²)) dq`
+/// = `q acos q − √(1 − q²) + (1 − q²)^{3/2}/3`, for |q| ≤ 1.
+fn area_integral(q: f64) -> f64 {
+    let root = (1.0 - q * q).max(0.0).sqrt();
+    q * q.acos() - root + root * root * root / 3.0
+}
+
+/// Antiderivative of the segment's first moment (in R³) over q: `∫ ⅔ (1 − q²)^{3/2} dq`
+/// = `⅔ [q (1 − q²)^{3/2}/4 + ⅜ (q √(1 − q²) + asin q)]`, for |q| ≤ 1.
+fn moment_integral(q: f64) -> f64 {
+    let root = (1.0 - q * q).max(0.0).sqrt();
+    2.0 / 3.0 * (q * root * root * root / 4.0 + 3.0 / 8.0 * (q * root + q.asin()))
+}
+
+/// `∫_h^∞` of a disc's submerged area fraction and first moment (along the sinking direction,
+/// in radii) over the surface's height h [m] above the disc's centre, for a disc spanning
+/// ±`half` [m] in depth: what [`segment`] gives, integrated in closed form.
+fn segment_integrals(h: f64, half: f64) -> (f64, f64) {
+    if half <= 0.0 {
+        return (h.min(0.0).abs(), 0.0);
+    }
+    let q = h / half;
+    if q >= 1.0 {
+        return (0.0, 0.0);
+    }
+    let top = (area_integral(1.0), moment_integral(1.0));
+    if q <= -1.0 {
+        // wholly under below q = −1: the area grows by one per unit of h, the moment no more
+        let bottom = (area_integral(-1.0), moment_integral(-1.0));
+        return (
+            half * (top.0 - bottom.0) / PI - (h + half),
+            half * (top.1 - bottom.1) / PI,
+        );
+    }
+    (
+        half * (top.0 - area_integral(q)) / PI,
+        half * (top.1 - moment_integral(q)) / PI,
+    )
+}
+
+/// Submerged area fraction and first moment (in radii, along the sinking direction) of a slice
+/// of thickness dx whose faces lie `span` [m] apart in depth (dx |cos| of the axis' tilt), its
+/// centre `h` [m] below the surface's height (h = surface − depth), its disc spanning ±`half`
+/// [m]: the disc's [`segment`] averaged over the slice, in closed form. A slice of a hull
+/// standing upright is then cut in proportion to how much of it is under, where discs alone
+/// made f(depth) a staircase of 200 steps.
+fn slice_submersion(h: f64, half: f64, span: f64) -> (f64, f64) {
+    if span <= 1e-4 * half || span == 0.0 {
+        if half > 1e-12 {
+            let (a, c) = segment(h / half);
+            return (a, a * c);
+        }
+        return (if h < 0.0 { 1.0 } else { 0.0 }, 0.0);
+    }
+    let lo = segment_integrals(h - 0.5 * span, half);
+    let hi = segment_integrals(h + 0.5 * span, half);
+    ((lo.0 - hi.0) / span, (lo.1 - hi.1) / span)
+}
+
 impl HullSlices {
     /// Cuts `hull` into `n` discs, with the body origin `origin_from_nose` [m] aft of its nose.
     pub fn new(hull: &HullShape, origin_from_nose: f64, n: usize) -> Self {
@@ -125,17 +186,15 @@ impl HullSlices {
             Vector3::zeros()
         };
         let (mut volume, mut moment) = (0.0, Vector3::zeros());
+        // a slice's faces lie dx |down.x| apart in depth
+        let span = self.dx * down.x.abs();
         for (x, r) in self.x.iter().zip(&self.radius) {
             let depth = origin_depth + x * down.x;
-            let (fraction, offset) = if s * r > 1e-12 {
-                // the disc spans depth ± r·s; it is under water beyond ζ > (surface − depth)/(r s)
-                segment((surface - depth) / (r * s))
-            } else {
-                (if depth > surface { 1.0 } else { 0.0 }, 0.0)
-            };
-            let dv = PI * r * r * self.dx * fraction;
-            volume += dv;
-            moment += dv * (Vector3::new(*x, 0.0, 0.0) + offset * r * sink);
+            // the disc spans depth ± r·s; it is under water beyond ζ > (surface − depth)/(r s)
+            let (fraction, first_moment) = slice_submersion(surface - depth, r * s, span);
+            let disc = PI * r * r * self.dx;
+            volume += disc * fraction;
+            moment += disc * (fraction * Vector3::new(*x, 0.0, 0.0) + first_moment * r * sink);
         }
         if volume <= 0.0 {
             return Submersion {
@@ -246,5 +305,69 @@ mod tests {
         // pitched 90°, the cylinder stands upright: half of its length under
         let up = s.submersion(&rzyx(0.0, std::f64::consts::FRAC_PI_2, 0.0), 0.0, 0.0);
         assert!((up.fraction - 0.5).abs() < 1e-9, "{}", up.fraction);
+    }
+}
+
+#[cfg(test)]
+mod upright {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+    use crate::model::geometry::EndShape;
+    use crate::model::math::rzyx;
+
+    /// A flat-ended cylinder 2 m long, 0.2 m across, origin at mid-length.
+    fn cylinder() -> HullSlices {
+        let hull = HullShape::Cylinder {
+            length: 2.0,
+            diameter: 0.2,
+            nose: EndShape::Flat,
+            tail: EndShape::Flat,
+        };
+        HullSlices::new(&hull, 1.0, WATERLINE_SLICES)
+    }
+
+    /// The closed-form integrals differentiate back to the disc's segment: −d/dh of the area
+    /// and moment integrals is the segment's area fraction and first moment.
+    #[test]
+    fn the_integrals_are_the_segments_antiderivatives() {
+        let half = 0.3;
+        for k in 0..=50 {
+            let h = -0.45 + 0.9 * k as f64 / 50.0 + 1e-3;
+            let d = 1e-6;
+            let (lo, hi) = (segment_integrals(h - d, half), segment_integrals(h + d, half));
+            let (a, c) = segment(h / half);
+            assert!(((lo.0 - hi.0) / (2.0 * d) - a).abs() < 1e-7, "area at h = {h}");
+            assert!(((lo.1 - hi.1) / (2.0 * d) - a * c).abs() < 1e-7, "moment at h = {h}");
+        }
+    }
+
+    /// Standing (nearly) upright, the hull's submerged fraction grows with depth at the rate of
+    /// its waterplane: df/dz = (πR²/sin θ)/(πR² L) = 1/(L sin θ), at every depth where the
+    /// surface cuts the side, and the gradient the waterline forces use says the same (the 200
+    /// discs made f a staircase there, its central difference 0 or a spike).
+    #[test]
+    fn upright_the_fraction_grows_smoothly_with_depth() {
+        let s = cylinder();
+        for theta in [FRAC_PI_2, FRAC_PI_2 - 1e-3, FRAC_PI_2 - 0.02, 1.3] {
+            let att = rzyx(0.2, theta, 0.5);
+            let expected = 1.0 / (2.0 * theta.sin());
+            for k in 0..40 {
+                let depth = -0.6 + 0.03 * k as f64 + 1.3e-3;
+                let h = 1e-5;
+                let f = |z: f64| s.submersion(&att, z, 0.0).fraction;
+                let slope = (f(depth + h) - f(depth - h)) / (2.0 * h);
+                assert!(
+                    (slope - expected).abs() < 0.01 * expected,
+                    "θ = {theta}, depth {depth}: df/dz = {slope}, 1/(L sin θ) = {expected}"
+                );
+                let down = att.inverse_transform_vector(&Vector3::z());
+                let grad = s.fraction_gradient(&att, depth, 0.0);
+                let from_gradient = grad.fixed_rows::<3>(0).dot(&down);
+                assert!(
+                    (from_gradient - expected).abs() < 0.01 * expected,
+                    "θ = {theta}, depth {depth}: ∇f says {from_gradient}"
+                );
+            }
+        }
     }
 }
