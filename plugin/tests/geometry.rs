@@ -195,4 +195,10 @@ fn documented_deviations_from_prestero_match_the_independent_checks() {
     let fin_lift = 1030.0 * d.figures.fin_lift_slope * fins.area;
     close(c.Yuv + fin_lift, -22.5, 0.01, "body lift");
     close(c.Yuudr, fin_lift, 1e-12, "Y_uuδr = ρ C_Lα S_fin");
+    // rolling: four fins broadside at their mean radius R(x_fin) + b/2 = a_fin − b/2, each
+    // ½ρ S c_df (r_mean p)²; eqs 4.10–4.11 with the pair give half of this, −2.7·10⁻³, where
+    // Prestero's table lists −1.3·10⁻³
+    let r_mean = d.figures.fin_tip_radius - 0.5 * fins.span;
+    let kpp = -4.0 * 0.5 * 1030.0 * fins.area * fins.crossflow_drag * r_mean.powi(3);
+    close(c.Kpp, kpp, 1e-12, "K_p|p| of four fins");
 }

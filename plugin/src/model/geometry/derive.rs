@@ -244,7 +244,7 @@ struct Drag {
 
 /// Axial drag (eq 4.5 with Triantafyllou's c_d, eq 4.6, or a given one), crossflow drag by
 /// strips with the moment arms written out (eq 4.8, see the module docs), and the fins' rolling
-/// resistance at their mean radius (eqs 4.10–4.11).
+/// resistance at their mean radius (eqs 4.10–4.11, with all four fins: see the module docs).
 fn drag(g: &GeometrySpec, body: &Body, fins: Option<&CruciformFins>) -> Drag {
     let pi = std::f64::consts::PI;
     let rho = g.water_density;
@@ -270,7 +270,9 @@ fn drag(g: &GeometrySpec, body: &Body, fins: Option<&CruciformFins>) -> Drag {
         mww: hull(|x, r| 2.0 * x * r) + fin_cd * x_fin,
         yrr: -hull(|x, r| 2.0 * x * x.abs() * r) - fin_cd * x_fin * x_fin.abs(),
         mqq: -hull(|x, r| 2.0 * x.abs().powi(3) * r) - fin_cd * x_fin.abs().powi(3),
-        kpp: -fin_cd * r_mean.powi(3),
+        // all four fins move broadside when rolling: 2 fin_cd, twice Prestero's eq 4.10–4.11,
+        // which counts the pair Y_vvf that faces a crossflow
+        kpp: -2.0 * fin_cd * r_mean.powi(3),
         cd,
     }
 }

@@ -7,6 +7,10 @@
 //! - crossflow drag moments use the moment arms of strip theory: `M_w|w| = ½ρc_dc∫2xR dx +
 //!   2x_fin(½ρS c_df)` (a fin aft resists heave with a nose-down moment), `M_q|q| = N_r|r| =
 //!   −½ρc_dc∫2|x|³R dx − 2|x_fin|³(½ρS c_df)`; Prestero's −9.40 is not reproduced (≈ −8.4 here);
+//! - the rolling resistance counts all four fins, `K_p|p| = −4 (½ρS_fin c_df) r_mean³`: in roll
+//!   every fin moves broadside, where Prestero's eqs 4.10–4.11 take the pair's Y_vvf: −5.4·10⁻³
+//!   for REMUS, twice the pair's −2.7·10⁻³ (his table lists −1.3·10⁻³); the run-time fin model
+//!   has all four by construction;
 //! - fin lift is `½ρ C_Lα S_fin` per fin per u² per rad, `ρ C_Lα S_fin` = 21.3 kg/(m·rad) for a
 //!   REMUS pair (his eq 4.45 as printed), against the 9.64 of his tables (≈ half: the tables
 //!   were tuned to field data; the run-time fin model uses the same per-fin lift);
