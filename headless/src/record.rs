@@ -168,6 +168,45 @@ impl SummaryBuilder {
 mod tests {
     use super::*;
 
+    /// A steady turn at yaw rate r and speed U on a circle of radius U/r, sampled every 0.01 s
+    /// for `seconds`: the last half turns through r·seconds/2.
+    fn turning(r: f64, seconds: f64) -> Summary {
+        let (u, dt) = (1.5, 0.01);
+        let mut b = SummaryBuilder::default();
+        let n = (seconds / dt).round() as usize;
+        for k in 0..=n {
+            let t = k as f64 * dt;
+            let psi = r * t;
+            let (x, y) = ((u / r) * psi.sin(), (u / r) * (1.0 - psi.cos()));
+            b.add(&Row {
+                t,
+                eta: Vector6::new(x, y, 10.0, 0.0, 0.0, psi),
+                nu: Vector6::new(u, 0.0, 0.0, 0.0, 0.0, r),
+                inputs: ControlInputs::default(),
+            });
+        }
+        b.finish("test", n as u64, None)
+    }
+
+    /// The summary's rule: a turning diameter only when the last half turns through more than
+    /// 30°, and then the circle's, 2U/r.
+    #[test]
+    fn the_turning_diameter_needs_30_degrees_of_turn() {
+        let seconds = 20.0;
+        // 29° and 31° over the last 10 s
+        let slow = turning(29f64.to_radians() / 10.0, seconds);
+        assert_eq!(slow.turning_diameter, None);
+        let r = 31f64.to_radians() / 10.0;
+        let fast = turning(r, seconds);
+        let d = fast.turning_diameter.expect("turning");
+        assert!(
+            (d - 2.0 * 1.5 / r).abs() < 1e-9 * d,
+            "D = {d} m, 2U/r = {}",
+            2.0 * 1.5 / r
+        );
+        assert!((fast.steady_yaw_rate - r).abs() < 1e-15 && (fast.steady_u - 1.5).abs() < 1e-15);
+    }
+
     #[test]
     fn circle_fit_recovers_a_circle() {
         let pts: Vec<(f64, f64)> = (0..50)

@@ -88,7 +88,6 @@ fn a_run_writes_csv_and_summary_and_exits_0() {
         "record.every=10",
     ]);
     assert_eq!(o.code, Some(0), "{}", o.stderr);
-    assert!(o.stdout.contains("turning diameter"), "{}", o.stdout);
     let csv = std::fs::read_to_string(dir.join("telemetry.csv")).expect("csv");
     assert!(
         csv.starts_with("t,x,y,z,phi,theta,psi,u,v,w,p,q,r,"),
@@ -103,18 +102,192 @@ fn a_run_writes_csv_and_summary_and_exits_0() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("json"))
             .expect("valid json");
-    for key in [
-        "steady_u",
-        "steady_yaw_rate",
-        "turning_diameter",
-        "final_depth_change",
-        "max_abs_pitch",
-    ] {
-        assert!(summary.get(key).is_some(), "summary lacks {key}");
-    }
     assert!(
         summary["steady_yaw_rate"].as_f64().expect("number") < 0.0,
         "+δr turns to port"
+    );
+    // what stdout prints is the summary's figure
+    let diameter = summary["turning_diameter"]
+        .as_f64()
+        .expect("a number while turning");
+    assert!(
+        o.stdout
+            .contains(&format!("turning diameter   {diameter:.3} m")),
+        "{}",
+        o.stdout
+    );
+}
+
+/// Telemetry rows as numbers.
+fn rows(csv: &str) -> Vec<Vec<f64>> {
+    csv.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|c| c.parse().expect("a number")).collect())
+        .collect()
+}
+
+fn run_to(dir: &Path, scenario: &str, extra: &[&str]) -> (Outcome, String, serde_json::Value) {
+    let mut args = vec!["run", scenario, "--out", dir.to_str().expect("utf-8")];
+    args.extend(extra);
+    let o = run(&args);
+    let csv = std::fs::read_to_string(dir.join("telemetry.csv")).unwrap_or_default();
+    let summary = std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or(serde_json::Value::Null);
+    (o, csv, summary)
+}
+
+/// Every summary figure recomputed from the telemetry (every step recorded): means over the
+/// last half of the states, the depth change, the largest |θ|, and the turning diameter against
+/// the track's kinematics, D = 2 × distance / heading change (a second method, not the fit).
+#[test]
+fn the_summary_agrees_with_the_telemetry() {
+    let dir = temp_dir("summary");
+    let scenario = assets().join("scenarios/remus_turn_10_neutral.ron");
+    let (o, csv, summary) = run_to(
+        &dir,
+        scenario.to_str().expect("utf-8"),
+        &["--duration", "60"],
+    );
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let rows = rows(&csv);
+    assert_eq!(rows.len(), 6001, "t = 0 and every step");
+    let half = &rows[rows.len() / 2..];
+    let mean =
+        |f: &dyn Fn(&[f64]) -> f64| half.iter().map(|r| f(r)).sum::<f64>() / half.len() as f64;
+    let number = |key: &str| {
+        summary[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{key} is not a number: {}", summary[key]))
+    };
+    let close = |key: &str, expected: f64, tol: f64| {
+        let got = number(key);
+        assert!(
+            (got - expected).abs() <= tol * expected.abs().max(1e-12),
+            "{key}: summary {got}, telemetry {expected}"
+        );
+    };
+    close("steady_u", mean(&|r| r[7]), 1e-12);
+    close(
+        "steady_speed",
+        mean(&|r| (r[7] * r[7] + r[8] * r[8] + r[9] * r[9]).sqrt()),
+        1e-12,
+    );
+    close("steady_yaw_rate", mean(&|r| r[12]), 1e-12);
+    close(
+        "final_depth_change",
+        rows[rows.len() - 1][3] - rows[0][3],
+        1e-12,
+    );
+    close(
+        "max_abs_pitch",
+        rows.iter().map(|r| r[5].abs()).fold(0.0, f64::max),
+        0.0,
+    );
+    close("duration", 60.0, 1e-12);
+    assert_eq!(summary["steps"].as_u64(), Some(6000));
+    // the track's own kinematics over the last half: horizontal speed over heading rate
+    let (mut track, mut turn) = (0.0, 0.0);
+    for w in half.windows(2) {
+        track += (w[1][1] - w[0][1]).hypot(w[1][2] - w[0][2]);
+        let dpsi = w[1][6] - w[0][6];
+        turn += (dpsi + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+            - std::f64::consts::PI;
+    }
+    close("turning_diameter", 2.0 * track / turn.abs(), 0.01);
+    assert!(summary["diverged"].is_null());
+}
+
+/// Going straight (no rudder, 30 s) the vehicle turns through less than 30° over the last half:
+/// the turning diameter is `null` in the summary and `-` on stdout.
+#[test]
+fn no_turning_diameter_below_30_degrees_of_turn() {
+    let dir = temp_dir("straight");
+    let scenario = assets().join("scenarios/remus_straight_neutral.ron");
+    let (o, csv, summary) = run_to(
+        &dir,
+        scenario.to_str().expect("utf-8"),
+        &["--duration", "10"],
+    );
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let rows = rows(&csv);
+    let turned = (rows[rows.len() - 1][6] - rows[rows.len() / 2][6]).abs();
+    assert!(turned < 30f64.to_radians(), "turned {turned} rad");
+    assert!(
+        summary["turning_diameter"].is_null(),
+        "{}",
+        summary["turning_diameter"]
+    );
+    assert!(
+        o.stdout.contains("turning diameter   - (not turning)"),
+        "{}",
+        o.stdout
+    );
+}
+
+/// Two processes, same scenario: byte-identical telemetry and summary.
+#[test]
+fn two_processes_write_identical_bytes() {
+    let scenario = assets().join("scenarios/remus_turn_20.ron");
+    let s = scenario.to_str().expect("utf-8");
+    let (a, b) = (temp_dir("det-a"), temp_dir("det-b"));
+    let (oa, csv_a, _) = run_to(&a, s, &["--duration", "20"]);
+    let (ob, csv_b, _) = run_to(&b, s, &["--duration", "20"]);
+    assert_eq!((oa.code, ob.code), (Some(0), Some(0)));
+    assert_eq!(csv_a.lines().count(), 2002);
+    assert!(csv_a == csv_b, "telemetry differs between processes");
+    let read = |d: &Path| std::fs::read(d.join("summary.json")).expect("summary");
+    assert_eq!(read(&a), read(&b), "summary.json differs between processes");
+}
+
+/// An error in the scenario file itself names the scenario file and the line of the field.
+#[test]
+fn a_bad_scenario_file_names_its_line() {
+    let dir = temp_dir("scenario-line");
+    let text = std::fs::read_to_string(assets().join("scenarios/remus_turn_10.ron"))
+        .expect("scenario")
+        .replace(
+            "../vehicles/remus100.ron",
+            &assets().join("vehicles/remus100.ron").display().to_string(),
+        );
+    let line = |t: &str, what: &str| t.lines().position(|l| l.contains(what)).expect("line") + 1;
+    for (from, to, field) in [
+        ("dt: 0.01", "dt: -0.01", "field `dt`"),
+        ("duration: 120.0", "duration: 0.0", "field `duration`"),
+    ] {
+        let bad = text.replace(from, to);
+        let path = dir.join("bad.ron");
+        std::fs::write(&path, &bad).expect("write");
+        let o = run(&[
+            "run",
+            path.to_str().expect("utf-8"),
+            "--out",
+            dir.join("out").to_str().expect("utf-8"),
+        ]);
+        assert_eq!(o.code, Some(2), "{}", o.stderr);
+        let expected = format!("bad.ron:{}: {field}", line(&bad, to));
+        assert!(
+            o.stderr.contains(&expected),
+            "wanted `{expected}` in {}",
+            o.stderr
+        );
+    }
+    let broken = text.replace("dt: 0.01,", "dt: 0.01 0.02,");
+    let path = dir.join("broken.ron");
+    std::fs::write(&path, &broken).expect("write");
+    let o = run(&[
+        "run",
+        path.to_str().expect("utf-8"),
+        "--out",
+        dir.join("out").to_str().expect("utf-8"),
+    ]);
+    assert_eq!(o.code, Some(2), "{}", o.stderr);
+    let expected = format!("broken.ron:{}:", line(&broken, "dt: 0.01 0.02"));
+    assert!(
+        o.stderr.contains(&expected),
+        "wanted `{expected}` in {}",
+        o.stderr
     );
 }
 
