@@ -56,5 +56,8 @@ fn surge_from_rest_follows_tanh() {
         row.nu[0]
     );
     assert!((row.t - 10.0).abs() < 1e-9);
-    assert!(rel < 1e-4, "relative error {rel:e} at 10 s");
+    // the whole curve, every step from the first: the midpoint rule's error is of order
+    // (dt/τ)² ≈ 10⁻⁶ here, Rapier's f32 velocity 6·10⁻⁸; measured 4.3·10⁻⁶ at worst
+    assert!(worst < 1e-5, "worst relative error {worst:e} along the run");
+    assert!(rel < 1e-5, "relative error {rel:e} at 10 s");
 }
