@@ -1,0 +1,161 @@
+//! Leaving one effect plugin out (`HydroPlugins::default().build().disable::<P>()`) removes
+//! exactly that term: after one step through Bevy and Rapier, each body's ν̇ is the model's
+//! with every effect but that one, bit for bit, and differs from the model's with all of them.
+
+mod common;
+
+use std::sync::Arc;
+
+use bevy::app::PluginGroup;
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy_hydrodynamics::frames::{attitude_from_bevy, model_state};
+use bevy_hydrodynamics::model::effects::{
+    AddedMassCoriolis, CoefficientModel, Damping, Lift, Propeller, Restoring,
+};
+use bevy_hydrodynamics::model::{BodyState, ControlInputs, Dynamics, Effect, Environment};
+use bevy_hydrodynamics::prelude::*;
+use bevy_rapier3d::prelude::*;
+use nalgebra::{Vector3, Vector6};
+
+const DT: f64 = 0.01;
+
+/// The headless app of `hydro_headless::app` with one plugin group edited.
+fn app_with(plugins: bevy::app::PluginGroupBuilder) -> App {
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, bevy::transform::TransformPlugin))
+        .add_plugins(RapierPhysicsPlugin::<NoUserData>::default().in_fixed_schedule())
+        .add_plugins(plugins)
+        .insert_resource(TimestepMode::Fixed {
+            dt: DT as f32,
+            substeps: 1,
+        })
+        .insert_resource(Time::<Fixed>::from_seconds(DT))
+        .insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
+    app
+}
+
+/// ν̇ of one step of each body (REMUS's coefficient model, REMUS from its geometry, the
+/// physical sphere), all moving and turning with fins and propeller on, and the model's ν̇ at
+/// the same state with `effects`.
+fn one_step(
+    plugins: bevy::app::PluginGroupBuilder,
+    effects: &[&dyn Effect],
+) -> Vec<(Vector6<f64>, Vector6<f64>)> {
+    let mut app = app_with(plugins);
+    let controls = ControlInputs {
+        rudder: 0.1,
+        stern_plane: -0.05,
+        propeller: 1.0,
+    };
+    let nu = Vector6::new(1.4, 0.1, -0.08, 0.1, 0.05, -0.12);
+    let bodies: Vec<Entity> = ["remus100.ron", "remus100_geometry.ron", "sphere.ron"]
+        .iter()
+        .enumerate()
+        .map(|(k, file)| {
+            let model = Arc::new(common::vehicle(file, &[]));
+            let start = InitialState {
+                position: Vector3::new(10.0 * k as f64, 0.0, 30.0),
+                attitude: bevy_hydrodynamics::model::math::rzyx(0.2, -0.1, 0.3),
+                nu,
+            };
+            app.world_mut()
+                .spawn((hydro_body_bundle(model, &start), Controls(controls)))
+                .id()
+        })
+        .collect();
+    app.update(); // start-up, no step
+    let env = Environment::default();
+    let before: Vec<_> = bodies
+        .iter()
+        .map(|e| {
+            let w = app.world();
+            let body = w.get::<HydroBody>(*e).expect("body").model.clone();
+            let t = *w.get::<Transform>(*e).expect("transform");
+            let v = *w.get::<Velocity>(*e).expect("velocity");
+            let (_, eta, nu) = model_state(&body.r_g, &t, &v);
+            (
+                body,
+                BodyState {
+                    attitude: attitude_from_bevy(t.rotation),
+                    depth: eta[2],
+                    nu,
+                },
+            )
+        })
+        .collect();
+    app.update();
+    bodies
+        .iter()
+        .zip(before)
+        .map(|(e, (model, state))| {
+            let controls = controls.clamped(&model.spec.limits);
+            let dynamics = Dynamics {
+                vehicle: &model,
+                effects,
+                controls: &controls,
+                environment: &env,
+                tau_external: Vector6::zeros(),
+            };
+            let expected = dynamics
+                .step_acceleration(&state, DT as f32 as f64, 4)
+                .nu_dot;
+            (
+                app.world().get::<HydroState>(*e).expect("state").nu_dot,
+                expected,
+            )
+        })
+        .collect()
+}
+
+macro_rules! without {
+    ($name:ident, $plugin:ty, $effect:expr) => {
+        #[test]
+        fn $name() {
+            let all: [&dyn Effect; 6] = [
+                &Restoring,
+                &CoefficientModel,
+                &AddedMassCoriolis,
+                &Damping,
+                &Lift,
+                &Propeller,
+            ];
+            let left: Vec<&dyn Effect> = all
+                .iter()
+                .copied()
+                .filter(|e| e.name() != $effect.name())
+                .collect();
+            let with_it = one_step(HydroPlugins::default().build(), &all);
+            let without = one_step(HydroPlugins::default().build().disable::<$plugin>(), &left);
+            let mut differs = false;
+            for (k, ((got, expected), (full, _))) in without.iter().zip(&with_it).enumerate() {
+                assert_eq!(
+                    got,
+                    expected,
+                    "body {k} without {}: Bevy ν̇ {got} vs the model's {expected}",
+                    $effect.name()
+                );
+                differs |= (got - full).norm() > 1e-9 * full.norm();
+            }
+            for (got, expected) in &with_it {
+                assert_eq!(got, expected, "all effects");
+            }
+            assert!(differs, "leaving {} out changed nothing", $effect.name());
+        }
+    };
+}
+
+without!(without_restoring, RestoringPlugin, Restoring);
+without!(
+    without_the_coefficient_model,
+    CoefficientModelPlugin,
+    CoefficientModel
+);
+without!(
+    without_added_mass_coriolis,
+    AddedMassCoriolisPlugin,
+    AddedMassCoriolis
+);
+without!(without_damping, DampingPlugin, Damping);
+without!(without_lift, LiftPlugin, Lift);
+without!(without_the_propeller, PropellerPlugin, Propeller);
