@@ -1,0 +1,183 @@
+//! Actuator commands through the plugin and the headless runner: clamping to the file's
+//! `limits`, the propeller astern, and a schedule of several steps.
+
+mod common;
+
+use bevy_hydrodynamics::prelude::Controls;
+use hydro_headless::record::Row;
+use hydro_headless::run::{Simulation, run_with};
+use hydro_headless::scenario::InputStep;
+
+fn rows_of(loaded: hydro_headless::scenario::LoadedScenario) -> Vec<Row> {
+    let mut rows = vec![];
+    run_with(loaded, |r| {
+        rows.push(*r);
+        Ok(())
+    })
+    .expect("run");
+    rows
+}
+
+/// Commands beyond REMUS's limits (±0.5236 rad fins, ±1 propeller) act as the limits: the run
+/// with rudder 1.2, stern planes −0.9 and propeller 3 moves bit for bit as the one at the
+/// limits (the telemetry records the commands as given).
+#[test]
+fn commands_are_clamped_to_the_limits() {
+    let over = common::scenario(
+        "remus_turn_10.ron",
+        &[
+            "duration=10",
+            "inputs[0].rudder=1.2",
+            "inputs[0].stern_plane=-0.9",
+            "inputs[0].propeller=3",
+        ],
+    );
+    let at = common::scenario(
+        "remus_turn_10.ron",
+        &[
+            "duration=10",
+            "inputs[0].rudder=0.5236",
+            "inputs[0].stern_plane=-0.5236",
+            "inputs[0].propeller=1",
+        ],
+    );
+    let inside = common::scenario(
+        "remus_turn_10.ron",
+        &[
+            "duration=10",
+            "inputs[0].rudder=0.5",
+            "inputs[0].stern_plane=-0.5",
+        ],
+    );
+    let (over, at, inside) = (rows_of(over), rows_of(at), rows_of(inside));
+    assert_eq!(over.len(), at.len());
+    for (a, b) in over.iter().zip(&at) {
+        assert_eq!((a.eta, a.nu), (b.eta, b.nu), "t = {}", a.t);
+    }
+    assert_eq!(
+        over[5].inputs.rudder, 1.2,
+        "the command as given is recorded"
+    );
+    let last = |r: &[Row]| r[r.len() - 1].eta;
+    assert!(
+        (last(&over) - last(&inside)).norm() > 1e-3,
+        "a command inside the limits differs"
+    );
+}
+
+/// Astern from rest (W = B, r_G = 0, K_prop = 0): pure surge backwards on the closed form of
+/// `surge_tanh.rs` mirrored, u(t) = −U tanh(t U |X_u|u|| / (m − X_u̇)): X_u|u| u|u| keeps opposing
+/// the motion, and the propeller command −1 gives −X_prop.
+#[test]
+fn the_propeller_astern_backs_the_vehicle_on_the_mirrored_tanh() {
+    let v = common::vehicle(
+        "remus100.ron",
+        &[
+            "buoyancy.force=299.0",
+            "rigid_body.r_g=[0,0,0]",
+            "propeller.torque=0",
+        ],
+    );
+    let m = v.mass();
+    let (xuu, xud, xprop): (f64, f64, f64) = (-1.62, -0.93, 3.86);
+    let inputs = vec![InputStep {
+        t: 0.0,
+        rudder: Some(0.0),
+        stern_plane: Some(0.0),
+        propeller: Some(-1.0),
+    }];
+    let mut sim = Simulation::new(common::custom(
+        v,
+        common::at([0.0, 0.0, 50.0], [0.0; 6]),
+        inputs,
+        10.0,
+        0.01,
+    ));
+    let u_big = (xprop / xuu.abs()).sqrt();
+    let mut worst = 0.0f64;
+    while sim.step < 1000 {
+        assert!(sim.step().is_none());
+        let row = sim.row();
+        let exact = -u_big * (row.t * u_big * xuu.abs() / (m - xud)).tanh();
+        worst = worst.max(((row.nu[0] - exact) / exact).abs());
+        assert!(
+            row.nu.fixed_rows::<5>(1).norm() < 1e-9,
+            "pure surge: {}",
+            row.nu
+        );
+    }
+    let row = sim.row();
+    println!(
+        "astern: u(10 s) = {} m/s, worst relative error {worst:e}",
+        row.nu[0]
+    );
+    assert!(
+        row.nu[0] < -1.0 && row.eta[0] < -5.0,
+        "backing: u = {}, x = {}",
+        row.nu[0],
+        row.eta[0]
+    );
+    assert!(worst < 1e-5, "{worst:e}");
+}
+
+/// A schedule of three steps: each input holds until a later step changes it (inputs left out
+/// keep theirs), the vehicle's `Controls` carry them in the step they are due, and the motion
+/// answers (the rudder reversed at 6 s reverses the yaw rate).
+#[test]
+fn a_multi_step_schedule_drives_the_vehicle() {
+    let mut loaded = common::scenario("remus_turn_10_neutral.ron", &["duration=16"]);
+    loaded.scenario.inputs = vec![
+        InputStep {
+            t: 0.0,
+            rudder: Some(0.2),
+            stern_plane: None,
+            propeller: Some(1.0),
+        },
+        InputStep {
+            t: 2.5,
+            rudder: None,
+            stern_plane: Some(0.05),
+            propeller: None,
+        },
+        InputStep {
+            t: 6.0,
+            rudder: Some(-0.2),
+            stern_plane: None,
+            propeller: Some(0.5),
+        },
+    ];
+    let mut sim = Simulation::new(loaded);
+    let yaw_at = |sim: &Simulation| sim.row().nu[5];
+    let (mut r_before, mut r_after) = (0.0, 0.0);
+    while sim.step < 1600 {
+        assert!(sim.step().is_none());
+        let t = sim.time() - 0.01; // the inputs of the step just run
+        let c = sim
+            .app
+            .world()
+            .get::<Controls>(sim.vehicle)
+            .expect("controls")
+            .0;
+        let (rudder, stern, prop) = match t {
+            t if t < 2.5 - 1e-9 => (0.2, 0.0, 1.0),
+            t if t < 6.0 - 1e-9 => (0.2, 0.05, 1.0),
+            _ => (-0.2, 0.05, 0.5),
+        };
+        assert_eq!(
+            (c.rudder, c.stern_plane, c.propeller),
+            (rudder, stern, prop),
+            "t = {t}"
+        );
+        if sim.step == 600 {
+            r_before = yaw_at(&sim);
+        }
+        if sim.step == 1600 {
+            r_after = yaw_at(&sim);
+        }
+    }
+    println!("yaw rate at 6 s {r_before} rad/s, at 16 s {r_after} rad/s");
+    assert!(
+        r_before < -0.05 && r_after > 0.05,
+        "{r_before} then {r_after}"
+    );
+}
