@@ -106,9 +106,13 @@ impl Dynamics<'_> {
     /// up on entry takes its momentum from the body (von Kármán's impact model, see
     /// `water_entry_force`).
     pub fn acceleration(&self, state: &BodyState) -> Vector6<f64> {
+        self.acceleration_in(state, &current_body(&state.attitude, self.environment))
+    }
+
+    /// [`Self::acceleration`] with the current in body axes ν_c [m/s] given.
+    fn acceleration_in(&self, state: &BodyState, nu_c: &Vector6<f64>) -> Vector6<f64> {
         let (vehicle, env) = (self.vehicle, self.environment);
         let nu = &state.nu;
-        let nu_c = current_body(&state.attitude, env);
         let nu_r = nu - nu_c;
         let submersion = vehicle
             .slices
@@ -129,7 +133,7 @@ impl Dynamics<'_> {
             .map(|e| e.tau(&ctx))
             .sum::<Vector6<f64>>()
             + self.tau_external;
-        let nu_c_dot = stack(&(-ang(nu).cross(&lin(&nu_c))), &Vector3::zeros());
+        let nu_c_dot = stack(&(-ang(nu).cross(&lin(nu_c))), &Vector3::zeros());
         // added mass scales with the wetted fraction f (module docs of `waterline`) and with
         // ρ/ρ_ref: s = f ρ/ρ_ref
         let f = submersion.fraction;
@@ -150,8 +154,10 @@ impl Dynamics<'_> {
     /// `substeps` equal velocity increments, integrating the pose after each (Rapier's TGS
     /// substeps; 1 is symplectic Euler).
     ///
-    /// - Velocity-dependent forces: the explicit midpoint rule, `ν̇(ν + ½ dt ν̇(ν))`, second
-    ///   order in dt (plain Euler gives 2·10⁻⁴ relative error in the tanh surge test at
+    /// - Velocity-dependent forces: the explicit midpoint rule, `ν̇(ν + ½ dt ν̇(ν))`, with the
+    ///   current's body-axes velocity at mid-step too (a turning body turns under the current;
+    ///   taking it from the start made ν_r at the midpoint wrong by ½ dt ω × v_c, a first-order
+    ///   error in a current), second order in dt (plain Euler gives 2·10⁻⁴ relative error in the tanh surge test at
     ///   dt = 0.01 s; this is limited by Rapier's f32, 2·10⁻⁶).
     /// - Pose-dependent forces (restoring, the waterline): evaluated at the pose a lead
     ///   β·dt ahead, β = (n − 1)/(2n) for n substeps. A force held over n substeps moves the
@@ -167,6 +173,8 @@ impl Dynamics<'_> {
     ) -> StepAcceleration {
         let n = substeps.max(1) as f64;
         let lead = dt * (n - 1.0) / (2.0 * n);
+        // the current in body axes at mid-step, R(t + ½dt)ᵀ v_c: the body turns under it
+        let nu_c_mid = current_body(&state.advanced(0.5 * dt).attitude, self.environment);
         let state = &state.advanced(lead);
         let a1 = self.acceleration(state);
         let mid = BodyState {
@@ -174,7 +182,7 @@ impl Dynamics<'_> {
             ..*state
         };
         StepAcceleration {
-            nu_dot: self.acceleration(&mid),
+            nu_dot: self.acceleration_in(&mid, &nu_c_mid),
             nu_mid: mid.nu,
         }
     }
