@@ -78,6 +78,35 @@ fn a_sphere_of_half_the_water_density_floats_half_out_and_its_heave_decays() {
     );
 }
 
+/// The free surface anywhere (`Environment::surface` = 2.5 m): the half-density sphere rises to
+/// it and bobs exactly as it does to a surface at 0 m, shifted by 2.5 m (to f32's resolution of
+/// the position), and settles with its centre there.
+#[test]
+fn a_surface_below_zero_depth_floats_the_sphere_the_same_way() {
+    let mut at_zero = sphere_sim(0.5, 0.3, 60.0);
+    let mut moved = sphere_sim(0.5, 2.8, 60.0);
+    moved.app.insert_resource(bevy_hydrodynamics::WaterEnvironment(
+        bevy_hydrodynamics::model::Environment {
+            surface: 2.5,
+            ..Default::default()
+        },
+    ));
+    let mut worst: f64 = 0.0;
+    let mut tail = vec![];
+    while moved.step < 6000 {
+        assert!(at_zero.step().is_none() && moved.step().is_none());
+        let (a, b) = (at_zero.row().eta[2], moved.row().eta[2] - 2.5);
+        worst = worst.max((a - b).abs());
+        if moved.step > 5000 {
+            tail.push(b);
+        }
+    }
+    let settled = tail.iter().sum::<f64>() / tail.len() as f64;
+    println!("surface at 2.5 m: largest difference from the surface at 0 m {worst:e} m; centre {settled:e} m from the surface over the last 10 s");
+    assert!(worst < 1e-4, "the surface at 2.5 m floats it differently by {worst} m");
+    assert!(settled.abs() < 0.01 * 0.1, "centre {settled} m below the surface");
+}
+
 /// One sample of the floating REMUS.
 struct Sample {
     fraction: f64,
