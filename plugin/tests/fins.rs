@@ -142,6 +142,16 @@ fn the_surface_model_agrees_with_the_derived_table_at_small_angles() {
             "{what}: {ours} vs table {table}"
         )
     };
+    // by hand from remus100_geometry.ron's fins (S = 0.00665 m², b = 0.0857 m, a = 0.9,
+    // x_post = −0.638 m): ARe = 2b²/S = 2.2089, C_Lα = [1/(2aπ) + 1/(π ARe)]⁻¹ = 3.1158 (Prestero
+    // lists 3.12), and a pair of fins lifts ρ C_Lα S u² δ, acting at x_post
+    let are = 2.0 * 0.0857f64.powi(2) / 0.00665;
+    let pi = std::f64::consts::PI;
+    let cla = 1.0 / (1.0 / (2.0 * 0.9 * pi) + 1.0 / (pi * are));
+    assert!((cla - 3.12).abs() < 0.01, "C_Lα = {cla}");
+    let pair = 1030.0 * cla * 0.00665 * u * u * delta;
+    close(rudder[1], pair, "Y from δr, by hand");
+    close(rudder[5], -0.638 * pair, "N from δr, by hand");
     close(rudder[1], c.Yuudr * u * u * delta, "Y from δr");
     close(rudder[5], c.Nuudr * u * u * delta, "N from δr");
     let planes = s.lift(
@@ -151,6 +161,12 @@ fn the_surface_model_agrees_with_the_derived_table_at_small_angles() {
             ..Default::default()
         },
     );
+    close(
+        planes[2],
+        -pair,
+        "Z from δs, by hand (+δs pushes the tail up)",
+    );
+    close(planes[4], -0.638 * pair, "M from δs, by hand (nose down)");
     close(planes[2], c.Zuuds * u * u * delta, "Z from δs");
     close(planes[4], c.Muuds * u * u * delta, "M from δs");
     // pure sway: hull strips plus the rudders broadside give Y_v|v| v|v|

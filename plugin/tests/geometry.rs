@@ -195,6 +195,13 @@ fn documented_deviations_from_prestero_match_the_independent_checks() {
     let fin_lift = 1030.0 * d.figures.fin_lift_slope * fins.area;
     close(c.Yuv + fin_lift, -22.5, 0.01, "body lift");
     close(c.Yuudr, fin_lift, 1e-12, "Y_uuδr = ρ C_Lα S_fin");
+    // and by hand from the file's fin area with the reference page's C_Lα = 3.12: 21.4
+    close(
+        c.Yuudr,
+        1030.0 * 3.12 * 0.00665,
+        0.005,
+        "Y_uuδr from Prestero's C_Lα",
+    );
     // rolling: four fins broadside at their mean radius R(x_fin) + b/2 = a_fin − b/2, each
     // ½ρ S c_df (r_mean p)²; eqs 4.10–4.11 with the pair give half of this, −2.7·10⁻³, where
     // Prestero's table lists −1.3·10⁻³
