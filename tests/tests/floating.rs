@@ -85,12 +85,14 @@ fn a_sphere_of_half_the_water_density_floats_half_out_and_its_heave_decays() {
 fn a_surface_below_zero_depth_floats_the_sphere_the_same_way() {
     let mut at_zero = sphere_sim(0.5, 0.3, 60.0);
     let mut moved = sphere_sim(0.5, 2.8, 60.0);
-    moved.app.insert_resource(bevy_hydrodynamics::WaterEnvironment(
-        bevy_hydrodynamics::model::Environment {
-            surface: 2.5,
-            ..Default::default()
-        },
-    ));
+    moved
+        .app
+        .insert_resource(bevy_hydrodynamics::WaterEnvironment(
+            bevy_hydrodynamics::model::Environment {
+                surface: 2.5,
+                ..Default::default()
+            },
+        ));
     let mut worst: f64 = 0.0;
     let mut tail = vec![];
     while moved.step < 6000 {
@@ -102,13 +104,34 @@ fn a_surface_below_zero_depth_floats_the_sphere_the_same_way() {
         }
     }
     let settled = tail.iter().sum::<f64>() / tail.len() as f64;
-    println!("surface at 2.5 m: largest difference from the surface at 0 m {worst:e} m; centre {settled:e} m from the surface over the last 10 s");
-    assert!(worst < 1e-4, "the surface at 2.5 m floats it differently by {worst} m");
-    assert!(settled.abs() < 0.01 * 0.1, "centre {settled} m below the surface");
+    println!(
+        "surface at 2.5 m: largest difference from the surface at 0 m {worst:e} m; centre {settled:e} m from the surface over the last 10 s"
+    );
+    assert!(
+        worst < 1e-4,
+        "the surface at 2.5 m floats it differently by {worst} m"
+    );
+    assert!(
+        settled.abs() < 0.01 * 0.1,
+        "centre {settled} m below the surface"
+    );
+}
+
+/// Submerged fraction of a level capsule of radius `r` and cylinder length `l` [m] with its axis
+/// `z` [m] below the surface, in closed form: the circle's segment along the cylinder and the
+/// spherical cap of the two hemispheres, πh²(3r − h)/3 with h = r + z the submerged height.
+fn capsule_fraction(r: f64, l: f64, z: f64) -> f64 {
+    let h = (r + z).clamp(0.0, 2.0 * r);
+    let segment = r * r * ((r - h) / r).acos() - (r - h) * (2.0 * r * h - h * h).sqrt();
+    let cap = std::f64::consts::PI * h * h * (3.0 * r - h) / 3.0;
+    let whole = std::f64::consts::PI * r * r * l + 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    (segment * l + cap) / whole
 }
 
 /// One sample of the floating REMUS.
 struct Sample {
+    /// From the closed form at the capsule's mid-length depth (a second method).
+    closed_form: f64,
     fraction: f64,
     freeboard: f64,
     pitch: f64,
@@ -153,7 +176,12 @@ fn a_buoyant_remus_rises_and_floats_level_with_freeboard_for_ten_minutes() {
         let attitude = bevy_hydrodynamics::model::math::rzyx(row.eta[3], row.eta[4], row.eta[5]);
         let sub = vehicle.slices.submersion(&attitude, row.eta[2], 0.0);
         let freeboard = vehicle.slices.freeboard(&attitude, row.eta[2], 0.0);
+        // the capsule's mid-length lies 0.054 m aft of the origin (0.611 m of 1.33 m from the
+        // nose): depth z − x sin θ there; level to first order for |θ| < 3°
+        let (r, l) = (0.5 * 0.191, 1.33 - 0.191);
+        let z_mid = row.eta[2] + 0.054 * row.eta[4].sin();
         windows[window].push(Sample {
+            closed_form: capsule_fraction(r, l, z_mid),
             fraction: sub.fraction,
             freeboard,
             pitch: row.eta[4].abs(),
@@ -182,6 +210,14 @@ fn a_buoyant_remus_rises_and_floats_level_with_freeboard_for_ten_minutes() {
     assert!(
         (fraction - w / b).abs() < 2e-3,
         "mean submerged fraction {fraction}, W/B = {}",
+        w / b
+    );
+    // the same draft measured without the waterline code
+    let closed_form = mean(last, |s| s.closed_form);
+    println!("closed-form fraction at the mean draft {closed_form:.4}");
+    assert!(
+        (closed_form - w / b).abs() < 3e-3,
+        "closed-form fraction {closed_form}, W/B = {}",
         w / b
     );
     assert!(freeboard > 0.0, "mean freeboard {freeboard} m");
