@@ -50,3 +50,28 @@ fn a_damped_body_in_a_current_drifts_with_the_water() {
         "earth velocity {v_earth} vs current (0.3, −0.2, 0)"
     );
 }
+
+/// Without gravity nothing weighs or floats: sphere.ron, neutral in the sea, stays where it is
+/// through Bevy and Rapier (its file's B alone pushed it up by 42.3 N).
+#[test]
+fn without_gravity_a_neutral_sphere_stays_put() {
+    let mut loaded = common::custom(
+        common::vehicle("sphere.ron", &[]),
+        common::at([0.0, 0.0, 20.0], [0.0; 6]),
+        vec![],
+        10.0,
+        0.01,
+    );
+    loaded.scenario.environment.gravity = 0.0;
+    let mut sim = Simulation::new(loaded);
+    while sim.step < 1000 {
+        assert!(sim.step().is_none());
+    }
+    let row = sim.row();
+    assert!(
+        (row.eta[2] - 20.0).abs() < 1e-12 && row.nu.norm() == 0.0,
+        "η = {}, ν = {}",
+        row.eta,
+        row.nu
+    );
+}
