@@ -311,9 +311,9 @@ mod tests {
 #[cfg(test)]
 mod upright {
     use super::*;
-    use std::f64::consts::FRAC_PI_2;
     use crate::model::geometry::EndShape;
     use crate::model::math::rzyx;
+    use std::f64::consts::FRAC_PI_2;
 
     /// A flat-ended cylinder 2 m long, 0.2 m across, origin at mid-length.
     fn cylinder() -> HullSlices {
@@ -334,10 +334,19 @@ mod upright {
         for k in 0..=50 {
             let h = -0.45 + 0.9 * k as f64 / 50.0 + 1e-3;
             let d = 1e-6;
-            let (lo, hi) = (segment_integrals(h - d, half), segment_integrals(h + d, half));
+            let (lo, hi) = (
+                segment_integrals(h - d, half),
+                segment_integrals(h + d, half),
+            );
             let (a, c) = segment(h / half);
-            assert!(((lo.0 - hi.0) / (2.0 * d) - a).abs() < 1e-7, "area at h = {h}");
-            assert!(((lo.1 - hi.1) / (2.0 * d) - a * c).abs() < 1e-7, "moment at h = {h}");
+            assert!(
+                ((lo.0 - hi.0) / (2.0 * d) - a).abs() < 1e-7,
+                "area at h = {h}"
+            );
+            assert!(
+                ((lo.1 - hi.1) / (2.0 * d) - a * c).abs() < 1e-7,
+                "moment at h = {h}"
+            );
         }
     }
 
