@@ -263,15 +263,40 @@ mod tests {
     }
 
     #[test]
+    fn finds_the_line_of_a_list_element() {
+        let text = "V(\n  actuators: [\n    // a comment, with a comma\n    A(name: \"a,b\"),\n    B(\n      d: (1, 2,\n        3),\n    ),\n  ],\n  m: {\"k\": 1},\n)";
+        assert_eq!(line_of_field(text, "actuators[0]"), Some(4));
+        assert_eq!(line_of_field(text, "actuators[1].B.d"), Some(6));
+        assert_eq!(line_of_field(text, "actuators[1].B.d[2]"), Some(7));
+        assert_eq!(line_of_field(text, "actuators[2]"), None);
+        assert_eq!(line_of_field(text, "m.k"), Some(10));
+    }
+
+    #[test]
+    fn an_override_of_a_field_a_type_does_not_have_is_refused_by_the_type() {
+        let text = "Vehicle(name: \"x\", rigid_body: (mass: 1.0, r_g: (0, 0, 0), inertia: (1, 1, 1)), buoyancy: (force: 1.0, r_b: (0, 0, 0)), hydrodynamics: Physical(added_mass: []), hull: (length: 1.0, diameter: 0.1))";
+        let err = parse_with_overrides::<VehicleSpec>(
+            Path::new("v.ron"),
+            text,
+            &["rigid_body.masss=2".into()],
+        )
+        .expect_err("no such field");
+        assert!(err.to_string().contains("masss"), "{err}");
+    }
+
+    #[test]
     fn overrides_set_nested_values_and_reject_unknown_fields() {
         let mut v = serde_json::json!({"a": {"b": [1.0, 2.0]}, "s": "x"});
         apply_override(&mut v, "a.b[1]=5.5").expect("valid override");
         apply_override(&mut v, "s=hello").expect("bare string");
         assert_eq!(v, serde_json::json!({"a": {"b": [1.0, 5.5]}, "s": "hello"}));
+        // a new last key is added (a map entry); whether the type allows it is the parser's
+        apply_override(&mut v, "a.c=1").expect("new key");
+        assert_eq!(v["a"]["c"], serde_json::json!(1));
         assert!(
-            apply_override(&mut v, "a.c=1")
+            apply_override(&mut v, "x.c=1")
                 .expect_err("unknown")
-                .contains("no field `c`")
+                .contains("no field `x`")
         );
         assert!(
             apply_override(&mut v, "a.b[7]=1")

@@ -76,6 +76,32 @@ impl<'a> Actuation<'a> {
     }
 }
 
+/// The force of the added mass the body takes up as it enters the water [N, N·m]:
+/// `−max(ḟ, 0) M_A ν_r`, with ḟ = ∇fᵀν the rate of change of the submerged fraction.
+///
+/// Von Kármán's (1929, NACA TN 321) impact model: the force on an entering body is the rate of
+/// change of the entrained water's momentum, `−d(f M_A ν_r)/dt`; the `−f M_A ν̇_r` half is in
+/// the mass matrix, this is the other half. On entry the body shares its momentum with the
+/// water it sets moving (an inelastic collision: it loses ½ḟ ν_rᵀM_Aν_r of kinetic energy per
+/// second). On exit nothing is returned: the water the body carried stays behind with its
+/// energy (in the real flow it runs off the body and radiates waves), so leaving the water
+/// neither speeds the body up nor slows it down. Either way `dE/dt = −½|ḟ| ν_rᵀM_Aν_r ≤ 0` for
+/// E = ½ν_rᵀ(M_RB + f M_A)ν_r: no surface crossing makes energy. (A conservative Lagrangian with
+/// M(η) would hand the entrained water's energy back on exit: a sphere rising at 1 m/s would
+/// leave at √(1 + a/m) m/s.)
+fn water_entry_force(
+    vehicle: &VehicleModel,
+    state: &BodyState,
+    env: &Environment,
+    nu_r: &Vector6<f64>,
+) -> Vector6<f64> {
+    let grad = vehicle
+        .slices
+        .fraction_gradient(&state.attitude, state.depth, env.surface);
+    let f_dot = grad.dot(&state.nu);
+    -f_dot.max(0.0) * (vehicle.m_a * nu_r)
+}
+
 /// One vehicle's equations of motion over a step: everything that stays fixed while ν̇ is
 /// evaluated.
 #[derive(Clone, Copy)]
@@ -108,11 +134,18 @@ impl Dynamics<'_> {
     ///
     /// with the current constant in the earth frame, so `ν̇_c = [−ω × v_c^b, 0]` and
     /// `M ν̇ = Σ τ_effects + τ_external − C_RB(ν) ν + M_A ν̇_c`. At the waterline M_A is
-    /// scaled by the submerged volume fraction f: `M = M_RB + f M_A`.
+    /// scaled by the submerged volume fraction f and by the water's density relative to the
+    /// file's, `M = M_RB + f (ρ/ρ_ref) M_A`, and the added mass taken
+    /// up on entry takes its momentum from the body (von Kármán's impact model, see
+    /// `water_entry_force`).
     pub fn acceleration(&self, state: &BodyState) -> Vector6<f64> {
+        self.acceleration_in(state, &current_body(&state.attitude, self.environment))
+    }
+
+    /// [`Self::acceleration`] with the current in body axes ν_c [m/s] given.
+    fn acceleration_in(&self, state: &BodyState, nu_c: &Vector6<f64>) -> Vector6<f64> {
         let (vehicle, env) = (self.vehicle, self.environment);
         let nu = &state.nu;
-        let nu_c = current_body(&state.attitude, env);
         let nu_r = nu - nu_c;
         let submersion = vehicle
             .slices
@@ -134,27 +167,23 @@ impl Dynamics<'_> {
             .map(|e| e.tau(&ctx))
             .sum::<Vector6<f64>>()
             + self.tau_external;
-        let nu_c_dot = stack(&(-ang(nu).cross(&lin(&nu_c))), &Vector3::zeros());
-        // added mass scales with the wetted fraction f (module docs of `waterline`); with M
-        // depending on the pose, Lagrange's equations add −ḟ M_A ν_r + ½ (ν_rᵀ M_A ν_r) ∇f, so that
-        // the changing added mass neither makes nor destroys energy
+        let nu_c_dot = stack(&(-ang(nu).cross(&lin(nu_c))), &Vector3::zeros());
+        // added mass scales with the wetted fraction f (module docs of `waterline`) and with
+        // ρ/ρ_ref: s = f ρ/ρ_ref
         let f = submersion.fraction;
+        let s = ctx.wetted();
         let (m_rb, m_inv) = match &self.actuation.mass {
             Some(m) => (&m.m_rb, &m.m_inv),
             None => (&vehicle.m_rb, &vehicle.m_inv),
         };
-        let mut rhs = tau - c_rb(m_rb, nu) * nu + f * (vehicle.m_a * nu_c_dot);
+        let mut rhs = tau - c_rb(m_rb, nu) * nu + s * (vehicle.m_a * nu_c_dot);
         if f > 0.0 && f < 1.0 {
-            let grad = vehicle
-                .slices
-                .fraction_gradient(&state.attitude, state.depth, env.surface);
-            let m_a_nu = vehicle.m_a * nu_r;
-            rhs += -grad.dot(nu) * m_a_nu + 0.5 * nu_r.dot(&m_a_nu) * grad;
+            rhs += vehicle.density_ratio(env) * water_entry_force(vehicle, state, env, &nu_r);
         }
-        if f == 1.0 {
+        if s == 1.0 {
             m_inv * rhs
         } else {
-            let m = m_rb + f * vehicle.m_a;
+            let m = m_rb + s * vehicle.m_a;
             m.lu().solve(&rhs).unwrap_or_else(|| m_inv * rhs)
         }
     }
@@ -163,8 +192,10 @@ impl Dynamics<'_> {
     /// `substeps` equal velocity increments, integrating the pose after each (Rapier's TGS
     /// substeps; 1 is symplectic Euler).
     ///
-    /// - Velocity-dependent forces: the explicit midpoint rule, `ν̇(ν + ½ dt ν̇(ν))`, second
-    ///   order in dt (plain Euler gives 2·10⁻⁴ relative error in the tanh surge test at
+    /// - Velocity-dependent forces: the explicit midpoint rule, `ν̇(ν + ½ dt ν̇(ν))`, with the
+    ///   current's body-axes velocity at mid-step too (a turning body turns under the current;
+    ///   taking it from the start made ν_r at the midpoint wrong by ½ dt ω × v_c, a first-order
+    ///   error in a current), second order in dt (plain Euler gives 2·10⁻⁴ relative error in the tanh surge test at
     ///   dt = 0.01 s; this is limited by Rapier's f32, 2·10⁻⁶).
     /// - Pose-dependent forces (restoring, the waterline): evaluated at the pose a lead
     ///   β·dt ahead, β = (n − 1)/(2n) for n substeps. A force held over n substeps moves the
@@ -180,6 +211,8 @@ impl Dynamics<'_> {
     ) -> StepAcceleration {
         let n = substeps.max(1) as f64;
         let lead = dt * (n - 1.0) / (2.0 * n);
+        // the current in body axes at mid-step, R(t + ½dt)ᵀ v_c: the body turns under it
+        let nu_c_mid = current_body(&state.advanced(0.5 * dt).attitude, self.environment);
         let state = &state.advanced(lead);
         let a1 = self.acceleration(state);
         let mid = BodyState {
@@ -187,7 +220,7 @@ impl Dynamics<'_> {
             ..*state
         };
         StepAcceleration {
-            nu_dot: self.acceleration(&mid),
+            nu_dot: self.acceleration_in(&mid, &nu_c_mid),
             nu_mid: mid.nu,
         }
     }

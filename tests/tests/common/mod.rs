@@ -110,6 +110,7 @@ pub fn sphere(ratio: f64) -> VehicleModel {
             origin_from_nose: None,
             open_frame: None,
         },
+        reference_density: None,
     })
     .expect("valid sphere")
 }
@@ -167,6 +168,7 @@ pub fn coupled_spec() -> VehicleSpec {
             origin_from_nose: None,
             open_frame: None,
         },
+        reference_density: None,
     }
 }
 
