@@ -406,6 +406,71 @@ fn bad_scenario_values_and_overrides_exit_2() {
 }
 
 #[test]
+fn an_unknown_channel_exits_2_listing_the_vehicles_channels() {
+    let scenario = assets().join("scenarios/remus_turn_10.ron");
+    let s = scenario.to_str().expect("utf-8");
+    let dir = temp_dir("bad-channel");
+    let out = dir.to_str().expect("utf-8");
+    let o = run(&[
+        "run",
+        s,
+        "--out",
+        out,
+        "--set",
+        "inputs[0].commands.elevator=0.1",
+    ]);
+    assert_eq!(o.code, Some(2), "{}", o.stderr);
+    for needle in [
+        "inputs[0].commands.elevator",
+        "no channel `elevator`",
+        "propeller, rudder, stern_plane",
+    ] {
+        assert!(o.stderr.contains(needle), "{needle}: {}", o.stderr);
+    }
+    // and with the line where the scenario's inputs are
+    assert!(o.stderr.contains("remus_turn_10.ron:"), "{}", o.stderr);
+}
+
+#[test]
+fn a_clamped_command_is_recorded_as_it_acted_and_reported() {
+    let scenario = assets().join("scenarios/remus_turn_10.ron");
+    let dir = temp_dir("clamped");
+    let (o, csv, summary) = run_to(
+        &dir,
+        scenario.to_str().expect("utf-8"),
+        &[
+            "--set",
+            "duration=1",
+            "--set",
+            "inputs[0].commands.rudder=5",
+        ],
+    );
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("`rudder` was commanded beyond its range"),
+        "{}",
+        o.stderr
+    );
+    assert_eq!(summary["clamped"]["rudder"], serde_json::json!(100));
+    let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
+    let k = header
+        .iter()
+        .position(|c| *c == "rudder")
+        .expect("rudder column");
+    let d = header
+        .iter()
+        .position(|c| *c == "rudder.delta")
+        .expect("rudder state");
+    for row in &rows(&csv)[1..] {
+        assert_eq!(
+            (row[k], row[d]),
+            (0.5236, 0.5236),
+            "what acted, not the 5 rad asked for"
+        );
+    }
+}
+
+#[test]
 fn a_diverging_run_exits_3_naming_vehicle_and_step_and_keeps_rows() {
     let dir = temp_dir("diverge");
     let scenario = assets().join("scenarios/remus_straight.ron");

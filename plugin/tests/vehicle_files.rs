@@ -193,3 +193,135 @@ fn bad_geometry_is_named_with_field_and_line() {
         assert_eq!(*line, Some(line_of(&text, to)), "{err}");
     }
 }
+
+const ROV: &str = include_str!("../../assets/vehicles/rrc_rov.ron");
+const HYBRID: &str = include_str!("../../assets/vehicles/hybrid_auv.ron");
+
+/// Replaces the `nth` occurrence (from 0) of `from` in `text`; the new text and the line of
+/// the edit.
+fn replace_nth(text: &str, from: &str, to: &str, nth: usize) -> (String, usize) {
+    let at = text.match_indices(from).nth(nth).expect("occurrence").0;
+    let line = text[..at].matches('\n').count() + 1;
+    (format!("{}{to}{}", &text[..at], &text[at + from.len()..]), line)
+}
+
+#[test]
+fn bad_actuators_are_named_with_field_and_line() {
+    for (base, from, nth, to, field, says) in [
+        // a zero-length direction on the third thruster
+        (
+            ROV,
+            "direction: (0.0, 0.0, 1.0)",
+            0,
+            "direction: (0.0, 0.0, 0.0)",
+            "actuators[2].Thruster.direction",
+            "zero length",
+        ),
+        // a thruster 10 m off a 1 m vehicle
+        (
+            ROV,
+            "position: (0.0, 0.35, 0.0)",
+            0,
+            "position: (0.0, 10.0, 0.0)",
+            "actuators[1].Thruster.position",
+            "not on this vehicle",
+        ),
+        // limits in the wrong order
+        (
+            ROV,
+            "speed_range: (-50.0, 50.0)",
+            3,
+            "speed_range: (50.0, -50.0)",
+            "actuators[3].Thruster.speed_range",
+            "wrong order",
+        ),
+        (
+            HYBRID,
+            "range: (-0.5236, 0.5236)",
+            1,
+            "range: (0.5236, -0.5236)",
+            "actuators[2].ControlSurface.range",
+            "wrong order",
+        ),
+        // a ballast larger than the hull (0.0602 m³)
+        (
+            HYBRID,
+            "volume_range: (0.0, 0.0008)",
+            0,
+            "volume_range: (0.0, 0.08)",
+            "actuators[3].Ballast.volume_range",
+            "larger than the hull",
+        ),
+        // a moving mass that would leave the hull
+        (
+            HYBRID,
+            "range: (-0.25, 0.25)",
+            0,
+            "range: (-2.5, 0.25)",
+            "actuators[4].MovingMass.range",
+            "outside the hull",
+        ),
+        // a negative thrust coefficient
+        (
+            ROV,
+            "thrust_coefficient: 0.4",
+            0,
+            "thrust_coefficient: -0.4",
+            "actuators[0].Thruster.thrust_coefficient",
+            "positive",
+        ),
+        // an allocation asked for a DOF no thruster reaches
+        (
+            ROV,
+            "dofs: [Surge, Heave, Yaw]",
+            0,
+            "dofs: [Surge, Sway, Yaw]",
+            "allocation.dofs[1]",
+            "no thruster acts",
+        ),
+        // two actuators of the same name
+        (
+            ROV,
+            "name: \"lateral_starboard\"",
+            0,
+            "name: \"lateral_port\"",
+            "actuators[1].name",
+            "two actuators",
+        ),
+    ] {
+        let (text, expected) = replace_nth(base, from, to, nth);
+        let err = load(&text).expect_err("invalid actuator");
+        let FileError::Invalid {
+            field: f,
+            line,
+            message,
+            ..
+        } = &err
+        else {
+            panic!("{err:?}")
+        };
+        assert_eq!(f, field, "{err}");
+        assert!(message.contains(says), "{err}");
+        if field.starts_with("actuators") {
+            assert_eq!(*line, Some(expected), "{err}");
+        }
+        assert!(err.to_string().starts_with(PATH), "{err}");
+    }
+}
+
+#[test]
+fn an_unknown_actuator_kind_names_its_line() {
+    let text = ROV.replace(
+        "        Thruster(\n            name: \"vertical_fore\"",
+        "        Propeller(\n            name: \"vertical_fore\"",
+    );
+    let err = load(&text).expect_err("unknown kind");
+    let FileError::Parse { line, message, .. } = &err else {
+        panic!("{err:?}")
+    };
+    assert_eq!(*line, line_of(&text, "Propeller("), "{err}");
+    assert!(
+        message.contains("Propeller") && message.contains("Thruster"),
+        "{err}"
+    );
+}

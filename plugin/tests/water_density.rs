@@ -5,9 +5,9 @@
 use std::path::Path;
 
 use bevy_hydrodynamics::files::load_vehicle;
+use bevy_hydrodynamics::model::dynamics::Actuation;
 use bevy_hydrodynamics::model::integrator::{self, RigidState};
 use bevy_hydrodynamics::model::math::rzyx;
-use bevy_hydrodynamics::model::dynamics::Actuation;
 use bevy_hydrodynamics::model::{
     ActuatorState, BodyState, Dynamics, Effect, Environment, VehicleModel, all_effects,
 };
@@ -82,8 +82,16 @@ fn a_sphere_neutral_in_the_sea_sinks_in_fresh_water_as_its_weight_excess_predict
         &Vector6::zeros(),
     );
     for _ in 0..6000 {
-        integrator::step(&v, &list, &mut s, &mut ActuatorState::default(),
-                &[], &env, 0.01, 4);
+        integrator::step(
+            &v,
+            &list,
+            &mut s,
+            &mut ActuatorState::default(),
+            &[],
+            &env,
+            0.01,
+            4,
+        );
     }
     let w_t = (excess / (7.604225018014095 * 1000.0 / 1030.0)).sqrt();
     let w = s.nu(&v)[2];
@@ -95,10 +103,7 @@ fn a_sphere_neutral_in_the_sea_sinks_in_fresh_water_as_its_weight_excess_predict
 /// sea-water table's (REMUS's coefficients are Prestero's, for ρ = 1030 kg/m³).
 #[test]
 fn the_coefficient_model_scales_with_the_density() {
-    let v = vehicle(
-        "remus100.ron",
-        &["actuators=[]"],
-    );
+    let v = vehicle("remus100.ron", &["actuators=[]"]);
     let nu = Vector6::new(1.4, 0.1, -0.05, 0.02, 0.03, -0.1);
     let sea = Environment::default();
     let fresh = Environment {

@@ -5,9 +5,9 @@
 use std::path::Path;
 
 use bevy_hydrodynamics::files::{load_vehicle, vehicle_from_str};
+use bevy_hydrodynamics::model::dynamics::Actuation;
 use bevy_hydrodynamics::model::integrator::{self, RigidState};
 use bevy_hydrodynamics::model::math::rzyx;
-use bevy_hydrodynamics::model::dynamics::Actuation;
 use bevy_hydrodynamics::model::{
     ActuatorState, BodyState, Dynamics, Effect, Environment, VehicleModel, all_effects,
 };
@@ -61,8 +61,16 @@ fn cross(z0: f64, w0: f64, z1: f64) -> (f64, f64) {
     };
     let (mut last, mut rise) = (energy(&s), 0.0f64);
     while (s.origin(&v).z - z1) * (z0 - z1) > 0.0 {
-        integrator::step(&v, &list, &mut s, &mut ActuatorState::default(),
-                &[], &env, 1e-4, 4);
+        integrator::step(
+            &v,
+            &list,
+            &mut s,
+            &mut ActuatorState::default(),
+            &[],
+            &env,
+            1e-4,
+            4,
+        );
         let e = energy(&s);
         rise = rise.max(e - last);
         last = e;

@@ -175,7 +175,11 @@ without!(
 );
 without!(without_damping, DampingPlugin, Damping);
 without!(without_lift, LiftPlugin, Lift);
-without!(without_thrusters, ThrusterPlugin, ActuatorForces { kind: "thruster" });
+without!(
+    without_thrusters,
+    ThrusterPlugin,
+    ActuatorForces { kind: "thruster" }
+);
 without!(
     without_fin_servos,
     ControlSurfacePlugin,

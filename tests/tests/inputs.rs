@@ -5,8 +5,8 @@ mod common;
 
 use bevy_hydrodynamics::prelude::Controls;
 use hydro_headless::record::Row;
-use hydro_headless::run::{Simulation, run_with};
 use hydro_headless::record::Summary;
+use hydro_headless::run::{Simulation, run_with};
 use hydro_headless::scenario::InputSchedule;
 
 fn rows_of(loaded: hydro_headless::scenario::LoadedScenario) -> (Vec<Row>, Summary) {
@@ -50,7 +50,8 @@ fn commands_are_clamped_to_the_limits() {
             "inputs[0].commands.stern_plane=-0.5",
         ],
     );
-    let ((over, clamped), (at, at_limits), (inside, _)) = (rows_of(over), rows_of(at), rows_of(inside));
+    let ((over, clamped), (at, at_limits), (inside, _)) =
+        (rows_of(over), rows_of(at), rows_of(inside));
     assert_eq!(over.len(), at.len());
     for (a, b) in over.iter().zip(&at) {
         assert_eq!((a.eta, a.nu), (b.eta, b.nu), "t = {}", a.t);
@@ -58,9 +59,23 @@ fn commands_are_clamped_to_the_limits() {
     // propeller, rudder, stern planes: what acted is recorded, and that it was clamped
     assert_eq!(over[5].commands, vec![25.0, 0.5236, -0.5236]);
     let steps = over.len() as u64 - 1;
-    let counts: Vec<(&str, u64)> = clamped.clamped.iter().map(|(k, v)| (k.as_str(), *v)).collect();
-    assert_eq!(counts, vec![("propeller", steps), ("rudder", steps), ("stern_plane", steps)]);
-    assert!(at_limits.clamped.is_empty(), "at the limits nothing is clamped");
+    let counts: Vec<(&str, u64)> = clamped
+        .clamped
+        .iter()
+        .map(|(k, v)| (k.as_str(), *v))
+        .collect();
+    assert_eq!(
+        counts,
+        vec![
+            ("propeller", steps),
+            ("rudder", steps),
+            ("stern_plane", steps)
+        ]
+    );
+    assert!(
+        at_limits.clamped.is_empty(),
+        "at the limits nothing is clamped"
+    );
     let last = |r: &[Row]| r[r.len() - 1].eta;
     assert!(
         (last(&over) - last(&inside)).norm() > 1e-3,

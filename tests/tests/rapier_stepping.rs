@@ -121,7 +121,7 @@ fn one_step_gains_the_models_angular_acceleration() {
             &list,
             &mut ideal,
             &mut ActuatorState::default(),
-                &[],
+            &[],
             &Environment::default(),
             &flat,
         );

@@ -192,7 +192,11 @@ pub fn actuate(
 type SolveQuery<'a> = (
     Entity,
     &'a HydroBody,
-    (&'a Transform, &'a ActuatorStates, &'a ExternalGeneralizedForce),
+    (
+        &'a Transform,
+        &'a ActuatorStates,
+        &'a ExternalGeneralizedForce,
+    ),
     &'a mut HydroState,
     Option<&'a Name>,
     (
