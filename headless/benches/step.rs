@@ -1,5 +1,7 @@
-//! Benchmarks: one REMUS step through the whole Bevy + Rapier stack, and one evaluation of the
-//! pure model (the Solve step's midpoint acceleration). Run with `cargo bench -p hydro_headless`.
+//! Benchmarks: one REMUS step through the whole Bevy + Rapier stack, one step of vehicles whose
+//! actuators all move (the ROV's four lagged thrusters through the allocation, the glider's
+//! pump, battery and fin servos), the actuators alone, and one evaluation of the pure model
+//! (the Solve step's midpoint acceleration). Run with `cargo bench -p hydro_headless`.
 
 use std::path::Path;
 
@@ -16,9 +18,45 @@ fn main() {
     divan::main();
 }
 
-fn turn_scenario() -> scenario::LoadedScenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/remus_turn_10.ron");
+fn load(file: &str) -> scenario::LoadedScenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../assets/scenarios")
+        .join(file);
     scenario::load(&path, &["duration=100000".to_string()]).expect("scenario loads")
+}
+
+fn turn_scenario() -> scenario::LoadedScenario {
+    load("remus_turn_10.ron")
+}
+
+/// One fixed step of the ROV turning on the spot: the allocation and four thrusters with lag
+/// and slew, through Bevy + Rapier.
+#[divan::bench]
+fn rov_allocation_step_bevy_rapier(bencher: Bencher) {
+    let mut sim = Simulation::new(load("rov_yaw.ron"));
+    bencher.bench_local(|| black_box(sim.step()));
+}
+
+/// One fixed step of the glider's helix: pump, moving mass and rate-limited fins move, so the
+/// mass matrices are rebuilt every step.
+#[divan::bench]
+fn glider_step_bevy_rapier(bencher: Bencher) {
+    let mut sim = Simulation::new(load("hybrid_glider_helix_descent.ron"));
+    bencher.bench_local(|| black_box(sim.step()));
+}
+
+/// The actuators alone: the hybrid AUV's five actuators moved over one step (clamp, lag, rate
+/// limit, mid-step state).
+#[divan::bench]
+fn hybrid_actuators_alone(bencher: Bencher) {
+    let loaded = load("hybrid_glider_helix_descent.ron");
+    let set = &loaded.vehicle.actuators;
+    let mut st = loaded.initial_actuators.clone();
+    let commands = loaded.schedule.at(0.0).to_vec();
+    bencher.bench_local(|| {
+        set.actuate(black_box(&commands), &mut st, 0.02, |_| true);
+        black_box(st.acting[0])
+    });
 }
 
 /// One fixed step of the REMUS turn: read state, solve, apply, Rapier step, writeback.
@@ -47,6 +85,32 @@ fn remus_model_acceleration(bencher: Bencher) {
         vehicle: &loaded.vehicle,
         effects: &list,
         actuation,
+        environment: &env,
+        tau_external: Vector6::zeros(),
+    };
+    bencher.bench_local(|| black_box(dynamics.step_acceleration(black_box(&state), 0.01, 4)));
+}
+
+/// The pure model's evaluation with the effects of the constant-thrust model only (restoring,
+/// coefficients, the thrusters' forces): the cost of the other effects is the difference to
+/// `remus_model_acceleration`.
+#[divan::bench]
+fn remus_model_acceleration_three_effects(bencher: Bencher) {
+    use bevy_hydrodynamics::model::effects::{ActuatorForces, CoefficientModel, Restoring};
+    let loaded = turn_scenario();
+    let thrusters = ActuatorForces { kind: "thruster" };
+    let list: [&dyn Effect; 3] = [&Restoring, &CoefficientModel, &thrusters];
+    let state = BodyState {
+        attitude: rzyx(0.05, -0.1, 1.0),
+        depth: 50.0,
+        nu: Vector6::new(1.4, 0.05, -0.1, 0.02, -0.01, -0.1),
+    };
+    let env = Environment::default();
+    let acting = [25.0, 0.17, 0.0];
+    let dynamics = Dynamics {
+        vehicle: &loaded.vehicle,
+        effects: &list,
+        actuation: Actuation::new(&loaded.vehicle, &acting, &env),
         environment: &env,
         tau_external: Vector6::zeros(),
     };

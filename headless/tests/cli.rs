@@ -461,10 +461,12 @@ fn a_clamped_command_is_recorded_as_it_acted_and_reported() {
         .iter()
         .position(|c| *c == "rudder.delta")
         .expect("rudder state");
+    // remus100.ron's rudder range, ±0.5236 rad
+    let limit: f64 = "0.5236".parse().expect("a number");
     for row in &rows(&csv)[1..] {
         assert_eq!(
             (row[k], row[d]),
-            (0.5236, 0.5236),
+            (limit, limit),
             "what acted, not the 5 rad asked for"
         );
     }

@@ -129,11 +129,12 @@ fn commands_beyond_a_range_are_clamped_and_say_so() {
     let set = &v.actuators;
     let mut st = set.initial_state();
     set.actuate(&[40.0, -1.0, 0.1], &mut st, 0.01, |_| true);
-    assert_eq!(st.commands, vec![25.0, -0.5236, 0.1]);
+    let fin = set.channels[1].max; // the file's 0.5236 rad
+    assert_eq!(st.commands, vec![25.0, -fin, 0.1]);
     assert_eq!(st.clamped, vec![true, true, false]);
     assert_eq!(
         st.state,
-        vec![25.0, -0.5236, 0.1],
+        vec![25.0, -fin, 0.1],
         "ideal actuators reach the clamped command"
     );
 }
@@ -149,9 +150,14 @@ fn fin_servos_move_at_their_rate_limit() {
     for _ in 0..25 {
         set.actuate(&commands, &mut st, 0.01, |_| true);
     }
-    // 60°/s for 0.25 s
-    assert!((st.state[k] - 1.0472 * 0.25).abs() < 1e-12);
-    assert!((set.deflections(&st.acting).rudder - 1.0472 * 0.245).abs() < 1e-12);
+    // the file's servo rate, 1.0472 rad/s (60°/s), for 0.25 s
+    let rate = set.actuators[k]
+        .response()
+        .rate_limit
+        .expect("a rate limit");
+    assert_eq!(rate, "1.0472".parse::<f64>().expect("a number"));
+    assert!((st.state[k] - rate * 0.25).abs() < 1e-12);
+    assert!((set.deflections(&st.acting).rudder - rate * 0.245).abs() < 1e-12);
     for _ in 0..100 {
         set.actuate(&commands, &mut st, 0.01, |_| true);
     }

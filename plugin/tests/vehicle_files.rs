@@ -202,7 +202,10 @@ const HYBRID: &str = include_str!("../../assets/vehicles/hybrid_auv.ron");
 fn replace_nth(text: &str, from: &str, to: &str, nth: usize) -> (String, usize) {
     let at = text.match_indices(from).nth(nth).expect("occurrence").0;
     let line = text[..at].matches('\n').count() + 1;
-    (format!("{}{to}{}", &text[..at], &text[at + from.len()..]), line)
+    (
+        format!("{}{to}{}", &text[..at], &text[at + from.len()..]),
+        line,
+    )
 }
 
 #[test]

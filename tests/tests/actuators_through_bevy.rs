@@ -6,73 +6,26 @@ mod common;
 use bevy::prelude::PluginGroup;
 use bevy_hydrodynamics::model::actuators::ActuatorContext;
 use bevy_hydrodynamics::model::effects::Restoring;
-use bevy_hydrodynamics::model::integrator::{self, RigidState};
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::waterline::Submersion;
-use bevy_hydrodynamics::model::{Effect, EffectContext, Environment, all_effects};
+use bevy_hydrodynamics::model::{Effect, EffectContext, Environment};
 use bevy_hydrodynamics::prelude::*;
-use bevy_rapier3d::rapier::dynamics::IntegrationParameters;
 use hydro_headless::run::Simulation;
 use nalgebra::Vector6;
-
-/// A scenario run through Bevy and through the model-alone integrator side by side: the largest
-/// position difference relative to the distance run.
-fn bevy_against_model(file: &str, overrides: &[&str]) -> (f64, f64) {
-    let loaded = common::scenario(file, overrides);
-    let s = loaded.scenario.clone();
-    let model = loaded.vehicle.clone();
-    let init = s.initial_state();
-    let mut pure = RigidState::from_origin(&model, init.position, init.attitude, &init.nu);
-    let mut actuators = loaded.initial_actuators.clone();
-    let schedule = loaded.schedule.clone();
-    let effects = all_effects();
-    let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
-    let substeps = IntegrationParameters::default().num_solver_iterations;
-    let dt = s.dt as f32 as f64;
-    let mut sim = Simulation::new(loaded);
-    let (mut distance, mut worst, mut last) = (0.0, 0.0f64, init.position);
-    while sim.step < s.steps() {
-        let commands = schedule.at(sim.time()).to_vec();
-        assert!(sim.step().is_none(), "diverged");
-        integrator::step(
-            &model,
-            &list,
-            &mut pure,
-            &mut actuators,
-            &commands,
-            &s.environment,
-            dt,
-            substeps,
-        );
-        let p = pure.origin(&model);
-        distance += (p - last).norm();
-        last = p;
-        let row = sim.row();
-        worst = worst.max((nalgebra::Vector3::new(row.eta[0], row.eta[1], row.eta[2]) - p).norm());
-        // the actuators' states are the same numbers on both paths
-        let n = actuators.state.len();
-        assert_eq!(
-            &row.actuators[..n],
-            &actuators.state[..],
-            "step {}",
-            sim.step
-        );
-    }
-    (worst, distance)
-}
 
 #[test]
 fn moving_actuators_and_changing_mass_agree_with_the_model_alone() {
     // glider helix: the pump fills the tank (mass grows), the battery slides (r_G moves), the
     // fin servos slew: everything the actuators do, for 60 s
-    let (worst, distance) = bevy_against_model("hybrid_glider_helix_descent.ron", &["duration=60"]);
+    let (worst, distance) =
+        common::bevy_against_model("hybrid_glider_helix_descent.ron", &["duration=60"]);
     println!("glider: {worst:.3e} m over {distance:.2} m");
     assert!(
         distance > 10.0 && worst <= 1e-3 * distance,
         "{worst} m over {distance} m"
     );
     // thrusters with lag and slew, asymmetric in reverse
-    let (worst, distance) = bevy_against_model(
+    let (worst, distance) = common::bevy_against_model(
         "rov_surge.ron",
         &[
             "inputs[0].commands.lateral_starboard=-40",

@@ -57,7 +57,8 @@ fn commands_are_clamped_to_the_limits() {
         assert_eq!((a.eta, a.nu), (b.eta, b.nu), "t = {}", a.t);
     }
     // propeller, rudder, stern planes: what acted is recorded, and that it was clamped
-    assert_eq!(over[5].commands, vec![25.0, 0.5236, -0.5236]);
+    let fin = common::vehicle("remus100.ron", &[]).actuators.channels[1].max; // 0.5236 rad
+    assert_eq!(over[5].commands, vec![25.0, fin, -fin]);
     let steps = over.len() as u64 - 1;
     let counts: Vec<(&str, u64)> = clamped
         .clamped

@@ -174,7 +174,7 @@ impl Effect for ActuatorForces {
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         let actuators = &ctx.vehicle.actuators;
-        if actuators.actuators.is_empty() {
+        if actuators.of_kind(self.kind).is_none() {
             return Vector6::zeros();
         }
         let actx = ActuatorContext {

@@ -232,3 +232,52 @@ pub fn column(
         })
         .collect()
 }
+
+/// A shipped scenario run through Bevy + Rapier and through the model-alone integrator side by
+/// side (same dt in f32 as Rapier has it, Rapier's substeps): the largest distance between the
+/// two positions and the distance run [m]. Each step the actuators' states must agree exactly.
+pub fn bevy_against_model(file: &str, overrides: &[&str]) -> (f64, f64) {
+    use bevy_hydrodynamics::model::integrator::{self, RigidState};
+    use bevy_hydrodynamics::model::{Effect, all_effects};
+    let loaded = scenario(file, overrides);
+    let s = loaded.scenario.clone();
+    let model = loaded.vehicle.clone();
+    let init = s.initial_state();
+    let mut pure = RigidState::from_origin(&model, init.position, init.attitude, &init.nu);
+    let mut actuators = loaded.initial_actuators.clone();
+    let schedule = loaded.schedule.clone();
+    let effects = all_effects();
+    let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
+    let substeps =
+        bevy_rapier3d::rapier::dynamics::IntegrationParameters::default().num_solver_iterations;
+    let dt = s.dt as f32 as f64; // Rapier's step is an f32
+    let mut sim = hydro_headless::run::Simulation::new(loaded);
+    let (mut distance, mut worst, mut last) = (0.0, 0.0f64, init.position);
+    while sim.step < s.steps() {
+        let commands = schedule.at(sim.time()).to_vec();
+        assert!(sim.step().is_none(), "diverged");
+        integrator::step(
+            &model,
+            &list,
+            &mut pure,
+            &mut actuators,
+            &commands,
+            &s.environment,
+            dt,
+            substeps,
+        );
+        let p = pure.origin(&model);
+        distance += (p - last).norm();
+        last = p;
+        let row = sim.row();
+        worst = worst.max((nalgebra::Vector3::new(row.eta[0], row.eta[1], row.eta[2]) - p).norm());
+        let n = actuators.state.len();
+        assert_eq!(
+            &row.actuators[..n],
+            &actuators.state[..],
+            "step {}",
+            sim.step
+        );
+    }
+    (worst, distance)
+}

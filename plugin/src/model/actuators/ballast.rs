@@ -129,12 +129,7 @@ impl Actuator for Ballast {
         &self.spec.name
     }
     fn channel(&self) -> ChannelSpec {
-        ChannelSpec {
-            name: self.spec.name.clone(),
-            min: self.spec.volume_range.0,
-            max: self.spec.volume_range.1,
-            unit: "m³",
-        }
+        ChannelSpec::new(&self.spec.name, self.spec.volume_range, "m³")
     }
     fn state_name(&self) -> &'static str {
         "volume"

@@ -68,6 +68,18 @@ pub struct ChannelSpec {
     pub unit: &'static str,
 }
 
+impl ChannelSpec {
+    /// The channel `name` over `(min, max)` in `unit`.
+    pub fn new(name: &str, (min, max): (f64, f64), unit: &'static str) -> Self {
+        Self {
+            name: name.to_string(),
+            min,
+            max,
+            unit,
+        }
+    }
+}
+
 /// The fin deflections the hydrodynamic model sees [rad]: rudder δr (+ = trailing edge to
 /// port, turns to port) and stern planes δs (+ = trailing edge down, dives).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -232,7 +244,7 @@ pub(crate) fn finite_vector(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, Sp
 pub(crate) fn unit_vector(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, SpecError> {
     let d = finite_vector(field, v)?;
     let n = d.norm();
-    if !(n > 1e-9) {
+    if n.is_nan() || n <= 1e-9 {
         return Err(spec_error(
             field,
             format!("{v:?}: a direction cannot have zero length"),
@@ -287,6 +299,9 @@ pub struct ActuatorSet {
     output_ranges: Vec<Range<usize>>,
     output_names: Vec<String>,
     has_mass: bool,
+    /// The kinds present, each with its actuators' indices (so that an absent kind costs one
+    /// look-up per step).
+    by_kind: Vec<(&'static str, Vec<usize>)>,
 }
 
 impl ActuatorSet {
@@ -323,6 +338,11 @@ impl ActuatorSet {
             );
             set.output_ranges.push(start..set.output_names.len());
             set.has_mass |= actuator.changes_mass();
+            let index = set.actuators.len();
+            match set.by_kind.iter_mut().find(|(k, _)| *k == actuator.kind()) {
+                Some((_, list)) => list.push(index),
+                None => set.by_kind.push((actuator.kind(), vec![index])),
+            }
             set.channels.push(actuator.channel());
             set.actuators.push(actuator);
         }
@@ -408,14 +428,21 @@ impl ActuatorSet {
         d
     }
 
+    /// The indices of the actuators of one kind, if the vehicle has any.
+    pub fn of_kind(&self, kind: &str) -> Option<&[usize]> {
+        self.by_kind
+            .iter()
+            .find(|(k, _)| *k == kind)
+            .map(|(_, list)| list.as_slice())
+    }
+
     /// Σ τ of the actuators of one kind at state `acting` [N, N·m].
     pub fn tau_of_kind(&self, kind: &str, acting: &[f64], ctx: &ActuatorContext) -> Vector6<f64> {
-        self.actuators
-            .iter()
-            .zip(acting)
-            .filter(|(a, _)| a.kind() == kind)
-            .map(|(a, &x)| a.tau(x, ctx))
-            .sum()
+        self.of_kind(kind).map_or_else(Vector6::zeros, |list| {
+            list.iter()
+                .map(|&i| self.actuators[i].tau(acting[i], ctx))
+                .sum()
+        })
     }
 
     /// Every actuator's reported figures at state `acting`, in [`Self::output_names`] order.

@@ -113,12 +113,7 @@ impl Actuator for MovingMass {
         &self.spec.name
     }
     fn channel(&self) -> ChannelSpec {
-        ChannelSpec {
-            name: self.spec.name.clone(),
-            min: self.spec.range.0,
-            max: self.spec.range.1,
-            unit: "m",
-        }
+        ChannelSpec::new(&self.spec.name, self.spec.range, "m")
     }
     fn state_name(&self) -> &'static str {
         "position"

@@ -62,12 +62,7 @@ impl Actuator for ControlSurface {
         &self.spec.name
     }
     fn channel(&self) -> ChannelSpec {
-        ChannelSpec {
-            name: self.spec.name.clone(),
-            min: self.spec.range.0,
-            max: self.spec.range.1,
-            unit: "rad",
-        }
+        ChannelSpec::new(&self.spec.name, self.spec.range, "rad")
     }
     fn state_name(&self) -> &'static str {
         "delta"

@@ -232,12 +232,7 @@ impl Actuator for Thruster {
         &self.spec.name
     }
     fn channel(&self) -> ChannelSpec {
-        ChannelSpec {
-            name: self.spec.name.clone(),
-            min: self.spec.speed_range.0,
-            max: self.spec.speed_range.1,
-            unit: "rev/s",
-        }
+        ChannelSpec::new(&self.spec.name, self.spec.speed_range, "rev/s")
     }
     fn state_name(&self) -> &'static str {
         "n"
