@@ -130,6 +130,14 @@ const ORBIT_RATE: f32 = 1.2;
 /// Radians per pixel of mouse drag.
 const DRAG: f32 = 0.005;
 
+/// How much a vehicle seen from behind is wider than a slender hull: its largest breadth
+/// (diameter, or an open frame's width or height) beyond a quarter of its length [m]; 0 for a
+/// torpedo, so the chase camera backs off only for blunt vehicles (an ROV, a sphere).
+pub fn bluntness(hull: &bevy_hydrodynamics::model::vehicle::HullSpec) -> f32 {
+    let (w, h) = hull.open_frame.unwrap_or((hull.diameter, hull.diameter));
+    (w.max(h) - 0.25 * hull.length).max(0.0) as f32
+}
+
 #[allow(clippy::too_many_arguments)]
 fn move_camera(
     mode: Res<CameraMode>,
@@ -192,8 +200,8 @@ fn move_camera(
             // follow the heading, not pitch or roll
             let forward = t.forward().as_vec3();
             let flat = Vec3::new(forward.x, 0.0, forward.z).normalize_or(Vec3::NEG_Z);
-            let goal =
-                t.translation - flat * (1.7 * length + 0.5) + Vec3::Y * (0.45 * length + 0.2);
+            let back = 1.7 * length + 0.5 + 2.5 * bluntness(&body.model.spec.hull);
+            let goal = t.translation - flat * back + Vec3::Y * (0.45 * length + 0.2);
             let blend = 1.0 - (-4.0 * dt).exp();
             cam.translation = cam.translation.lerp(goal, blend);
             cam.look_at(t.translation + flat * 0.3 * length, Vec3::Y);

@@ -1,6 +1,7 @@
-//! The HUD (egui): the vehicle's state and commands, time and real-time factor, live plots of
-//! depth and heading over the last minute, the help panel, file and divergence errors; and the
-//! trail of the path (gizmos). The windows take no input: every key and drag goes to the demo
+//! The HUD (egui): the vehicle's state, each channel's command against its range and each
+//! actuator's actual state ([`crate::actuator_readout`]), time and real-time factor, live plots
+//! of depth and heading over the last minute, the help panel with what the flight keys move on
+//! this vehicle, file and divergence errors; and the trail of the path (gizmos). The windows take no input: every key and drag goes to the demo
 //! (egui would otherwise move its focus with Tab and press buttons with Space).
 
 use std::collections::VecDeque;
@@ -10,12 +11,13 @@ use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use bevy_hydrodynamics::prelude::*;
 use egui_plot::{Line, Plot, PlotPoints};
 
+use crate::actuator_readout::{ActuatorLine, actuator_lines, allocation_line, with_unit};
 use crate::camera::CameraMode;
-use crate::keyboard::{BINDINGS, HelpVisible};
+use crate::flight_keys::FlightKeys;
+use crate::keyboard::{BINDINGS, HelpVisible, keys_of};
 use crate::options::StartPlan;
 use crate::simulation::{
     DemoVehicle, HISTORY_SECONDS, Pilot, PilotMode, SimClock, SimStatus, Telemetry, VehiclePlaced,
-    commands_now,
 };
 use crate::vehicle_files::CurrentVehicle;
 
@@ -102,20 +104,43 @@ fn degrees(rad: f64) -> String {
     format!("{:+.1}°", rad.to_degrees())
 }
 
-fn control_bar(ui: &mut egui::Ui, name: &str, value: f64, limit: f64, text: String) {
-    ui.label(name);
-    let fraction = if limit > 0.0 {
-        (0.5 + 0.5 * value / limit) as f32
+/// An actuator's row: its name, its command in its range as a bar, its actual state.
+fn actuator_row(ui: &mut egui::Ui, line: &ActuatorLine) {
+    ui.label(line.name.as_str());
+    let text = if line.clamped {
+        format!("{} (clamped)", line.command)
     } else {
-        0.5
+        line.command.clone()
     };
     ui.add(
-        egui::ProgressBar::new(fraction.clamp(0.0, 1.0))
+        egui::ProgressBar::new(line.fraction)
             .text(text)
-            .desired_width(150.0),
+            .desired_width(130.0),
     );
+    ui.monospace(line.state.as_str());
     ui.end_row();
 }
+
+/// The commands that acted over the last step against their ranges, each actuator's actual
+/// state, and the allocation's forces.
+fn actuator_grid(
+    ui: &mut egui::Ui,
+    body: &HydroBody,
+    actuators: &ActuatorStates,
+    allocation: Option<&Allocation>,
+) {
+    egui::Grid::new("actuators").num_columns(3).show(ui, |ui| {
+        for line in actuator_lines(&body.model, actuators) {
+            actuator_row(ui, &line);
+        }
+    });
+    if let Some(text) = allocation.and_then(|a| allocation_line(&body.model, a)) {
+        ui.monospace(text);
+    }
+}
+
+/// The demo's vehicle as the HUD reads it.
+type VehicleReadout<'a> = (&'a HydroBody, &'a ActuatorStates, Option<&'a Allocation>);
 
 #[allow(clippy::too_many_arguments)]
 fn state_panel(
@@ -128,7 +153,7 @@ fn state_panel(
     camera: Res<CameraMode>,
     current: Res<CurrentVehicle>,
     plan: Res<StartPlan>,
-    vehicle: Query<&HydroBody, With<DemoVehicle>>,
+    vehicle: Query<VehicleReadout, With<DemoVehicle>>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
     egui::Window::new("Vehicle")
@@ -141,7 +166,7 @@ fn state_panel(
                 .vehicle_files
                 .get(current.index)
                 .map_or("-", |s| s.as_str());
-            let Ok(body) = vehicle.single() else {
+            let Ok((body, actuators, allocation)) = vehicle.single() else {
                 ui.label(format!("{file}: no valid vehicle yet"));
                 return;
             };
@@ -170,25 +195,9 @@ fn state_panel(
                         ui.end_row();
                     }
                 }
-                let limits = &body.model.spec.limits;
-                // what the next step applies
-                let c = commands_now(&pilot, &plan, &clock).clamped(limits);
-                control_bar(ui, "rudder", c.rudder, limits.rudder, degrees(c.rudder));
-                control_bar(
-                    ui,
-                    "stern planes",
-                    c.stern_plane,
-                    limits.stern_plane,
-                    degrees(c.stern_plane),
-                );
-                control_bar(
-                    ui,
-                    "throttle",
-                    c.propeller,
-                    limits.propeller,
-                    format!("{:+.2}", c.propeller),
-                );
             });
+            ui.separator();
+            actuator_grid(ui, body, actuators, allocation);
             ui.separator();
             let rtf = rtf.value().map_or("-".into(), |r| format!("{r:.2}"));
             let state = if time.is_paused() { "  PAUSED" } else { "" };
@@ -249,7 +258,36 @@ fn plots_panel(mut contexts: EguiContexts, telemetry: Res<Telemetry>) -> Result 
     Ok(())
 }
 
-fn help_panel(mut contexts: EguiContexts, help: Res<HelpVisible>) -> Result {
+/// What the flight keys move on this vehicle: `W / S  propeller  -25.0 … +25.0 rev/s`.
+pub fn flight_key_lines(map: &FlightKeys) -> Vec<(String, String)> {
+    let label = |a| {
+        BINDINGS
+            .iter()
+            .find(|b| b.action == a)
+            .map_or("?", |b| b.label.split(" / ").next().unwrap_or(b.label))
+    };
+    map.axes
+        .iter()
+        .filter(|a| !keys_of(a.increase).is_empty())
+        .map(|a| {
+            (
+                format!("{} / {}", label(a.increase), label(a.decrease)),
+                format!(
+                    "{}  {} … {}",
+                    a.name,
+                    with_unit(a.range.0, a.unit),
+                    with_unit(a.range.1, a.unit)
+                ),
+            )
+        })
+        .collect()
+}
+
+fn help_panel(
+    mut contexts: EguiContexts,
+    help: Res<HelpVisible>,
+    vehicle: Query<&FlightKeys, With<DemoVehicle>>,
+) -> Result {
     if !help.0 {
         return Ok(());
     }
@@ -272,6 +310,21 @@ fn help_panel(mut contexts: EguiContexts, help: Res<HelpVisible>) -> Result {
                     ui.monospace("mouse drag");
                     ui.label("look (free) / orbit (orbit); wheel: zoom");
                     ui.end_row();
+                });
+            let Ok(map) = vehicle.single() else {
+                return;
+            };
+            ui.separator();
+            ui.strong("On this vehicle");
+            egui::Grid::new("flight keys")
+                .num_columns(2)
+                .striped(true)
+                .show(ui, |ui| {
+                    for (keys, what) in flight_key_lines(map) {
+                        ui.monospace(keys);
+                        ui.label(what);
+                        ui.end_row();
+                    }
                 });
         });
     Ok(())

@@ -1,31 +1,41 @@
 //! The keys. [`BINDINGS`] is the one table: the help panel lists it and the handlers read it,
-//! so what the panel says is what the keys do.
+//! so what the panel says is what the keys do. What the flight keys move on the vehicle being
+//! flown (its channels, or its allocation's forces) is [`crate::flight_keys`]'s choice.
 
 use std::time::Duration;
 
 use bevy::prelude::*;
-use bevy_hydrodynamics::prelude::*;
 
+use crate::flight_keys::FlightKeys;
 use crate::options::StartPlan;
-use crate::simulation::{Pilot, PilotMode, ResetVehicle, SimClock, commands_now};
+use crate::simulation::{DemoVehicle, Pilot, PilotMode, ResetVehicle, SimClock, commands_now};
 use crate::vehicle_files::NextVehicle;
 
 /// What a key does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Action {
-    /// More propeller command.
+    /// More shaft speed, or more surge force through the allocation.
     ThrottleUp,
-    /// Less propeller command.
+    /// Less shaft speed (astern below 0), or less surge force.
     ThrottleDown,
-    /// Rudder to turn to port (δr up).
+    /// Rudder to turn to port (δr up), or a yaw moment to port (N down).
     RudderLeft,
-    /// Rudder to turn to starboard (δr down).
+    /// Rudder to turn to starboard (δr down), or a yaw moment to starboard (N up).
     RudderRight,
-    /// Stern planes to pitch the nose down (δs up).
+    /// Stern planes to pitch the nose down (δs up), or a heave force down (Z up) or a
+    /// nose-down pitch moment (M down).
     PlanesDive,
-    /// Stern planes to pitch the nose up (δs down).
+    /// Stern planes to pitch the nose up (δs down), or a heave force up or a nose-up moment.
     PlanesClimb,
-    /// Rudder, stern planes and throttle to zero.
+    /// More ballast volume.
+    BallastUp,
+    /// Less ballast volume.
+    BallastDown,
+    /// Moving mass forward (+ along its axis).
+    MassForward,
+    /// Moving mass aft (− along its axis).
+    MassAft,
+    /// Every command to neutral, every force to zero.
     Centre,
     /// Pause or resume.
     Pause,
@@ -85,13 +95,17 @@ macro_rules! bindings {
 }
 
 bindings! {
-    ThrottleUp [KeyW] "W" "throttle up (hold)";
-    ThrottleDown [KeyS] "S" "throttle down (hold; below 0 is astern)";
-    RudderLeft [KeyA, ArrowLeft] "A / Left" "rudder: turn to port (hold)";
-    RudderRight [KeyD, ArrowRight] "D / Right" "rudder: turn to starboard (hold)";
-    PlanesDive [ArrowUp] "Up" "stern planes: nose down, dive (hold)";
-    PlanesClimb [ArrowDown] "Down" "stern planes: nose up, climb (hold)";
-    Centre [KeyC] "C" "centre all: rudder, planes and throttle to 0";
+    ThrottleUp [KeyW] "W" "throttle (shaft speed) up, or surge force ahead (hold)";
+    ThrottleDown [KeyS] "S" "throttle down, below 0 astern, or surge force astern (hold)";
+    RudderLeft [KeyA, ArrowLeft] "A / Left" "rudder, or yaw moment: turn to port (hold)";
+    RudderRight [KeyD, ArrowRight] "D / Right" "rudder, or yaw moment: turn to starboard (hold)";
+    PlanesDive [ArrowUp] "Up" "dive: stern planes or pitch moment nose down, or heave force down (hold)";
+    PlanesClimb [ArrowDown] "Down" "climb: stern planes or pitch moment nose up, or heave force up (hold)";
+    BallastUp [KeyB] "B" "ballast: more volume (hold)";
+    BallastDown [KeyG] "G" "ballast: less volume (hold)";
+    MassForward [KeyT] "T" "moving mass forward, + along its axis (hold)";
+    MassAft [KeyY] "Y" "moving mass aft, − along its axis (hold)";
+    Centre [KeyC] "C" "centre all: throttle, fins and forces to 0, ballast and mass to trim";
     Pause [Space, KeyP] "Space / P" "pause / resume";
     Step [Period, KeyN] ". / N" "one physics step (while paused)";
     Reset [KeyR] "R" "reset the vehicle to the start";
@@ -127,10 +141,6 @@ pub fn pressed(keys: &ButtonInput<KeyCode>, action: Action) -> bool {
     keys.any_just_pressed(keys_of(action).iter().copied())
 }
 
-/// Fin rate while a key is held [rad/s].
-pub const FIN_RATE: f64 = 0.35;
-/// Throttle rate while a key is held [1/s].
-pub const THROTTLE_RATE: f64 = 0.5;
 /// The time scales `[` and `]` step through.
 pub const TIME_SCALES: [f64; 8] = [0.05, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
 
@@ -155,53 +165,24 @@ impl Plugin for KeyboardPlugin {
     }
 }
 
-/// The commands after `dt` [s] of these keys, from `now`, clamped to `limits`.
-pub fn steer(
-    keys: &ButtonInput<KeyCode>,
-    now: ControlInputs,
-    limits: &bevy_hydrodynamics::model::vehicle::ControlLimits,
-    dt: f64,
-) -> ControlInputs {
-    let axis =
-        |plus: Action, minus: Action| (held(keys, plus) as i32 - held(keys, minus) as i32) as f64;
-    let mut c = now;
-    c.propeller += THROTTLE_RATE * dt * axis(Action::ThrottleUp, Action::ThrottleDown);
-    c.rudder += FIN_RATE * dt * axis(Action::RudderLeft, Action::RudderRight);
-    c.stern_plane += FIN_RATE * dt * axis(Action::PlanesDive, Action::PlanesClimb);
-    if pressed(keys, Action::Centre) {
-        c = ControlInputs::default();
-    }
-    c.clamped(limits)
-}
-
-const FLIGHT: [Action; 7] = [
-    Action::ThrottleUp,
-    Action::ThrottleDown,
-    Action::RudderLeft,
-    Action::RudderRight,
-    Action::PlanesDive,
-    Action::PlanesClimb,
-    Action::Centre,
-];
-
 fn fly(
     keys: Res<ButtonInput<KeyCode>>,
     time: Res<Time<Real>>,
     plan: Res<StartPlan>,
     clock: Res<SimClock>,
-    vehicles: Query<&HydroBody, With<crate::simulation::DemoVehicle>>,
+    vehicles: Query<&FlightKeys, With<DemoVehicle>>,
     mut pilot: ResMut<Pilot>,
 ) {
-    let Ok(body) = vehicles.single() else {
+    let Ok(map) = vehicles.single() else {
         return;
     };
-    if !FLIGHT.iter().any(|a| held(&keys, *a) || pressed(&keys, *a)) {
+    if !map.any_key(&keys) {
         return;
     }
     // a flight key takes over from the scenario, from where its schedule stands
     let now = commands_now(&pilot, &plan, &clock);
     pilot.mode = PilotMode::Manual;
-    pilot.commanded = steer(&keys, now, &body.model.spec.limits, time.delta_secs_f64());
+    pilot.held = map.steer(&keys, &now, time.delta_secs_f64());
 }
 
 /// The next time scale up (`faster`) or down from `now`.
@@ -267,7 +248,6 @@ fn other_keys(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bevy_hydrodynamics::model::vehicle::ControlLimits;
 
     #[test]
     fn no_key_does_two_things() {
@@ -282,42 +262,6 @@ mod tests {
         }
         let actions: std::collections::HashSet<_> = BINDINGS.iter().map(|b| b.action).collect();
         assert_eq!(actions.len(), BINDINGS.len(), "one line an action");
-    }
-
-    #[test]
-    fn held_keys_move_the_controls_at_their_rate_within_the_limits() {
-        let limits = ControlLimits {
-            rudder: 0.2,
-            stern_plane: 0.3,
-            propeller: 1.0,
-        };
-        let mut keys = ButtonInput::<KeyCode>::default();
-        keys.press(KeyCode::KeyA);
-        keys.press(KeyCode::ArrowDown);
-        keys.press(KeyCode::KeyW);
-        let c = steer(&keys, ControlInputs::default(), &limits, 0.1);
-        assert!(
-            (c.rudder - FIN_RATE * 0.1).abs() < 1e-12,
-            "port rudder is δr > 0"
-        );
-        assert!(
-            (c.stern_plane + FIN_RATE * 0.1).abs() < 1e-12,
-            "climb is δs < 0"
-        );
-        assert!((c.propeller - THROTTLE_RATE * 0.1).abs() < 1e-12);
-        let c = steer(&keys, c, &limits, 100.0);
-        assert_eq!(
-            (c.rudder, c.stern_plane, c.propeller),
-            (0.2, -0.3, 1.0),
-            "clamped"
-        );
-        keys.clear();
-        keys.press(KeyCode::KeyC);
-        assert_eq!(
-            steer(&keys, c, &limits, 0.1),
-            ControlInputs::default(),
-            "centred"
-        );
     }
 
     #[test]

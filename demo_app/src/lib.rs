@@ -9,13 +9,16 @@
 // Units are written in brackets in the docs, `[m]`, `[rad/s]`, which rustdoc would read as links.
 #![allow(rustdoc::broken_intra_doc_links)]
 
+pub mod actuator_readout;
 pub mod camera;
+pub mod flight_keys;
 pub mod hud;
 pub mod keyboard;
 pub mod options;
 pub mod scene;
 pub mod screenshot;
 pub mod simulation;
+pub mod thruster_visuals;
 pub mod vehicle_files;
 pub mod vehicle_mesh;
 

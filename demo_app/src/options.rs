@@ -1,5 +1,6 @@
 //! The command line, and what the demo starts with.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use bevy::prelude::*;
@@ -7,7 +8,7 @@ use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::nalgebra::{Vector3, Vector6};
 use bevy_hydrodynamics::prelude::*;
 use clap::Parser;
-use hydro_headless::scenario::{self, Scenario};
+use hydro_headless::scenario::{self, LoadedScenario};
 
 /// Command-line options of `hydro_demo`.
 #[derive(Parser, Debug, Clone, Default)]
@@ -80,7 +81,7 @@ pub enum StartError {
 }
 
 /// Everything the simulation starts from: which vehicle file, where, in what water, and the
-/// input schedule to play (if any).
+/// scenario to play (if any).
 #[derive(Resource, Clone, Debug)]
 pub struct StartPlan {
     /// Folder of the vehicle files (the `vehicles://` asset source).
@@ -91,7 +92,8 @@ pub struct StartPlan {
     pub first_vehicle: usize,
     /// `PATH=VALUE` overrides for the first vehicle (a scenario's `vehicle_overrides`).
     pub overrides: Vec<String>,
-    /// Start pose and velocity.
+    /// Start pose and velocity. A vehicle the scenario does not fly starts here too, at rest
+    /// unless it has every channel of `initial_commands` (see [`StartPlan::free_start`]).
     pub initial: InitialState,
     /// The water.
     pub environment: Environment,
@@ -99,10 +101,13 @@ pub struct StartPlan {
     pub dt: f64,
     /// Divergence limits.
     pub settings: HydroSettings,
-    /// The scenario whose input schedule is played, if one was given.
-    pub scenario: Option<Scenario>,
-    /// The commands held at the start when no scenario is played.
-    pub initial_controls: ControlInputs,
+    /// The scenario whose input schedule is played, if one was given (with its vehicle as
+    /// loaded, its actuators' initial state and its schedule resolved to the channels).
+    pub scenario: Option<LoadedScenario>,
+    /// Commands by channel name [the channels' units] held at the start of a free flight, and
+    /// the actuators' state then (a shaft already turning): `{"propeller": 25.0}`. Clamped to
+    /// each channel's range; a channel the vehicle lacks is left out.
+    pub initial_commands: BTreeMap<String, f64>,
     /// Depth of the seabed [m], below the start.
     pub seabed_depth: f64,
 }
@@ -177,8 +182,9 @@ impl StartPlan {
         Ok((dir, files, index))
     }
 
-    /// A free flight of the vehicle in `file`: 12 m deep, heading north at 1.5 m/s with the
-    /// propeller at its nominal command.
+    /// A free flight of the vehicle in `file`: 12 m deep, heading north; a vehicle with a
+    /// `propeller` channel is under way at 1.5 m/s with its shaft at [`CRUISE_SHAFT_SPEED`]
+    /// (REMUS's 1500 rpm), any other starts at rest.
     pub fn from_vehicle(file: &Path) -> Result<Self, StartError> {
         let (vehicle_dir, vehicle_files, first_vehicle) = Self::locate(file)?;
         let depth = 12.0;
@@ -196,10 +202,7 @@ impl StartPlan {
             dt: 0.01,
             settings: HydroSettings::default(),
             scenario: None,
-            initial_controls: ControlInputs {
-                propeller: 1.0,
-                ..default()
-            },
+            initial_commands: BTreeMap::from([("propeller".to_string(), CRUISE_SHAFT_SPEED)]),
             seabed_depth: (depth + SEABED_BELOW_START).max(MIN_SEABED_DEPTH),
         })
     }
@@ -208,7 +211,7 @@ impl StartPlan {
     pub fn from_scenario(path: &Path) -> Result<Self, StartError> {
         let loaded = scenario::load(path, &[])?;
         let (vehicle_dir, vehicle_files, first_vehicle) = Self::locate(&loaded.vehicle_path)?;
-        let s = loaded.scenario;
+        let s = loaded.scenario.clone();
         Ok(Self {
             vehicle_dir,
             vehicle_files,
@@ -221,9 +224,49 @@ impl StartPlan {
                 max_speed: s.divergence.max_speed,
                 max_angular_speed: s.divergence.max_angular_speed,
             },
-            initial_controls: s.inputs_at(0.0),
+            initial_commands: s.initial.actuators.clone(),
             seabed_depth: (s.initial.position[2] + SEABED_BELOW_START).max(MIN_SEABED_DEPTH),
-            scenario: Some(s),
+            scenario: Some(loaded),
         })
     }
+
+    /// The scenario's start for `model`, if the scenario flies it: the file it names is the
+    /// one at `index`, and its channels are the ones the schedule was resolved to (an edit that
+    /// changes the actuators ends the schedule).
+    pub fn scenario_for(&self, index: usize, model: &VehicleModel) -> Option<&LoadedScenario> {
+        self.scenario.as_ref().filter(|s| {
+            index == self.first_vehicle
+                && s.vehicle.actuators.channel_names() == model.actuators.channel_names()
+        })
+    }
+
+    /// Where and how a vehicle the scenario does not fly starts: at [`Self::initial`], its
+    /// actuators at their files' initial state with [`Self::initial_commands`] over them; under
+    /// way only if it has every one of those channels (a vehicle without a propeller starts at
+    /// rest).
+    pub fn free_start(&self, model: &VehicleModel) -> (InitialState, ActuatorState) {
+        let set = &model.actuators;
+        let mut actuators = set.initial_state();
+        let mut under_way = true;
+        for (name, &value) in &self.initial_commands {
+            let Some(k) = set.channel(name) else {
+                under_way = false;
+                continue;
+            };
+            let ch = &set.channels[k];
+            let value = value.clamp(ch.min, ch.max);
+            actuators.commands[k] = value;
+            actuators.state[k] = value;
+            actuators.acting[k] = value;
+        }
+        let mut initial = self.initial;
+        if !under_way {
+            initial.nu = Vector6::zeros();
+        }
+        (initial, actuators)
+    }
 }
+
+/// The shaft speed a free flight starts with on a vehicle with a `propeller` [rev/s]: REMUS's
+/// 1500 rpm (Prestero 2001), which holds its 1.5 m/s.
+pub const CRUISE_SHAFT_SPEED: f64 = 25.0;

@@ -1,6 +1,7 @@
 //! The demo's physics: the same Rapier + hydrodynamics set-up as `hydro-headless`
 //! ([`hydro_headless::app::add_physics`]), the vehicle spawned from the current file, the
-//! commands (keyboard or a scenario's schedule), the simulation clock and the telemetry.
+//! commands (keyboard or a scenario's schedule: one per channel, and a desired τ for a vehicle
+//! flown through its thrust allocation), the simulation clock and the telemetry.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -8,10 +9,12 @@ use std::sync::Arc;
 use bevy::prelude::*;
 use bevy_hydrodynamics::frames::model_state;
 use bevy_hydrodynamics::model::math::euler_zyx;
+use bevy_hydrodynamics::nalgebra::Vector6;
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::{PhysicsSet, Velocity};
 use hydro_headless::record::Row;
 
+use crate::flight_keys::FlightKeys;
 use crate::options::StartPlan;
 use crate::vehicle_files::{CurrentVehicle, VehicleChange};
 
@@ -31,13 +34,25 @@ pub enum PilotMode {
     Scenario,
 }
 
+/// What the next step is given: one command per channel, and the desired τ when the thrust
+/// allocation drives the thrusters (it then overwrites their channels).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Inputs {
+    /// One command per channel of the vehicle, in its unit.
+    pub commands: Vec<f64>,
+    /// Desired τ for the allocation [N, N·m], body axes about the origin; `None`: the
+    /// allocation is left as it is (off unless it was switched on).
+    pub tau: Option<Vector6<f64>>,
+}
+
 /// The commands for the next steps.
 #[derive(Resource, Clone, Debug)]
 pub struct Pilot {
     /// Who sets them.
     pub mode: PilotMode,
-    /// The held commands in manual mode (already clamped to the vehicle's limits).
-    pub commanded: ControlInputs,
+    /// The held inputs in manual mode (clamped to the channels' ranges and the forces the
+    /// thrusters can give).
+    pub held: Inputs,
 }
 
 /// Steps run since the vehicle was placed; simulation time is `steps × dt`.
@@ -78,10 +93,14 @@ pub struct Telemetry {
 
 impl Telemetry {
     fn push(&mut self, row: Row) {
+        self.sample(&row);
         if self.keep_all {
-            self.all.push(row);
+            self.all.push(row.clone());
         }
         self.latest = Some(row);
+    }
+
+    fn sample(&mut self, row: &Row) {
         let last = self.history.back().copied();
         if last.is_some_and(|h| row.t - h[0] < HISTORY_SPACING - 1e-9) {
             return;
@@ -138,7 +157,7 @@ impl Plugin for SimulationPlugin {
                 } else {
                     PilotMode::Manual
                 },
-                commanded: plan.initial_controls,
+                held: Inputs::default(),
             })
             .insert_resource(SimClock {
                 steps: 0,
@@ -149,16 +168,39 @@ impl Plugin for SimulationPlugin {
             .add_message::<ResetVehicle>()
             .add_message::<VehiclePlaced>()
             .add_systems(Update, (place_vehicle, watch_divergence).chain())
-            .add_systems(FixedUpdate, apply_commands)
+            .add_systems(FixedUpdate, apply_commands.in_set(HydroSystems::Control))
             .add_systems(FixedPostUpdate, record_step.after(PhysicsSet::Writeback));
     }
 }
 
-/// The scheduled or held commands for the coming step.
-pub fn commands_now(pilot: &Pilot, plan: &StartPlan, clock: &SimClock) -> ControlInputs {
+/// The scheduled or held inputs for the coming step.
+pub fn commands_now(pilot: &Pilot, plan: &StartPlan, clock: &SimClock) -> Inputs {
     match (&pilot.mode, &plan.scenario) {
-        (PilotMode::Scenario, Some(s)) => s.inputs_at(clock.time()),
-        _ => pilot.commanded,
+        (PilotMode::Scenario, Some(s)) => {
+            let t = clock.time();
+            Inputs {
+                commands: s.schedule.at(t).to_vec(),
+                tau: s.schedule.allocation_at(t),
+            }
+        }
+        _ => pilot.held.clone(),
+    }
+}
+
+/// Writes the inputs into the vehicle's [`Controls`] and [`Allocation`] as the headless
+/// runner does (`hydro_headless::run::Simulation::step`): every command, then the desired τ
+/// (which switches the allocation on) once there is one.
+fn set_inputs(
+    commands: &[f64],
+    tau: Option<Vector6<f64>>,
+    controls: &mut Controls,
+    allocation: Option<Mut<Allocation>>,
+) {
+    controls.values.clear();
+    controls.values.extend_from_slice(commands);
+    if let (Some(tau), Some(mut a)) = (tau, allocation) {
+        a.tau = tau;
+        a.enabled = true;
     }
 }
 
@@ -166,35 +208,62 @@ fn apply_commands(
     pilot: Res<Pilot>,
     plan: Res<StartPlan>,
     clock: Res<SimClock>,
-    mut vehicles: Query<&mut Controls, With<DemoVehicle>>,
+    mut vehicles: Query<(&mut Controls, Option<&mut Allocation>), With<DemoVehicle>>,
 ) {
-    let inputs = commands_now(&pilot, &plan, &clock);
-    for mut controls in &mut vehicles {
-        controls.0 = inputs;
+    for (mut controls, allocation) in &mut vehicles {
+        match (&pilot.mode, &plan.scenario) {
+            (PilotMode::Scenario, Some(s)) => {
+                let t = clock.time();
+                let tau = s.schedule.allocation_at(t);
+                set_inputs(s.schedule.at(t), tau, &mut controls, allocation);
+            }
+            _ => set_inputs(
+                &pilot.held.commands,
+                pilot.held.tau,
+                &mut controls,
+                allocation,
+            ),
+        }
     }
 }
 
-fn row_of(model: &VehicleModel, t: f64, transform: &Transform, velocity: &Velocity) -> Row {
+/// A telemetry row as the headless runner writes it: η, ν, then the commands that acted, each
+/// actuator's state and its reported figures.
+fn row_of(
+    model: &VehicleModel,
+    t: f64,
+    transform: &Transform,
+    velocity: &Velocity,
+    actuators: &ActuatorState,
+) -> Row {
     let (_, eta, nu) = model_state(&model.r_g, transform, velocity);
     Row {
         t,
         eta,
         nu,
-        inputs: ControlInputs::default(),
+        commands: actuators.commands.clone(),
+        actuators: [&actuators.state[..], &actuators.outputs[..]].concat(),
     }
 }
+
+/// The demo vehicle's state after a step.
+type RecordQuery<'a> = (
+    &'a HydroBody,
+    &'a Transform,
+    &'a Velocity,
+    &'a ActuatorStates,
+);
 
 fn record_step(
     mut clock: ResMut<SimClock>,
     mut telemetry: ResMut<Telemetry>,
-    vehicles: Query<(&HydroBody, &Transform, &Velocity, &Controls), With<DemoVehicle>>,
+    vehicles: Query<RecordQuery, With<DemoVehicle>>,
 ) {
-    let Ok((body, transform, velocity, controls)) = vehicles.single() else {
+    let Ok((body, transform, velocity, actuators)) = vehicles.single() else {
         return;
     };
     clock.steps += 1;
-    let mut row = row_of(&body.model, clock.time(), transform, velocity);
-    row.inputs = controls.0;
+    let row = row_of(&body.model, clock.time(), transform, velocity, actuators);
     telemetry.push(row);
 }
 
@@ -208,6 +277,51 @@ fn current_state(model: &VehicleModel, transform: &Transform, velocity: &Velocit
     }
 }
 
+/// Where a freshly placed vehicle starts, its actuators then, and who flies it: the scenario's
+/// start and schedule if the scenario flies it, else a free flight.
+fn start_of(
+    plan: &StartPlan,
+    index: usize,
+    model: &VehicleModel,
+) -> (InitialState, ActuatorState, PilotMode) {
+    match plan.scenario_for(index, model) {
+        Some(s) => (
+            s.scenario.initial_state(),
+            s.initial_actuators.clone(),
+            PilotMode::Scenario,
+        ),
+        None => {
+            let (initial, actuators) = plan.free_start(model);
+            (initial, actuators, PilotMode::Manual)
+        }
+    }
+}
+
+/// The inputs held from a vehicle's start: its actuators' commands, and no force yet for a
+/// vehicle flown through its allocation.
+pub fn held_at_start(model: &VehicleModel, actuators: &ActuatorState) -> Inputs {
+    Inputs {
+        commands: actuators.commands.clone(),
+        tau: model.allocator.as_ref().map(|_| Vector6::zeros()),
+    }
+}
+
+/// Whether two versions of a vehicle have the same command channels.
+fn same_channels(a: &VehicleModel, b: &VehicleModel) -> bool {
+    a.actuators.channel_names() == b.actuators.channel_names()
+        && a.allocator.is_some() == b.allocator.is_some()
+}
+
+/// The demo's vehicle as it is now.
+type ExistingVehicle<'a> = (
+    Entity,
+    &'a DemoVehicle,
+    &'a HydroBody,
+    &'a Transform,
+    &'a Velocity,
+    &'a ActuatorStates,
+);
+
 #[allow(clippy::too_many_arguments)]
 fn place_vehicle(
     mut commands: Commands,
@@ -220,7 +334,7 @@ fn place_vehicle(
     mut telemetry: ResMut<Telemetry>,
     mut status: ResMut<SimStatus>,
     mut time: ResMut<Time<Virtual>>,
-    existing: Query<(Entity, &DemoVehicle, &HydroBody, &Transform, &Velocity)>,
+    existing: Query<ExistingVehicle>,
 ) {
     let reset = reset.read().count() > 0;
     let Some(model) = current.model.clone() else {
@@ -237,65 +351,89 @@ fn place_vehicle(
     // an edit carries on from the current state, unless that state has diverged
     let carry_on =
         !reset && current.change == Some(VehicleChange::Reloaded) && status.diverged.is_none();
-    let initial = match old {
-        Some((_, _, body, transform, velocity)) if carry_on => {
-            current_state(&body.model, transform, velocity)
+    let (initial, actuators) = match old {
+        Some((_, _, body, transform, velocity, states)) if carry_on => {
+            let state = current_state(&body.model, transform, velocity);
+            if same_channels(&body.model, &model) {
+                (state, states.0.clone())
+            } else {
+                // other actuators: the new ones start afresh, flown from the keyboard
+                let actuators = plan.free_start(&model).1;
+                pilot.mode = PilotMode::Manual;
+                pilot.held = held_at_start(&model, &actuators);
+                (state, actuators)
+            }
         }
-        _ => plan.initial,
+        _ => {
+            let (initial, actuators, mode) = start_of(&plan, current.index, &model);
+            *clock = SimClock {
+                steps: 0,
+                dt: plan.dt,
+            };
+            telemetry.clear();
+            if status.diverged.take().is_some() {
+                time.unpause();
+            }
+            pilot.mode = mode;
+            pilot.held = held_at_start(&model, &actuators);
+            placed.write(VehiclePlaced);
+            (initial, actuators)
+        }
     };
     for (entity, ..) in &existing {
         commands.entity(entity).despawn();
     }
-    if !carry_on {
-        *clock = SimClock {
-            steps: 0,
-            dt: plan.dt,
-        };
-        telemetry.clear();
-        if status.diverged.take().is_some() {
-            time.unpause();
-        }
-        pilot.mode = if plan.scenario.is_some() && current.index == plan.first_vehicle {
-            PilotMode::Scenario
-        } else {
-            PilotMode::Manual
-        };
-        pilot.commanded = plan.initial_controls.clamped(&model.spec.limits);
-        placed.write(VehiclePlaced);
+    if telemetry.latest.is_none() {
+        telemetry.push(start_row(&initial, &actuators, clock.time()));
     }
+    let density = plan.environment.density;
     spawn_vehicle(
         &mut commands,
         model,
         &initial,
+        actuators,
         current.generation,
-        &mut telemetry,
-        &clock,
+        density,
     );
 }
 
+/// The telemetry row at a vehicle's placement.
+fn start_row(initial: &InitialState, actuators: &ActuatorState, t: f64) -> Row {
+    let (phi, theta, psi) = euler_zyx(&initial.attitude);
+    let mut eta = Vector6::zeros();
+    eta.fixed_rows_mut::<3>(0).copy_from(&initial.position);
+    eta[3] = phi;
+    eta[4] = theta;
+    eta[5] = psi;
+    Row {
+        t,
+        eta,
+        nu: initial.nu,
+        commands: actuators.commands.clone(),
+        actuators: [&actuators.state[..], &actuators.outputs[..]].concat(),
+    }
+}
+
+/// Spawns the vehicle as the headless runner does (the body, its actuators' start, an
+/// [`Allocation`] when its file has one), with the demo's marker and its flight keys.
 fn spawn_vehicle(
     commands: &mut Commands,
     model: Arc<VehicleModel>,
     initial: &InitialState,
+    actuators: ActuatorState,
     generation: u64,
-    telemetry: &mut Telemetry,
-    clock: &SimClock,
+    density: f64,
 ) {
-    let bundle = hydro_body_bundle(model.clone(), initial);
-    commands.spawn((bundle, Controls::default(), DemoVehicle { generation }));
-    if telemetry.latest.is_none() {
-        let (phi, theta, psi) = euler_zyx(&initial.attitude);
-        let mut eta = bevy_hydrodynamics::nalgebra::Vector6::zeros();
-        eta.fixed_rows_mut::<3>(0).copy_from(&initial.position);
-        eta[3] = phi;
-        eta[4] = theta;
-        eta[5] = psi;
-        telemetry.push(Row {
-            t: clock.time(),
-            eta,
-            nu: initial.nu,
-            inputs: ControlInputs::default(),
-        });
+    let keys = FlightKeys::for_model(&model, density);
+    let has_allocation = model.allocator.is_some();
+    let mut vehicle = commands.spawn((
+        hydro_body_bundle(model, initial),
+        DemoVehicle { generation },
+        keys,
+    ));
+    vehicle.insert(ActuatorStates(actuators));
+    if has_allocation {
+        vehicle.insert(Allocation::default());
     }
 }
 
@@ -325,14 +463,14 @@ fn watch_divergence(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bevy_hydrodynamics::nalgebra::Vector6;
 
     fn row(t: f64, depth: f64, psi: f64) -> Row {
         Row {
             t,
             eta: Vector6::new(0.0, 0.0, depth, 0.0, 0.0, psi),
             nu: Vector6::zeros(),
-            inputs: ControlInputs::default(),
+            commands: Vec::new(),
+            actuators: Vec::new(),
         }
     }
 
@@ -353,7 +491,7 @@ mod tests {
             let step = pair[1][2] - pair[0][2];
             assert!((step - 1.2).abs() < 1e-6, "continuous heading: {step}°");
         }
-        assert_eq!(telemetry.latest.map(|r| r.t), Some(90.0));
+        assert_eq!(telemetry.latest.as_ref().map(|r| r.t), Some(90.0));
         assert!(telemetry.all.is_empty(), "rows kept only when asked");
     }
 }

@@ -1,7 +1,7 @@
-//! Meshes built from a vehicle file: the hull revolved from its profile, the control fins (or
-//! the file's lifting surfaces) and a propeller. Fins turn with the commanded angles and the
-//! propeller spins with the thrust command. Nothing here is specific to one vehicle: a new
-//! vehicle file gets its look from its own dimensions.
+//! Meshes built from a vehicle file: the hull revolved from its profile (or, for an open-frame
+//! ROV, a frame of tubes), the control fins (or the file's lifting surfaces), and its thrusters
+//! ([`crate::thruster_visuals`]). Fins turn with their servos' actual deflection. Nothing here
+//! is specific to one vehicle: a new vehicle file gets its look from its own dimensions.
 
 use std::f32::consts::TAU;
 
@@ -10,13 +10,14 @@ use bevy::mesh::{Indices, PrimitiveTopology};
 use bevy::prelude::*;
 use bevy_hydrodynamics::frames::ned_to_bevy;
 use bevy_hydrodynamics::model::geometry::{CruciformFins, Fin, HullShape, SurfaceInput, surfaces};
-use bevy_hydrodynamics::model::vehicle::{ControlLimits, Hydrodynamics};
-use bevy_hydrodynamics::model::{ControlInputs, VehicleModel};
+use bevy_hydrodynamics::model::vehicle::Hydrodynamics;
+use bevy_hydrodynamics::model::{FinDeflections, VehicleModel};
 use bevy_hydrodynamics::nalgebra::Vector3;
 use bevy_hydrodynamics::prelude::*;
 
 use crate::scene::matte;
 use crate::simulation::DemoVehicle;
+use crate::thruster_visuals::spawn_thrusters;
 
 /// The hull's outline: its shape and where the body origin is, aft of the nose [m].
 pub fn hull_profile(model: &VehicleModel) -> (HullShape, f64) {
@@ -62,23 +63,30 @@ pub struct FinLayout {
     pub span: f64,
     /// Chord [m].
     pub chord: f64,
-    /// Largest deflection shown [rad]: the vehicle's limit for its command and the fin's own.
-    pub limit: f64,
+    /// Deflections shown (low, high) [rad]: its servo's range within the fin's own limit; none
+    /// for a fin that no control surface of the file moves.
+    pub range: (f64, f64),
+}
+
+/// The range of the control surface that sets `input` [rad]; (0, 0) when none does.
+fn servo_range(model: &VehicleModel, input: SurfaceInput) -> (f64, f64) {
+    let set = &model.actuators;
+    set.actuators
+        .iter()
+        .zip(&set.channels)
+        .find(|(a, _)| a.deflection(0.0).is_some_and(|(role, _)| role == input))
+        .map_or((0.0, 0.0), |(_, ch)| (ch.min, ch.max))
 }
 
 impl FinLayout {
-    fn new(fin: Fin, span: f64, chord: f64, limits: &ControlLimits) -> Self {
-        let limit = match fin.input {
-            SurfaceInput::Rudder => limits.rudder,
-            SurfaceInput::SternPlane => limits.stern_plane,
-            SurfaceInput::Fixed => 0.0,
-        }
-        .min(fin.max_deflection);
+    fn new(fin: Fin, span: f64, chord: f64, model: &VehicleModel) -> Self {
+        let (lo, hi) = servo_range(model, fin.input);
+        let m = fin.max_deflection;
         Self {
+            range: (lo.max(-m), hi.min(m)),
             fin,
             span,
             chord,
-            limit,
         }
     }
 }
@@ -87,11 +95,11 @@ impl FinLayout {
 fn cruciform_layouts(
     fins: &CruciformFins,
     root_radius: f64,
-    limits: &ControlLimits,
+    model: &VehicleModel,
 ) -> Vec<FinLayout> {
     surfaces::cruciform(fins, root_radius)
         .into_iter()
-        .map(|fin| FinLayout::new(fin, fins.span, fins.mean_chord, limits))
+        .map(|fin| FinLayout::new(fin, fins.span, fins.mean_chord, model))
         .collect()
 }
 
@@ -99,16 +107,15 @@ fn cruciform_layouts(
 /// for a coefficient model (which has rudder and stern-plane terms); none for a physical model.
 pub fn fin_layouts(model: &VehicleModel) -> Vec<FinLayout> {
     let (shape, origin) = hull_profile(model);
-    let limits = &model.spec.limits;
     match &model.spec.hydrodynamics {
         Hydrodynamics::Geometry(g) => {
             let mut fins = g.fins.as_ref().map_or_else(Vec::new, |f| {
-                cruciform_layouts(f, shape.radius(origin - f.x_post), limits)
+                cruciform_layouts(f, shape.radius(origin - f.x_post), model)
             });
             fins.extend(
                 g.surfaces
                     .iter()
-                    .map(|s| FinLayout::new(surfaces::surface(s), s.span, s.mean_chord, limits)),
+                    .map(|s| FinLayout::new(surfaces::surface(s), s.span, s.mean_chord, model)),
             );
             fins
         }
@@ -129,20 +136,17 @@ pub fn fin_layouts(model: &VehicleModel) -> Vec<FinLayout> {
                 crossflow_drag: 0.6,
                 stall_angle: 0.25,
             };
-            cruciform_layouts(&fins, shape.radius(from_nose), limits)
+            cruciform_layouts(&fins, shape.radius(from_nose), model)
         }
         Hydrodynamics::Physical { .. } | Hydrodynamics::Surfaces(_) => Vec::new(),
     }
 }
 
-/// The deflection [rad] a fin shows for `inputs` (clamped to its limit).
-pub fn deflection(layout: &FinLayout, inputs: &ControlInputs) -> f64 {
-    let command = match layout.fin.input {
-        SurfaceInput::Rudder => inputs.rudder,
-        SurfaceInput::SternPlane => inputs.stern_plane,
-        SurfaceInput::Fixed => 0.0,
-    };
-    command.clamp(-layout.limit, layout.limit)
+/// The deflection [rad] a fin shows for the servos' actual deflections (within its range).
+pub fn deflection(layout: &FinLayout, actual: &FinDeflections) -> f64 {
+    actual
+        .of(layout.fin.input)
+        .clamp(layout.range.0, layout.range.1)
 }
 
 /// Mesh vertices in Bevy's local axes, given in body axes.
@@ -235,16 +239,6 @@ pub struct FinVisual {
     pub axis: Vec3,
 }
 
-/// The propeller, spun by the thrust command.
-#[derive(Component, Clone, Debug, Default)]
-pub struct PropellerVisual {
-    /// Blade angle [rad].
-    pub angle: f32,
-}
-
-/// Propeller speed at command 1, for show [rev/s].
-const PROPELLER_REV_PER_S: f32 = 4.0;
-
 /// The box's axes for a fin: local X along the chord (forward), Y along the span; and the axis
 /// (±Y) about which a positive command turns the leading edge towards the fin's `lead`.
 fn fin_frame(fin: &Fin) -> (Quat, Vec3) {
@@ -263,9 +257,19 @@ pub struct VehicleVisualsPlugin;
 
 impl Plugin for VehicleVisualsPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Update, (dress_vehicle, turn_fins, spin_propeller));
+        app.add_systems(
+            Update,
+            (
+                dress_vehicle,
+                turn_fins,
+                crate::thruster_visuals::spin_rotors,
+            ),
+        );
     }
 }
+
+/// The hull's colour.
+const HULL_YELLOW: Color = Color::srgb(1.0, 0.74, 0.0);
 
 fn dress_vehicle(
     mut commands: Commands,
@@ -276,104 +280,133 @@ fn dress_vehicle(
     for (entity, body) in &added {
         commands.entity(entity).insert(Visibility::default());
         let model = &body.model;
-        let (shape, origin) = hull_profile(model);
-        let hull = matte(&mut materials, Color::srgb(1.0, 0.74, 0.0), 0.45);
+        let hull = matte(&mut materials, HULL_YELLOW, 0.45);
         let dark = matte(&mut materials, Color::srgb(0.08, 0.08, 0.09), 0.6);
-        commands.spawn((
-            Name::new("hull"),
-            Mesh3d(meshes.add(hull_mesh(&shape, origin, 48, 32))),
-            MeshMaterial3d(hull),
-            Transform::IDENTITY,
-            ChildOf(entity),
-        ));
-        for layout in fin_layouts(model) {
-            let (base, axis) = fin_frame(&layout.fin);
-            let size = Vec3::new(
-                layout.chord as f32,
-                layout.span as f32,
-                0.12 * layout.chord as f32,
-            );
-            commands.spawn((
-                Name::new("fin"),
-                Mesh3d(meshes.add(Cuboid::from_size(size))),
-                MeshMaterial3d(dark.clone()),
-                Transform::from_translation(ned_to_bevy(&layout.fin.position)).with_rotation(base),
-                FinVisual { layout, base, axis },
-                ChildOf(entity),
-            ));
+        match frame_size(model) {
+            Some(size) => spawn_frame(&mut commands, entity, model, size, &mut meshes, &hull),
+            None => {
+                let (shape, origin) = hull_profile(model);
+                commands.spawn((
+                    Name::new("hull"),
+                    Mesh3d(meshes.add(hull_mesh(&shape, origin, 48, 32))),
+                    MeshMaterial3d(hull),
+                    Transform::IDENTITY,
+                    ChildOf(entity),
+                ));
+            }
         }
-        if model.spec.propeller.thrust != 0.0 {
-            spawn_propeller(&mut commands, entity, &shape, origin, &mut meshes, dark);
-        }
+        spawn_fins(&mut commands, entity, model, &mut meshes, &dark);
+        spawn_thrusters(&mut commands, entity, model, &mut meshes, &dark);
     }
 }
 
-fn spawn_propeller(
+fn spawn_fins(
     commands: &mut Commands,
     vehicle: Entity,
-    shape: &HullShape,
-    origin: f64,
+    model: &VehicleModel,
     meshes: &mut Assets<Mesh>,
-    material: Handle<StandardMaterial>,
+    material: &Handle<StandardMaterial>,
 ) {
-    let l = shape.length();
-    let d = shape.max_diameter() as f32;
-    let hub_at = Vector3::new(origin - l - 0.02 * l, 0.0, 0.0);
-    let hub = commands
-        .spawn((
-            Name::new("propeller"),
-            PropellerVisual::default(),
-            Transform::from_translation(ned_to_bevy(&hub_at)),
-            Visibility::default(),
-            ChildOf(vehicle),
-        ))
-        .id();
-    commands.spawn((
-        Mesh3d(meshes.add(Sphere::new(0.09 * d).mesh().uv(12, 8))),
-        MeshMaterial3d(material.clone()),
-        ChildOf(hub),
-    ));
-    let blade = meshes.add(Cuboid::new(0.16 * d, 0.42 * d, 0.02 * d));
-    for k in 0..3 {
-        let around = Quat::from_rotation_z(TAU * k as f32 / 3.0);
+    for layout in fin_layouts(model) {
+        let (base, axis) = fin_frame(&layout.fin);
+        let size = Vec3::new(
+            layout.chord as f32,
+            layout.span as f32,
+            0.12 * layout.chord as f32,
+        );
         commands.spawn((
-            Mesh3d(blade.clone()),
+            Name::new("fin"),
+            Mesh3d(meshes.add(Cuboid::from_size(size))),
             MeshMaterial3d(material.clone()),
-            Transform::from_rotation(around)
-                .mul_transform(Transform::from_xyz(0.0, 0.25 * d, 0.0))
-                .with_rotation(around * Quat::from_rotation_y(0.5)),
-            ChildOf(hub),
+            Transform::from_translation(ned_to_bevy(&layout.fin.position)).with_rotation(base),
+            FinVisual { layout, base, axis },
+            ChildOf(vehicle),
         ));
     }
+}
+
+/// An open frame's box: length along body x, width along y, height along z [m].
+pub fn frame_size(model: &VehicleModel) -> Option<Vector3<f64>> {
+    let hull = &model.spec.hull;
+    hull.open_frame
+        .map(|(width, height)| Vector3::new(hull.length, width, height))
+}
+
+/// The transform that stretches a unit-height Bevy cylinder (standing along local Y) from `a`
+/// to `b` (body axes [m]).
+pub fn tube_between(a: &Vector3<f64>, b: &Vector3<f64>) -> Transform {
+    let (a, b) = (ned_to_bevy(a), ned_to_bevy(b));
+    let along = b - a;
+    Transform::from_translation(0.5 * (a + b))
+        .with_rotation(Quat::from_rotation_arc(
+            Vec3::Y,
+            along.normalize_or(Vec3::Y),
+        ))
+        .with_scale(Vec3::new(1.0, along.length(), 1.0))
+}
+
+/// The twelve edges of a box of `size` centred on `centre` (body axes [m]), as pairs of ends.
+pub fn box_edges(centre: &Vector3<f64>, size: &Vector3<f64>) -> Vec<(Vector3<f64>, Vector3<f64>)> {
+    let corner = |i: usize| {
+        let s = |bit: usize| if (i >> bit) & 1 == 1 { 0.5 } else { -0.5 };
+        centre + Vector3::new(s(0) * size.x, s(1) * size.y, s(2) * size.z)
+    };
+    let mut edges = Vec::new();
+    for i in 0..8 {
+        for bit in 0..3 {
+            if (i >> bit) & 1 == 0 {
+                edges.push((corner(i), corner(i | (1 << bit))));
+            }
+        }
+    }
+    edges
+}
+
+/// An open frame: its box of tubes, and a block of buoyancy foam along its top.
+fn spawn_frame(
+    commands: &mut Commands,
+    vehicle: Entity,
+    model: &VehicleModel,
+    size: Vector3<f64>,
+    meshes: &mut Assets<Mesh>,
+    material: &Handle<StandardMaterial>,
+) {
+    let hull = &model.spec.hull;
+    let centre = Vector3::new(hull.origin() - 0.5 * hull.length, 0.0, 0.0);
+    let radius = (0.025 * size.min()) as f32;
+    let tube = meshes.add(Cylinder::new(radius, 1.0).mesh().resolution(10));
+    for (a, b) in box_edges(&centre, &size) {
+        commands.spawn((
+            Name::new("frame tube"),
+            Mesh3d(tube.clone()),
+            MeshMaterial3d(material.clone()),
+            tube_between(&a, &b),
+            ChildOf(vehicle),
+        ));
+    }
+    // the foam: 90 % of the top face, a fifth of the height
+    let foam = Vector3::new(0.9 * size.x, 0.9 * size.y, 0.2 * size.z);
+    let at = centre - Vector3::new(0.0, 0.0, 0.5 * (size.z - foam.z));
+    commands.spawn((
+        Name::new("buoyancy foam"),
+        Mesh3d(meshes.add(Cuboid::from_size(ned_to_bevy(&foam).abs()))),
+        MeshMaterial3d(material.clone()),
+        Transform::from_translation(ned_to_bevy(&at)),
+        ChildOf(vehicle),
+    ));
 }
 
 fn turn_fins(
-    vehicles: Query<&Controls, With<DemoVehicle>>,
+    vehicles: Query<(&HydroBody, &ActuatorStates), With<DemoVehicle>>,
     mut fins: Query<(&ChildOf, &FinVisual, &mut Transform)>,
 ) {
     for (parent, fin, mut transform) in &mut fins {
-        let Ok(controls) = vehicles.get(parent.parent()) else {
+        let Ok((body, states)) = vehicles.get(parent.parent()) else {
             continue;
         };
-        let angle = deflection(&fin.layout, &controls.0) as f32;
+        let actual = body.model.actuators.deflections(&states.state);
+        let angle = deflection(&fin.layout, &actual) as f32;
         transform.rotation = fin.base * Quat::from_axis_angle(fin.axis, angle);
-    }
-}
-
-fn spin_propeller(
-    time: Res<Time<Virtual>>,
-    vehicles: Query<(&Controls, &HydroBody), With<DemoVehicle>>,
-    mut propellers: Query<(&ChildOf, &mut PropellerVisual, &mut Transform)>,
-) {
-    for (parent, mut propeller, mut transform) in &mut propellers {
-        let Ok((controls, body)) = vehicles.get(parent.parent()) else {
-            continue;
-        };
-        let n = controls.0.clamped(&body.model.spec.limits).propeller as f32;
-        propeller.angle =
-            (propeller.angle + TAU * PROPELLER_REV_PER_S * n * time.delta_secs()) % TAU;
-        // the shaft is body x, Bevy-local −Z
-        transform.rotation = Quat::from_rotation_z(-propeller.angle);
     }
 }
 
@@ -421,6 +454,61 @@ mod tests {
     #[test]
     fn a_physical_model_has_no_fins() {
         assert!(fin_layouts(&vehicle("sphere.ron")).is_empty());
+    }
+
+    #[test]
+    fn the_x4_hulls_are_a_sphere_and_a_spheroid_of_their_file() {
+        let (sphere, origin) = hull_profile(&vehicle("x4_auv_sphere.ron"));
+        assert_eq!(sphere, HullShape::Sphere { diameter: 0.3 });
+        assert!((origin - 0.15).abs() < 1e-12, "origin at the centre");
+        let (spheroid, _) = hull_profile(&vehicle("x4_auv_ellipsoid.ron"));
+        assert_eq!(
+            spheroid,
+            HullShape::ProlateSpheroid {
+                length: 0.45,
+                diameter: 0.3
+            }
+        );
+        assert!(frame_size(&vehicle("x4_auv_sphere.ron")).is_none());
+    }
+
+    #[test]
+    fn the_rov_frame_is_the_box_of_its_file() {
+        let size = frame_size(&vehicle("rrc_rov.ron")).expect("an open frame");
+        assert_eq!(size, Vector3::new(1.0, 0.9, 0.9));
+        let edges = box_edges(&Vector3::zeros(), &size);
+        assert_eq!(edges.len(), 12);
+        // four edges along each axis, each as long as the box is on that axis
+        for axis in 0..3 {
+            let along: Vec<_> = edges
+                .iter()
+                .filter(|(a, b)| (b - a).normalize()[axis].abs() > 0.999)
+                .collect();
+            assert_eq!(along.len(), 4, "axis {axis}");
+            for (a, b) in along {
+                assert!(((b - a).norm() - size[axis]).abs() < 1e-12);
+                for k in (0..3).filter(|k| *k != axis) {
+                    assert!(
+                        (a[k].abs() - 0.5 * size[k]).abs() < 1e-12,
+                        "on the box's faces"
+                    );
+                }
+            }
+        }
+        // a tube from one corner to the next spans it
+        let (a, b) = &edges[0];
+        let t = tube_between(a, b);
+        let ends = [
+            t.transform_point(Vec3::Y * 0.5),
+            t.transform_point(Vec3::Y * -0.5),
+        ];
+        let mut got = [bevy_to_ned(ends[0]), bevy_to_ned(ends[1])];
+        got.sort_by(|p, q| p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y)));
+        let mut want = [*a, *b];
+        want.sort_by(|p, q| p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y)));
+        for (g, w) in got.iter().zip(&want) {
+            assert!((g - w).norm() < 1e-5, "{g} vs {w}");
+        }
     }
 
     #[test]

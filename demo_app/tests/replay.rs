@@ -45,7 +45,7 @@ fn remus_turn_10_in_the_demo_matches_the_headless_telemetry() {
     let steps = loaded.scenario.steps() as usize;
     let mut headless = Vec::new();
     hydro_headless::run::run_with(loaded, |row| {
-        headless.push(*row);
+        headless.push(row.clone());
         Ok(())
     })
     .expect("headless run");
@@ -57,7 +57,11 @@ fn remus_turn_10_in_the_demo_matches_the_headless_telemetry() {
     let mut worst = 0.0f64;
     for (k, (d, h)) in demo.iter().zip(&headless).enumerate().skip(1) {
         assert_eq!(d.t, h.t, "row {k}: time");
-        assert_eq!(d.inputs, h.inputs, "row {k}: inputs");
+        assert_eq!(d.commands, h.commands, "row {k}: commands");
+        assert_eq!(
+            d.actuators, h.actuators,
+            "row {k}: actuator states and figures"
+        );
         let diff = (d.eta - h.eta).abs().max().max((d.nu - h.nu).abs().max());
         worst = worst.max(diff);
     }
@@ -67,6 +71,57 @@ fn remus_turn_10_in_the_demo_matches_the_headless_telemetry() {
     assert!((last.t - 120.0).abs() < 1e-9);
     // and it did turn: the vehicle is far from straight ahead (120 s at ≈ 0.65 m/s)
     assert!(last.eta[5].abs() > 1.0, "heading changed: {}", last.eta[5]);
+}
+
+/// The headless runner's rows for the first `steps` steps of a scenario, every step.
+fn headless_rows(path: &Path, steps: u64) -> Vec<Row> {
+    let loaded = hydro_headless::scenario::load(path, &[]).expect("scenario loads");
+    let mut sim = hydro_headless::run::Simulation::new(loaded);
+    let mut rows = vec![sim.row()];
+    while sim.step < steps {
+        assert!(sim.step().is_none(), "diverged");
+        rows.push(sim.row());
+    }
+    rows
+}
+
+#[test]
+fn an_allocation_scenario_in_the_demo_matches_the_headless_telemetry() {
+    // the X4-AUV flown through its allocation: surge, then yaw added at 10 s
+    let path = scenario("x4_sphere_manoeuvre.ron");
+    let steps = 1500;
+    let headless = headless_rows(&path, steps);
+    let demo = demo_rows(
+        StartPlan::from_scenario(&path).expect("plan"),
+        steps as usize,
+    );
+    for (k, (d, h)) in demo
+        .iter()
+        .zip(&headless)
+        .enumerate()
+        .skip(1)
+        .take(steps as usize)
+    {
+        assert_eq!(d.t, h.t, "row {k}: time");
+        assert_eq!(d.commands, h.commands, "row {k}: the allocation's commands");
+        assert_eq!(
+            d.actuators, h.actuators,
+            "row {k}: shaft speeds and thrusts"
+        );
+        assert_eq!((d.eta, d.nu), (h.eta, h.nu), "row {k}: state");
+    }
+    let last = &demo[steps as usize];
+    assert!(last.nu[0] > 0.1, "under way: u = {}", last.nu[0]);
+    assert!(
+        last.nu[5].abs() > 1e-3,
+        "turning after 10 s: r = {}",
+        last.nu[5]
+    );
+    assert!(
+        last.actuators.iter().take(4).any(|n| n.abs() > 1.0),
+        "the shafts turn: {:?}",
+        last.actuators
+    );
 }
 
 #[test]

@@ -33,7 +33,7 @@ fn land(steps: u64) -> (Landing, f32) {
     plan.overrides = vec!["buoyancy.force=200.0".into()];
     plan.initial.position.z = plan.seabed_depth - 1.0;
     plan.initial.nu = Vector6::zeros();
-    plan.initial_controls = ControlInputs::default();
+    plan.initial_commands.clear();
     let seabed_y = -(plan.seabed_depth as f32);
     let mut app = headless_demo_app(plan);
     let mut landing = Landing {
