@@ -109,12 +109,8 @@ pub fn allocation_line(model: &VehicleModel, allocation: &Allocation) -> Option<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bevy_hydrodynamics::files::load_vehicle;
 
-    fn vehicle(name: &str) -> VehicleModel {
-        let path = crate::options::assets_dir().join("vehicles").join(name);
-        load_vehicle(&path, &[]).expect("vehicle file")
-    }
+    use crate::options::shipped_vehicle as vehicle;
 
     #[test]
     fn every_actuator_has_its_line_with_command_state_and_figures() {

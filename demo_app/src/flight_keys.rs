@@ -284,12 +284,8 @@ impl FlightKeys {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bevy_hydrodynamics::files::load_vehicle;
 
-    fn vehicle(name: &str) -> VehicleModel {
-        let path = crate::options::assets_dir().join("vehicles").join(name);
-        load_vehicle(&path, &[]).expect("vehicle file")
-    }
+    use crate::options::shipped_vehicle as vehicle;
 
     fn keys(model: &VehicleModel) -> FlightKeys {
         FlightKeys::for_model(model, 1030.0)

@@ -62,6 +62,25 @@ pub fn headless_demo_app(plan: StartPlan) -> App {
     app
 }
 
+/// Updates a [`headless_demo_app`] until its vehicle file has loaded and the vehicle is spawned
+/// (the asset system reads it on another thread); panics after 10 s, naming `what`.
+pub fn wait_for_vehicle(app: &mut App, what: &str) {
+    for _ in 0..10_000 {
+        let world = app.world_mut();
+        if world
+            .query::<&simulation::DemoVehicle>()
+            .iter(world)
+            .next()
+            .is_some()
+        {
+            return;
+        }
+        app.update();
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    panic!("{what}: the vehicle file never loaded");
+}
+
 /// The whole demo: window, scene, vehicle meshes, camera, keys, HUD, and the screenshot mode.
 pub fn windowed_app(options: &DemoOptions, plan: StartPlan) -> App {
     let mut app = App::new();

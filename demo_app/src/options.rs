@@ -120,6 +120,13 @@ pub fn assets_dir() -> PathBuf {
         .unwrap_or_else(|_| PathBuf::from("assets"))
 }
 
+/// A vehicle file shipped in `assets/vehicles/`, loaded (for the unit tests).
+#[cfg(test)]
+pub(crate) fn shipped_vehicle(name: &str) -> bevy_hydrodynamics::model::VehicleModel {
+    let path = assets_dir().join("vehicles").join(name);
+    bevy_hydrodynamics::files::load_vehicle(&path, &[]).expect("vehicle file")
+}
+
 /// The `.ron` files of `dir`, sorted by name.
 pub fn ron_files(dir: &Path) -> std::io::Result<Vec<String>> {
     let mut files: Vec<String> = std::fs::read_dir(dir)?

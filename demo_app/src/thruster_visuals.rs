@@ -183,12 +183,8 @@ pub fn spin_rotors(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bevy_hydrodynamics::files::load_vehicle;
 
-    fn vehicle(name: &str) -> VehicleModel {
-        let path = crate::options::assets_dir().join("vehicles").join(name);
-        load_vehicle(&path, &[]).expect("vehicle file")
-    }
+    use crate::options::shipped_vehicle as vehicle;
 
     #[test]
     fn one_rotor_per_thruster_ducted_off_the_axis() {

@@ -413,13 +413,9 @@ fn turn_fins(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bevy_hydrodynamics::files::load_vehicle;
     use bevy_hydrodynamics::frames::bevy_to_ned;
 
-    fn vehicle(name: &str) -> VehicleModel {
-        let path = crate::options::assets_dir().join("vehicles").join(name);
-        load_vehicle(&path, &[]).expect("vehicle file")
-    }
+    use crate::options::shipped_vehicle as vehicle;
 
     /// Where the trailing edge of `fin` goes (body axes) at deflection `angle`.
     fn trailing_edge(fin: &FinLayout, angle: f32) -> Vector3<f64> {

@@ -5,7 +5,6 @@
 use std::path::Path;
 
 use bevy::prelude::*;
-use hydro_demo::simulation::DemoVehicle;
 use hydro_demo::thruster_visuals::{Duct, RotorVisual};
 use hydro_demo::vehicle_mesh::{FinVisual, VehicleVisualsPlugin};
 use hydro_demo::{StartPlan, headless_demo_app};
@@ -31,19 +30,7 @@ fn dress(file: &str, steps: usize) -> Dressed {
     app.init_asset::<Mesh>()
         .init_asset::<StandardMaterial>()
         .add_plugins(VehicleVisualsPlugin);
-    let mut waited = 0;
-    while app
-        .world_mut()
-        .query::<&DemoVehicle>()
-        .iter(app.world())
-        .next()
-        .is_none()
-    {
-        app.update();
-        waited += 1;
-        assert!(waited < 10_000, "{file}: the vehicle file never loaded");
-        std::thread::sleep(std::time::Duration::from_millis(1));
-    }
+    hydro_demo::wait_for_vehicle(&mut app, file);
     for _ in 0..steps + 2 {
         app.update();
     }

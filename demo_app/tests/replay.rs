@@ -19,19 +19,7 @@ fn scenario(name: &str) -> PathBuf {
 fn demo_rows(plan: StartPlan, steps: usize) -> Vec<Row> {
     let mut app = headless_demo_app(plan);
     app.world_mut().resource_mut::<Telemetry>().keep_all = true;
-    let mut waited = 0;
-    while app
-        .world_mut()
-        .query::<&DemoVehicle>()
-        .iter(app.world())
-        .next()
-        .is_none()
-    {
-        app.update();
-        waited += 1;
-        assert!(waited < 10_000, "the vehicle file never loaded");
-        std::thread::sleep(std::time::Duration::from_millis(1));
-    }
+    hydro_demo::wait_for_vehicle(&mut app, "replay");
     while app.world().resource::<Telemetry>().all.len() <= steps {
         app.update();
     }
