@@ -28,15 +28,13 @@ fn a_divergence_pauses_and_names_the_vehicle_and_the_step() {
         .diverged
         .clone()
         .expect("the divergence is reported");
-    let step = app.world().resource::<SimClock>().steps;
+    // the start is already past the limit, so it is the first step, whatever the clock says
+    assert_eq!(app.world().resource::<SimClock>().steps, 1);
     assert!(
         message.contains("REMUS 100"),
         "names the vehicle: {message}"
     );
-    assert!(
-        message.contains(&format!("step {step}")),
-        "names the step {step}: {message}"
-    );
+    assert!(message.contains("step 1 "), "names the step: {message}");
     assert!(message.contains("speed"), "says why: {message}");
     assert!(
         app.world().resource::<Time<Virtual>>().is_paused(),

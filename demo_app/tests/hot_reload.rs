@@ -15,13 +15,21 @@ fn vehicles_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/vehicles")
 }
 
+/// Writes `text` to `file` as an editor saving it would, all at once: to a temporary file
+/// beside it, then renamed over it, so the watcher never sees half a file.
+fn save(file: &Path, text: &str) {
+    let tmp = file.with_extension("saving");
+    std::fs::write(&tmp, text).expect("write the vehicle");
+    std::fs::rename(&tmp, file).expect("rename over the vehicle");
+}
+
 /// A fresh folder under the target directory with `text` as `name`.
 fn scratch(test: &str, name: &str, text: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("hot_reload_{test}"));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("scratch folder");
     let file = dir.join(name);
-    std::fs::write(&file, text).expect("write the vehicle");
+    save(&file, text);
     file
 }
 
@@ -73,7 +81,7 @@ fn an_invalid_edit_keeps_the_last_good_vehicle_and_a_valid_one_reloads() {
     // a negative mass: rejected with the file, the field and its line
     let bad = good.replacen("mass: 30.479102956167175", "mass: -30.479102956167175", 1);
     assert_ne!(bad, good, "the edit applies");
-    std::fs::write(&file, &bad).expect("edit");
+    save(&file, &bad);
     update_until(&mut app, 20.0, "the error", |w| {
         w.resource::<CurrentVehicle>().error.is_some()
     });
@@ -103,7 +111,7 @@ fn an_invalid_edit_keeps_the_last_good_vehicle_and_a_valid_one_reloads() {
     );
 
     // malformed RON: reported with its position, still no crash
-    std::fs::write(&file, "Vehicle(name: \"x\", rigid_body: (mass: 1.0,").expect("edit");
+    save(&file, "Vehicle(name: \"x\", rigid_body: (mass: 1.0,");
     update_until(&mut app, 20.0, "the syntax error", |w| {
         w.resource::<CurrentVehicle>()
             .error
@@ -115,7 +123,7 @@ fn an_invalid_edit_keeps_the_last_good_vehicle_and_a_valid_one_reloads() {
     // a valid edit: the new mass, carrying on from where the vehicle was
     let steps_before = app.world().resource::<SimClock>().steps;
     let heavier = good.replacen("mass: 30.479102956167175", "mass: 31.0", 1);
-    std::fs::write(&file, &heavier).expect("edit");
+    save(&file, &heavier);
     update_until(&mut app, 20.0, "the reload", |w| {
         vehicle(w).is_some_and(|v| v.3 > generation)
     });

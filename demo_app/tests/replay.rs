@@ -20,9 +20,16 @@ fn demo_rows(plan: StartPlan, steps: usize) -> Vec<Row> {
     let mut app = headless_demo_app(plan);
     app.world_mut().resource_mut::<Telemetry>().keep_all = true;
     hydro_demo::wait_for_vehicle(&mut app, "replay");
-    while app.world().resource::<Telemetry>().all.len() <= steps {
+    for _ in 0..steps + 1000 {
+        if app.world().resource::<Telemetry>().all.len() > steps {
+            break;
+        }
         app.update();
     }
+    assert!(
+        app.world().resource::<Telemetry>().all.len() > steps,
+        "the simulation stopped recording"
+    );
     app.world().resource::<Telemetry>().all.clone()
 }
 

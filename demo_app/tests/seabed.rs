@@ -41,7 +41,10 @@ fn land(steps: u64) -> (Landing, f32) {
         ..default()
     };
     let mut released = None;
+    let mut updates = 0u64;
     while app.world().resource::<SimClock>().steps < steps {
+        updates += 1;
+        assert!(updates < steps + 10_000, "the simulation stopped stepping");
         app.update();
         let step = app.world().resource::<SimClock>().steps;
         let world = app.world_mut();

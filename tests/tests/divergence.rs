@@ -1,0 +1,49 @@
+//! Each divergence limit trips, at the step it should, naming the vehicle and why: a runaway
+//! speed, a runaway rotation, and a force that is no longer a number.
+
+mod common;
+
+use hydro_headless::run::run_with;
+
+fn diverge(overrides: &[&str]) -> hydro_headless::record::DivergenceReport {
+    let mut rows = 0;
+    let summary = run_with(common::scenario("remus_turn_10.ron", overrides), |_| {
+        rows += 1;
+        Ok(())
+    })
+    .expect("run");
+    let report = summary.diverged.expect("it diverges");
+    // every step before the bad one was recorded (and the start)
+    assert_eq!(rows as u64, report.step, "{report:?}");
+    report
+}
+
+#[test]
+fn a_runaway_speed_stops_the_run_at_the_first_step_past_the_limit() {
+    // the start, 1.5 m/s, is past a 1 m/s limit: the first step's check trips
+    let r = diverge(&["divergence.max_speed=1.0"]);
+    assert_eq!(r.step, 1);
+    assert_eq!(r.vehicle, "REMUS 100");
+    assert!(
+        r.reason.contains("speed 1.500 m/s exceeds the limit 1 m/s"),
+        "{}",
+        r.reason
+    );
+}
+
+#[test]
+fn a_runaway_rotation_trips_the_angular_speed_limit() {
+    // REMUS starts without rotation; the propeller's roll torque and the rudder turn it in
+    // the first step, so the check at the start of the second step trips
+    let r = diverge(&["divergence.max_angular_speed=1e-9"]);
+    assert_eq!(r.step, 2);
+    assert!(r.reason.contains("angular speed"), "{}", r.reason);
+}
+
+#[test]
+fn a_force_that_overflows_is_reported_as_non_finite() {
+    // X_u|u| u² = −1e308 × 2.25 overflows to −∞ at the start's 1.5 m/s
+    let r = diverge(&["vehicle.hydrodynamics.Coefficients.Xuu=-1e308"]);
+    assert_eq!(r.step, 1);
+    assert!(r.reason.contains("non-finite"), "{}", r.reason);
+}
