@@ -89,41 +89,7 @@ fn commands_are_clamped_to_the_limits() {
 /// the motion, and the propeller at −1500 rpm gives −X_prop (the same K_T astern).
 #[test]
 fn the_propeller_astern_backs_the_vehicle_on_the_mirrored_tanh() {
-    let v = common::vehicle(
-        "remus100.ron",
-        &[
-            "buoyancy.force=299.0",
-            "rigid_body.r_g=[0,0,0]",
-            "actuators[0].Thruster.torque_coefficient=0",
-        ],
-    );
-    let m = v.mass();
-    let (xuu, xud, xprop): (f64, f64, f64) = (-1.62, -0.93, 3.86);
-    let inputs = vec![common::commands(
-        0.0,
-        &[("rudder", 0.0), ("stern_plane", 0.0), ("propeller", -25.0)],
-    )];
-    let mut sim = Simulation::new(common::custom(
-        v,
-        common::at([0.0, 0.0, 50.0], [0.0; 6]),
-        inputs,
-        10.0,
-        0.01,
-    ));
-    let u_big = (xprop / xuu.abs()).sqrt();
-    let mut worst = 0.0f64;
-    while sim.step < 1000 {
-        assert!(sim.step().is_none());
-        let row = sim.row();
-        let exact = -u_big * (row.t * u_big * xuu.abs() / (m - xud)).tanh();
-        worst = worst.max(((row.nu[0] - exact) / exact).abs());
-        assert!(
-            row.nu.fixed_rows::<5>(1).norm() < 1e-9,
-            "pure surge: {}",
-            row.nu
-        );
-    }
-    let row = sim.row();
+    let (worst, row) = common::surge_from_rest(-25.0);
     println!(
         "astern: u(10 s) = {} m/s, worst relative error {worst:e}",
         row.nu[0]

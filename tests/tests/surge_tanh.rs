@@ -4,48 +4,12 @@
 
 mod common;
 
-use hydro_headless::run::Simulation;
-
 #[test]
 fn surge_from_rest_follows_tanh() {
-    // W = B, z_g = 0, K_prop = 0: nothing but surge is excited
-    let v = common::vehicle(
-        "remus100.ron",
-        &[
-            "buoyancy.force=299.0",
-            "rigid_body.r_g=[0,0,0]",
-            "actuators[0].Thruster.torque_coefficient=0",
-        ],
-    );
-    let m = v.mass();
+    let (worst, row) = common::surge_from_rest(25.0);
+    let m = common::vehicle("remus100.ron", &[]).mass();
     let (xuu, xud, xprop): (f64, f64, f64) = (-1.62, -0.93, 3.86);
-    let inputs = vec![common::commands(
-        0.0,
-        &[("rudder", 0.0), ("stern_plane", 0.0), ("propeller", 25.0)],
-    )];
-    let mut sim = Simulation::new(common::custom(
-        v,
-        common::at([0.0, 0.0, 50.0], [0.0; 6]),
-        inputs,
-        10.0,
-        0.01,
-    ));
     let u_big = (xprop / xuu.abs()).sqrt();
-    let mut worst: f64 = 0.0;
-    while sim.step < 1000 {
-        assert!(sim.step().is_none());
-        let row = sim.row();
-        let exact = u_big * (row.t * u_big * xuu.abs() / (m - xud)).tanh();
-        worst = worst.max(((row.nu[0] - exact) / exact).abs());
-        for i in 1..6 {
-            assert!(
-                row.nu[i].abs() < 1e-9,
-                "ν[{i}] = {} in pure surge",
-                row.nu[i]
-            );
-        }
-    }
-    let row = sim.row();
     let exact = u_big * (10.0 * u_big * xuu.abs() / (m - xud)).tanh();
     let rel = ((row.nu[0] - exact) / exact).abs();
     println!(

@@ -281,3 +281,52 @@ pub fn bevy_against_model(file: &str, overrides: &[&str]) -> (f64, f64) {
     }
     (worst, distance)
 }
+
+/// REMUS in pure surge from rest (W = B, r_G = 0, no propeller torque: nothing else is
+/// excited) with the propeller at `shaft_speed` [rev/s] for 10 s, against the closed form
+/// u(t) = ±U tanh(t U |X_u|u|| / (m − X_u̇)), U = √(X_prop / |X_u|u||) (X_prop at 1500 rpm;
+/// `../shared/reference/remus100_prestero.md`, "Behaviour to expect"). Asserts that every
+/// other velocity stays zero; returns the worst relative error along the run and the last row.
+pub fn surge_from_rest(shaft_speed: f64) -> (f64, hydro_headless::record::Row) {
+    let v = vehicle(
+        "remus100.ron",
+        &[
+            "buoyancy.force=299.0",
+            "rigid_body.r_g=[0,0,0]",
+            "actuators[0].Thruster.torque_coefficient=0",
+        ],
+    );
+    let m = v.mass();
+    let (xuu, xud, xprop): (f64, f64, f64) = (-1.62, -0.93, 3.86);
+    let inputs = vec![commands(
+        0.0,
+        &[
+            ("rudder", 0.0),
+            ("stern_plane", 0.0),
+            ("propeller", shaft_speed),
+        ],
+    )];
+    let mut sim = hydro_headless::run::Simulation::new(custom(
+        v,
+        at([0.0, 0.0, 50.0], [0.0; 6]),
+        inputs,
+        10.0,
+        0.01,
+    ));
+    let u_big = shaft_speed.signum() * (xprop / xuu.abs()).sqrt();
+    let mut worst: f64 = 0.0;
+    while sim.step < 1000 {
+        assert!(sim.step().is_none());
+        let row = sim.row();
+        let exact = u_big * (row.t * u_big.abs() * xuu.abs() / (m - xud)).tanh();
+        worst = worst.max(((row.nu[0] - exact) / exact).abs());
+        for i in 1..6 {
+            assert!(
+                row.nu[i].abs() < 1e-9,
+                "ν[{i}] = {} in pure surge",
+                row.nu[i]
+            );
+        }
+    }
+    (worst, sim.row())
+}
