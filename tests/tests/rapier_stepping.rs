@@ -147,49 +147,23 @@ fn one_step_gains_the_models_angular_acceleration() {
 fn remus_turn_with_substeps_matches_the_model_alone() {
     for (pipeline_steps, solver_substeps) in [(1, 4), (2, 4), (1, 6)] {
         let loaded = common::scenario("remus_turn_10.ron", &["duration=60"]);
-        let s = loaded.scenario.clone();
-        let model = loaded.vehicle.clone();
-        let init = s.initial_state();
-        let mut pure = RigidState::from_origin(&model, init.position, init.attitude, &init.nu);
-        let mut actuators = loaded.initial_actuators.clone();
-        let schedule = loaded.schedule.clone();
-        let effects = all_effects();
-        let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
+        let dt = loaded.scenario.dt;
         let stepping = RapierStepping {
-            dt: s.dt as f32 as f64,
+            dt: dt as f32 as f64,
             pipeline_steps,
             solver_substeps,
         };
-        let mut sim = hydro_headless::run::Simulation::new(loaded);
-        sim.app.insert_resource(TimestepMode::Fixed {
-            dt: s.dt as f32,
-            substeps: pipeline_steps,
+        let c = common::bevy_against_model_stepped(loaded, &stepping, |sim| {
+            sim.app.insert_resource(TimestepMode::Fixed {
+                dt: dt as f32,
+                substeps: pipeline_steps,
+            });
+            sim.app
+                .world_mut()
+                .entity_mut(sim.vehicle)
+                .insert(AdditionalSolverIterations(solver_substeps - 4));
         });
-        sim.app
-            .world_mut()
-            .entity_mut(sim.vehicle)
-            .insert(AdditionalSolverIterations(solver_substeps - 4));
-        let (mut worst, mut worst_roll, mut distance, mut last) =
-            (0.0f64, 0.0f64, 0.0, init.position);
-        while sim.step < s.steps() {
-            let commands = schedule.at(sim.time()).to_vec();
-            assert!(sim.step().is_none(), "diverged");
-            integrator::step_as_rapier(
-                &model,
-                &list,
-                &mut pure,
-                &mut actuators,
-                &commands,
-                &s.environment,
-                &stepping,
-            );
-            let row = sim.row();
-            let p = pure.origin(&model);
-            distance += (p - last).norm();
-            last = p;
-            worst = worst.max((Vector3::new(row.eta[0], row.eta[1], row.eta[2]) - p).norm());
-            worst_roll = worst_roll.max((row.eta[3] - pure.eta(&model)[3]).abs());
-        }
+        let (worst, worst_roll, distance) = (c.worst, c.worst_roll, c.distance);
         println!(
             "{stepping:?}: over {distance:.1} m, largest position difference {worst:e} m, roll {worst_roll:e} rad"
         );

@@ -233,13 +233,42 @@ pub fn column(
         .collect()
 }
 
+/// How far Bevy + Rapier and the model-alone integrator came apart over a run.
+#[derive(Clone, Copy, Debug)]
+pub struct Comparison {
+    /// Largest distance between the two positions of the body origin [m].
+    pub worst: f64,
+    /// Largest difference of the two roll angles [rad].
+    pub worst_roll: f64,
+    /// Distance run [m].
+    pub distance: f64,
+}
+
 /// A shipped scenario run through Bevy + Rapier and through the model-alone integrator side by
-/// side (same dt in f32 as Rapier has it, Rapier's substeps): the largest distance between the
-/// two positions and the distance run [m]. Each step the actuators' states must agree exactly.
+/// side (same dt in f32 as Rapier has it, Rapier's default substeps): the largest distance
+/// between the two positions and the distance run [m]. Each step the actuators' states must
+/// agree exactly.
 pub fn bevy_against_model(file: &str, overrides: &[&str]) -> (f64, f64) {
+    let loaded = scenario(file, overrides);
+    let substeps =
+        bevy_rapier3d::rapier::dynamics::IntegrationParameters::default().num_solver_iterations;
+    let stepping = bevy_hydrodynamics::model::stepping::RapierStepping::single(
+        loaded.scenario.dt as f32 as f64,
+        substeps,
+    );
+    let c = bevy_against_model_stepped(loaded, &stepping, |_| {});
+    (c.worst, c.distance)
+}
+
+/// [`bevy_against_model`] for a loaded scenario, the model alone stepped as `stepping` says
+/// and the Bevy app first set up by `setup` (to run Rapier the same way).
+pub fn bevy_against_model_stepped(
+    loaded: LoadedScenario,
+    stepping: &bevy_hydrodynamics::model::stepping::RapierStepping,
+    setup: impl FnOnce(&mut hydro_headless::run::Simulation),
+) -> Comparison {
     use bevy_hydrodynamics::model::integrator::{self, RigidState};
     use bevy_hydrodynamics::model::{Effect, all_effects};
-    let loaded = scenario(file, overrides);
     let s = loaded.scenario.clone();
     let model = loaded.vehicle.clone();
     let init = s.initial_state();
@@ -248,29 +277,33 @@ pub fn bevy_against_model(file: &str, overrides: &[&str]) -> (f64, f64) {
     let schedule = loaded.schedule.clone();
     let effects = all_effects();
     let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
-    let substeps =
-        bevy_rapier3d::rapier::dynamics::IntegrationParameters::default().num_solver_iterations;
-    let dt = s.dt as f32 as f64; // Rapier's step is an f32
     let mut sim = hydro_headless::run::Simulation::new(loaded);
-    let (mut distance, mut worst, mut last) = (0.0, 0.0f64, init.position);
+    setup(&mut sim);
+    let mut c = Comparison {
+        worst: 0.0,
+        worst_roll: 0.0,
+        distance: 0.0,
+    };
+    let mut last = init.position;
     while sim.step < s.steps() {
         let commands = schedule.at(sim.time()).to_vec();
         assert!(sim.step().is_none(), "diverged");
-        integrator::step(
+        integrator::step_as_rapier(
             &model,
             &list,
             &mut pure,
             &mut actuators,
             &commands,
             &s.environment,
-            dt,
-            substeps,
+            stepping,
         );
         let p = pure.origin(&model);
-        distance += (p - last).norm();
+        c.distance += (p - last).norm();
         last = p;
         let row = sim.row();
-        worst = worst.max((nalgebra::Vector3::new(row.eta[0], row.eta[1], row.eta[2]) - p).norm());
+        let bevy = nalgebra::Vector3::new(row.eta[0], row.eta[1], row.eta[2]);
+        c.worst = c.worst.max((bevy - p).norm());
+        c.worst_roll = c.worst_roll.max((row.eta[3] - pure.eta(&model)[3]).abs());
         let n = actuators.state.len();
         assert_eq!(
             &row.actuators[..n],
@@ -279,7 +312,7 @@ pub fn bevy_against_model(file: &str, overrides: &[&str]) -> (f64, f64) {
             sim.step
         );
     }
-    (worst, distance)
+    c
 }
 
 /// REMUS in pure surge from rest (W = B, r_G = 0, no propeller torque: nothing else is
