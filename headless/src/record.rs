@@ -18,7 +18,7 @@ pub fn csv_header(vehicle: &VehicleModel) -> String {
     let set = &vehicle.actuators;
     let mut cols = vec![STATE_COLUMNS.to_string()];
     cols.extend(set.channel_names().iter().map(|c| c.to_string()));
-    cols.extend(set.state_names());
+    cols.extend(set.state_names().iter().cloned());
     cols.extend(set.output_names().iter().cloned());
     cols.join(",")
 }

@@ -331,8 +331,9 @@ impl Scenario {
                     ),
                 ));
             }
-            state.state[k] = value;
-            state.acting[k] = value;
+            let x = set.follower(k);
+            state.state[x] = value;
+            state.acting[x] = value;
             state.commands[k] = value;
         }
         Ok(state)

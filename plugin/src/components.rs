@@ -64,7 +64,7 @@ impl Controls {
                 .iter()
                 .map(|c| c.to_string())
                 .collect(),
-            values: model.actuators.initial_state().state,
+            values: model.actuators.initial_state().commands,
         }
     }
 

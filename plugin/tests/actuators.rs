@@ -56,8 +56,8 @@ fn rov_thrusters_are_weaker_astern_and_their_torque_reacts_about_the_axis() {
     let (q, nu) = (rzyx(0.0, 0.0, 0.0), Vector6::zeros());
     let port = &v.actuators.actuators[0];
     let t = port.as_thruster().expect("thruster");
-    let ahead = port.tau(30.0, &ctx(&nu, &env, &q));
-    let astern = port.tau(-30.0, &ctx(&nu, &env, &q));
+    let ahead = port.tau(&[30.0], &ctx(&nu, &env, &q));
+    let astern = port.tau(&[-30.0], &ctx(&nu, &env, &q));
     // T = K_T ρ D⁴ n|n|: 0.4 ahead, 0.3 astern
     let t_ahead = 0.4 * env.density * 0.1f64.powi(4) * 900.0;
     assert!((ahead[0] - t_ahead).abs() < 1e-9, "{ahead}");
@@ -152,7 +152,7 @@ fn fin_servos_move_at_their_rate_limit() {
     }
     // the file's servo rate, 1.0472 rad/s (60°/s), for 0.25 s
     let rate = set.actuators[k]
-        .response()
+        .response(0)
         .rate_limit
         .expect("a rate limit");
     assert_eq!(rate, "1.0472".parse::<f64>().expect("a number"));
@@ -203,7 +203,7 @@ fn internal_ballast_adds_its_water_to_the_mass_matrix() {
         ..Environment::default()
     };
     let (q, nu) = (rzyx(0.0, 0.0, 0.0), Vector6::zeros());
-    let tau = set.actuators[k].tau(0.0008, &ctx(&nu, &env, &q));
+    let tau = set.actuators[k].tau(&[0.0008], &ctx(&nu, &env, &q));
     assert!((tau[2] - dm * 9.81).abs() < 1e-12 && (tau[4] + 0.45 * dm * 9.81).abs() < 1e-12);
 }
 
@@ -267,7 +267,7 @@ proptest! {
         let env = Environment::default();
         let (q, nu) = (rzyx(0.0, 0.0, 0.0), Vector6::zeros());
         let total: Vector6<f64> = v.actuators.actuators.iter().zip(&commands)
-            .map(|(t, &n)| t.tau(n, &ctx(&nu, &env, &q))).sum();
+            .map(|(t, &n)| t.tau(&[n], &ctx(&nu, &env, &q))).sum();
         for d in [Dof::Surge, Dof::Heave, Dof::Yaw] {
             prop_assert!((total[d.index()] - tau[d.index()]).abs() < 1e-6, "{d:?}: {} vs {}", total[d.index()], tau[d.index()]);
         }

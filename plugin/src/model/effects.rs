@@ -191,7 +191,13 @@ impl Effect for ActuatorForces {
 }
 
 /// The actuator kinds built in, each with its plugin.
-pub const ACTUATOR_KINDS: [&str; 4] = ["thruster", "control surface", "ballast", "moving mass"];
+pub const ACTUATOR_KINDS: [&str; 5] = [
+    "thruster",
+    "control surface",
+    "ballast",
+    "moving mass",
+    "oscillating fin",
+];
 
 /// Every built-in effect, in the order the plugins register them.
 pub fn all_effects() -> Vec<std::sync::Arc<dyn Effect>> {
@@ -208,6 +214,9 @@ pub fn all_effects() -> Vec<std::sync::Arc<dyn Effect>> {
         std::sync::Arc::new(ActuatorForces { kind: "ballast" }),
         std::sync::Arc::new(ActuatorForces {
             kind: "moving mass",
+        }),
+        std::sync::Arc::new(ActuatorForces {
+            kind: "oscillating fin",
         }),
     ]
 }

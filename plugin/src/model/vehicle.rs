@@ -501,6 +501,7 @@ impl VehicleModel {
         let scale = VehicleScale {
             length: spec.hull.length,
             volume: slices.volume,
+            hull: &slices,
         };
         let actuators = ActuatorSet::new(&spec.actuators, &scale)?;
         let allocator = spec

@@ -167,6 +167,21 @@ impl HullSlices {
         }
     }
 
+    /// The hull's radius at body x [m] (0 beyond its ends), from the disc there.
+    pub fn radius_at(&self, x: f64) -> f64 {
+        // the discs run from the nose (largest x) aft in steps of dx
+        let from_first = (self.x[0] + 0.5 * self.dx - x) / self.dx;
+        if !(0.0..self.x.len() as f64).contains(&from_first) {
+            return 0.0;
+        }
+        self.radius[from_first as usize]
+    }
+
+    /// Whether a point in body axes [m] is inside the hull.
+    pub fn contains(&self, p: &Vector3<f64>) -> bool {
+        p.y.hypot(p.z) < self.radius_at(p.x)
+    }
+
     /// What is under the surface at earth depth `surface` [m] for the body origin at depth
     /// `origin_depth` [m] and body-to-earth `attitude`.
     pub fn submersion(

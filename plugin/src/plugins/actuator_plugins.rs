@@ -22,3 +22,8 @@ effect_plugin! {
     /// Moving masses: an internal mass sliding along a body axis (trim and heel).
     MovingMassPlugin => ActuatorForces { kind: "moving mass" }
 }
+effect_plugin! {
+    /// Fin propulsion: oscillating fins whose thrust `T_av(f) + T_osc(f) sin φ` acts along
+    /// their inclined direction (seed 000, the mini CyberSeal).
+    FinPropulsionPlugin => ActuatorForces { kind: "oscillating fin" }
+}

@@ -78,5 +78,6 @@ impl PluginGroup for HydroPlugins {
             .add(ControlSurfacePlugin)
             .add(BallastPlugin)
             .add(MovingMassPlugin)
+            .add(FinPropulsionPlugin)
     }
 }

@@ -267,7 +267,7 @@ impl Allocator {
             .collect();
         let result = self.allocate(tau, &limits);
         for ((i, t), thrust) in thrusters.iter().zip(&result.thrusts) {
-            commands[*i] = t.speed_for_thrust(*thrust, density);
+            commands[set.channel_range(*i).start] = t.speed_for_thrust(*thrust, density);
         }
         result
     }
@@ -290,7 +290,7 @@ fn thruster_indices(spec: &AllocationSpec, set: &ActuatorSet) -> Result<Vec<usiz
         Some(names) => names
             .iter()
             .enumerate()
-            .map(|(k, name)| match set.channel(name) {
+            .map(|(k, name)| match set.actuator(name) {
                 Some(i) if set.actuators[i].as_thruster().is_some() => Ok(i),
                 _ => Err(spec_error(
                     format!("allocation.thrusters[{k}]"),

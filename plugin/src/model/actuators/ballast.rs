@@ -128,21 +128,28 @@ impl Actuator for Ballast {
     fn name(&self) -> &str {
         &self.spec.name
     }
-    fn channel(&self) -> ChannelSpec {
-        ChannelSpec::new(&self.spec.name, self.spec.volume_range, "m³")
+    fn channels(&self) -> Vec<ChannelSpec> {
+        vec![ChannelSpec::new(
+            &self.spec.name,
+            self.spec.volume_range,
+            "m³",
+        )]
     }
-    fn state_name(&self) -> &'static str {
-        "volume"
+    fn state_names(&self) -> &'static [&'static str] {
+        &["volume"]
     }
-    fn initial_state(&self) -> f64 {
-        self.spec
-            .initial_volume
-            .unwrap_or(self.spec.reference_volume)
+    fn initial_state(&self) -> Vec<f64> {
+        vec![
+            self.spec
+                .initial_volume
+                .unwrap_or(self.spec.reference_volume),
+        ]
     }
-    fn response(&self) -> &Response {
+    fn response(&self, _: usize) -> &Response {
         &self.spec.response
     }
-    fn tau(&self, volume: f64, ctx: &ActuatorContext) -> Vector6<f64> {
+    fn tau(&self, x: &[f64], ctx: &ActuatorContext) -> Vector6<f64> {
+        let volume = x[0];
         let env = ctx.environment;
         let dv = volume - self.spec.reference_volume;
         let r = &self.position;
@@ -164,14 +171,15 @@ impl Actuator for Ballast {
     fn output_names(&self) -> &'static [&'static str] {
         &["net_buoyancy"]
     }
-    fn outputs(&self, volume: f64, ctx: &ActuatorContext) -> Vec<f64> {
+    fn outputs(&self, x: &[f64], ctx: &ActuatorContext) -> Vec<f64> {
         let env = ctx.environment;
-        vec![self.net_buoyancy(volume, env.density, env.gravity)]
+        vec![self.net_buoyancy(x[0], env.density, env.gravity)]
     }
     fn changes_mass(&self) -> bool {
         self.spec.design == BallastDesign::InternalTank
     }
-    fn point_masses(&self, volume: f64, density: f64) -> Vec<PointMass> {
+    fn point_masses(&self, x: &[f64], density: f64) -> Vec<PointMass> {
+        let volume = x[0];
         match self.spec.design {
             BallastDesign::InternalTank if volume != self.spec.reference_volume => {
                 vec![PointMass {

@@ -7,8 +7,11 @@
 //! | `ControlSurface` | [`servo`] | deflection δ [rad] | δ | the rudder δr or the stern planes δs the hydrodynamic model uses |
 //! | `Ballast` | [`ballast`] | volume V [m³] | V | an internal tank (mass and r_G change) or an external bladder (B and r_B change) |
 //! | `MovingMass` | [`moving_mass`] | position s [m] | s | a mass sliding along a body axis (r_G and inertia change) |
+//! | `OscillatingFin` | [`fin_propulsion`] | `<name>_inclination` [rad], `<name>_frequency` [Hz], `<name>_on` [0–1] | δ, f, on, φ | a flapping fin's thrust `T_av(f) + T_osc(f) sin(φ + φ0)` along its inclined direction |
 //!
-//! Every kind follows its command through the same [`Response`] (first-order lag and rate
+//! Most kinds have one channel, named after the actuator, and one state variable; a kind may
+//! have several of each (an oscillating fin). Every kind follows its commands through the
+//! same [`Response`] (first-order lag and rate
 //! limit, solved exactly). Commands are named channels that the actuators declare (one per
 //! actuator, named after it); they are resolved to indices once, when the vehicle is loaded, so
 //! the per-step path looks no name up. Commands outside a channel's range are clamped, and the
@@ -26,6 +29,7 @@
 
 pub mod allocation;
 pub mod ballast;
+pub mod fin_propulsion;
 pub mod moving_mass;
 pub mod response;
 pub mod servo;
@@ -40,9 +44,11 @@ use serde::{Deserialize, Serialize};
 use super::environment::Environment;
 use super::geometry::SurfaceInput;
 use super::vehicle::SpecError;
+use super::waterline::HullSlices;
 
 pub use allocation::{AllocationResult, AllocationSpec, Allocator, Dof};
 pub use ballast::{Ballast, BallastDesign, BallastSpec};
+pub use fin_propulsion::{OscillatingFin, OscillatingFinSpec};
 pub use moving_mass::{MovingMass, MovingMassSpec};
 pub use response::Response;
 pub use servo::{ControlSurface, ControlSurfaceSpec};
@@ -124,23 +130,40 @@ pub struct ActuatorContext<'a> {
 }
 
 /// One actuator of a vehicle. Implementations are pure: the state lives outside.
+///
+/// An actuator has one or more command channels and one or more state variables: the first
+/// `channels().len()` state variables follow the channels, one each and in order (a shaft
+/// speed its command, a fin's inclination its command); any further ones are its own (an
+/// oscillating fin's phase).
 pub trait Actuator: Send + Sync + std::fmt::Debug + 'static {
     /// The kind (`"thruster"`, `"control surface"`, …), which the kind's plugin enables.
     fn kind(&self) -> &'static str;
-    /// Its name in the file; also its command channel's name.
+    /// Its name in the file; also its command channel's name when it has one channel.
     fn name(&self) -> &str;
-    /// Its command channel: range and unit.
-    fn channel(&self) -> ChannelSpec;
-    /// Name of its state variable (telemetry column `name.state`) [the channel's unit].
-    fn state_name(&self) -> &'static str;
-    /// Its state when a run starts, unless the scenario says otherwise.
-    fn initial_state(&self) -> f64 {
-        0.0
+    /// Its command channels: names, ranges and units.
+    fn channels(&self) -> Vec<ChannelSpec>;
+    /// Names of its state variables (telemetry columns `name.state`) [the channels' units].
+    fn state_names(&self) -> &'static [&'static str];
+    /// Its state when a run starts, unless the scenario says otherwise (one value per state
+    /// variable).
+    fn initial_state(&self) -> Vec<f64> {
+        vec![0.0; self.state_names().len()]
     }
-    /// How the state follows the command.
-    fn response(&self) -> &Response;
+    /// How state variable `i` follows channel `i`'s command.
+    fn response(&self, i: usize) -> &Response;
+    /// Moves the state `x` over `dt` [s] with `commands` (one per channel, clamped) held. By
+    /// default each followed variable moves through its [`Response`]; its own ones stay.
+    fn advance(&self, commands: &[f64], x: &mut [f64], dt: f64) {
+        for (i, (&c, xi)) in commands.iter().zip(x.iter_mut()).enumerate() {
+            *xi = self.response(i).advance(*xi, c, dt);
+        }
+    }
+    /// The longest fixed step [s] that resolves what it does, and why (`None`: any step).
+    fn max_step(&self) -> Option<(f64, String)> {
+        None
+    }
     /// Generalized force [N, N·m] in body axes about the origin at state `x`.
-    fn tau(&self, _x: f64, _ctx: &ActuatorContext) -> Vector6<f64> {
+    fn tau(&self, _x: &[f64], _ctx: &ActuatorContext) -> Vector6<f64> {
         Vector6::zeros()
     }
     /// Names of the figures it reports beside its state (telemetry `name.output`).
@@ -148,11 +171,11 @@ pub trait Actuator: Send + Sync + std::fmt::Debug + 'static {
         &[]
     }
     /// Those figures at state `x`.
-    fn outputs(&self, _x: f64, _ctx: &ActuatorContext) -> Vec<f64> {
+    fn outputs(&self, _x: &[f64], _ctx: &ActuatorContext) -> Vec<f64> {
         Vec::new()
     }
     /// The fin deflection it sets, if it is a control surface.
-    fn deflection(&self, _x: f64) -> Option<(SurfaceInput, f64)> {
+    fn deflection(&self, _x: &[f64]) -> Option<(SurfaceInput, f64)> {
         None
     }
     /// Whether it changes the vehicle's mass properties ([`Self::point_masses`]).
@@ -161,7 +184,7 @@ pub trait Actuator: Send + Sync + std::fmt::Debug + 'static {
     }
     /// Mass it adds to the file's rigid body at state `x` in water of density ρ [kg/m³]
     /// (ballast water, a shifted mass); none at its reference state.
-    fn point_masses(&self, _x: f64, _density: f64) -> Vec<PointMass> {
+    fn point_masses(&self, _x: &[f64], _density: f64) -> Vec<PointMass> {
         Vec::new()
     }
     /// This actuator as a thruster, for thrust allocation.
@@ -181,15 +204,19 @@ pub enum ActuatorSpec {
     Ballast(BallastSpec),
     /// A sliding internal mass ([`moving_mass`]).
     MovingMass(MovingMassSpec),
+    /// An oscillating fin: thrust from flapping ([`fin_propulsion`]).
+    OscillatingFin(OscillatingFinSpec),
 }
 
-/// The vehicle's size, for checking that actuators fit it.
+/// The vehicle's size and hull, for checking that actuators fit it.
 #[derive(Clone, Copy, Debug)]
-pub struct VehicleScale {
+pub struct VehicleScale<'a> {
     /// Overall length [m].
     pub length: f64,
     /// Hull volume [m³].
     pub volume: f64,
+    /// The hull as discs along x, to tell whether a point is inside it.
+    pub hull: &'a HullSlices,
 }
 
 impl ActuatorSpec {
@@ -208,6 +235,11 @@ impl ActuatorSpec {
             ActuatorSpec::MovingMass(s) => {
                 Arc::new(MovingMass::new(s, &format!("{field}.MovingMass"), scale)?)
             }
+            ActuatorSpec::OscillatingFin(s) => Arc::new(OscillatingFin::new(
+                s,
+                &format!("{field}.OscillatingFin"),
+                scale,
+            )?),
         })
     }
 }
@@ -274,19 +306,28 @@ pub(crate) fn position_within(
     Ok(r)
 }
 
-/// The state of a vehicle's actuators, one entry per actuator.
+/// The state of a vehicle's actuators: commands per channel, state variables per actuator
+/// (flattened in file order; [`ActuatorSet::state_range`] says which are whose).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ActuatorState {
     /// The commands that act (clamped to their ranges), one per channel.
     pub commands: Vec<f64>,
     /// Whether the last command of each channel was clamped.
     pub clamped: Vec<bool>,
-    /// Each actuator's state now.
+    /// Every actuator's state variables now.
     pub state: Vec<f64>,
-    /// Each actuator's state at the middle of the step being taken: what the forces use.
+    /// The same at the middle of the step being taken: what the forces use.
     pub acting: Vec<f64>,
     /// Each actuator's reported figures over the last step ([`ActuatorSet::output_names`]).
     pub outputs: Vec<f64>,
+}
+
+/// Where one actuator's channels, state variables and outputs sit in the flattened lists.
+#[derive(Clone, Debug, Default)]
+struct Slots {
+    channels: Range<usize>,
+    states: Range<usize>,
+    outputs: Range<usize>,
 }
 
 /// A vehicle's actuators, with their channel table, checked and ready to step.
@@ -294,10 +335,13 @@ pub struct ActuatorState {
 pub struct ActuatorSet {
     /// The actuators, in file order.
     pub actuators: Vec<Arc<dyn Actuator>>,
-    /// Their command channels, in the same order.
+    /// Their command channels, in the same order (an actuator's channels together).
     pub channels: Vec<ChannelSpec>,
-    output_ranges: Vec<Range<usize>>,
+    slots: Vec<Slots>,
+    state_names: Vec<String>,
     output_names: Vec<String>,
+    /// For each channel, the index of the state variable that follows it.
+    followers: Vec<usize>,
     has_mass: bool,
     /// The kinds present, each with its actuators' indices (so that an absent kind costs one
     /// look-up per step).
@@ -305,53 +349,86 @@ pub struct ActuatorSet {
 }
 
 impl ActuatorSet {
-    /// Builds and checks every actuator of a file; names must be unique, and at most one
-    /// control surface may set each of δr and δs.
+    /// Builds and checks every actuator of a file; channel names must be unique, and at most
+    /// one control surface may set each of δr and δs.
     pub fn new(specs: &[ActuatorSpec], scale: &VehicleScale) -> Result<Self, SpecError> {
         let mut set = Self::default();
         for (i, spec) in specs.iter().enumerate() {
             let field = format!("actuators[{i}]");
             let actuator = spec.build(&field, scale)?;
-            if set.channel(actuator.name()).is_some() {
-                return Err(spec_error(
-                    format!("{field}.name"),
-                    format!("`{}`: two actuators have this name", actuator.name()),
-                ));
-            }
-            if let Some((role, _)) = actuator.deflection(0.0)
-                && set
-                    .actuators
-                    .iter()
-                    .any(|a| a.deflection(0.0).is_some_and(|(r, _)| r == role))
-            {
-                return Err(spec_error(
-                    format!("{field}.ControlSurface.role"),
-                    format!("{role:?}: another control surface already sets it"),
-                ));
-            }
-            let start = set.output_names.len();
-            set.output_names.extend(
-                actuator
-                    .output_names()
-                    .iter()
-                    .map(|o| format!("{}.{o}", actuator.name())),
-            );
-            set.output_ranges.push(start..set.output_names.len());
-            set.has_mass |= actuator.changes_mass();
-            let index = set.actuators.len();
-            match set.by_kind.iter_mut().find(|(k, _)| *k == actuator.kind()) {
-                Some((_, list)) => list.push(index),
-                None => set.by_kind.push((actuator.kind(), vec![index])),
-            }
-            set.channels.push(actuator.channel());
-            set.actuators.push(actuator);
+            set.check_unique(&field, actuator.as_ref())?;
+            set.push(actuator);
         }
         Ok(set)
+    }
+
+    fn check_unique(&self, field: &str, actuator: &dyn Actuator) -> Result<(), SpecError> {
+        let taken = |name: &str| {
+            self.actuators.iter().any(|a| a.name() == name) || self.channel(name).is_some()
+        };
+        if taken(actuator.name()) || actuator.channels().iter().any(|c| taken(&c.name)) {
+            return Err(spec_error(
+                format!("{field}.name"),
+                format!(
+                    "`{}`: two actuators have this name (or a channel of that name)",
+                    actuator.name()
+                ),
+            ));
+        }
+        if let Some((role, _)) = actuator.deflection(&actuator.initial_state())
+            && self.actuators.iter().any(|a| {
+                a.deflection(&a.initial_state())
+                    .is_some_and(|(r, _)| r == role)
+            })
+        {
+            return Err(spec_error(
+                format!("{field}.ControlSurface.role"),
+                format!("{role:?}: another control surface already sets it"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn push(&mut self, actuator: Arc<dyn Actuator>) {
+        let name = actuator.name().to_string();
+        let (c0, s0, o0) = (
+            self.channels.len(),
+            self.state_names.len(),
+            self.output_names.len(),
+        );
+        let channels = actuator.channels();
+        self.followers.extend((0..channels.len()).map(|k| s0 + k));
+        self.channels.extend(channels);
+        self.state_names
+            .extend(actuator.state_names().iter().map(|s| format!("{name}.{s}")));
+        self.output_names.extend(
+            actuator
+                .output_names()
+                .iter()
+                .map(|o| format!("{name}.{o}")),
+        );
+        self.slots.push(Slots {
+            channels: c0..self.channels.len(),
+            states: s0..self.state_names.len(),
+            outputs: o0..self.output_names.len(),
+        });
+        self.has_mass |= actuator.changes_mass();
+        let index = self.actuators.len();
+        match self.by_kind.iter_mut().find(|(k, _)| *k == actuator.kind()) {
+            Some((_, list)) => list.push(index),
+            None => self.by_kind.push((actuator.kind(), vec![index])),
+        }
+        self.actuators.push(actuator);
     }
 
     /// Index of the channel called `name`.
     pub fn channel(&self, name: &str) -> Option<usize> {
         self.channels.iter().position(|c| c.name == name)
+    }
+
+    /// Index of the actuator called `name`.
+    pub fn actuator(&self, name: &str) -> Option<usize> {
+        self.actuators.iter().position(|a| a.name() == name)
     }
 
     /// Every channel's name, in order.
@@ -360,11 +437,8 @@ impl ActuatorSet {
     }
 
     /// Names of the state variables, `name.state` (`propeller.n`, `rudder.delta`).
-    pub fn state_names(&self) -> Vec<String> {
-        self.actuators
-            .iter()
-            .map(|a| format!("{}.{}", a.name(), a.state_name()))
-            .collect()
+    pub fn state_names(&self) -> &[String] {
+        &self.state_names
     }
 
     /// Names of the reported figures, `name.output` (`propeller.thrust`).
@@ -372,18 +446,36 @@ impl ActuatorSet {
         &self.output_names
     }
 
+    /// The index of the state variable that follows channel `k`.
+    pub fn follower(&self, k: usize) -> usize {
+        self.followers[k]
+    }
+
     /// Whether any actuator changes the vehicle's mass properties.
     pub fn changes_mass(&self) -> bool {
         self.has_mass
     }
 
-    /// The state when a run starts: every actuator at its initial state, commands at their
-    /// initial states too.
+    /// The longest fixed step [s] every actuator can resolve, with the reason, if any sets one.
+    pub fn max_step(&self) -> Option<(f64, String)> {
+        self.actuators
+            .iter()
+            .filter_map(|a| a.max_step())
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+    }
+
+    /// The state when a run starts: every actuator at its initial state, each command at the
+    /// state that follows it.
     pub fn initial_state(&self) -> ActuatorState {
-        let state: Vec<f64> = self.actuators.iter().map(|a| a.initial_state()).collect();
+        let state: Vec<f64> = self
+            .actuators
+            .iter()
+            .flat_map(|a| a.initial_state())
+            .collect();
+        let commands: Vec<f64> = self.followers.iter().map(|&s| state[s]).collect();
         ActuatorState {
-            commands: state.clone(),
-            clamped: vec![false; state.len()],
+            clamped: vec![false; commands.len()],
+            commands,
             acting: state.clone(),
             outputs: vec![0.0; self.output_names.len()],
             state,
@@ -400,26 +492,28 @@ impl ActuatorSet {
         dt: f64,
         enabled: impl Fn(&'static str) -> bool,
     ) {
-        for (i, (a, ch)) in self.actuators.iter().zip(&self.channels).enumerate() {
-            let raw = commands.get(i).copied().unwrap_or(st.commands[i]);
+        for (k, ch) in self.channels.iter().enumerate() {
+            let raw = commands.get(k).copied().unwrap_or(st.commands[k]);
             let command = raw.clamp(ch.min, ch.max);
-            st.clamped[i] = command != raw;
-            st.commands[i] = command;
+            st.clamped[k] = command != raw;
+            st.commands[k] = command;
+        }
+        for (a, slots) in self.actuators.iter().zip(&self.slots) {
+            let (c, s) = (slots.channels.clone(), slots.states.clone());
+            st.acting[s.clone()].copy_from_slice(&st.state[s.clone()]);
             if !enabled(a.kind()) {
-                st.acting[i] = st.state[i];
                 continue;
             }
-            let response = a.response();
-            st.acting[i] = response.advance(st.state[i], command, 0.5 * dt);
-            st.state[i] = response.advance(st.state[i], command, dt);
+            a.advance(&st.commands[c.clone()], &mut st.acting[s.clone()], 0.5 * dt);
+            a.advance(&st.commands[c], &mut st.state[s], dt);
         }
     }
 
     /// The fin deflections at the actuators' acting state.
     pub fn deflections(&self, acting: &[f64]) -> FinDeflections {
         let mut d = FinDeflections::default();
-        for (a, &x) in self.actuators.iter().zip(acting) {
-            match a.deflection(x) {
+        for (a, slots) in self.actuators.iter().zip(&self.slots) {
+            match a.deflection(&acting[slots.states.clone()]) {
                 Some((SurfaceInput::Rudder, v)) => d.rudder = v,
                 Some((SurfaceInput::SternPlane, v)) => d.stern_plane = v,
                 _ => {}
@@ -440,7 +534,7 @@ impl ActuatorSet {
     pub fn tau_of_kind(&self, kind: &str, acting: &[f64], ctx: &ActuatorContext) -> Vector6<f64> {
         self.of_kind(kind).map_or_else(Vector6::zeros, |list| {
             list.iter()
-                .map(|&i| self.actuators[i].tau(acting[i], ctx))
+                .map(|&i| self.actuators[i].tau(&acting[self.state_range(i)], ctx))
                 .sum()
         })
     }
@@ -448,8 +542,8 @@ impl ActuatorSet {
     /// Every actuator's reported figures at state `acting`, in [`Self::output_names`] order.
     pub fn outputs(&self, acting: &[f64], ctx: &ActuatorContext, out: &mut Vec<f64>) {
         out.clear();
-        for (a, &x) in self.actuators.iter().zip(acting) {
-            out.extend(a.outputs(x, ctx));
+        for (a, slots) in self.actuators.iter().zip(&self.slots) {
+            out.extend(a.outputs(&acting[slots.states.clone()], ctx));
         }
     }
 
@@ -458,13 +552,23 @@ impl ActuatorSet {
     pub fn point_masses(&self, acting: &[f64], density: f64) -> Vec<PointMass> {
         self.actuators
             .iter()
-            .zip(acting)
-            .flat_map(|(a, &x)| a.point_masses(x, density))
+            .zip(&self.slots)
+            .flat_map(|(a, slots)| a.point_masses(&acting[slots.states.clone()], density))
             .collect()
+    }
+
+    /// The channels' index range of actuator `i`.
+    pub fn channel_range(&self, i: usize) -> Range<usize> {
+        self.slots[i].channels.clone()
+    }
+
+    /// The state variables' index range of actuator `i`.
+    pub fn state_range(&self, i: usize) -> Range<usize> {
+        self.slots[i].states.clone()
     }
 
     /// The outputs' index range of actuator `i`.
     pub fn output_range(&self, i: usize) -> Range<usize> {
-        self.output_ranges[i].clone()
+        self.slots[i].outputs.clone()
     }
 }

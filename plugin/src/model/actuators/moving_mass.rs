@@ -112,19 +112,20 @@ impl Actuator for MovingMass {
     fn name(&self) -> &str {
         &self.spec.name
     }
-    fn channel(&self) -> ChannelSpec {
-        ChannelSpec::new(&self.spec.name, self.spec.range, "m")
+    fn channels(&self) -> Vec<ChannelSpec> {
+        vec![ChannelSpec::new(&self.spec.name, self.spec.range, "m")]
     }
-    fn state_name(&self) -> &'static str {
-        "position"
+    fn state_names(&self) -> &'static [&'static str] {
+        &["position"]
     }
-    fn initial_state(&self) -> f64 {
-        self.spec.initial_position
+    fn initial_state(&self) -> Vec<f64> {
+        vec![self.spec.initial_position]
     }
-    fn response(&self) -> &Response {
+    fn response(&self, _: usize) -> &Response {
         &self.spec.response
     }
-    fn tau(&self, s: f64, ctx: &ActuatorContext) -> Vector6<f64> {
+    fn tau(&self, x: &[f64], ctx: &ActuatorContext) -> Vector6<f64> {
+        let s = x[0];
         // the moment of its weight about the origin moves by (s a) × m_p g down (Fossen 2011
         // eq. 4.5, the weight's part, taken at the new position minus the old)
         let down = ctx.attitude.inverse_transform_vector(&Vector3::z());
@@ -134,7 +135,8 @@ impl Actuator for MovingMass {
     fn changes_mass(&self) -> bool {
         true
     }
-    fn point_masses(&self, s: f64, _density: f64) -> Vec<PointMass> {
+    fn point_masses(&self, x: &[f64], _density: f64) -> Vec<PointMass> {
+        let s = x[0];
         if s == 0.0 {
             return Vec::new();
         }

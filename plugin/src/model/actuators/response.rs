@@ -65,6 +65,39 @@ impl Response {
         let left = error.abs().min(r * t);
         target - sign * left * (-(dt - ramp_until) / t).exp()
     }
+
+    /// `∫₀^dt x(t) dt` [state unit · s] along the same exact solution from `x` towards
+    /// `target`: what a phase integrates from a frequency.
+    pub fn integral(&self, x: f64, target: f64, dt: f64) -> f64 {
+        let t = self.time_constant.unwrap_or(0.0);
+        let r = self.rate_limit.unwrap_or(f64::INFINITY);
+        let error = target - x;
+        if dt <= 0.0 {
+            return 0.0;
+        }
+        if error == 0.0 {
+            return x * dt;
+        }
+        let sign = error.signum();
+        let ramp_until = (error.abs() - r * t).max(0.0) / r;
+        let ramp = dt.min(ramp_until);
+        let (mut sum, after_ramp) = if ramp > 0.0 {
+            (x * ramp + 0.5 * sign * r * ramp * ramp, x + sign * r * ramp)
+        } else {
+            (0.0, x)
+        };
+        let rest = dt - ramp;
+        if rest > 0.0 {
+            sum += if t == 0.0 {
+                target * rest
+            } else {
+                // x = target − e₀ e^{−s/T}: ∫ = target s − e₀ T (1 − e^{−s/T})
+                let e0 = target - after_ramp;
+                target * rest - e0 * t * (1.0 - (-rest / t).exp())
+            };
+        }
+        sum
+    }
 }
 
 #[cfg(test)]
@@ -119,5 +152,38 @@ mod tests {
         };
         assert!((resp.advance(0.0, -1.0, 2.0) + 0.2).abs() < 1e-15);
         assert_eq!(resp.advance(0.0, -1.0, 20.0), -1.0);
+    }
+
+    #[test]
+    fn integral_matches_a_fine_sum_of_the_solution() {
+        for resp in [
+            Response::default(),
+            Response {
+                time_constant: Some(0.3),
+                rate_limit: None,
+            },
+            Response {
+                time_constant: None,
+                rate_limit: Some(1.5),
+            },
+            Response {
+                time_constant: Some(0.2),
+                rate_limit: Some(2.0),
+            },
+        ] {
+            let (x0, target, dt) = (0.5, 3.0, 1.2);
+            let n = 200_000;
+            let h = dt / n as f64;
+            // midpoint rule on the exact solution x(s) = advance(x0, target, s)
+            let fine: f64 = (0..n)
+                .map(|k| resp.advance(x0, target, (k as f64 + 0.5) * h) * h)
+                .sum();
+            let exact = resp.integral(x0, target, dt);
+            assert!((exact - fine).abs() < 1e-8, "{resp:?}: {exact} vs {fine}");
+            // and it adds up over pieces
+            let half = resp.integral(x0, target, 0.5 * dt)
+                + resp.integral(resp.advance(x0, target, 0.5 * dt), target, 0.5 * dt);
+            assert!((half - exact).abs() < 1e-12, "{resp:?}");
+        }
     }
 }

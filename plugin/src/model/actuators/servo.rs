@@ -61,16 +61,16 @@ impl Actuator for ControlSurface {
     fn name(&self) -> &str {
         &self.spec.name
     }
-    fn channel(&self) -> ChannelSpec {
-        ChannelSpec::new(&self.spec.name, self.spec.range, "rad")
+    fn channels(&self) -> Vec<ChannelSpec> {
+        vec![ChannelSpec::new(&self.spec.name, self.spec.range, "rad")]
     }
-    fn state_name(&self) -> &'static str {
-        "delta"
+    fn state_names(&self) -> &'static [&'static str] {
+        &["delta"]
     }
-    fn response(&self) -> &Response {
+    fn response(&self, _: usize) -> &Response {
         &self.spec.response
     }
-    fn deflection(&self, x: f64) -> Option<(SurfaceInput, f64)> {
-        Some((self.spec.role, x))
+    fn deflection(&self, x: &[f64]) -> Option<(SurfaceInput, f64)> {
+        Some((self.spec.role, x[0]))
     }
 }

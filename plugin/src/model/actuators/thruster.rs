@@ -231,19 +231,24 @@ impl Actuator for Thruster {
     fn name(&self) -> &str {
         &self.spec.name
     }
-    fn channel(&self) -> ChannelSpec {
-        ChannelSpec::new(&self.spec.name, self.spec.speed_range, "rev/s")
+    fn channels(&self) -> Vec<ChannelSpec> {
+        vec![ChannelSpec::new(
+            &self.spec.name,
+            self.spec.speed_range,
+            "rev/s",
+        )]
     }
-    fn state_name(&self) -> &'static str {
-        "n"
+    fn state_names(&self) -> &'static [&'static str] {
+        &["n"]
     }
-    fn initial_state(&self) -> f64 {
-        self.spec.initial_speed
+    fn initial_state(&self) -> Vec<f64> {
+        vec![self.spec.initial_speed]
     }
-    fn response(&self) -> &Response {
+    fn response(&self, _: usize) -> &Response {
         &self.spec.response
     }
-    fn tau(&self, n: f64, ctx: &ActuatorContext) -> Vector6<f64> {
+    fn tau(&self, x: &[f64], ctx: &ActuatorContext) -> Vector6<f64> {
+        let n = x[0];
         let rho = ctx.environment.density;
         let thrust = self.thrust(n, self.advance_speed(ctx.nu_r), rho);
         let q = self.torque(n, rho);
@@ -253,7 +258,8 @@ impl Actuator for Thruster {
     fn output_names(&self) -> &'static [&'static str] {
         &["thrust", "torque"]
     }
-    fn outputs(&self, n: f64, ctx: &ActuatorContext) -> Vec<f64> {
+    fn outputs(&self, x: &[f64], ctx: &ActuatorContext) -> Vec<f64> {
+        let n = x[0];
         let rho = ctx.environment.density;
         vec![
             ctx.submerged * self.thrust(n, self.advance_speed(ctx.nu_r), rho),
