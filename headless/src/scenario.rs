@@ -310,6 +310,21 @@ impl Scenario {
         Ok(())
     }
 
+    /// Checks that the step resolves what the vehicle's actuators do (an oscillating fin's
+    /// beat needs 20 steps a period).
+    pub fn check_step(&self, vehicle: &VehicleModel) -> Result<(), SpecError> {
+        match vehicle.actuators.max_step() {
+            Some((max, why)) if self.dt > max * (1.0 + 1e-12) => Err(bad(
+                "dt",
+                format!(
+                    "{} s is too long for this vehicle: {why}, so dt must be at most {max:.6} s (or narrow the fin's frequency_range)",
+                    self.dt
+                ),
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// The vehicle's actuators at the start: their files' initial states with the scenario's
     /// `initial.actuators` over them (an unknown name or a state outside its channel's range
     /// is an error naming it).
@@ -374,9 +389,14 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
     );
     let vehicle = files::load_vehicle(&vehicle_path, &vehicle_overrides)?;
     let invalid = |e| FileError::invalid(path, &text, e);
+    scenario.check_step(&vehicle).map_err(invalid)?;
     let initial_actuators = scenario.initial_actuators(&vehicle).map_err(invalid)?;
-    let schedule = InputSchedule::new(&scenario.inputs, &vehicle, initial_actuators.state.clone())
-        .map_err(invalid)?;
+    let schedule = InputSchedule::new(
+        &scenario.inputs,
+        &vehicle,
+        initial_actuators.commands.clone(),
+    )
+    .map_err(invalid)?;
     Ok(LoadedScenario {
         path: path.to_path_buf(),
         scenario,

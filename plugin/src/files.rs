@@ -226,7 +226,10 @@ fn find_key(text: &str, key: &str) -> Option<usize> {
             .is_none_or(|c| !is_ident(c));
         let after = text[end..].trim_start();
         let after = after.strip_prefix('"').unwrap_or(after).trim_start();
-        if before_ok && (after.starts_with(':') || after.starts_with('(')) {
+        // a word in a `//` comment is not a key
+        let line_start = text[..start].rfind('\n').map_or(0, |k| k + 1);
+        let in_comment = text[line_start..start].contains("//");
+        if before_ok && !in_comment && (after.starts_with(':') || after.starts_with('(')) {
             return Some(start);
         }
         from = end;
@@ -253,6 +256,12 @@ pub fn vehicle_from_str(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_word_in_a_comment_is_not_a_key() {
+        let text = "Vehicle(\n  // its fins are actuators (see below)\n  actuators: [\n    A(x: 1),\n    B(x: 2),\n  ],\n)";
+        assert_eq!(line_of_field(text, "actuators[1].B.x"), Some(5));
+    }
 
     #[test]
     fn finds_the_line_of_a_nested_field() {

@@ -6,6 +6,7 @@ use bevy_hydrodynamics::files::{FileError, vehicle_from_str};
 
 const REMUS: &str = include_str!("../../assets/vehicles/remus100.ron");
 const PATH: &str = "test/vehicle.ron";
+const CYBERSEAL: &str = include_str!("../../assets/vehicles/cyberseal.ron");
 
 fn load(text: &str) -> Result<bevy_hydrodynamics::model::VehicleModel, FileError> {
     vehicle_from_str(Path::new(PATH), text, &[])
@@ -281,6 +282,51 @@ fn bad_actuators_are_named_with_field_and_line() {
             "dofs: [Surge, Sway, Yaw]",
             "allocation.dofs[1]",
             "no thruster acts",
+        ),
+        // an oscillating fin's table whose frequencies go back
+        (
+            CYBERSEAL,
+            "(3.0, 0.1125, 0.1125)",
+            0,
+            "(1.5, 0.1125, 0.1125)",
+            "actuators[0].OscillatingFin.thrust_table[3]",
+            "must increase",
+        ),
+        // a negative oscillation amplitude
+        (
+            CYBERSEAL,
+            "(2.0, 0.05, 0.05)",
+            1,
+            "(2.0, 0.05, -0.05)",
+            "actuators[1].OscillatingFin.thrust_table[2]",
+            "cannot be negative",
+        ),
+        // a tail fin moved forward, its blade then wholly inside the hull
+        (
+            CYBERSEAL,
+            "position: (-0.11, -0.015, 0.0)",
+            0,
+            "position: (-0.05, -0.015, 0.0)",
+            "actuators[0].OscillatingFin.position",
+            "inside the hull",
+        ),
+        // a frequency range the table does not cover
+        (
+            CYBERSEAL,
+            "frequency_range: (0.0, 4.0)",
+            2,
+            "frequency_range: (0.0, 6.0)",
+            "actuators[2].OscillatingFin.frequency_range",
+            "beyond the thrust table",
+        ),
+        // an inclination axis along the thrust
+        (
+            CYBERSEAL,
+            "inclination_axis: (0.0, 1.0, 0.0)",
+            1,
+            "inclination_axis: (1.0, 1.0, 0.0)",
+            "actuators[3].OscillatingFin.inclination_axis",
+            "not perpendicular",
         ),
         // two actuators of the same name
         (

@@ -156,7 +156,7 @@ fn a_buoyant_remus_rises_and_floats_level_with_freeboard_for_ten_minutes() {
             &[("rudder", 0.0), ("stern_plane", 0.0), ("propeller", 0.0)],
         )],
         &loaded.vehicle,
-        loaded.initial_actuators.state.clone(),
+        loaded.initial_actuators.commands.clone(),
     )
     .expect("valid schedule");
     let vehicle = loaded.vehicle.clone();

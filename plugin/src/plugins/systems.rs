@@ -156,6 +156,14 @@ pub fn actuate(
         if model.actuators.actuators.is_empty() {
             continue;
         }
+        if let Some((max, why)) = model.actuators.max_step()
+            && dt > max * (1.0 + 1e-12)
+        {
+            bevy::log::warn_once!(
+                "the fixed step of {dt} s is too long for `{}`: {why}, so it should be at most {max:.6} s",
+                model.spec.name
+            );
+        }
         if let (Some(mut wanted), Some(allocator)) = (allocation, &model.allocator)
             && wanted.enabled
         {

@@ -62,8 +62,12 @@ pub fn custom(
     let initial_actuators = scenario
         .initial_actuators(&vehicle)
         .unwrap_or_else(|e| panic!("{e}"));
-    let schedule = InputSchedule::new(&scenario.inputs, &vehicle, initial_actuators.state.clone())
-        .unwrap_or_else(|e| panic!("{e}"));
+    let schedule = InputSchedule::new(
+        &scenario.inputs,
+        &vehicle,
+        initial_actuators.commands.clone(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     LoadedScenario {
         path: PathBuf::from("<test>"),
         scenario,

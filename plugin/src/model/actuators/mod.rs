@@ -135,7 +135,7 @@ pub struct ActuatorContext<'a> {
 /// `channels().len()` state variables follow the channels, one each and in order (a shaft
 /// speed its command, a fin's inclination its command); any further ones are its own (an
 /// oscillating fin's phase).
-pub trait Actuator: Send + Sync + std::fmt::Debug + 'static {
+pub trait Actuator: std::any::Any + Send + Sync + std::fmt::Debug {
     /// The kind (`"thruster"`, `"control surface"`, …), which the kind's plugin enables.
     fn kind(&self) -> &'static str;
     /// Its name in the file; also its command channel's name when it has one channel.
@@ -343,6 +343,7 @@ pub struct ActuatorSet {
     /// For each channel, the index of the state variable that follows it.
     followers: Vec<usize>,
     has_mass: bool,
+    step_limit: Option<(f64, String)>,
     /// The kinds present, each with its actuators' indices (so that an absent kind costs one
     /// look-up per step).
     by_kind: Vec<(&'static str, Vec<usize>)>,
@@ -359,6 +360,11 @@ impl ActuatorSet {
             set.check_unique(&field, actuator.as_ref())?;
             set.push(actuator);
         }
+        set.step_limit = set
+            .actuators
+            .iter()
+            .filter_map(|a| a.max_step())
+            .min_by(|a, b| a.0.total_cmp(&b.0));
         Ok(set)
     }
 
@@ -457,11 +463,10 @@ impl ActuatorSet {
     }
 
     /// The longest fixed step [s] every actuator can resolve, with the reason, if any sets one.
-    pub fn max_step(&self) -> Option<(f64, String)> {
-        self.actuators
-            .iter()
-            .filter_map(|a| a.max_step())
-            .min_by(|a, b| a.0.total_cmp(&b.0))
+    pub fn max_step(&self) -> Option<(f64, &str)> {
+        self.step_limit
+            .as_ref()
+            .map(|(dt, why)| (*dt, why.as_str()))
     }
 
     /// The state when a run starts: every actuator at its initial state, each command at the
