@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use hydro_headless::{coefficients, run, scenario};
+use hydro_headless::{coefficients, plot, run, scenario};
 
 /// Exit code for bad input (unreadable, malformed or physically invalid files).
 const EXIT_BAD_INPUT: u8 = 2;
@@ -54,6 +54,21 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
     },
+    /// Draw a figure (PNG) from one or more telemetry files, one line each, labelled by the
+    /// folder each file is in.
+    Plot {
+        /// `track` (north against east, equal scales) or `depth` (depth and pitch against time).
+        figure: plot::Figure,
+        /// Telemetry files (`telemetry.csv` written by `run`).
+        #[arg(required = true)]
+        telemetry: Vec<PathBuf>,
+        /// The PNG to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Title above the figure.
+        #[arg(long, default_value = "")]
+        title: String,
+    },
 }
 
 fn main() -> ExitCode {
@@ -75,6 +90,21 @@ fn main() -> ExitCode {
             format,
             set,
         } => print_coefficients(&vehicle, format, &set),
+        Command::Plot {
+            figure,
+            telemetry,
+            out,
+            title,
+        } => match plot::plot(figure, &telemetry, &out, &title) {
+            Ok(()) => {
+                println!("wrote {}", out.display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(EXIT_BAD_INPUT)
+            }
+        },
     }
 }
 
@@ -125,6 +155,7 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
     println!("vehicle            {}", s.vehicle);
     println!("steps              {} ({} s)", s.steps, s.duration);
     println!("steady u           {:.4} m/s", s.steady_u);
+    println!("steady v           {:.4} m/s", s.steady_v);
     println!("steady yaw rate    {:.4} deg/s", s.steady_yaw_rate_deg);
     match s.turning_diameter {
         Some(d) => println!("turning diameter   {d:.3} m"),

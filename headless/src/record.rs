@@ -101,6 +101,8 @@ pub struct Summary {
     pub duration: f64,
     /// Mean surge speed u over the last half [m/s].
     pub steady_u: f64,
+    /// Mean sway speed v over the last half [m/s] (+ = to starboard).
+    pub steady_v: f64,
     /// Mean speed through the water |(u, v, w)| over the last half [m/s].
     pub steady_speed: f64,
     /// Mean yaw rate r over the last half [rad/s] (negative: turning to port).
@@ -188,6 +190,7 @@ impl SummaryBuilder {
             steps,
             duration: self.rows.last().map_or(0.0, |l| l.t),
             steady_u: mean(|r| r.nu[0]),
+            steady_v: mean(|r| r.nu[1]),
             steady_speed: mean(|r| r.nu.fixed_rows::<3>(0).norm()),
             steady_yaw_rate,
             steady_yaw_rate_deg: steady_yaw_rate.to_degrees(),

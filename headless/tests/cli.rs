@@ -548,3 +548,48 @@ fn coefficients_of_a_physical_vehicle_is_an_error() {
     assert_eq!(o.code, Some(2));
     assert!(o.stderr.contains("no coefficient table"), "{}", o.stderr);
 }
+
+#[test]
+fn plot_draws_a_png_from_telemetry_and_names_a_missing_column() {
+    let dir = temp_dir("plot");
+    let scenario = assets().join("scenarios/cyberseal_case1.ron");
+    let run_dir = dir.join("case1");
+    let (o, csv, _) = run_to(
+        &run_dir,
+        scenario.to_str().expect("utf-8"),
+        &["--duration", "5"],
+    );
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert!(!csv.is_empty());
+    let telemetry = run_dir.join("telemetry.csv");
+    for figure in ["track", "depth"] {
+        let png = dir.join(format!("{figure}.png"));
+        let o = run(&[
+            "plot",
+            figure,
+            telemetry.to_str().expect("utf-8"),
+            "--out",
+            png.to_str().expect("utf-8"),
+        ]);
+        assert_eq!(o.code, Some(0), "{}", o.stderr);
+        let bytes = std::fs::read(&png).expect("png written");
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{figure}: a PNG");
+        assert!(bytes.len() > 5_000, "{figure}: something drawn");
+    }
+    // a file that is not telemetry: exit 2 naming the file and the column
+    let bad = dir.join("not_telemetry.csv");
+    std::fs::write(&bad, "a,b\n1,2\n").expect("write");
+    let o = run(&[
+        "plot",
+        "track",
+        bad.to_str().expect("utf-8"),
+        "--out",
+        dir.join("bad.png").to_str().expect("utf-8"),
+    ]);
+    assert_eq!(o.code, Some(2));
+    assert!(
+        o.stderr.contains("not_telemetry.csv") && o.stderr.contains("`x`"),
+        "{}",
+        o.stderr
+    );
+}

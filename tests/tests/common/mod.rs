@@ -224,7 +224,7 @@ pub fn column(
         n + k
     } else {
         let k = set.output_names().iter().position(|s| s == name);
-        n + n + k.unwrap_or_else(|| panic!("no column {name}"))
+        n + set.state_names().len() + k.unwrap_or_else(|| panic!("no column {name}"))
     };
     rows.iter()
         .map(|r| {

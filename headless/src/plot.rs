@@ -1,0 +1,263 @@
+//! Figures from telemetry files (`hydro-headless plot`): the track in the horizontal plane
+//! (east across, north up, equal scales) or depth and pitch against time, one line per run,
+//! as a PNG.
+
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+/// What to draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Figure {
+    /// The horizontal track: north x against east y [m].
+    Track,
+    /// Depth z [m] and pitch θ [deg] against time [s].
+    Depth,
+}
+
+/// Why a figure could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// A telemetry file could not be read.
+    #[error("{path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        source: std::io::Error,
+    },
+    /// A telemetry file lacks a column the figure needs.
+    #[error("{path}: no column `{column}` in its header (is it a telemetry.csv?)")]
+    Column {
+        /// The file.
+        path: PathBuf,
+        /// The column.
+        column: String,
+    },
+    /// A value is not a number.
+    #[error("{path}:{line}: `{value}` is not a number")]
+    Number {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// What was there.
+        value: String,
+    },
+    /// The drawing failed (the output folder, the PNG encoder).
+    #[error("drawing {path}: {message}")]
+    Draw {
+        /// The figure's file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// The columns of one telemetry file that a figure uses.
+struct Series {
+    label: String,
+    columns: Vec<Vec<f64>>,
+}
+
+fn read_columns(path: &Path, names: &[&str]) -> Result<Series, PlotError> {
+    let text = std::fs::read_to_string(path).map_err(|source| PlotError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let index: Vec<usize> = names
+        .iter()
+        .map(|n| {
+            header
+                .iter()
+                .position(|h| h == n)
+                .ok_or_else(|| PlotError::Column {
+                    path: path.to_path_buf(),
+                    column: n.to_string(),
+                })
+        })
+        .collect::<Result<_, _>>()?;
+    let mut columns = vec![Vec::new(); names.len()];
+    for (k, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        for (col, &i) in columns.iter_mut().zip(&index) {
+            let cell = cells.get(i).copied().unwrap_or("");
+            col.push(cell.parse().map_err(|_| PlotError::Number {
+                path: path.to_path_buf(),
+                line: k + 2,
+                value: cell.to_string(),
+            })?);
+        }
+    }
+    let label = path.parent().and_then(|p| p.file_name()).map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into(),
+    );
+    Ok(Series { label, columns })
+}
+
+fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) }
+}
+
+/// Pads a range by 5 % (and opens an empty one).
+fn padded((lo, hi): (f64, f64)) -> (f64, f64) {
+    let pad = ((hi - lo) * 0.05).max(1e-3);
+    (lo - pad, hi + pad)
+}
+
+fn draw_error(path: &Path) -> impl Fn(String) -> PlotError + '_ {
+    move |message| PlotError::Draw {
+        path: path.to_path_buf(),
+        message,
+    }
+}
+
+/// Draws `figure` from the telemetry files `inputs` (each line labelled by its folder's name)
+/// into the PNG `out`, with `title` above it.
+pub fn plot(figure: Figure, inputs: &[PathBuf], out: &Path, title: &str) -> Result<(), PlotError> {
+    // the font ships inside a crate: the figure looks the same on every machine
+    let _ = plotters::style::register_font(
+        "sans-serif",
+        FontStyle::Normal,
+        epaint_default_fonts::HACK_REGULAR,
+    );
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| draw_error(out)(e.to_string()))?;
+    }
+    match figure {
+        Figure::Track => {
+            let series = inputs
+                .iter()
+                .map(|p| read_columns(p, &["x", "y"]))
+                .collect::<Result<Vec<_>, _>>()?;
+            draw_track(&series, out, title).map_err(draw_error(out))
+        }
+        Figure::Depth => {
+            let series = inputs
+                .iter()
+                .map(|p| read_columns(p, &["t", "z", "theta"]))
+                .collect::<Result<Vec<_>, _>>()?;
+            draw_depth(&series, out, title).map_err(draw_error(out))
+        }
+    }
+}
+
+fn colour(k: usize) -> RGBColor {
+    const COLOURS: [RGBColor; 6] = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(148, 103, 189),
+        RGBColor(255, 127, 14),
+        RGBColor(23, 190, 207),
+    ];
+    COLOURS[k % COLOURS.len()]
+}
+
+fn draw_track(series: &[Series], out: &Path, title: &str) -> Result<(), String> {
+    let root = BitMapBackend::new(out, (900, 900)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    // equal scales: the larger of the two spans on both axes
+    let (n0, n1) = span(series.iter().flat_map(|s| s.columns[0].iter().copied()));
+    let (e0, e1) = span(series.iter().flat_map(|s| s.columns[1].iter().copied()));
+    let half = 0.5 * (n1 - n0).max(e1 - e0);
+    let (cn, ce) = (0.5 * (n0 + n1), 0.5 * (e0 + e1));
+    let (e_lo, e_hi) = padded((ce - half, ce + half));
+    let (n_lo, n_hi) = padded((cn - half, cn + half));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d(e_lo..e_hi, n_lo..n_hi)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("east y [m]")
+        .y_desc("north x [m]")
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (k, s) in series.iter().enumerate() {
+        let c = colour(k);
+        chart
+            .draw_series(LineSeries::new(
+                s.columns[1]
+                    .iter()
+                    .copied()
+                    .zip(s.columns[0].iter().copied()),
+                c.stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?
+            .label(s.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}
+
+fn draw_depth(series: &[Series], out: &Path, title: &str) -> Result<(), String> {
+    let root = BitMapBackend::new(out, (1000, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (top, bottom) = root.split_vertically(400);
+    let t = span(series.iter().flat_map(|s| s.columns[0].iter().copied()));
+    for (area, col, desc, scale) in [
+        (&top, 1, "depth z [m]", 1.0),
+        (&bottom, 2, "pitch θ [deg]", 180.0 / std::f64::consts::PI),
+    ] {
+        let (lo, hi) = padded(span(
+            series
+                .iter()
+                .flat_map(|s| s.columns[col].iter().map(move |v| v * scale)),
+        ));
+        // depth grows downwards, as on seed 001's figures
+        let y = if col == 1 { hi..lo } else { lo..hi };
+        let mut chart = ChartBuilder::on(area)
+            .caption(if col == 1 { title } else { "" }, ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(t.0..t.1, y)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("t [s]")
+            .y_desc(desc)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (k, s) in series.iter().enumerate() {
+            let c = colour(k);
+            chart
+                .draw_series(LineSeries::new(
+                    s.columns[0]
+                        .iter()
+                        .copied()
+                        .zip(s.columns[col].iter().map(|v| v * scale)),
+                    c.stroke_width(2),
+                ))
+                .map_err(|e| e.to_string())?
+                .label(s.label.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
