@@ -29,6 +29,8 @@ pub fn with_unit(value: f64, unit: &str) -> String {
         "rad" => format!("{:+.1}°", value.to_degrees()),
         "m³" => format!("{:+.3} L", 1000.0 * value),
         "m" => format!("{:+.3} m", value),
+        // small forces (a fin's tenths of a newton) with three decimals
+        "N" | "N·m" if value.abs() < 1.0 => format!("{value:+.3} {unit}"),
         "" => format!("{value:+.2}"),
         _ => format!("{value:+.1} {unit}"),
     }
@@ -52,35 +54,53 @@ fn fraction(value: f64, (lo, hi): (f64, f64)) -> f32 {
     }
 }
 
-/// One line per actuator of `model` in the state `states`.
+/// One line per channel of `model` in the state `states`: its command, the state variable
+/// that follows it, and on an actuator's last channel its own state variables (a fin's phase)
+/// and reported figures.
 pub fn actuator_lines(model: &VehicleModel, states: &ActuatorState) -> Vec<ActuatorLine> {
     let set = &model.actuators;
     let names = set.output_names();
-    set.actuators
-        .iter()
-        .zip(&set.channels)
-        .enumerate()
-        .map(|(i, (a, ch))| {
-            let command = states.commands.get(i).copied().unwrap_or(0.0);
-            let state = states.state.get(i).copied().unwrap_or(0.0);
-            let mut text = format!("{} {}", a.state_name(), with_unit(state, ch.unit));
-            for k in set.output_range(i) {
-                let (Some(name), Some(v)) = (names.get(k), states.outputs.get(k)) else {
-                    continue;
-                };
-                let short = name.rsplit('.').next().unwrap_or(name);
-                text.push_str(&format!("  {short} {}", with_unit(*v, output_unit(name))));
+    let state_names = set.state_names();
+    let mut lines = Vec::new();
+    for (i, a) in set.actuators.iter().enumerate() {
+        let channels = set.channel_range(i);
+        let states_of = set.state_range(i);
+        for k in channels.clone() {
+            let ch = &set.channels[k];
+            let x = set.follower(k);
+            let command = states.commands.get(k).copied().unwrap_or(0.0);
+            let short = |name: &str| name.rsplit('.').next().unwrap_or(name).to_string();
+            let state = states.state.get(x).copied().unwrap_or(0.0);
+            let mut text = format!("{} {}", short(&state_names[x]), with_unit(state, ch.unit));
+            if k + 1 == channels.end {
+                // the actuator's own variables (beyond those following a channel), then its
+                // figures
+                for j in states_of.start + channels.len()..states_of.end {
+                    let v = states.state.get(j).copied().unwrap_or(0.0);
+                    text.push_str(&format!("  {} {v:.2}", short(&state_names[j])));
+                }
+                for o in set.output_range(i) {
+                    let (Some(name), Some(v)) = (names.get(o), states.outputs.get(o)) else {
+                        continue;
+                    };
+                    text.push_str(&format!(
+                        "  {} {}",
+                        short(name),
+                        with_unit(*v, output_unit(name))
+                    ));
+                }
             }
-            ActuatorLine {
+            lines.push(ActuatorLine {
                 name: ch.name.clone(),
                 kind: a.kind(),
                 fraction: fraction(command, (ch.min, ch.max)),
                 command: with_unit(command, ch.unit),
-                clamped: states.clamped.get(i).copied().unwrap_or(false),
+                clamped: states.clamped.get(k).copied().unwrap_or(false),
                 state: text,
-            }
-        })
-        .collect()
+            });
+        }
+    }
+    lines
 }
 
 /// The allocation's line: the desired forces on its DOFs, what could not be met, and whether
@@ -113,37 +133,72 @@ mod tests {
     use crate::options::shipped_vehicle as vehicle;
 
     #[test]
-    fn every_actuator_has_its_line_with_command_state_and_figures() {
+    fn every_channel_has_its_line_with_command_state_and_figures() {
         for name in [
             "remus100.ron",
             "rrc_rov.ron",
             "x4_auv_sphere.ron",
             "hybrid_auv.ron",
+            "cyberseal.ron",
         ] {
             let model = vehicle(name);
-            let mut states = model.actuators.initial_state();
+            let set = &model.actuators;
+            let mut states = set.initial_state();
             let lines = actuator_lines(&model, &states);
-            assert_eq!(lines.len(), model.actuators.actuators.len(), "{name}");
+            assert_eq!(lines.len(), set.channels.len(), "{name}");
             // top of the range: the bar is full, and the state is written in its unit
-            for (i, ch) in model.actuators.channels.iter().enumerate() {
-                states.commands[i] = ch.max;
-                states.state[i] = ch.max;
+            for (k, ch) in set.channels.iter().enumerate() {
+                states.commands[k] = ch.max;
+                states.state[set.follower(k)] = ch.max;
             }
             states.outputs = (0..states.outputs.len()).map(|k| k as f64 + 0.5).collect();
-            for (line, a) in actuator_lines(&model, &states)
-                .iter()
-                .zip(&model.actuators.actuators)
-            {
+            let lines = actuator_lines(&model, &states);
+            for (k, line) in lines.iter().enumerate() {
+                assert_eq!(line.name, set.channels[k].name, "{name}");
                 assert_eq!(line.fraction, 1.0, "{name}: {line:?}");
-                assert!(line.state.starts_with(a.state_name()), "{line:?}");
-                if a.kind() == "thruster" {
-                    assert!(
-                        line.state.contains("thrust") && line.state.contains(" N"),
-                        "{line:?}"
-                    );
+                let state = &set.state_names()[set.follower(k)];
+                let short = state.rsplit('.').next().expect("name");
+                assert!(line.state.starts_with(short), "{line:?}");
+            }
+            // each actuator's figures (thrust, …) on its last channel's line
+            for i in 0..set.actuators.len() {
+                let last = &lines[set.channel_range(i).end - 1];
+                for o in set.output_range(i) {
+                    let short = set.output_names()[o].rsplit('.').next().expect("name");
+                    assert!(last.state.contains(short), "{name}: {last:?}");
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_fin_shows_its_frequency_inclination_and_thrust() {
+        let model = vehicle("cyberseal.ron");
+        let set = &model.actuators;
+        let mut states = set.initial_state();
+        let i = set.actuator("tail_left").expect("fin");
+        let x = set.state_range(i).start;
+        states.state[x] = 45f64.to_radians();
+        states.state[x + 1] = 2.0;
+        states.outputs[set.output_range(i).start] = 0.07;
+        let lines = actuator_lines(&model, &states);
+        let line = |name: &str| {
+            lines
+                .iter()
+                .find(|l| l.name == name)
+                .unwrap_or_else(|| panic!("{name}"))
+        };
+        assert!(
+            line("tail_left_inclination")
+                .state
+                .starts_with("delta +45.0°")
+        );
+        assert!(line("tail_left_frequency").state.starts_with("f +2.0 Hz"));
+        let on = &line("tail_left_on").state;
+        assert!(
+            on.contains("phase") && on.contains("thrust +0.070 N"),
+            "{on}"
+        );
     }
 
     #[test]

@@ -8,7 +8,11 @@
 //! - else a thruster named `propeller` (or the first one pushing along body x) on `W`/`S`,
 //!   through its shaft-speed range;
 //! - control surfaces: the rudder on `A`/`D`, the stern planes on `Up`/`Down`;
-//! - a ballast on `B`/`G` (volume up/down), a moving mass on `T`/`Y` (+/− along its axis).
+//! - a ballast on `B`/`G` (volume up/down), a moving mass on `T`/`Y` (+/− along its axis);
+//! - oscillating fins (a fish-like vehicle): every fin's frequency together on `W`/`S`, the
+//!   fins inclined in the horizontal plane (tail fins) together on `A`/`D` (`A`: thrust to
+//!   starboard, which turns to port), those inclined in the vertical plane (side fins) on
+//!   `Down`/`Up` (`Down`: thrust up, nose up), and every fin on or off with `F`.
 //!
 //! A held key moves its command at a rate that crosses the channel's reach (its largest
 //! |limit|) in [`FULL_SCALE_SECONDS`]; the command stays where the key leaves it; `C` sets every
@@ -16,7 +20,7 @@
 
 use bevy::prelude::*;
 use bevy_hydrodynamics::model::VehicleModel;
-use bevy_hydrodynamics::model::actuators::Dof;
+use bevy_hydrodynamics::model::actuators::{Dof, OscillatingFin};
 use bevy_hydrodynamics::model::geometry::SurfaceInput;
 use bevy_hydrodynamics::nalgebra::Vector6;
 
@@ -52,6 +56,8 @@ pub struct FlightAxis {
     pub range: (f64, f64),
     /// Rate while a key is held [unit/s].
     pub rate: f64,
+    /// Further channels that take the same value (a pair of fins inclined together).
+    pub also: Vec<usize>,
 }
 
 /// A vehicle's flight keys (on the demo's vehicle entity).
@@ -66,6 +72,8 @@ pub struct FlightKeys {
     pub neutral: Vec<f64>,
     /// Each channel's range (low, high).
     pub ranges: Vec<(f64, f64)>,
+    /// Channels `F` switches between 0 and 1 together (oscillating fins' on/off).
+    pub toggles: Vec<usize>,
 }
 
 /// The reach of a range, its largest |limit|.
@@ -83,7 +91,44 @@ fn channel_axis(model: &VehicleModel, k: usize, increase: Action, decrease: Acti
         unit: ch.unit,
         range: (ch.min, ch.max),
         rate: reach((ch.min, ch.max)) / FULL_SCALE_SECONDS,
+        also: Vec::new(),
     }
+}
+
+/// The oscillating fins' channels: (frequencies, inclinations in the horizontal plane,
+/// inclinations in the vertical plane, on/off gates).
+fn fin_channels(model: &VehicleModel) -> [Vec<usize>; 4] {
+    let set = &model.actuators;
+    let mut out: [Vec<usize>; 4] = Default::default();
+    for (i, a) in set.actuators.iter().enumerate() {
+        let any: &dyn std::any::Any = a.as_ref();
+        let Some(fin) = any.downcast_ref::<OscillatingFin>() else {
+            continue;
+        };
+        // channels: inclination, frequency, on (fin_propulsion.rs)
+        let c = set.channel_range(i).start;
+        out[0].push(c + 1);
+        if fin.axis.z.abs() > 0.9 {
+            out[1].push(c);
+        } else if fin.axis.y.abs() > 0.9 {
+            out[2].push(c);
+        }
+        out[3].push(c + 2);
+    }
+    out
+}
+
+/// One axis moving every channel of `group` together.
+fn group_axis(
+    model: &VehicleModel,
+    group: &[usize],
+    (increase, decrease): (Action, Action),
+) -> Option<FlightAxis> {
+    let (&first, rest) = group.split_first()?;
+    let mut axis = channel_axis(model, first, increase, decrease);
+    axis.also = rest.to_vec();
+    axis.name = format!("{} (+{} more)", axis.name, rest.len());
+    Some(axis)
 }
 
 /// The largest force of each sign (low ≤ 0 ≤ high) the allocated thrusters give in `dof`
@@ -135,6 +180,7 @@ fn force_axis(model: &VehicleModel, dof: Dof, keys: (Action, Action), density: f
         unit,
         range,
         rate: reach(range) / FULL_SCALE_SECONDS,
+        also: Vec::new(),
     }
 }
 
@@ -167,11 +213,12 @@ fn channel_keys(
     k: usize,
     throttle: Option<usize>,
 ) -> Option<(Action, Action)> {
-    let a = &model.actuators.actuators[k];
+    let set = &model.actuators;
+    let a = &set.actuators[set.owner(k)];
     if Some(k) == throttle {
         return Some((Action::ThrottleUp, Action::ThrottleDown));
     }
-    match (a.kind(), a.deflection(0.0)) {
+    match (a.kind(), a.deflection(&a.initial_state())) {
         (_, Some((SurfaceInput::Rudder, _))) => Some((Action::RudderLeft, Action::RudderRight)),
         (_, Some((SurfaceInput::SternPlane, _))) => Some((Action::PlanesDive, Action::PlanesClimb)),
         ("ballast", _) => Some((Action::BallastUp, Action::BallastDown)),
@@ -188,7 +235,10 @@ fn throttle_channel(model: &VehicleModel) -> Option<usize> {
         .actuators
         .iter()
         .enumerate()
-        .filter_map(|(k, a)| a.as_thruster().map(|t| (k, a.name(), t.direction.x)))
+        .filter_map(|(i, a)| {
+            let k = model.actuators.channel_range(i).start;
+            a.as_thruster().map(|t| (k, a.name(), t.direction.x))
+        })
         .collect();
     thrusters
         .iter()
@@ -201,10 +251,12 @@ impl FlightKeys {
     /// The keys of `model` in water of density ρ [kg/m³] (for the thrusters' force limits).
     pub fn for_model(model: &VehicleModel, density: f64) -> Self {
         let set = &model.actuators;
-        let allocated: Vec<usize> = model
-            .allocator
-            .as_ref()
-            .map_or_else(Vec::new, |a| a.thrusters.clone());
+        let allocated: Vec<usize> = model.allocator.as_ref().map_or_else(Vec::new, |a| {
+            a.thrusters
+                .iter()
+                .map(|&i| set.channel_range(i).start)
+                .collect()
+        });
         let mut axes = allocation_axes(model, density);
         let throttle = if model.allocator.is_some() {
             None
@@ -218,13 +270,22 @@ impl FlightKeys {
                 axes.push(channel_axis(model, k, up, down));
             }
         }
-        let neutral = set
-            .actuators
-            .iter()
-            .zip(&set.channels)
-            .map(|(a, ch)| match a.kind() {
-                "thruster" | "control surface" => 0.0_f64.clamp(ch.min, ch.max),
-                _ => a.initial_state(),
+        let [frequencies, horizontal, vertical, toggles] = fin_channels(model);
+        for (group, keys) in [
+            (&frequencies, (Action::ThrottleUp, Action::ThrottleDown)),
+            (&horizontal, (Action::RudderLeft, Action::RudderRight)),
+            (&vertical, (Action::PlanesClimb, Action::PlanesDive)),
+        ] {
+            axes.extend(group_axis(model, group, keys));
+        }
+        let initial = set.initial_state();
+        let neutral = (0..set.channels.len())
+            .map(|k| {
+                let ch = &set.channels[k];
+                match set.actuators[set.owner(k)].kind() {
+                    "thruster" | "control surface" => 0.0_f64.clamp(ch.min, ch.max),
+                    _ => initial.commands[k],
+                }
             })
             .collect();
         Self {
@@ -232,6 +293,7 @@ impl FlightKeys {
             allocation: model.allocator.is_some(),
             neutral,
             ranges: set.channels.iter().map(|c| (c.min, c.max)).collect(),
+            toggles,
         }
     }
 
@@ -245,7 +307,7 @@ impl FlightKeys {
         self.axes
             .iter()
             .flat_map(|a| [a.increase, a.decrease])
-            .chain([Action::Centre])
+            .chain([Action::Centre, Action::FinsToggle])
             .any(|a| held(keys, a) || pressed(keys, a))
     }
 
@@ -273,6 +335,18 @@ impl FlightKeys {
                 },
             };
             *value = (*value + step).clamp(a.range.0, a.range.1);
+            if let Target::Channel(k) = a.target {
+                let v = next.commands[k];
+                for &j in &a.also {
+                    next.commands[j] = v;
+                }
+            }
+        }
+        if pressed(keys, Action::FinsToggle) && !self.toggles.is_empty() {
+            let on = next.commands[self.toggles[0]] < 0.5;
+            for &k in &self.toggles {
+                next.commands[k] = if on { 1.0 } else { 0.0 };
+            }
         }
         for (c, (lo, hi)) in next.commands.iter_mut().zip(&self.ranges) {
             *c = c.clamp(*lo, *hi);
@@ -297,6 +371,44 @@ mod tests {
             keys.press(*k);
         }
         keys
+    }
+
+    #[test]
+    fn the_cyberseal_flies_its_fins_in_groups() {
+        let seal = vehicle("cyberseal.ron");
+        let set = &seal.actuators;
+        let map = keys(&seal);
+        let ch = |name: &str| set.channel(name).expect("channel");
+        let start = crate::simulation::Inputs {
+            commands: set.initial_state().commands,
+            tau: None,
+        };
+        // F: every fin on at its file's starting frequency
+        let on = map.steer(&pressing(&[KeyCode::KeyF]), &start, 0.1);
+        for fin in ["tail_left", "tail_right", "side_left", "side_right"] {
+            assert_eq!(on.commands[ch(&format!("{fin}_on"))], 1.0, "{fin}");
+        }
+        // W: all four frequencies up together; A: both tail fins inclined together (to port)
+        let next = map.steer(&pressing(&[KeyCode::KeyW, KeyCode::KeyA]), &on, 0.1);
+        let f = next.commands[ch("tail_left_frequency")];
+        assert!(f > on.commands[ch("tail_left_frequency")]);
+        for fin in ["tail_right", "side_left", "side_right"] {
+            assert_eq!(next.commands[ch(&format!("{fin}_frequency"))], f, "{fin}");
+        }
+        let beta = next.commands[ch("tail_left_inclination")];
+        assert!(beta > 0.0);
+        assert_eq!(next.commands[ch("tail_right_inclination")], beta);
+        assert_eq!(next.commands[ch("side_left_inclination")], 0.0);
+        // Down: the side fins pitch the nose up (α > 0)
+        let up = map.steer(&pressing(&[KeyCode::ArrowDown]), &next, 0.1);
+        assert!(up.commands[ch("side_left_inclination")] > 0.0);
+        assert_eq!(
+            up.commands[ch("side_right_inclination")],
+            up.commands[ch("side_left_inclination")]
+        );
+        // F again: all off
+        let off = map.steer(&pressing(&[KeyCode::KeyF]), &up, 0.1);
+        assert_eq!(off.commands[ch("side_right_on")], 0.0);
     }
 
     #[test]

@@ -35,6 +35,8 @@ pub enum Action {
     MassForward,
     /// Moving mass aft (− along its axis).
     MassAft,
+    /// Oscillating fins on or off.
+    FinsToggle,
     /// Every command to neutral, every force to zero.
     Centre,
     /// Pause or resume.
@@ -105,6 +107,7 @@ bindings! {
     BallastDown [KeyG] "G" "ballast: less volume (hold)";
     MassForward [KeyT] "T" "moving mass forward, + along its axis (hold)";
     MassAft [KeyY] "Y" "moving mass aft, − along its axis (hold)";
+    FinsToggle [KeyF] "F" "oscillating fins on / off (W/S their frequency, A/D tail fins, Up/Down side fins)";
     Centre [KeyC] "C" "centre all: throttle, fins and forces to 0, ballast and mass to trim";
     Pause [Space, KeyP] "Space / P" "pause / resume";
     Step [Period, KeyN] ". / N" "one physics step (while paused)";

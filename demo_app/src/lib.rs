@@ -11,6 +11,7 @@
 
 pub mod actuator_readout;
 pub mod camera;
+pub mod fin_visuals;
 pub mod flight_keys;
 pub mod hud;
 pub mod keyboard;

@@ -262,9 +262,10 @@ impl StartPlan {
             };
             let ch = &set.channels[k];
             let value = value.clamp(ch.min, ch.max);
+            let x = set.follower(k);
             actuators.commands[k] = value;
-            actuators.state[k] = value;
-            actuators.acting[k] = value;
+            actuators.state[x] = value;
+            actuators.acting[x] = value;
         }
         let mut initial = self.initial;
         if !under_way {

@@ -24,8 +24,10 @@ pub const SHOWN_SPIN: f32 = 0.1;
 /// One thruster as drawn.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ThrusterLayout {
-    /// Index of its actuator (and channel).
+    /// Index of its actuator.
     pub actuator: usize,
+    /// Index of its shaft speed among the vehicle's state variables.
+    pub state: usize,
     /// Its name.
     pub name: String,
     /// Where it is, body axes [m].
@@ -52,6 +54,7 @@ pub fn thruster_layouts(model: &VehicleModel) -> Vec<ThrusterLayout> {
             let along_axis = t.direction.x.abs() > 0.99;
             Some(ThrusterLayout {
                 actuator: i,
+                state: model.actuators.state_range(i).start,
                 name: a.name().to_string(),
                 position: t.position,
                 direction: t.direction,
@@ -65,8 +68,8 @@ pub fn thruster_layouts(model: &VehicleModel) -> Vec<ThrusterLayout> {
 /// A thruster's rotor, spun by its actual shaft speed.
 #[derive(Component, Clone, Debug)]
 pub struct RotorVisual {
-    /// Index of its actuator in the vehicle's state.
-    pub actuator: usize,
+    /// Index of its shaft speed in the vehicle's state variables.
+    pub state: usize,
     /// Its rotation with the blades at angle 0: Bevy-local Z along the thrust direction.
     pub base: Quat,
     /// Blade angle [rad].
@@ -135,7 +138,7 @@ fn spawn_rotor(
         .spawn((
             Name::new(format!("{} rotor", layout.name)),
             RotorVisual {
-                actuator: layout.actuator,
+                state: layout.state,
                 base,
                 angle: 0.0,
             },
@@ -173,7 +176,7 @@ pub fn spin_rotors(
         let Ok(states) = vehicles.get(parent.parent()) else {
             continue;
         };
-        let n = states.state.get(rotor.actuator).copied().unwrap_or(0.0);
+        let n = states.state.get(rotor.state).copied().unwrap_or(0.0);
         rotor.angle = spun(rotor.angle, n, time.delta_secs());
         // forward shaft speed turns the blades clockwise seen from behind (about −thrust)
         transform.rotation = rotor.base * Quat::from_rotation_z(-rotor.angle);

@@ -73,9 +73,15 @@ fn servo_range(model: &VehicleModel, input: SurfaceInput) -> (f64, f64) {
     let set = &model.actuators;
     set.actuators
         .iter()
-        .zip(&set.channels)
-        .find(|(a, _)| a.deflection(0.0).is_some_and(|(role, _)| role == input))
-        .map_or((0.0, 0.0), |(_, ch)| (ch.min, ch.max))
+        .enumerate()
+        .find(|(_, a)| {
+            a.deflection(&a.initial_state())
+                .is_some_and(|(role, _)| role == input)
+        })
+        .map_or((0.0, 0.0), |(i, _)| {
+            let ch = &set.channels[set.channel_range(i).start];
+            (ch.min, ch.max)
+        })
 }
 
 impl FinLayout {
@@ -263,6 +269,7 @@ impl Plugin for VehicleVisualsPlugin {
                 dress_vehicle,
                 turn_fins,
                 crate::thruster_visuals::spin_rotors,
+                crate::fin_visuals::flap_fins,
             ),
         );
     }
@@ -297,6 +304,13 @@ fn dress_vehicle(
         }
         spawn_fins(&mut commands, entity, model, &mut meshes, &dark);
         spawn_thrusters(&mut commands, entity, model, &mut meshes, &dark);
+        crate::fin_visuals::spawn_oscillating_fins(
+            &mut commands,
+            entity,
+            model,
+            &mut meshes,
+            &dark,
+        );
     }
 }
 

@@ -45,6 +45,13 @@ fn glider_step_bevy_rapier(bencher: Bencher) {
     bencher.bench_local(|| black_box(sim.step()));
 }
 
+/// The mini CyberSeal (seed 000 case 4): four oscillating fins, the geometry-derived hull.
+#[divan::bench]
+fn cyberseal_step_bevy_rapier(bencher: Bencher) {
+    let mut sim = Simulation::new(load("cyberseal_case4.ron"));
+    bencher.bench_local(|| black_box(sim.step()));
+}
+
 /// The actuators alone: the hybrid AUV's five actuators moved over one step (clamp, lag, rate
 /// limit, mid-step state).
 #[divan::bench]

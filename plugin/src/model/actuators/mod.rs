@@ -452,6 +452,14 @@ impl ActuatorSet {
         &self.output_names
     }
 
+    /// The index of the actuator whose channel `k` is.
+    pub fn owner(&self, k: usize) -> usize {
+        self.slots
+            .iter()
+            .position(|s| s.channels.contains(&k))
+            .unwrap_or(0)
+    }
+
     /// The index of the state variable that follows channel `k`.
     pub fn follower(&self, k: usize) -> usize {
         self.followers[k]
