@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
@@ -184,26 +185,14 @@ fn draw_track(series: &[Series], out: &Path, title: &str) -> Result<(), String> 
         .y_desc("north x [m]")
         .draw()
         .map_err(|e| e.to_string())?;
-    for (k, s) in series.iter().enumerate() {
-        let c = colour(k);
-        chart
-            .draw_series(LineSeries::new(
-                s.columns[1]
-                    .iter()
-                    .copied()
-                    .zip(s.columns[0].iter().copied()),
-                c.stroke_width(2),
-            ))
-            .map_err(|e| e.to_string())?
-            .label(s.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| e.to_string())?;
+    let lines = series.iter().map(|s| {
+        let points = s.columns[1]
+            .iter()
+            .copied()
+            .zip(s.columns[0].iter().copied());
+        (s.label.clone(), points.collect())
+    });
+    draw_lines(&mut chart, lines)?;
     root.present().map_err(|e| e.to_string())
 }
 
@@ -236,28 +225,39 @@ fn draw_depth(series: &[Series], out: &Path, title: &str) -> Result<(), String> 
             .y_desc(desc)
             .draw()
             .map_err(|e| e.to_string())?;
-        for (k, s) in series.iter().enumerate() {
-            let c = colour(k);
-            chart
-                .draw_series(LineSeries::new(
-                    s.columns[0]
-                        .iter()
-                        .copied()
-                        .zip(s.columns[col].iter().map(|v| v * scale)),
-                    c.stroke_width(2),
-                ))
-                .map_err(|e| e.to_string())?
-                .label(s.label.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
+        let lines = series.iter().map(|s| {
+            let points = s.columns[0]
+                .iter()
+                .copied()
+                .zip(s.columns[col].iter().map(|v| v * scale));
+            (s.label.clone(), points.collect())
+        });
+        draw_lines(&mut chart, lines)?;
     }
     root.present().map_err(|e| e.to_string())
+}
+
+/// A chart of the figures: metres, seconds or degrees on both axes.
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws one labelled line per run, in the run's colour, and the legend.
+fn draw_lines<'b>(
+    chart: &mut Chart<'b, 'b>,
+    lines: impl Iterator<Item = (String, Vec<(f64, f64)>)>,
+) -> Result<(), String> {
+    for (k, (label, points)) in lines.enumerate() {
+        let c = colour(k);
+        chart
+            .draw_series(LineSeries::new(points, c.stroke_width(2)))
+            .map_err(|e| e.to_string())?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())
 }
