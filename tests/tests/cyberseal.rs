@@ -83,3 +83,42 @@ fn a_step_that_cannot_resolve_the_beat_is_refused() {
         "{text}"
     );
 }
+
+#[test]
+fn the_fins_through_bevy_agree_with_the_model_alone() {
+    // case 4: all four fins beating, two inclined, 30 s (the circle's first half-turn)
+    let (worst, distance) = common::bevy_against_model("cyberseal_case4.ron", &["duration=30"]);
+    println!("CyberSeal: {worst:.3e} m over {distance:.3} m");
+    assert!(
+        distance > 0.5 && worst <= 1e-3 * distance,
+        "{worst} m over {distance} m"
+    );
+}
+
+#[test]
+fn without_fin_propulsion_the_vehicle_stays_put() {
+    use bevy::app::PluginGroup;
+    use bevy_hydrodynamics::prelude::*;
+    use hydro_headless::run::Simulation;
+    let run = |plugins: bevy::app::PluginGroupBuilder| {
+        let mut sim = Simulation::with_plugins(
+            common::scenario("cyberseal_case1.ron", &["duration=3"]),
+            plugins,
+        );
+        for _ in 0..300 {
+            assert!(sim.step().is_none());
+        }
+        sim.row()
+    };
+    let with = run(HydroPlugins::default().build());
+    let without = run(HydroPlugins::default()
+        .build()
+        .disable::<FinPropulsionPlugin>());
+    assert!(with.nu[0] > 0.005, "the fins push: u = {}", with.nu[0]);
+    // neutral, at rest, CG under CB: nothing else moves it
+    assert!(
+        without.nu.norm() < 1e-9 && (without.eta[0]).abs() < 1e-9,
+        "{:?}",
+        without.nu
+    );
+}
