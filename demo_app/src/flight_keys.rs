@@ -586,7 +586,7 @@ mod tests {
             // the neutral command is the file's trim, not 0
             assert_eq!(
                 map.neutral[k],
-                hybrid.actuators.actuators[k].initial_state()
+                hybrid.actuators.actuators[k].initial_state()[0]
             );
             found += 1;
         }
