@@ -23,6 +23,7 @@ pub mod prelude {
         HydroSettings, HydroState, UnknownChannel, WaterEnvironment,
     };
     pub use crate::files::{FileError, load_vehicle};
+    pub use crate::model::control::{AutopilotSpec, Setpoints};
     pub use crate::model::{ActuatorState, Environment, FinDeflections, VehicleModel};
     pub use crate::plugins::*;
     pub use crate::spawn::{InitialState, hydro_body_bundle};

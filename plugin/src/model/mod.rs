@@ -15,11 +15,13 @@
 //! | body ↔ centre-of-mass velocities | [`kinematics`] |
 //! | how Rapier steps a body, the torque to hand it | [`stepping`] |
 //! | the model integrated alone | [`integrator`] |
+//! | controllers (PID, depth/pitch, heading, speed) | [`control`] |
 //!
 //! Axes are SNAME/Fossen: body x forward, y starboard, z down; earth x north, y east, z down.
 
 pub mod actuators;
 pub mod coefficients;
+pub mod control;
 pub mod coriolis;
 pub mod damping;
 pub mod dynamics;

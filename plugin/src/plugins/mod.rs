@@ -25,15 +25,18 @@ macro_rules! effect_plugin {
 }
 
 pub mod actuator_plugins;
+pub mod control;
 pub mod core;
 pub mod effect_plugins;
 pub mod systems;
 
 pub use self::core::{HydroCorePlugin, HydroSystems};
 pub use actuator_plugins::*;
+pub use control::{Autopilot, AutopilotPlugin};
 pub use effect_plugins::*;
 
-/// Every hydrodynamic plugin: the core, one plugin per effect and one per actuator kind.
+/// Every hydrodynamic plugin: the core, one plugin per effect, one per actuator kind and the
+/// autopilots.
 ///
 /// ```no_run
 /// use bevy::prelude::*;
@@ -78,5 +81,8 @@ impl PluginGroup for HydroPlugins {
             .add(ControlSurfacePlugin)
             .add(BallastPlugin)
             .add(MovingMassPlugin)
+            .add(AutopilotPlugin {
+                schedule: self.schedule,
+            })
     }
 }

@@ -1,0 +1,472 @@
+//! A vehicle's autopilot: a depth/pitch cascade, a heading autopilot and a speed controller,
+//! each optional, each writing one command channel or one DOF of the thrust allocation.
+//! Described by an [`AutopilotSpec`] (the scenario's `autopilot.controllers`), checked against
+//! the vehicle and resolved to channel indices once ([`AutopilotSpec::resolve`]), so that the
+//! per-step path looks no name up.
+
+use nalgebra::Vector6;
+use serde::{Deserialize, Serialize};
+
+use super::depth_pitch::{DepthPitchCascade, DepthPitchGains};
+use super::heading::{HeadingAutopilot, HeadingGains};
+use super::pid::PidGains;
+use super::speed::{SpeedController, SpeedGains};
+use crate::model::actuators::Dof;
+use crate::model::{SpecError, VehicleModel};
+
+/// Where a controller's output goes.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub enum Output {
+    /// A command channel of the vehicle's actuators, by name (`"stern_plane"`).
+    Channel(String),
+    /// One DOF of the desired τ of the vehicle's thrust allocation [N or N·m].
+    Allocation(Dof),
+}
+
+/// The depth loop of an [`AutopilotSpec`].
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DepthLoopSpec {
+    /// What it commands (REMUS: `Channel("stern_plane")`).
+    pub output: Output,
+    /// The cascade's gains.
+    pub gains: DepthPitchGains,
+    /// Depth set-points allowed (min, max) [m]; default from the surface (0) down.
+    #[serde(default = "below_surface", skip_serializing_if = "is_below_surface")]
+    pub limits: (f64, f64),
+}
+
+fn below_surface() -> (f64, f64) {
+    (0.0, f64::INFINITY)
+}
+fn is_below_surface(v: &(f64, f64)) -> bool {
+    *v == below_surface()
+}
+
+/// The heading loop of an [`AutopilotSpec`].
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct HeadingLoopSpec {
+    /// What it commands (REMUS: `Channel("rudder")`; X4: `Allocation(Yaw)`).
+    pub output: Output,
+    /// Its gains and turn-rate limit.
+    pub gains: HeadingGains,
+}
+
+/// The speed loop of an [`AutopilotSpec`].
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedLoopSpec {
+    /// What it commands: a thruster's channel (shaft speed).
+    pub output: Output,
+    /// Its gains (output limits: the shaft's range) and feedforward.
+    pub gains: SpeedGains,
+}
+
+/// The autopilot's loops, each optional.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct AutopilotSpec {
+    /// Depth through the pitch.
+    #[serde(default)]
+    pub depth: Option<DepthLoopSpec>,
+    /// Heading.
+    #[serde(default)]
+    pub heading: Option<HeadingLoopSpec>,
+    /// Surge speed.
+    #[serde(default)]
+    pub speed: Option<SpeedLoopSpec>,
+}
+
+/// A resolved output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Target {
+    /// Command channel index.
+    Channel(usize),
+    /// Index into τ (0..6) of the allocation.
+    Allocation(usize),
+}
+
+/// The set-points; `None` leaves that loop disengaged (its output untouched). Engaging a loop
+/// takes over bumplessly from the command in force.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, Default, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Setpoints {
+    /// Depth z_d [m] (+ down).
+    #[serde(default)]
+    pub depth: Option<f64>,
+    /// Heading ψ_d [rad] (0 north, + towards east).
+    #[serde(default)]
+    pub heading: Option<f64>,
+    /// Surge speed u_d [m/s].
+    #[serde(default)]
+    pub speed: Option<f64>,
+}
+
+/// The commands an autopilot writes: the channels' values and the allocation's τ.
+#[derive(Debug)]
+pub struct Commands<'a> {
+    /// One per channel, in the vehicle's order [the channels' units].
+    pub channels: &'a mut [f64],
+    /// The allocation's desired τ [N, N·m].
+    pub tau: &'a mut Vector6<f64>,
+    /// Set when a loop wrote τ.
+    pub allocation_used: bool,
+}
+
+impl Commands<'_> {
+    fn get(&self, target: Target) -> f64 {
+        match target {
+            Target::Channel(i) => self.channels[i],
+            Target::Allocation(i) => self.tau[i],
+        }
+    }
+
+    fn set(&mut self, target: Target, value: f64) {
+        match target {
+            Target::Channel(i) => self.channels[i] = value,
+            Target::Allocation(i) => {
+                self.tau[i] = value;
+                self.allocation_used = true;
+            }
+        }
+    }
+}
+
+/// One loop with its target and whether it was engaged in the last step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Loop<C> {
+    /// The controller.
+    pub controller: C,
+    /// Where it writes.
+    pub target: Target,
+    /// Whether it ran in the last step.
+    pub engaged: bool,
+}
+
+impl<C> Loop<C> {
+    fn new(controller: C, target: Target) -> Self {
+        Self {
+            controller,
+            target,
+            engaged: false,
+        }
+    }
+}
+
+/// A resolved autopilot with its state.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Autopilot {
+    /// The depth/pitch cascade.
+    pub depth: Option<Loop<DepthPitchCascade>>,
+    /// The heading autopilot.
+    pub heading: Option<Loop<HeadingAutopilot>>,
+    /// The speed controller.
+    pub speed: Option<Loop<SpeedController>>,
+    /// The limits the set-points must keep.
+    pub limits: SetpointLimits,
+}
+
+/// The set-points an autopilot accepts.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct SetpointLimits {
+    /// Depth (min, max) [m].
+    pub depth: (f64, f64),
+    /// Surge speed (min, max) [m/s] the speed loop's feedforward can reach within its shaft's
+    /// range.
+    pub speed: (f64, f64),
+}
+
+fn bad(field: &str, message: String) -> SpecError {
+    SpecError {
+        field: field.to_string(),
+        message,
+    }
+}
+
+/// The message for a channel the vehicle does not have.
+fn unknown_channel(name: &str, vehicle: &VehicleModel) -> String {
+    let valid = vehicle.actuators.channel_names();
+    if valid.is_empty() {
+        format!(
+            "no channel `{name}`: the vehicle `{}` has no actuators",
+            vehicle.spec.name
+        )
+    } else {
+        format!(
+            "no channel `{name}`; the vehicle's channels are: {}",
+            valid.join(", ")
+        )
+    }
+}
+
+impl Output {
+    /// Resolves against the vehicle; `field` names this output in errors.
+    pub fn resolve(&self, vehicle: &VehicleModel, field: &str) -> Result<Target, SpecError> {
+        match self {
+            Output::Channel(name) => vehicle
+                .actuators
+                .channel(name)
+                .map(Target::Channel)
+                .ok_or_else(|| bad(field, unknown_channel(name, vehicle))),
+            Output::Allocation(dof) => {
+                let Some(allocator) = &vehicle.allocator else {
+                    return Err(bad(
+                        field,
+                        format!(
+                            "the vehicle `{}` has no `allocation` in its file",
+                            vehicle.spec.name
+                        ),
+                    ));
+                };
+                if !allocator.dofs.contains(dof) {
+                    return Err(bad(
+                        field,
+                        format!(
+                            "the vehicle's allocation commands {:?}, not {dof:?}",
+                            allocator.dofs
+                        ),
+                    ));
+                }
+                let index = Dof::ALL.iter().position(|d| d == dof).unwrap_or(0);
+                Ok(Target::Allocation(index))
+            }
+        }
+    }
+}
+
+fn check_gains(gains: &PidGains, field: &str) -> Result<(), SpecError> {
+    gains
+        .validate()
+        .map_err(|(f, m)| bad(&format!("{field}.{f}"), m))
+}
+
+impl AutopilotSpec {
+    /// Checks the loops against the vehicle and resolves their outputs; `field` is where the
+    /// spec sits in its file (`autopilot.controllers`), for the errors.
+    pub fn resolve(&self, vehicle: &VehicleModel, field: &str) -> Result<Autopilot, SpecError> {
+        let mut autopilot = Autopilot {
+            limits: SetpointLimits {
+                depth: (f64::NEG_INFINITY, f64::INFINITY),
+                speed: (f64::NEG_INFINITY, f64::INFINITY),
+            },
+            ..Autopilot::default()
+        };
+        if let Some(d) = &self.depth {
+            let f = format!("{field}.depth");
+            let target = d.output.resolve(vehicle, &format!("{f}.output"))?;
+            check_gains(&d.gains.depth, &format!("{f}.gains.depth"))?;
+            check_gains(&d.gains.pitch, &format!("{f}.gains.pitch"))?;
+            if d.gains.max_pitch.is_nan() || d.gains.max_pitch <= 0.0 {
+                return Err(bad(&format!("{f}.gains.max_pitch"), "must be > 0".into()));
+            }
+            let (lo, hi) = d.limits;
+            if lo.is_nan() || hi.is_nan() || lo > hi {
+                return Err(bad(
+                    &format!("{f}.limits"),
+                    format!("({lo}, {hi}): min must not exceed max"),
+                ));
+            }
+            autopilot.limits.depth = d.limits;
+            autopilot.depth = Some(Loop::new(DepthPitchCascade::new(d.gains), target));
+        }
+        if let Some(h) = &self.heading {
+            let f = format!("{field}.heading");
+            let target = h.output.resolve(vehicle, &format!("{f}.output"))?;
+            check_gains(&h.gains.pid, &format!("{f}.gains.pid"))?;
+            if h.gains.max_turn_rate.is_nan() || h.gains.max_turn_rate <= 0.0 {
+                return Err(bad(
+                    &format!("{f}.gains.max_turn_rate"),
+                    "must be > 0".into(),
+                ));
+            }
+            autopilot.heading = Some(Loop::new(HeadingAutopilot::new(h.gains), target));
+        }
+        if let Some(s) = &self.speed {
+            let f = format!("{field}.speed");
+            let target = s.output.resolve(vehicle, &format!("{f}.output"))?;
+            check_gains(&s.gains.pid, &format!("{f}.gains.pid"))?;
+            if !s.gains.feedforward.is_finite() {
+                return Err(bad(
+                    &format!("{f}.gains.feedforward"),
+                    "not a finite number".into(),
+                ));
+            }
+            autopilot.limits.speed = speed_limits(vehicle, target, &s.gains);
+            autopilot.speed = Some(Loop::new(SpeedController::new(s.gains), target));
+        }
+        Ok(autopilot)
+    }
+}
+
+/// The surge speeds whose feedforward shaft speed lies within the channel's range (and the
+/// PID's output limits) [m/s]; unlimited without a feedforward.
+fn speed_limits(vehicle: &VehicleModel, target: Target, gains: &SpeedGains) -> (f64, f64) {
+    let (mut lo, mut hi) = gains.pid.output_limits;
+    if let Target::Channel(i) = target {
+        let ch = &vehicle.actuators.channels[i];
+        lo = lo.max(ch.min);
+        hi = hi.min(ch.max);
+    }
+    let k = gains.feedforward;
+    if k == 0.0 {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    } else if k > 0.0 {
+        (lo / k, hi / k)
+    } else {
+        (hi / k, lo / k)
+    }
+}
+
+impl Autopilot {
+    /// Checks set-points against the limits; the error names the field under `field`.
+    pub fn check(&self, setpoints: &Setpoints, field: &str) -> Result<(), SpecError> {
+        let checks = [
+            (
+                "depth",
+                setpoints.depth,
+                self.depth.is_some(),
+                self.limits.depth,
+                "m",
+            ),
+            (
+                "speed",
+                setpoints.speed,
+                self.speed.is_some(),
+                self.limits.speed,
+                "m/s",
+            ),
+            (
+                "heading",
+                setpoints.heading,
+                self.heading.is_some(),
+                (f64::NEG_INFINITY, f64::INFINITY),
+                "rad",
+            ),
+        ];
+        for (name, value, present, (lo, hi), unit) in checks {
+            let Some(v) = value else { continue };
+            let f = format!("{field}.{name}");
+            if !present {
+                return Err(bad(
+                    &f,
+                    format!("a {name} set-point, but the autopilot has no `{name}` loop"),
+                ));
+            }
+            if !v.is_finite() {
+                return Err(bad(&f, format!("{v} is not a finite number")));
+            }
+            if !(lo..=hi).contains(&v) {
+                return Err(bad(
+                    &f,
+                    format!("{v} {unit} is outside the limits ({lo}, {hi}) {unit}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// One step of length `dt` [s] from η, ν (earth position/attitude, body velocity; SNAME):
+    /// every loop with a set-point writes its output into `commands`; a loop whose set-point is
+    /// `None` is disengaged and leaves its output alone.
+    pub fn update(
+        &mut self,
+        setpoints: &Setpoints,
+        eta: &Vector6<f64>,
+        nu: &Vector6<f64>,
+        dt: f64,
+        commands: &mut Commands,
+    ) {
+        let (z, theta, psi, u) = (eta[2], eta[4], eta[5], nu[0]);
+        if let Some(l) = &mut self.depth {
+            run_loop(l, setpoints.depth, commands, |c, z_d, engage, current| {
+                if engage {
+                    let pitch_cmd = c.depth.update(z_d, z, dt);
+                    c.pitch.enable_bumpless(pitch_cmd, theta, current);
+                    c.pitch_command = pitch_cmd;
+                    return c.pitch.update(pitch_cmd, theta, dt);
+                }
+                c.update(z_d, z, theta, dt)
+            });
+        }
+        if let Some(l) = &mut self.heading {
+            run_loop(
+                l,
+                setpoints.heading,
+                commands,
+                |c, psi_d, engage, current| {
+                    if engage {
+                        c.engage(psi, current);
+                    }
+                    c.update(psi_d, psi, dt)
+                },
+            );
+        }
+        if let Some(l) = &mut self.speed {
+            run_loop(l, setpoints.speed, commands, |c, u_d, engage, current| {
+                if engage {
+                    let ff = c.feedforward(u_d);
+                    c.pid.enable_bumpless(u_d, u, current - ff);
+                }
+                c.update(u_d, u, dt)
+            });
+        }
+    }
+
+    /// The commanded pitch of the depth loop θ_d [rad], while it is engaged.
+    pub fn pitch_command(&self) -> Option<f64> {
+        self.depth
+            .as_ref()
+            .filter(|l| l.engaged)
+            .map(|l| l.controller.pitch_command)
+    }
+
+    /// The heading loop's reference heading ψ_ref [rad], while it is engaged.
+    pub fn heading_reference(&self) -> Option<f64> {
+        self.heading
+            .as_ref()
+            .filter(|l| l.engaged)
+            .and_then(|l| l.controller.reference)
+    }
+}
+
+/// Runs one loop: `step(controller, setpoint, engaging, command in force)` → new command.
+fn run_loop<C: Reset>(
+    l: &mut Loop<C>,
+    setpoint: Option<f64>,
+    commands: &mut Commands,
+    step: impl FnOnce(&mut C, f64, bool, f64) -> f64,
+) {
+    let Some(r) = setpoint else {
+        l.engaged = false;
+        return;
+    };
+    let engage = !l.engaged;
+    if engage {
+        l.controller.reset();
+    }
+    let value = step(&mut l.controller, r, engage, commands.get(l.target));
+    commands.set(l.target, value);
+    l.engaged = true;
+}
+
+/// Controllers that can forget their state.
+trait Reset {
+    fn reset(&mut self);
+}
+
+impl Reset for DepthPitchCascade {
+    fn reset(&mut self) {
+        *self = DepthPitchCascade::new(self.gains);
+    }
+}
+impl Reset for HeadingAutopilot {
+    fn reset(&mut self) {
+        *self = HeadingAutopilot::new(self.gains);
+    }
+}
+impl Reset for SpeedController {
+    fn reset(&mut self) {
+        *self = SpeedController::new(self.gains);
+    }
+}
