@@ -243,6 +243,7 @@ fn row_of(
         nu,
         commands: actuators.commands.clone(),
         actuators: [&actuators.state[..], &actuators.outputs[..]].concat(),
+        autopilot: Vec::new(),
     }
 }
 
@@ -411,6 +412,7 @@ fn start_row(initial: &InitialState, actuators: &ActuatorState, t: f64) -> Row {
         nu: initial.nu,
         commands: actuators.commands.clone(),
         actuators: [&actuators.state[..], &actuators.outputs[..]].concat(),
+        autopilot: Vec::new(),
     }
 }
 
@@ -471,6 +473,7 @@ mod tests {
             nu: Vector6::zeros(),
             commands: Vec::new(),
             actuators: Vec::new(),
+            autopilot: Vec::new(),
         }
     }
 

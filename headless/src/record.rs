@@ -5,6 +5,9 @@ use std::io::Write;
 use std::collections::BTreeMap;
 
 use bevy_hydrodynamics::model::VehicleModel;
+use bevy_hydrodynamics::model::control::{StepFigures, step_figures, wrap_angle};
+
+use crate::scenario::SetpointSchedule;
 use nalgebra::{Matrix3, Vector3, Vector6};
 use serde::Serialize;
 
@@ -23,6 +26,10 @@ pub fn csv_header(vehicle: &VehicleModel) -> String {
     cols.join(",")
 }
 
+/// The autopilot's telemetry columns (after [`csv_header`]'s): the set-points in force and the
+/// loops' inner references, `NaN` while a loop is disengaged.
+pub const AUTOPILOT_COLUMNS: &str = "setpoint.depth,setpoint.heading,setpoint.speed,autopilot.pitch_command,autopilot.heading_reference";
+
 /// One recorded sample.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
@@ -37,6 +44,9 @@ pub struct Row {
     pub commands: Vec<f64>,
     /// Each actuator's state now, then the actuators' reported figures over the last step.
     pub actuators: Vec<f64>,
+    /// With an autopilot: [`AUTOPILOT_COLUMNS`] (set-points [m, rad, m/s], θ_d [rad],
+    /// ψ_ref [rad]); empty without one.
+    pub autopilot: Vec<f64>,
 }
 
 impl Row {
@@ -47,6 +57,7 @@ impl Row {
         cols.extend(self.nu.iter());
         cols.extend(&self.commands);
         cols.extend(&self.actuators);
+        cols.extend(&self.autopilot);
         cols.iter()
             .map(|c| c.to_string())
             .collect::<Vec<_>>()
@@ -123,6 +134,20 @@ pub struct Summary {
     pub clamped: BTreeMap<String, u64>,
     /// Present when the run diverged.
     pub diverged: Option<DivergenceReport>,
+    /// With an autopilot: the figures of each set-point change (rise time 10–90 %, settling
+    /// time 2 %, overshoot, steady-state error at the next change or the end).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub setpoint_changes: Vec<SetpointChange>,
+}
+
+/// The response to one set-point change.
+#[derive(Serialize, Clone, Debug, PartialEq)]
+pub struct SetpointChange {
+    /// Which set-point: `depth` [m], `heading` [rad] or `speed` [m/s].
+    pub signal: &'static str,
+    /// Its figures (in the signal's unit; a heading's `to` is unwrapped next to `from`).
+    #[serde(flatten)]
+    pub figures: StepFigures,
 }
 
 /// Circle through points in the least-squares sense (Kåsa fit): centre and radius.
@@ -140,12 +165,27 @@ pub fn fit_circle(points: &[(f64, f64)]) -> Option<(Vector3<f64>, f64)> {
     (r2 > 0.0).then(|| (Vector3::new(cx, cy, 0.0), r2.sqrt()))
 }
 
+/// An angle's samples made continuous (each step the wrapped increment) [rad].
+fn unwrapped(samples: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for (t, a) in samples {
+        let next = match out.last() {
+            Some(&(_, prev)) => prev + wrap_angle(a - prev),
+            None => a,
+        };
+        out.push((t, next));
+    }
+    out
+}
+
 /// Accumulates the summary's figures from every step (recorded or not).
 #[derive(Default, Clone, Debug)]
 pub struct SummaryBuilder {
     rows: Vec<Row>,
     /// Steps each channel's command was clamped, by channel.
     pub clamped: BTreeMap<String, u64>,
+    /// The autopilot's set-point schedule, for the figures of its changes.
+    pub setpoints: Option<SetpointSchedule>,
 }
 
 impl SummaryBuilder {
@@ -157,7 +197,59 @@ impl SummaryBuilder {
             nu: row.nu,
             commands: Vec::new(),
             actuators: Vec::new(),
+            autopilot: Vec::new(),
         });
+    }
+
+    /// The figures of every set-point change of the schedule.
+    fn setpoint_changes(&self) -> Vec<SetpointChange> {
+        let Some(schedule) = &self.setpoints else {
+            return Vec::new();
+        };
+        type Pick = fn(&bevy_hydrodynamics::model::control::Setpoints) -> Option<f64>;
+        let signals: [(&'static str, Pick, fn(&Row) -> f64, bool); 3] = [
+            ("depth", |s| s.depth, |r| r.eta[2], false),
+            ("heading", |s| s.heading, |r| r.eta[5], true),
+            ("speed", |s| s.speed, |r| r.nu[0], false),
+        ];
+        let mut out = Vec::new();
+        for (signal, pick, measure, angle) in signals {
+            // the times this set-point changes, with its new value
+            let mut changes: Vec<(f64, f64)> = Vec::new();
+            let mut last = None;
+            for (t, s) in schedule.times.iter().zip(&schedule.setpoints) {
+                if pick(s) != last {
+                    last = pick(s);
+                    if let Some(v) = last {
+                        changes.push((*t, v));
+                    }
+                }
+            }
+            for (k, &(t0, to)) in changes.iter().enumerate() {
+                let t1 = changes.get(k + 1).map_or(f64::INFINITY, |c| c.0);
+                let rows = self
+                    .rows
+                    .iter()
+                    .filter(|r| r.t >= t0 - 1e-9 && r.t < t1 - 1e-9);
+                let samples = if angle {
+                    unwrapped(rows.map(|r| (r.t, measure(r))))
+                } else {
+                    rows.map(|r| (r.t, measure(r))).collect()
+                };
+                let Some(&(_, from)) = samples.first() else {
+                    continue;
+                };
+                let target = if angle {
+                    from + wrap_angle(to - from)
+                } else {
+                    to
+                };
+                if let Some(figures) = step_figures(&samples, target) {
+                    out.push(SetpointChange { signal, figures });
+                }
+            }
+        }
+        out
     }
 
     /// The summary of what was added.
@@ -202,6 +294,7 @@ impl SummaryBuilder {
             max_abs_pitch_deg: max_abs_pitch.to_degrees(),
             clamped: self.clamped.clone(),
             diverged,
+            setpoint_changes: self.setpoint_changes(),
         }
     }
 }
@@ -226,6 +319,7 @@ mod tests {
                 nu: Vector6::new(u, 0.0, 0.0, 0.0, 0.0, r),
                 commands: vec![],
                 actuators: vec![],
+                autopilot: vec![],
             });
         }
         b.finish("test", n as u64, None)

@@ -10,7 +10,9 @@ use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::Velocity;
 
 use crate::app::headless_app_with;
-use crate::record::{CsvWriter, DivergenceReport, Row, Summary, SummaryBuilder, csv_header};
+use crate::record::{
+    AUTOPILOT_COLUMNS, CsvWriter, DivergenceReport, Row, Summary, SummaryBuilder, csv_header,
+};
 use crate::scenario::LoadedScenario;
 
 /// A scenario's app, ready to step.
@@ -52,6 +54,12 @@ impl Simulation {
                 .entity_mut(vehicle)
                 .insert(Allocation::default());
         }
+        if let Some((pilot, _)) = &loaded.autopilot {
+            app.world_mut().entity_mut(vehicle).insert(Autopilot {
+                pilot: pilot.clone(),
+                setpoints: Setpoints::default(),
+            });
+        }
         app.update();
         Self {
             app,
@@ -91,7 +99,24 @@ impl Simulation {
             nu,
             commands,
             actuators,
+            autopilot: self.autopilot_row(),
         }
+    }
+
+    /// The autopilot's telemetry ([`AUTOPILOT_COLUMNS`]); empty without one.
+    fn autopilot_row(&self) -> Vec<f64> {
+        let Some(a) = self.app.world().get::<Autopilot>(self.vehicle) else {
+            return Vec::new();
+        };
+        let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+        let s = &a.setpoints;
+        vec![
+            or_nan(s.depth),
+            or_nan(s.heading),
+            or_nan(s.speed),
+            or_nan(a.pilot.pitch_command()),
+            or_nan(a.pilot.heading_reference()),
+        ]
     }
 
     /// Channels whose command was clamped in the last step.
@@ -110,6 +135,11 @@ impl Simulation {
         if let Some(mut c) = world.get_mut::<Controls>(self.vehicle) {
             c.values.clear();
             c.values.extend_from_slice(self.loaded.schedule.at(t));
+        }
+        if let Some((_, schedule)) = &self.loaded.autopilot
+            && let Some(mut a) = world.get_mut::<Autopilot>(self.vehicle)
+        {
+            a.setpoints = schedule.at(t);
         }
         if let Some(tau) = self.loaded.schedule.allocation_at(t)
             && let Some(mut a) = world.get_mut::<Allocation>(self.vehicle)
@@ -158,6 +188,7 @@ pub fn run_with(
     let total = loaded.scenario.steps();
     let mut sim = Simulation::new(loaded);
     let mut summary = SummaryBuilder::default();
+    summary.setpoints = sim.loaded.autopilot.as_ref().map(|(_, s)| s.clone());
     let first = sim.row();
     summary.add(&first);
     on_row(&first)?;
@@ -192,7 +223,10 @@ pub fn run_to_dir(loaded: LoadedScenario, out_dir: &Path) -> Result<RunOutcome, 
     std::fs::create_dir_all(out_dir).map_err(io(out_dir))?;
     let csv_path = out_dir.join("telemetry.csv");
     let file = File::create(&csv_path).map_err(io(&csv_path))?;
-    let header = csv_header(&loaded.vehicle);
+    let mut header = csv_header(&loaded.vehicle);
+    if loaded.autopilot.is_some() {
+        header = format!("{header},{AUTOPILOT_COLUMNS}");
+    }
     let mut csv = CsvWriter::new(BufWriter::new(file), &header).map_err(io(&csv_path))?;
     let summary = run_with(loaded, |row| csv.write(row)).map_err(io(&csv_path))?;
     csv.flush().map_err(io(&csv_path))?;

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use bevy_hydrodynamics::InitialState;
 use bevy_hydrodynamics::files::{self, FileError};
+use bevy_hydrodynamics::model::control::{Autopilot, AutopilotSpec, Setpoints};
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{ActuatorState, Environment, SpecError, VehicleModel};
 use nalgebra::{Vector3, Vector6};
@@ -141,6 +142,87 @@ fn unknown_channel(name: &str, vehicle: &VehicleModel) -> String {
     }
 }
 
+/// From time `t` on, these set-points; one left out keeps its previous value (at first: none,
+/// that loop disengaged). Heading in [rad] (0 north, + towards east), depth in [m] (+ down),
+/// speed in [m/s].
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SetpointStep {
+    /// Time the set-points take effect [s].
+    pub t: f64,
+    /// Depth z_d [m].
+    #[serde(default)]
+    pub depth: Option<f64>,
+    /// Heading ψ_d [rad].
+    #[serde(default)]
+    pub heading: Option<f64>,
+    /// Surge speed u_d [m/s].
+    #[serde(default)]
+    pub speed: Option<f64>,
+}
+
+/// A scenario's closed-loop part: the controllers and a set-point schedule. The input schedule
+/// still sets every channel; a channel an engaged loop commands is the loop's.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AutopilotScenario {
+    /// The loops, their gains and outputs.
+    pub controllers: AutopilotSpec,
+    /// Set-point changes, in time order.
+    pub setpoints: Vec<SetpointStep>,
+}
+
+/// A set-point schedule resolved: the full set-points from each change on.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct SetpointSchedule {
+    /// Times of the changes [s].
+    pub times: Vec<f64>,
+    /// The set-points in force from each change on.
+    pub setpoints: Vec<Setpoints>,
+}
+
+impl SetpointSchedule {
+    /// Resolves and checks `steps` against the autopilot's loops and limits.
+    pub fn new(steps: &[SetpointStep], autopilot: &Autopilot) -> Result<Self, SpecError> {
+        let mut current = Setpoints::default();
+        let mut schedule = Self::default();
+        let mut last = f64::NEG_INFINITY;
+        for (i, step) in steps.iter().enumerate() {
+            let field = format!("autopilot.setpoints[{i}]");
+            if !(step.t.is_finite() && step.t >= 0.0) || step.t < last {
+                return Err(bad(
+                    &format!("{field}.t"),
+                    format!(
+                        "{} s: set-point times must be finite, ≥ 0 and in increasing order",
+                        step.t
+                    ),
+                ));
+            }
+            last = step.t;
+            let given = Setpoints {
+                depth: step.depth,
+                heading: step.heading,
+                speed: step.speed,
+            };
+            autopilot.check(&given, &field)?;
+            current.depth = step.depth.or(current.depth);
+            current.heading = step.heading.or(current.heading);
+            current.speed = step.speed.or(current.speed);
+            schedule.times.push(step.t);
+            schedule.setpoints.push(current);
+        }
+        Ok(schedule)
+    }
+
+    /// The set-points in force at time `t` [s] (a change takes effect from 1 ns before its time).
+    pub fn at(&self, t: f64) -> Setpoints {
+        match self.times.partition_point(|&s| s <= t + 1e-9) {
+            0 => Setpoints::default(),
+            k => self.setpoints[k - 1],
+        }
+    }
+}
+
 /// What to record.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -191,6 +273,9 @@ pub struct Scenario {
     /// Piecewise-constant input schedule, in time order.
     #[serde(default)]
     pub inputs: Vec<InputStep>,
+    /// Controllers and their set-points (closed loop), if any.
+    #[serde(default)]
+    pub autopilot: Option<AutopilotScenario>,
     /// Simulated time [s].
     pub duration: f64,
     /// Fixed step [s].
@@ -218,6 +303,8 @@ pub struct LoadedScenario {
     pub initial_actuators: ActuatorState,
     /// The input schedule, resolved to the vehicle's channels.
     pub schedule: InputSchedule,
+    /// The autopilot (resolved, at rest) and its set-point schedule, if the scenario has one.
+    pub autopilot: Option<(Autopilot, SetpointSchedule)>,
 }
 
 fn bad(field: &str, message: String) -> SpecError {
@@ -338,6 +425,19 @@ impl Scenario {
         Ok(state)
     }
 
+    /// The scenario's autopilot resolved against the vehicle, with its set-point schedule.
+    pub fn resolve_autopilot(
+        &self,
+        vehicle: &VehicleModel,
+    ) -> Result<Option<(Autopilot, SetpointSchedule)>, SpecError> {
+        let Some(a) = &self.autopilot else {
+            return Ok(None);
+        };
+        let autopilot = a.controllers.resolve(vehicle, "autopilot.controllers")?;
+        let schedule = SetpointSchedule::new(&a.setpoints, &autopilot)?;
+        Ok(Some((autopilot, schedule)))
+    }
+
     /// The initial state in the model's terms.
     pub fn initial_state(&self) -> InitialState {
         let [phi, theta, psi] = self.initial.attitude;
@@ -376,6 +476,7 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
     let initial_actuators = scenario.initial_actuators(&vehicle).map_err(invalid)?;
     let schedule = InputSchedule::new(&scenario.inputs, &vehicle, initial_actuators.state.clone())
         .map_err(invalid)?;
+    let autopilot = scenario.resolve_autopilot(&vehicle).map_err(invalid)?;
     Ok(LoadedScenario {
         path: path.to_path_buf(),
         scenario,
@@ -383,5 +484,6 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
         vehicle: Arc::new(vehicle),
         initial_actuators,
         schedule,
+        autopilot,
     })
 }

@@ -54,6 +54,7 @@ pub fn custom(
         initial,
         environment: Environment::default(),
         inputs,
+        autopilot: None,
         duration,
         dt,
         record: RecordSpec::default(),
@@ -71,6 +72,7 @@ pub fn custom(
         vehicle: Arc::new(vehicle),
         initial_actuators,
         schedule,
+        autopilot: None,
     }
 }
 

@@ -1,0 +1,183 @@
+//! The autopilot through Bevy + Rapier on the nonlinear REMUS (Prestero's coefficient model):
+//! seed 001 ch. 4's depth/pitch cascade holding depth after 1 m and 10 m steps, with the
+//! measured buoyancy (B = 306 N) and neutral (B = W = 299 N); and the scenario errors.
+
+mod common;
+
+use hydro_headless::record::{Row, Summary};
+use hydro_headless::run::run_with;
+use hydro_headless::scenario;
+
+/// Runs a shipped scenario; returns its summary and every step's row.
+fn run(file: &str, overrides: &[&str]) -> (Summary, Vec<Row>) {
+    let mut rows = Vec::new();
+    let summary = run_with(common::scenario(file, overrides), |r| {
+        rows.push(r.clone());
+        Ok(())
+    })
+    .expect("run");
+    assert!(summary.diverged.is_none(), "{file}: {:?}", summary.diverged);
+    (summary, rows)
+}
+
+/// The last time |z − z_d| was 5 cm or more [s], and the largest |ψ| after it [rad].
+fn held_from(rows: &[Row], z_d: f64) -> (f64, f64) {
+    let last_out = rows
+        .iter()
+        .rposition(|r| (r.eta[2] - z_d).abs() >= 0.05)
+        .unwrap_or(0);
+    let psi = rows[last_out..]
+        .iter()
+        .map(|r| r.eta[5].abs())
+        .fold(0.0, f64::max);
+    (rows[last_out].t, psi)
+}
+
+/// The depth step: settles (2 %), and from some time on stays within 5 cm of the set-point
+/// for at least the last 20 s of the run, heading held.
+fn depth_step(file: &str, z_d: f64, buoyancy: &[&str]) {
+    let (summary, rows) = run(file, buoyancy);
+    let step = summary
+        .setpoint_changes
+        .iter()
+        .find(|c| c.signal == "depth" && c.figures.t > 1.0)
+        .expect("the depth step");
+    let f = &step.figures;
+    let settling = f.settling_time.expect("the depth settles within 2 %");
+    let (t_hold, dpsi) = held_from(&rows, z_d);
+    let end = rows.last().map_or(0.0, |r| r.t);
+    println!(
+        "{file} {buoyancy:?}: from {:.3} m, rise {:?} s, settling (2 %) {settling:.2} s, overshoot {:.2} %, error at the end {:.4} m; within 5 cm from t = {t_hold:.2} s ({:.2} s after the step) to the end ({end} s), |ψ| ≤ {dpsi:.4} rad",
+        f.from,
+        f.rise_time,
+        f.overshoot_percent,
+        f.steady_state_error,
+        t_hold - f.t
+    );
+    assert!(
+        t_hold < end - 20.0,
+        "{file} {buoyancy:?}: not within 5 cm until {t_hold} s"
+    );
+    assert!(
+        dpsi < 0.05,
+        "{file} {buoyancy:?}: heading off by {dpsi} rad"
+    );
+}
+
+#[test]
+fn remus_holds_a_1_m_depth_step_within_5_cm() {
+    depth_step("remus_depth_step_1m.ron", 11.0, &[]);
+    depth_step(
+        "remus_depth_step_1m.ron",
+        11.0,
+        &["vehicle.buoyancy.force=299"],
+    );
+}
+
+#[test]
+fn remus_holds_a_10_m_depth_step_within_5_cm() {
+    depth_step("remus_depth_step_10m.ron", 20.0, &[]);
+    depth_step(
+        "remus_depth_step_10m.ron",
+        20.0,
+        &["vehicle.buoyancy.force=299"],
+    );
+}
+
+/// The error text of loading a shipped scenario with overrides.
+fn load_error(file: &str, overrides: &[&str]) -> String {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    match scenario::load(&common::assets().join("scenarios").join(file), &o) {
+        Ok(_) => panic!("{file} {overrides:?} loaded"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn bad_autopilot_input_is_a_clear_error_with_file_field_and_line() {
+    let file = "remus_depth_step_1m.ron";
+    let e = load_error(
+        file,
+        &[r#"autopilot.controllers.depth.output={"Channel":"elevator"}"#],
+    );
+    assert!(
+        e.contains("remus_depth_step_1m.ron:")
+            && e.contains("autopilot.controllers.depth.output")
+            && e.contains(
+                "no channel `elevator`; the vehicle's channels are: propeller, rudder, stern_plane"
+            ),
+        "{e}"
+    );
+    let e = load_error(file, &["autopilot.setpoints[1].depth=150"]);
+    assert!(
+        e.contains("autopilot.setpoints[1].depth") && e.contains("outside the limits (0.5, 100)"),
+        "{e}"
+    );
+    // the line of the set-point in the file
+    let text =
+        std::fs::read_to_string(common::assets().join("scenarios").join(file)).expect("file");
+    let line = text
+        .lines()
+        .position(|l| l.contains("(t: 10.0, depth: 11.0)"))
+        .expect("line")
+        + 1;
+    assert!(e.contains(&format!("{file}:{line}:")), "{e} (line {line})");
+    let e = load_error(file, &["autopilot.setpoints[1].speed=1.0"]);
+    assert!(e.contains("no `speed` loop"), "{e}");
+    let e = load_error(
+        file,
+        &["autopilot.controllers.heading.output={\"Allocation\":\"Yaw\"}"],
+    );
+    assert!(e.contains("has no `allocation`"), "{e}");
+    let e = load_error(file, &["autopilot.controllers.depth.gains.pitch.n=-1"]);
+    assert!(
+        e.contains("autopilot.controllers.depth.gains.pitch.n"),
+        "{e}"
+    );
+}
+
+/// With the seed's proportional outer loop (no depth integral) the cascade holds the vehicle
+/// where the pitch loop has the pitch the net buoyancy needs: in steady state θ = θ_d =
+/// γ (z_d − z), so the depth offset is θ/γ exactly (γ = −0.4 rad/m here). With B − W = 7 N that
+/// offset is over 5 cm, which is why the shipped scenarios add an outer integral.
+#[test]
+fn a_proportional_depth_loop_leaves_the_offset_the_trim_pitch_needs() {
+    let gamma = -0.4;
+    let (_, rows) = run(
+        "remus_depth_step_1m.ron",
+        &[
+            "autopilot.controllers.depth.gains.depth.ki=0",
+            "duration=60",
+        ],
+    );
+    let last = rows.last().expect("rows");
+    let offset = 11.0 - last.eta[2];
+    let theta = last.eta[4];
+    println!(
+        "offset {offset:.4} m, θ {theta:.4} rad, θ/γ {:.4} m",
+        theta / gamma
+    );
+    assert!(
+        (offset - theta / gamma).abs() < 2e-3,
+        "offset {offset} m vs θ/γ {}",
+        theta / gamma
+    );
+    assert!(
+        offset > 0.05 && theta < 0.0,
+        "holds shallower, nose down: {offset} m, {theta} rad"
+    );
+}
+
+#[test]
+fn an_autopilot_run_is_bit_identical() {
+    let (a, rows_a) = run("remus_depth_step_1m.ron", &["duration=20"]);
+    let (b, rows_b) = run("remus_depth_step_1m.ron", &["duration=20"]);
+    assert_eq!(a, b);
+    let lines = |rows: &[Row]| rows.iter().map(Row::csv_line).collect::<Vec<_>>();
+    assert!(lines(&rows_a) == lines(&rows_b));
+    assert_eq!(
+        rows_a[100].autopilot.len(),
+        5,
+        "set-points and references recorded"
+    );
+}
