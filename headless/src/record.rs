@@ -165,6 +165,15 @@ pub fn fit_circle(points: &[(f64, f64)]) -> Option<(Vector3<f64>, f64)> {
     (r2 > 0.0).then(|| (Vector3::new(cx, cy, 0.0), r2.sqrt()))
 }
 
+/// A set-point's name, how to pick it from the set-points, how to measure it from a row, and
+/// whether it is an angle.
+type Signal = (
+    &'static str,
+    fn(&bevy_hydrodynamics::model::control::Setpoints) -> Option<f64>,
+    fn(&Row) -> f64,
+    bool,
+);
+
 /// An angle's samples made continuous (each step the wrapped increment) [rad].
 fn unwrapped(samples: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
     let mut out: Vec<(f64, f64)> = Vec::new();
@@ -206,8 +215,7 @@ impl SummaryBuilder {
         let Some(schedule) = &self.setpoints else {
             return Vec::new();
         };
-        type Pick = fn(&bevy_hydrodynamics::model::control::Setpoints) -> Option<f64>;
-        let signals: [(&'static str, Pick, fn(&Row) -> f64, bool); 3] = [
+        let signals: [Signal; 3] = [
             ("depth", |s| s.depth, |r| r.eta[2], false),
             ("heading", |s| s.heading, |r| r.eta[5], true),
             ("speed", |s| s.speed, |r| r.nu[0], false),

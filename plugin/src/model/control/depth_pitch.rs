@@ -135,10 +135,9 @@ mod tests {
     #[test]
     fn seed_table_4_5_is_stepinfo_of_a_10_s_run_of_the_cascade() {
         let model = LinearPitchModel::seed_eq_4_15();
-        for case in 0..5 {
+        for (case, &(rise, settle, over)) in SEED_TABLE_4_5.iter().enumerate() {
             let samples = linear_step(&model, DepthPitchGains::seed_case(case), 1e-3, 10.0);
             let f = stepinfo(&samples).expect("a step");
-            let (rise, settle, over) = SEED_TABLE_4_5[case];
             let (r, s) = (f.rise_time.unwrap_or(0.0), f.settling_time.unwrap_or(0.0));
             println!(
                 "case {}: rise {r:.4} s (seed {rise}), settling {s:.4} s (seed {settle}), overshoot {:.4} % (seed {over}), z(10 s) = {:.4} m",
