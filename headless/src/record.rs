@@ -28,7 +28,7 @@ pub fn csv_header(vehicle: &VehicleModel) -> String {
 
 /// The autopilot's telemetry columns (after [`csv_header`]'s): the set-points in force and the
 /// loops' inner references, `NaN` while a loop is disengaged.
-pub const AUTOPILOT_COLUMNS: &str = "setpoint.depth,setpoint.heading,setpoint.speed,autopilot.pitch_command,autopilot.heading_reference";
+pub const AUTOPILOT_COLUMNS: &str = "setpoint.depth,setpoint.heading,setpoint.speed,autopilot.pitch_command,autopilot.heading_reference,mission.cross_track,mission.target";
 
 /// One recorded sample.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,7 +45,8 @@ pub struct Row {
     /// Each actuator's state now, then the actuators' reported figures over the last step.
     pub actuators: Vec<f64>,
     /// With an autopilot: [`AUTOPILOT_COLUMNS`] (set-points [m, rad, m/s], θ_d [rad],
-    /// ψ_ref [rad]); empty without one.
+    /// ψ_ref [rad], the mission's cross-track error [m] and target waypoint); empty without
+    /// one.
     pub autopilot: Vec<f64>,
 }
 
@@ -138,6 +139,18 @@ pub struct Summary {
     /// time 2 %, overshoot, steady-state error at the next change or the end).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub setpoint_changes: Vec<SetpointChange>,
+    /// With a mission: the cross-track error to the active leg over the run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cross_track: Option<CrossTrack>,
+}
+
+/// Cross-track error of a mission (LOS guidance's e to the active leg) over every step [m].
+#[derive(Serialize, Clone, Copy, Debug, PartialEq)]
+pub struct CrossTrack {
+    /// Root mean square [m].
+    pub rms: f64,
+    /// Largest |e| [m].
+    pub max: f64,
 }
 
 /// The response to one set-point change.
@@ -174,6 +187,16 @@ type Signal = (
     bool,
 );
 
+/// The figures of a cross-track error series; `None` for none.
+fn cross_track(e: &[f64]) -> Option<CrossTrack> {
+    if e.is_empty() {
+        return None;
+    }
+    let rms = (e.iter().map(|e| e * e).sum::<f64>() / e.len() as f64).sqrt();
+    let max = e.iter().map(|e| e.abs()).fold(0.0, f64::max);
+    Some(CrossTrack { rms, max })
+}
+
 /// An angle's samples made continuous (each step the wrapped increment) [rad].
 fn unwrapped(samples: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
     let mut out: Vec<(f64, f64)> = Vec::new();
@@ -195,11 +218,17 @@ pub struct SummaryBuilder {
     pub clamped: BTreeMap<String, u64>,
     /// The autopilot's set-point schedule, for the figures of its changes.
     pub setpoints: Option<SetpointSchedule>,
+    cross_track: Vec<f64>,
 }
 
 impl SummaryBuilder {
     /// Adds one state (the summary needs t, η and ν only).
     pub fn add(&mut self, row: &Row) {
+        if let Some(&e) = row.autopilot.get(5)
+            && e.is_finite()
+        {
+            self.cross_track.push(e);
+        }
         self.rows.push(Row {
             t: row.t,
             eta: row.eta,
@@ -303,6 +332,7 @@ impl SummaryBuilder {
             clamped: self.clamped.clone(),
             diverged,
             setpoint_changes: self.setpoint_changes(),
+            cross_track: cross_track(&self.cross_track),
         }
     }
 }

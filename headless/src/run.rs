@@ -54,10 +54,11 @@ impl Simulation {
                 .entity_mut(vehicle)
                 .insert(Allocation::default());
         }
-        if let Some((pilot, _)) = &loaded.autopilot {
+        if let Some(a) = &loaded.autopilot {
             app.world_mut().entity_mut(vehicle).insert(Autopilot {
-                pilot: pilot.clone(),
-                setpoints: Setpoints::default(),
+                pilot: a.pilot.clone(),
+                mission: a.mission.clone(),
+                ..Autopilot::default()
             });
         }
         app.update();
@@ -116,6 +117,8 @@ impl Simulation {
             or_nan(s.speed),
             or_nan(a.pilot.pitch_command()),
             or_nan(a.pilot.heading_reference()),
+            or_nan(a.guidance.map(|g| g.cross_track)),
+            or_nan(a.guidance.map(|g| g.target as f64)),
         ]
     }
 
@@ -136,10 +139,10 @@ impl Simulation {
             c.values.clear();
             c.values.extend_from_slice(self.loaded.schedule.at(t));
         }
-        if let Some((_, schedule)) = &self.loaded.autopilot
+        if let Some(loaded) = &self.loaded.autopilot
             && let Some(mut a) = world.get_mut::<Autopilot>(self.vehicle)
         {
-            a.setpoints = schedule.at(t);
+            a.setpoints = loaded.schedule.at(t);
         }
         if let Some(tau) = self.loaded.schedule.allocation_at(t)
             && let Some(mut a) = world.get_mut::<Allocation>(self.vehicle)
@@ -188,7 +191,7 @@ pub fn run_with(
     let total = loaded.scenario.steps();
     let mut sim = Simulation::new(loaded);
     let mut summary = SummaryBuilder::default();
-    summary.setpoints = sim.loaded.autopilot.as_ref().map(|(_, s)| s.clone());
+    summary.setpoints = sim.loaded.autopilot.as_ref().map(|a| a.schedule.clone());
     let first = sim.row();
     summary.add(&first);
     on_row(&first)?;

@@ -7,7 +7,9 @@ use std::sync::Arc;
 
 use bevy_hydrodynamics::InitialState;
 use bevy_hydrodynamics::files::{self, FileError};
-use bevy_hydrodynamics::model::control::{Autopilot, AutopilotSpec, Setpoints};
+use bevy_hydrodynamics::model::control::{
+    Autopilot, AutopilotSpec, LosGains, LosGuidance, Setpoints, Waypoint,
+};
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{ActuatorState, Environment, SpecError, VehicleModel};
 use nalgebra::{Vector3, Vector6};
@@ -161,15 +163,42 @@ pub struct SetpointStep {
     pub speed: Option<f64>,
 }
 
-/// A scenario's closed-loop part: the controllers and a set-point schedule. The input schedule
-/// still sets every channel; a channel an engaged loop commands is the loop's.
+/// A mission: waypoints flown by LOS guidance from the vehicle's initial position.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MissionSpec {
+    /// Waypoints (north, east, depth) [m], in order; the path starts at the initial position.
+    pub waypoints: Vec<Waypoint>,
+    /// Lookahead distance and acceptance radius [m].
+    pub guidance: LosGains,
+}
+
+/// A scenario's closed-loop part: the controllers, a set-point schedule and a mission. The
+/// input schedule still sets every channel; a channel an engaged loop commands is the loop's.
+/// A mission sets the heading (and, with a depth loop, the depth) set-points from t = 0 on;
+/// the schedule's other set-points (speed) still apply.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct AutopilotScenario {
     /// The loops, their gains and outputs.
     pub controllers: AutopilotSpec,
     /// Set-point changes, in time order.
+    #[serde(default)]
     pub setpoints: Vec<SetpointStep>,
+    /// Waypoints to fly, if any.
+    #[serde(default)]
+    pub mission: Option<MissionSpec>,
+}
+
+/// A scenario's autopilot, resolved against its vehicle.
+#[derive(Clone, Debug)]
+pub struct LoadedAutopilot {
+    /// The loops, at rest.
+    pub pilot: Autopilot,
+    /// The set-point schedule.
+    pub schedule: SetpointSchedule,
+    /// The mission's guidance (its path from the initial position), if any.
+    pub mission: Option<LosGuidance>,
 }
 
 /// A set-point schedule resolved: the full set-points from each change on.
@@ -303,8 +332,8 @@ pub struct LoadedScenario {
     pub initial_actuators: ActuatorState,
     /// The input schedule, resolved to the vehicle's channels.
     pub schedule: InputSchedule,
-    /// The autopilot (resolved, at rest) and its set-point schedule, if the scenario has one.
-    pub autopilot: Option<(Autopilot, SetpointSchedule)>,
+    /// The autopilot, if the scenario has one.
+    pub autopilot: Option<LoadedAutopilot>,
 }
 
 fn bad(field: &str, message: String) -> SpecError {
@@ -429,13 +458,72 @@ impl Scenario {
     pub fn resolve_autopilot(
         &self,
         vehicle: &VehicleModel,
-    ) -> Result<Option<(Autopilot, SetpointSchedule)>, SpecError> {
+    ) -> Result<Option<LoadedAutopilot>, SpecError> {
         let Some(a) = &self.autopilot else {
             return Ok(None);
         };
-        let autopilot = a.controllers.resolve(vehicle, "autopilot.controllers")?;
-        let schedule = SetpointSchedule::new(&a.setpoints, &autopilot)?;
-        Ok(Some((autopilot, schedule)))
+        let pilot = a.controllers.resolve(vehicle, "autopilot.controllers")?;
+        let schedule = SetpointSchedule::new(&a.setpoints, &pilot)?;
+        let mission = match &a.mission {
+            Some(m) => Some(self.resolve_mission(m, &pilot)?),
+            None => None,
+        };
+        Ok(Some(LoadedAutopilot {
+            pilot,
+            schedule,
+            mission,
+        }))
+    }
+
+    /// A mission's guidance, its path starting at the initial position; checks the waypoints
+    /// (at least one, finite, depths within the depth loop's limits) and the guidance's figures.
+    fn resolve_mission(
+        &self,
+        m: &MissionSpec,
+        pilot: &Autopilot,
+    ) -> Result<LosGuidance, SpecError> {
+        let field = "autopilot.mission";
+        if pilot.heading.is_none() {
+            return Err(bad(
+                field,
+                "a mission needs a `heading` loop in `controllers`".into(),
+            ));
+        }
+        if m.waypoints.is_empty() {
+            return Err(bad(
+                &format!("{field}.waypoints"),
+                "the waypoint list is empty: give at least one (north, east, depth) [m]".into(),
+            ));
+        }
+        let (lo, hi) = pilot.limits.depth;
+        for (i, &Waypoint(x, y, z)) in m.waypoints.iter().enumerate() {
+            let f = format!("{field}.waypoints[{i}]");
+            if !(x.is_finite() && y.is_finite() && z.is_finite()) {
+                return Err(bad(&f, format!("({x}, {y}, {z}) is not finite")));
+            }
+            if pilot.depth.is_some() && !(lo..=hi).contains(&z) {
+                return Err(bad(
+                    &f,
+                    format!("depth {z} m is outside the depth loop's limits ({lo}, {hi}) m"),
+                ));
+            }
+        }
+        let g = m.guidance;
+        for (name, v) in [
+            ("lookahead", g.lookahead),
+            ("acceptance_radius", g.acceptance_radius),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(
+                    &format!("{field}.guidance.{name}"),
+                    format!("{v} m: must be > 0"),
+                ));
+            }
+        }
+        let [x0, y0, z0] = self.initial.position;
+        let mut path = vec![Waypoint(x0, y0, z0)];
+        path.extend(&m.waypoints);
+        Ok(LosGuidance::new(path, g).expect("at least two points"))
     }
 
     /// The initial state in the model's terms.

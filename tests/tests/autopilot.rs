@@ -181,3 +181,69 @@ fn an_autopilot_run_is_bit_identical() {
         "set-points and references recorded"
     );
 }
+
+/// REMUS flies four legs under LOS guidance with depth, heading and speed loops: it passes
+/// within the acceptance radius (5 m) of every waypoint, holds the legs' depths, keeps the
+/// cross-track error small and reports it in the summary.
+#[test]
+fn remus_flies_a_waypoint_mission() {
+    let (summary, rows) = run("remus_mission.ron", &[]);
+    let waypoints = [(60.0, 0.0), (60.0, 30.0), (0.0, 30.0), (0.0, 60.0)];
+    for (i, &(x, y)) in waypoints.iter().enumerate() {
+        let closest = rows
+            .iter()
+            .map(|r| (r.eta[0] - x).hypot(r.eta[1] - y))
+            .fold(f64::INFINITY, f64::min);
+        println!("waypoint {}: closest approach {closest:.2} m", i + 1);
+        assert!(closest < 5.0, "waypoint {}: {closest} m", i + 1);
+    }
+    let last = rows.last().expect("rows");
+    assert_eq!(last.autopilot[6], 5.0, "every waypoint reached");
+    // the middle of the third leg (north 40 → 20 m, at 12 m): on the line and at depth
+    let leg = rows
+        .iter()
+        .filter(|r| r.autopilot[6] == 3.0 && (20.0..40.0).contains(&r.eta[0]));
+    let (de, dz) = leg.fold((0.0f64, 0.0f64), |(de, dz), r| {
+        (
+            de.max(r.autopilot[5].abs()),
+            dz.max((r.eta[2] - 12.0).abs()),
+        )
+    });
+    let ct = summary.cross_track.expect("cross-track figures");
+    println!(
+        "cross-track RMS {:.3} m, max {:.3} m; third leg's middle: |e| ≤ {de:.3} m, |z − 12| ≤ {dz:.3} m; u {:.3} m/s",
+        ct.rms, ct.max, summary.steady_u
+    );
+    assert!(
+        de < 1.0 && dz < 0.1,
+        "third leg: |e| ≤ {de} m, |z − 12| ≤ {dz} m"
+    );
+    assert!(ct.rms < 2.0 && ct.max < 6.0, "{ct:?}");
+    assert!(
+        (summary.steady_u - 1.3).abs() < 0.05,
+        "speed {}",
+        summary.steady_u
+    );
+}
+
+#[test]
+fn bad_missions_are_clear_errors() {
+    let file = "remus_mission.ron";
+    let e = load_error(file, &["autopilot.mission.waypoints=[]"]);
+    assert!(
+        e.contains("autopilot.mission.waypoints") && e.contains("empty"),
+        "{e}"
+    );
+    let e = load_error(file, &["autopilot.mission.waypoints[2]=[0, 30, 120]"]);
+    assert!(
+        e.contains("autopilot.mission.waypoints[2]") && e.contains("outside"),
+        "{e}"
+    );
+    let e = load_error(file, &["autopilot.mission.guidance.lookahead=-1"]);
+    assert!(e.contains("lookahead") && e.contains("must be > 0"), "{e}");
+    let e = load_error(file, &["autopilot.setpoints[0].speed=3"]);
+    assert!(
+        e.contains("autopilot.setpoints[0].speed") && e.contains("outside the limits"),
+        "{e}"
+    );
+}

@@ -8,18 +8,24 @@ use bevy::prelude::*;
 
 use crate::components::{Allocation, Controls, Diverged, HydroBody, HydroState};
 use crate::model::control::autopilot::{self, Commands, Setpoints};
+use crate::model::control::los::{LosCommand, LosGuidance};
 use crate::model::{SpecError, VehicleModel};
 use crate::plugins::HydroSystems;
 
 /// A vehicle's autopilot and its set-points. Change `setpoints` to steer; a `None` set-point
 /// disengages that loop (its channel is then the user's), and setting it again takes over
-/// bumplessly from the command in force.
+/// bumplessly from the command in force. With a `mission`, its LOS guidance sets the heading
+/// (and, with a depth loop, the depth) set-points every step.
 #[derive(Component, Clone, Debug, Default)]
 pub struct Autopilot {
     /// The resolved loops with their state (see [`crate::model::control::autopilot`]).
     pub pilot: autopilot::Autopilot,
     /// What to hold.
     pub setpoints: Setpoints,
+    /// Waypoint guidance, when flying a mission.
+    pub mission: Option<LosGuidance>,
+    /// What the guidance asked for in the last step.
+    pub guidance: Option<LosCommand>,
 }
 
 impl Autopilot {
@@ -28,7 +34,7 @@ impl Autopilot {
     pub fn new(spec: &autopilot::AutopilotSpec, vehicle: &VehicleModel) -> Result<Self, SpecError> {
         Ok(Self {
             pilot: spec.resolve(vehicle, "autopilot")?,
-            setpoints: Setpoints::default(),
+            ..Self::default()
         })
     }
 }
@@ -75,6 +81,14 @@ pub fn run_autopilots(time: Res<Time>, mut bodies: Query<AutopilotQuery, Without
         }
         let mut tau = allocation.as_ref().map_or_else(Default::default, |a| a.tau);
         let autopilot = &mut *autopilot;
+        if let Some(los) = &mut autopilot.mission {
+            let command = los.update(state.eta[0], state.eta[1]);
+            autopilot.setpoints.heading = Some(command.heading);
+            if autopilot.pilot.depth.is_some() {
+                autopilot.setpoints.depth = Some(command.depth);
+            }
+            autopilot.guidance = Some(command);
+        }
         let mut commands = Commands {
             channels: &mut controls.values,
             tau: &mut tau,
