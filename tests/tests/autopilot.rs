@@ -177,8 +177,8 @@ fn an_autopilot_run_is_bit_identical() {
     assert!(lines(&rows_a) == lines(&rows_b));
     assert_eq!(
         rows_a[100].autopilot.len(),
-        5,
-        "set-points and references recorded"
+        7,
+        "set-points, references, mission recorded"
     );
 }
 
