@@ -247,3 +247,54 @@ fn bad_missions_are_clear_errors() {
         "{e}"
     );
 }
+
+/// Seed 001 §5.3's Simulink run (u0 = 1.5 m/s, ψ0 = 68.5°) under the autopilot: depth held at
+/// 10 m and heading at 68.5° once the start-up is over: the vehicle rises 10 cm while the
+/// pitch loop finds the trim against B − W = 7 N, and the slow outer integral brings it back
+/// within 5 cm by 40 s.
+#[test]
+fn remus_holds_depth_and_heading_from_the_seed_simulink_start() {
+    let (_, rows) = run("remus_seed_simulink.ron", &[]);
+    let psi_d = 68.5f64.to_radians();
+    let late = rows.iter().filter(|r| r.t >= 40.0);
+    let (dz, dpsi) = late.fold((0.0f64, 0.0f64), |(dz, dpsi), r| {
+        (
+            dz.max((r.eta[2] - 10.0).abs()),
+            dpsi.max((r.eta[5] - psi_d).abs()),
+        )
+    });
+    println!(
+        "from 40 s: |z − 10 m| ≤ {dz:.4} m, |ψ − 68.5°| ≤ {:.3}°",
+        dpsi.to_degrees()
+    );
+    assert!(dz < 0.05 && dpsi < 1f64.to_radians(), "{dz} m, {dpsi} rad");
+}
+
+/// Heading control through the thrust allocation (differential thrust): the X4-AUV turns on
+/// the spot from north to east at no more than the commanded 0.3 rad/s and settles there.
+#[test]
+fn x4_turns_to_a_heading_through_its_allocation() {
+    let (summary, rows) = run("x4_sphere_heading.ron", &[]);
+    let step = summary
+        .setpoint_changes
+        .iter()
+        .find(|c| c.signal == "heading" && c.figures.t > 1.0)
+        .expect("the heading step");
+    let f = &step.figures;
+    let fastest = rows.iter().map(|r| r.nu[5].abs()).fold(0.0, f64::max);
+    println!(
+        "X4 heading 0 → 90°: rise {:?} s, settling {:?} s, overshoot {:.2} %, error {:.4} rad, fastest {fastest:.3} rad/s",
+        f.rise_time, f.settling_time, f.overshoot_percent, f.steady_state_error
+    );
+    assert!(f.settling_time.is_some_and(|s| s < 15.0), "{f:?}");
+    assert!(
+        f.steady_state_error.abs() < 0.01 && f.overshoot_percent < 5.0,
+        "{f:?}"
+    );
+    assert!(
+        fastest < 1.1 * 0.3,
+        "yaw rate {fastest} rad/s over the 0.3 rad/s limit"
+    );
+    // the reference ramps 90° at 0.3 rad/s: 5.2 s; the 10–90 % rise is no shorter than 80 % of it
+    assert!(f.rise_time.is_some_and(|r| r > 0.8 * 0.8 * 5.236), "{f:?}");
+}
