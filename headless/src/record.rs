@@ -30,6 +30,10 @@ pub fn csv_header(vehicle: &VehicleModel) -> String {
 /// loops' inner references, `NaN` while a loop is disengaged.
 pub const AUTOPILOT_COLUMNS: &str = "setpoint.depth,setpoint.heading,setpoint.speed,autopilot.pitch_command,autopilot.heading_reference,mission.cross_track,mission.target";
 
+/// The sensors' telemetry columns (after the autopilot's): each sensor's last reading, `NaN`
+/// for a sensor the vehicle does not carry.
+pub const SENSOR_COLUMNS: &str = "sensor.depth,sensor.heading";
+
 /// One recorded sample.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
@@ -44,9 +48,9 @@ pub struct Row {
     pub commands: Vec<f64>,
     /// Each actuator's state now, then the actuators' reported figures over the last step.
     pub actuators: Vec<f64>,
-    /// With an autopilot: [`AUTOPILOT_COLUMNS`] (set-points [m, rad, m/s], θ_d [rad],
-    /// ψ_ref [rad], the mission's cross-track error [m] and target waypoint); empty without
-    /// one.
+    /// The closed loop: with an autopilot, [`AUTOPILOT_COLUMNS`] (set-points [m, rad, m/s],
+    /// θ_d [rad], ψ_ref [rad], the mission's cross-track error [m] and target waypoint); then,
+    /// with sensors, [`SENSOR_COLUMNS`] ([m], [rad]); empty without either.
     pub autopilot: Vec<f64>,
 }
 

@@ -11,7 +11,8 @@ use bevy_rapier3d::prelude::Velocity;
 
 use crate::app::headless_app_with;
 use crate::record::{
-    AUTOPILOT_COLUMNS, CsvWriter, DivergenceReport, Row, Summary, SummaryBuilder, csv_header,
+    AUTOPILOT_COLUMNS, CsvWriter, DivergenceReport, Row, SENSOR_COLUMNS, Summary, SummaryBuilder,
+    csv_header,
 };
 use crate::scenario::LoadedScenario;
 
@@ -61,6 +62,15 @@ impl Simulation {
                 ..Autopilot::default()
             });
         }
+        if let Some(sensors) = &s.sensors {
+            let mut entity = app.world_mut().entity_mut(vehicle);
+            if let Some(noise) = sensors.depth {
+                entity.insert(DepthSensor::new(noise, sensors.seed_of(0)));
+            }
+            if let Some(noise) = sensors.compass {
+                entity.insert(Compass::new(noise, sensors.seed_of(1)));
+            }
+        }
         app.update();
         Self {
             app,
@@ -104,11 +114,30 @@ impl Simulation {
         }
     }
 
-    /// The autopilot's telemetry ([`AUTOPILOT_COLUMNS`]); empty without one.
+    /// The closed loop's telemetry ([`AUTOPILOT_COLUMNS`] with an autopilot, then
+    /// [`SENSOR_COLUMNS`] with sensors).
     fn autopilot_row(&self) -> Vec<f64> {
-        let Some(a) = self.app.world().get::<Autopilot>(self.vehicle) else {
-            return Vec::new();
-        };
+        let world = self.app.world();
+        let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+        let mut out = Vec::new();
+        if let Some(a) = world.get::<Autopilot>(self.vehicle) {
+            out.extend(Self::autopilot_values(a));
+        }
+        if self.loaded.scenario.sensors.is_some() {
+            out.push(or_nan(
+                world
+                    .get::<DepthSensor>(self.vehicle)
+                    .and_then(|s| s.reading),
+            ));
+            out.push(or_nan(
+                world.get::<Compass>(self.vehicle).and_then(|s| s.reading),
+            ));
+        }
+        out
+    }
+
+    /// [`AUTOPILOT_COLUMNS`]' values.
+    fn autopilot_values(a: &Autopilot) -> Vec<f64> {
         let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
         let s = &a.setpoints;
         vec![
@@ -229,6 +258,9 @@ pub fn run_to_dir(loaded: LoadedScenario, out_dir: &Path) -> Result<RunOutcome, 
     let mut header = csv_header(&loaded.vehicle);
     if loaded.autopilot.is_some() {
         header = format!("{header},{AUTOPILOT_COLUMNS}");
+    }
+    if loaded.scenario.sensors.is_some() {
+        header = format!("{header},{SENSOR_COLUMNS}");
     }
     let mut csv = CsvWriter::new(BufWriter::new(file), &header).map_err(io(&csv_path))?;
     let summary = run_with(loaded, |row| csv.write(row)).map_err(io(&csv_path))?;

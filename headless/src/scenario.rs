@@ -11,6 +11,7 @@ use bevy_hydrodynamics::model::control::{
     Autopilot, AutopilotSpec, LosGains, LosGuidance, Setpoints, Waypoint,
 };
 use bevy_hydrodynamics::model::math::rzyx;
+use bevy_hydrodynamics::model::sensors::{NoiseSpec, SplitMix64};
 use bevy_hydrodynamics::model::{ActuatorState, Environment, SpecError, VehicleModel};
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
@@ -252,6 +253,40 @@ impl SetpointSchedule {
     }
 }
 
+/// The vehicle's sensors, each optional, with their noise; one seed for all (each sensor
+/// draws from its own stream of it). Controllers read them instead of the truth.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SensorsSpec {
+    /// Seed of the noise generators.
+    #[serde(default)]
+    pub seed: u64,
+    /// A pressure depth sensor: noise and bias [m].
+    #[serde(default)]
+    pub depth: Option<NoiseSpec>,
+    /// A compass: noise and bias [rad].
+    #[serde(default)]
+    pub compass: Option<NoiseSpec>,
+}
+
+impl SensorsSpec {
+    /// The seed of sensor `k`'s stream (SplitMix64 of seed + k: independent streams).
+    pub fn seed_of(&self, k: u64) -> u64 {
+        SplitMix64::new(self.seed.wrapping_add(k)).next_u64()
+    }
+
+    /// Checks the noises; names the field.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        for (name, spec) in [("depth", self.depth), ("compass", self.compass)] {
+            if let Some(n) = spec {
+                n.validate()
+                    .map_err(|(f, m)| bad(&format!("sensors.{name}.{f}"), m))?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// What to record.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -305,6 +340,9 @@ pub struct Scenario {
     /// Controllers and their set-points (closed loop), if any.
     #[serde(default)]
     pub autopilot: Option<AutopilotScenario>,
+    /// Sensors, if any.
+    #[serde(default)]
+    pub sensors: Option<SensorsSpec>,
     /// Simulated time [s].
     pub duration: f64,
     /// Fixed step [s].
@@ -415,6 +453,9 @@ impl Scenario {
                     ));
                 }
             }
+        }
+        if let Some(sensors) = &self.sensors {
+            sensors.validate()?;
         }
         if self.record.every == 0 {
             return Err(bad("record.every", "must be at least 1".into()));

@@ -248,8 +248,9 @@ fn bad_missions_are_clear_errors() {
     );
 }
 
-/// Seed 001 §5.3's Simulink run (u0 = 1.5 m/s, ψ0 = 68.5°) under the autopilot: depth held at
-/// 10 m and heading at 68.5° once the start-up is over: the vehicle rises 10 cm while the
+/// Seed 001 §5.3's Simulink run (u0 = 1.5 m/s, ψ0 = 68.5°) under the autopilot, which reads a
+/// noisy depth sensor (σ = 1 cm) and compass (σ = 0.2°): depth held at 10 m and heading at
+/// 68.5° once the start-up is over: the vehicle rises 10 cm while the
 /// pitch loop finds the trim against B − W = 7 N, and the slow outer integral brings it back
 /// within 5 cm by 40 s.
 #[test]
@@ -268,6 +269,51 @@ fn remus_holds_depth_and_heading_from_the_seed_simulink_start() {
         dpsi.to_degrees()
     );
     assert!(dz < 0.05 && dpsi < 1f64.to_radians(), "{dz} m, {dpsi} rad");
+    // the readings in the telemetry scatter about the truth with the sensors' σ
+    let n = rows.len() as f64;
+    let sd = |k: usize, truth: fn(&Row) -> f64| {
+        let d: Vec<f64> = rows[1..]
+            .iter()
+            .map(|r| r.autopilot[k] - truth(r))
+            .collect();
+        let mean = d.iter().sum::<f64>() / d.len() as f64;
+        (
+            mean,
+            (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / d.len() as f64).sqrt(),
+        )
+    };
+    let (mz, sz) = sd(7, |r| r.eta[2]);
+    let (mp, sp) = sd(8, |r| r.eta[5]);
+    println!(
+        "depth sensor: mean {mz:.5} m, σ {sz:.5} m; compass: mean {mp:.6} rad, σ {sp:.6} rad ({n} rows)"
+    );
+    assert!(
+        (sz - 0.01).abs() < 0.001 && mz.abs() < 0.001,
+        "depth: {mz}, {sz}"
+    );
+    assert!(
+        (sp - 0.0035).abs() < 0.00035 && mp.abs() < 0.00035,
+        "compass: {mp}, {sp}"
+    );
+}
+
+#[test]
+fn a_negative_sensor_noise_is_an_error_with_its_line() {
+    let file = "remus_seed_simulink.ron";
+    let e = load_error(file, &["sensors.depth.std_dev=-0.01"]);
+    let text =
+        std::fs::read_to_string(common::assets().join("scenarios").join(file)).expect("file");
+    let line = text
+        .lines()
+        .position(|l| l.contains("depth: (std_dev: 0.01"))
+        .expect("line")
+        + 1;
+    assert!(
+        e.contains(&format!("{file}:{line}:"))
+            && e.contains("sensors.depth.std_dev")
+            && e.contains("≥ 0"),
+        "{e} (line {line})"
+    );
 }
 
 /// Heading control through the thrust allocation (differential thrust): the X4-AUV turns on
@@ -297,4 +343,26 @@ fn x4_turns_to_a_heading_through_its_allocation() {
     );
     // the reference ramps 90° at 0.3 rad/s: 5.2 s; the 10–90 % rise is no shorter than 80 % of it
     assert!(f.rise_time.is_some_and(|r| r > 0.8 * 0.8 * 5.236), "{f:?}");
+}
+
+/// The autopilot reads the sensor, not the truth: a depth sensor reading 0.5 m too deep makes
+/// the vehicle hold 0.5 m above the set-point, and a compass reading 5° too far east 5° west
+/// of it (the biased reading is a 0.5 m step at the start: held within 5 cm from 60 s on).
+#[test]
+fn the_autopilot_holds_what_its_biased_sensors_read() {
+    let bias = ["sensors.depth.bias=0.5", "sensors.compass.bias=0.087266"];
+    let (_, rows) = run("remus_seed_simulink.ron", &bias);
+    let psi_d = 68.5f64.to_radians() - 0.087266;
+    let late = rows.iter().filter(|r| r.t >= 60.0);
+    let (dz, dpsi) = late.fold((0.0f64, 0.0f64), |(dz, dpsi), r| {
+        (
+            dz.max((r.eta[2] - 9.5).abs()),
+            dpsi.max((r.eta[5] - psi_d).abs()),
+        )
+    });
+    println!(
+        "biased sensors, from 60 s: |z − 9.5 m| ≤ {dz:.4} m, |ψ − 63.5°| ≤ {:.3}°",
+        dpsi.to_degrees()
+    );
+    assert!(dz < 0.05 && dpsi < 1f64.to_radians(), "{dz} m, {dpsi} rad");
 }

@@ -15,7 +15,8 @@
 //! | body ↔ centre-of-mass velocities | [`kinematics`] |
 //! | how Rapier steps a body, the torque to hand it | [`stepping`] |
 //! | the model integrated alone | [`integrator`] |
-//! | controllers (PID, depth/pitch, heading, speed) | [`control`] |
+//! | controllers (PID, depth/pitch, heading, speed, LOS) | [`control`] |
+//! | sensors (depth, compass) with seeded noise | [`sensors`] |
 //!
 //! Axes are SNAME/Fossen: body x forward, y starboard, z down; earth x north, y east, z down.
 
@@ -32,6 +33,7 @@ pub mod integrator;
 pub mod kinematics;
 pub mod math;
 pub mod restoring;
+pub mod sensors;
 pub mod stepping;
 pub mod vehicle;
 pub mod waterline;

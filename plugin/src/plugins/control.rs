@@ -11,6 +11,7 @@ use crate::model::control::autopilot::{self, Commands, Setpoints};
 use crate::model::control::los::{LosCommand, LosGuidance};
 use crate::model::{SpecError, VehicleModel};
 use crate::plugins::HydroSystems;
+use crate::plugins::sensors::{Compass, DepthSensor};
 
 /// A vehicle's autopilot and its set-points. Change `setpoints` to steer; a `None` set-point
 /// disengages that loop (its channel is then the user's), and setting it again takes over
@@ -67,22 +68,32 @@ type AutopilotQuery<'a> = (
     &'a mut Autopilot,
     &'a mut Controls,
     Option<&'a mut Allocation>,
+    (Option<&'a DepthSensor>, Option<&'a Compass>),
 );
 
-/// Control: each autopilot's loops from η, ν over the fixed step → `Controls`, `Allocation`.
+/// Control: each autopilot's loops from η, ν over the fixed step → `Controls`, `Allocation`;
+/// depth and heading from the vehicle's [`DepthSensor`] and [`Compass`] when it has them.
 pub fn run_autopilots(time: Res<Time>, mut bodies: Query<AutopilotQuery, Without<Diverged>>) {
     let dt = time.delta_secs_f64();
     if dt <= 0.0 {
         return;
     }
-    for (body, state, mut autopilot, mut controls, allocation) in &mut bodies {
+    for (body, state, mut autopilot, mut controls, allocation, (depth, compass)) in &mut bodies {
+        // what the sensors measured, where the vehicle has them; the truth otherwise
+        let mut eta = state.eta;
+        if let Some(z) = depth.and_then(|d| d.reading) {
+            eta[2] = z;
+        }
+        if let Some(psi) = compass.and_then(|c| c.reading) {
+            eta[5] = psi;
+        }
         if controls.values.len() < body.model.actuators.channels.len() {
             *controls = Controls::for_model(&body.model);
         }
         let mut tau = allocation.as_ref().map_or_else(Default::default, |a| a.tau);
         let autopilot = &mut *autopilot;
         if let Some(los) = &mut autopilot.mission {
-            let command = los.update(state.eta[0], state.eta[1]);
+            let command = los.update(eta[0], eta[1]);
             autopilot.setpoints.heading = Some(command.heading);
             if autopilot.pilot.depth.is_some() {
                 autopilot.setpoints.depth = Some(command.depth);
@@ -94,13 +105,9 @@ pub fn run_autopilots(time: Res<Time>, mut bodies: Query<AutopilotQuery, Without
             tau: &mut tau,
             allocation_used: false,
         };
-        autopilot.pilot.update(
-            &autopilot.setpoints,
-            &state.eta,
-            &state.nu,
-            dt,
-            &mut commands,
-        );
+        autopilot
+            .pilot
+            .update(&autopilot.setpoints, &eta, &state.nu, dt, &mut commands);
         if commands.allocation_used
             && let Some(mut a) = allocation
         {

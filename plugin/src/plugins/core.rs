@@ -14,6 +14,8 @@ use crate::components::*;
 pub enum HydroSystems {
     /// Pose and velocity from Rapier → η, ν, ν_r in [`HydroState`].
     ReadState,
+    /// Sensors measure from the state just read ([`crate::plugins::sensors`]).
+    Sense,
     /// Controllers and user systems: set [`Controls`] (or [`Allocation`]) here.
     Control,
     /// Thrust allocation ([`Allocation`] → thruster commands) and the actuators' dynamics
@@ -52,6 +54,7 @@ impl Plugin for HydroCorePlugin {
             self.schedule,
             (
                 HydroSystems::ReadState,
+                HydroSystems::Sense,
                 HydroSystems::Control,
                 HydroSystems::Actuate,
                 HydroSystems::Effects,

@@ -28,15 +28,17 @@ pub mod actuator_plugins;
 pub mod control;
 pub mod core;
 pub mod effect_plugins;
+pub mod sensors;
 pub mod systems;
 
 pub use self::core::{HydroCorePlugin, HydroSystems};
 pub use actuator_plugins::*;
 pub use control::{Autopilot, AutopilotPlugin};
 pub use effect_plugins::*;
+pub use sensors::{Compass, CompassPlugin, DepthSensor, DepthSensorPlugin};
 
-/// Every hydrodynamic plugin: the core, one plugin per effect, one per actuator kind and the
-/// autopilots.
+/// Every hydrodynamic plugin: the core, one plugin per effect, one per actuator kind, one per
+/// sensor and the autopilots.
 ///
 /// ```no_run
 /// use bevy::prelude::*;
@@ -81,6 +83,12 @@ impl PluginGroup for HydroPlugins {
             .add(ControlSurfacePlugin)
             .add(BallastPlugin)
             .add(MovingMassPlugin)
+            .add(DepthSensorPlugin {
+                schedule: self.schedule,
+            })
+            .add(CompassPlugin {
+                schedule: self.schedule,
+            })
             .add(AutopilotPlugin {
                 schedule: self.schedule,
             })

@@ -55,6 +55,7 @@ pub fn custom(
         environment: Environment::default(),
         inputs,
         autopilot: None,
+        sensors: None,
         duration,
         dt,
         record: RecordSpec::default(),
