@@ -140,7 +140,12 @@ fn actuator_grid(
 }
 
 /// The demo's vehicle as the HUD reads it.
-type VehicleReadout<'a> = (&'a HydroBody, &'a ActuatorStates, Option<&'a Allocation>);
+type VehicleReadout<'a> = (
+    &'a HydroBody,
+    &'a ActuatorStates,
+    Option<&'a Allocation>,
+    Option<&'a Autopilot>,
+);
 
 #[allow(clippy::too_many_arguments)]
 fn state_panel(
@@ -166,7 +171,7 @@ fn state_panel(
                 .vehicle_files
                 .get(current.index)
                 .map_or("-", |s| s.as_str());
-            let Ok((body, actuators, allocation)) = vehicle.single() else {
+            let Ok((body, actuators, allocation, autopilot)) = vehicle.single() else {
                 ui.label(format!("{file}: no valid vehicle yet"));
                 return;
             };
@@ -176,6 +181,9 @@ fn state_panel(
                 PilotMode::Scenario => "scenario schedule",
             };
             ui.label(format!("commands: {mode}   camera: {}", camera.name()));
+            if let Some(a) = autopilot {
+                ui.label(crate::autopilot::autopilot_line(a));
+            }
             ui.separator();
             egui::Grid::new("state").num_columns(2).show(ui, |ui| {
                 if let Some(row) = &telemetry.latest {

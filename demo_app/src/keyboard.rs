@@ -37,6 +37,18 @@ pub enum Action {
     MassAft,
     /// Every command to neutral, every force to zero.
     Centre,
+    /// Depth hold on or off.
+    DepthHold,
+    /// Depth set-point deeper.
+    Deeper,
+    /// Depth set-point shallower.
+    Shallower,
+    /// Heading hold on or off.
+    HeadingHold,
+    /// Heading set-point to port.
+    HeadingLeft,
+    /// Heading set-point to starboard.
+    HeadingRight,
     /// Pause or resume.
     Pause,
     /// One physics step while paused.
@@ -106,6 +118,12 @@ bindings! {
     MassForward [KeyT] "T" "moving mass forward, + along its axis (hold)";
     MassAft [KeyY] "Y" "moving mass aft, − along its axis (hold)";
     Centre [KeyC] "C" "centre all: throttle, fins and forces to 0, ballast and mass to trim";
+    DepthHold [KeyZ] "Z" "depth hold on / off (engages at the depth now)";
+    Deeper [PageDown] "PageDown" "depth hold: set-point 1 m deeper";
+    Shallower [PageUp] "PageUp" "depth hold: set-point 1 m shallower";
+    HeadingHold [KeyX] "X" "heading hold on / off (engages at the heading now)";
+    HeadingLeft [KeyQ] "Q" "heading hold: set-point 10° to port";
+    HeadingRight [KeyE] "E" "heading hold: set-point 10° to starboard";
     Pause [Space, KeyP] "Space / P" "pause / resume";
     Step [Period, KeyN] ". / N" "one physics step (while paused)";
     Reset [KeyR] "R" "reset the vehicle to the start";

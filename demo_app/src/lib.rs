@@ -10,6 +10,7 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod actuator_readout;
+pub mod autopilot;
 pub mod camera;
 pub mod flight_keys;
 pub mod hud;
@@ -43,6 +44,7 @@ fn add_simulation(app: &mut App, plan: StartPlan) {
         .add_plugins((
             vehicle_files::VehicleFilesPlugin,
             simulation::SimulationPlugin,
+            autopilot::DemoAutopilotPlugin,
         ))
         .add_plugins(scene::SceneCollidersPlugin);
 }

@@ -168,7 +168,12 @@ impl Plugin for SimulationPlugin {
             .add_message::<ResetVehicle>()
             .add_message::<VehiclePlaced>()
             .add_systems(Update, (place_vehicle, watch_divergence).chain())
-            .add_systems(FixedUpdate, apply_commands.in_set(HydroSystems::Control))
+            .add_systems(
+                FixedUpdate,
+                apply_commands
+                    .in_set(HydroSystems::Control)
+                    .before(bevy_hydrodynamics::plugins::control::run_autopilots),
+            )
             .add_systems(FixedPostUpdate, record_step.after(PhysicsSet::Writeback));
     }
 }

@@ -162,6 +162,9 @@ pub struct SetpointStep {
     /// Surge speed u_d [m/s].
     #[serde(default)]
     pub speed: Option<f64>,
+    /// A glider's yo-yo band (top, bottom) [m].
+    #[serde(default)]
+    pub yo_yo: Option<(f64, f64)>,
 }
 
 /// A mission: waypoints flown by LOS guidance from the vehicle's initial position.
@@ -233,11 +236,13 @@ impl SetpointSchedule {
                 depth: step.depth,
                 heading: step.heading,
                 speed: step.speed,
+                yo_yo: step.yo_yo,
             };
             autopilot.check(&given, &field)?;
             current.depth = step.depth.or(current.depth);
             current.heading = step.heading.or(current.heading);
             current.speed = step.speed.or(current.speed);
+            current.yo_yo = step.yo_yo.or(current.yo_yo);
             schedule.times.push(step.t);
             schedule.setpoints.push(current);
         }

@@ -366,3 +366,28 @@ fn the_autopilot_holds_what_its_biased_sensors_read() {
     );
     assert!(dz < 0.05 && dpsi < 1f64.to_radians(), "{dz} m, {dpsi} rad");
 }
+
+/// The hybrid AUV's glider yo-yo as a closed loop: the pump switches when the depth crosses
+/// 110 m (to climb) and 90 m (to dive), so the vehicle turns just beyond each edge (the pump
+/// takes 40 s to swing the tank; measured 1.4–1.6 m beyond) and keeps cycling.
+#[test]
+fn the_glider_yo_yos_between_its_depths() {
+    let (_, rows) = run("hybrid_glider_yo_yo.ron", &[]);
+    // the turning depths: local extremes of z, after the first turn
+    let z: Vec<(f64, f64)> = rows.iter().map(|r| (r.t, r.eta[2])).collect();
+    let turns: Vec<(f64, f64)> = z
+        .windows(3)
+        .filter(|w| (w[1].1 - w[0].1) * (w[2].1 - w[1].1) < 0.0)
+        .map(|w| w[1])
+        .collect();
+    println!("turns (t s, z m): {turns:.2?}");
+    assert!(turns.len() >= 4, "cycles: {turns:?}");
+    for &(t, depth) in &turns {
+        let beyond = if depth > 100.0 {
+            depth - 110.0
+        } else {
+            90.0 - depth
+        };
+        assert!((0.0..3.0).contains(&beyond), "turn at {depth} m at {t} s");
+    }
+}

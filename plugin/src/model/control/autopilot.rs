@@ -11,6 +11,7 @@ use super::depth_pitch::{DepthPitchCascade, DepthPitchGains};
 use super::heading::{HeadingAutopilot, HeadingGains};
 use super::pid::PidGains;
 use super::speed::{SpeedController, SpeedGains};
+use super::yo_yo::{YoYo, YoYoGains};
 use crate::model::actuators::Dof;
 use crate::model::{SpecError, VehicleModel};
 
@@ -63,6 +64,16 @@ pub struct SpeedLoopSpec {
     pub gains: SpeedGains,
 }
 
+/// The glider loop of an [`AutopilotSpec`]: a yo-yo by the buoyancy engine.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GliderLoopSpec {
+    /// What it commands: a ballast's channel (volume).
+    pub output: Output,
+    /// Its dive and climb commands.
+    pub gains: YoYoGains,
+}
+
 /// The autopilot's loops, each optional.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
@@ -76,6 +87,9 @@ pub struct AutopilotSpec {
     /// Surge speed.
     #[serde(default)]
     pub speed: Option<SpeedLoopSpec>,
+    /// A glider's yo-yo.
+    #[serde(default)]
+    pub glider: Option<GliderLoopSpec>,
 }
 
 /// A resolved output.
@@ -101,6 +115,9 @@ pub struct Setpoints {
     /// Surge speed u_d [m/s].
     #[serde(default)]
     pub speed: Option<f64>,
+    /// The glider's yo-yo band (top, bottom) [m].
+    #[serde(default)]
+    pub yo_yo: Option<(f64, f64)>,
 }
 
 /// The commands an autopilot writes: the channels' values and the allocation's τ.
@@ -163,6 +180,8 @@ pub struct Autopilot {
     pub heading: Option<Loop<HeadingAutopilot>>,
     /// The speed controller.
     pub speed: Option<Loop<SpeedController>>,
+    /// The glider's yo-yo.
+    pub glider: Option<Loop<YoYo>>,
     /// The limits the set-points must keep.
     pub limits: SetpointLimits,
 }
@@ -295,6 +314,19 @@ impl AutopilotSpec {
             autopilot.limits.speed = speed_limits(vehicle, target, &s.gains);
             autopilot.speed = Some(Loop::new(SpeedController::new(s.gains), target));
         }
+        if let Some(g) = &self.glider {
+            let f = format!("{field}.glider");
+            let target = g.output.resolve(vehicle, &format!("{f}.output"))?;
+            for (name, v) in [("dive", g.gains.dive), ("climb", g.gains.climb)] {
+                if !v.is_finite() {
+                    return Err(bad(
+                        &format!("{f}.gains.{name}"),
+                        "not a finite number".into(),
+                    ));
+                }
+            }
+            autopilot.glider = Some(Loop::new(YoYo::new(g.gains), target));
+        }
         Ok(autopilot)
     }
 }
@@ -411,6 +443,21 @@ impl Autopilot {
                 c.update(u_d, u, dt)
             });
         }
+        self.update_glider(setpoints.yo_yo, z, commands);
+    }
+
+    /// The glider's yo-yo: engaged while there is a band.
+    fn update_glider(&mut self, band: Option<(f64, f64)>, z: f64, commands: &mut Commands) {
+        let Some(l) = &mut self.glider else { return };
+        let Some(band) = band else {
+            l.engaged = false;
+            return;
+        };
+        if !l.engaged {
+            l.controller = YoYo::new(l.controller.gains);
+        }
+        commands.set(l.target, l.controller.update(band, z));
+        l.engaged = true;
     }
 
     /// The commanded pitch of the depth loop θ_d [rad], while it is engaged.

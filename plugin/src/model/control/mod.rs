@@ -7,6 +7,7 @@
 //! | REMUS depth/pitch cascade | [`depth_pitch`] | seed 001 ch. 4, Prestero 2001 ch. 9 |
 //! | heading autopilot with a turn-rate limit | [`heading`] | PID on the wrapped error |
 //! | surge speed through the shaft speed | [`speed`] | feedforward + PID |
+//! | a glider's yo-yo between two depths by its buoyancy engine | [`yo_yo`] | relay with hysteresis |
 //! | line-of-sight waypoint guidance with a depth profile | [`los`] | Fossen 2011 §10.3.2 |
 //! | the linear depth-plane model the cascade is designed on | [`pitch_model`] | seed 001 eq 4.10–4.16 |
 //! | depth + heading + speed loops composed, resolved to a vehicle's channels | [`autopilot`] | |
@@ -20,6 +21,7 @@ pub mod pid;
 pub mod pitch_model;
 pub mod speed;
 pub mod step_response;
+pub mod yo_yo;
 
 pub use autopilot::{Autopilot, AutopilotSpec, Output, Setpoints, Target};
 pub use depth_pitch::{DepthPitchCascade, DepthPitchGains};
@@ -28,3 +30,4 @@ pub use los::{LosCommand, LosGains, LosGuidance, Waypoint};
 pub use pid::{AntiWindup, Pid, PidGains};
 pub use speed::{SpeedController, SpeedGains};
 pub use step_response::{StepFigures, step_figures, stepinfo};
+pub use yo_yo::{YoYo, YoYoGains};
