@@ -55,6 +55,7 @@ pub fn fin_autopilot_spec(model: &VehicleModel) -> Option<AutopilotSpec> {
         }),
         speed: None,
         glider: None,
+        station: None,
     })
 }
 

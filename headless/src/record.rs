@@ -146,6 +146,22 @@ pub struct Summary {
     /// With a mission: the cross-track error to the active leg over the run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cross_track: Option<CrossTrack>,
+    /// With a station set: the position error while it was.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub station_error: Option<StationError>,
+}
+
+/// Position error while holding a station [m].
+#[derive(Serialize, Clone, Copy, Debug, PartialEq)]
+pub struct StationError {
+    /// RMS of the horizontal distance to the station [m].
+    pub rms: f64,
+    /// Largest horizontal distance [m].
+    pub max: f64,
+    /// Largest horizontal distance over the second half of the time held [m].
+    pub max_second_half: f64,
+    /// Largest |depth − station depth| over the second half [m].
+    pub depth_max_second_half: f64,
 }
 
 /// Cross-track error of a mission (LOS guidance's e to the active leg) over every step [m].
@@ -243,6 +259,33 @@ impl SummaryBuilder {
         });
     }
 
+    /// The position error while a station is set.
+    fn station_error(&self) -> Option<StationError> {
+        let schedule = self.setpoints.as_ref()?;
+        let errors: Vec<(f64, f64)> = self
+            .rows
+            .iter()
+            .filter_map(|r| {
+                let st = schedule.at(r.t).station?;
+                let d = (r.eta[0] - st.north).hypot(r.eta[1] - st.east);
+                Some((d, (r.eta[2] - st.depth).abs()))
+            })
+            .collect();
+        if errors.is_empty() {
+            return None;
+        }
+        let rms = (errors.iter().map(|e| e.0 * e.0).sum::<f64>() / errors.len() as f64).sqrt();
+        let late = &errors[errors.len() / 2..];
+        let max_of =
+            |v: &[(f64, f64)], f: fn(&(f64, f64)) -> f64| v.iter().map(f).fold(0.0, f64::max);
+        Some(StationError {
+            rms,
+            max: max_of(&errors[..], |e| e.0),
+            max_second_half: max_of(late, |e| e.0),
+            depth_max_second_half: max_of(late, |e| e.1),
+        })
+    }
+
     /// The figures of every set-point change of the schedule.
     fn setpoint_changes(&self) -> Vec<SetpointChange> {
         let Some(schedule) = &self.setpoints else {
@@ -337,6 +380,7 @@ impl SummaryBuilder {
             diverged,
             setpoint_changes: self.setpoint_changes(),
             cross_track: cross_track(&self.cross_track),
+            station_error: self.station_error(),
         }
     }
 }

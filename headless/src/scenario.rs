@@ -8,7 +8,7 @@ use std::sync::Arc;
 use bevy_hydrodynamics::InitialState;
 use bevy_hydrodynamics::files::{self, FileError};
 use bevy_hydrodynamics::model::control::{
-    Autopilot, AutopilotSpec, LosGains, LosGuidance, Setpoints, Waypoint,
+    Autopilot, AutopilotSpec, LosGains, LosGuidance, Setpoints, Station, Waypoint,
 };
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::sensors::{NoiseSpec, SplitMix64};
@@ -165,6 +165,9 @@ pub struct SetpointStep {
     /// A glider's yo-yo band (top, bottom) [m].
     #[serde(default)]
     pub yo_yo: Option<(f64, f64)>,
+    /// A station to hold: (north, east, depth [m], heading [rad]).
+    #[serde(default)]
+    pub station: Option<Station>,
 }
 
 /// A mission: waypoints flown by LOS guidance from the vehicle's initial position.
@@ -237,12 +240,14 @@ impl SetpointSchedule {
                 heading: step.heading,
                 speed: step.speed,
                 yo_yo: step.yo_yo,
+                station: step.station,
             };
             autopilot.check(&given, &field)?;
             current.depth = step.depth.or(current.depth);
             current.heading = step.heading.or(current.heading);
             current.speed = step.speed.or(current.speed);
             current.yo_yo = step.yo_yo.or(current.yo_yo);
+            current.station = step.station.or(current.station);
             schedule.times.push(step.t);
             schedule.setpoints.push(current);
         }

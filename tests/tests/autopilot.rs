@@ -391,3 +391,41 @@ fn the_glider_yo_yos_between_its_depths() {
         assert!((0.0..3.0).contains(&beyond), "turn at {depth} m at {t} s");
     }
 }
+
+/// The RRC ROV keeps station 20 m deep in a 0.3 m/s current through its allocation (surge,
+/// heave, yaw), facing into the current; the summary reports the position error.
+#[test]
+fn the_rov_keeps_station_in_a_current() {
+    let (summary, rows) = run("rov_station_keeping.ron", &[]);
+    let e = summary.station_error.expect("station figures");
+    let last = rows.last().expect("rows");
+    println!(
+        "station: RMS {:.3} m, max {:.3} m, max over the second half {:.3} m, depth {:.3} m; ψ at the end {:.2}°",
+        e.rms,
+        e.max,
+        e.max_second_half,
+        e.depth_max_second_half,
+        last.eta[5].to_degrees()
+    );
+    assert!(
+        e.max_second_half < 0.1 && e.depth_max_second_half < 0.05,
+        "{e:?}"
+    );
+    assert!(
+        last.eta[5].abs() < 2f64.to_radians(),
+        "faces the current: {}",
+        last.eta[5]
+    );
+}
+
+#[test]
+fn a_station_loop_on_a_dof_the_allocation_lacks_is_an_error() {
+    let e = load_error(
+        "rov_station_keeping.ron",
+        &[r#"autopilot.controllers.station.surge={"Allocation":"Sway"}"#],
+    );
+    assert!(
+        e.contains("autopilot.controllers.station.surge") && e.contains("not Sway"),
+        "{e}"
+    );
+}

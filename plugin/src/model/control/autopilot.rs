@@ -11,6 +11,7 @@ use super::depth_pitch::{DepthPitchCascade, DepthPitchGains};
 use super::heading::{HeadingAutopilot, HeadingGains};
 use super::pid::PidGains;
 use super::speed::{SpeedController, SpeedGains};
+use super::station::{Station, StationGains, StationKeeper};
 use super::yo_yo::{YoYo, YoYoGains};
 use crate::model::actuators::Dof;
 use crate::model::{SpecError, VehicleModel};
@@ -74,6 +75,32 @@ pub struct GliderLoopSpec {
     pub gains: YoYoGains,
 }
 
+/// The station-keeping loop of an [`AutopilotSpec`]: surge and heave forces, and the heading
+/// set-point of the heading loop (which it needs).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StationLoopSpec {
+    /// Where the surge force goes (`Allocation(Surge)`).
+    pub surge: Output,
+    /// Where the heave force goes (`Allocation(Heave)`).
+    pub heave: Output,
+    /// Its gains.
+    pub gains: StationGains,
+}
+
+/// The station keeper with its two targets.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StationLoop {
+    /// The controller.
+    pub keeper: StationKeeper,
+    /// Where the surge force goes.
+    pub surge: Target,
+    /// Where the heave force goes.
+    pub heave: Target,
+    /// Whether it ran in the last step.
+    pub engaged: bool,
+}
+
 /// The autopilot's loops, each optional.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
@@ -90,6 +117,9 @@ pub struct AutopilotSpec {
     /// A glider's yo-yo.
     #[serde(default)]
     pub glider: Option<GliderLoopSpec>,
+    /// Station keeping.
+    #[serde(default)]
+    pub station: Option<StationLoopSpec>,
 }
 
 /// A resolved output.
@@ -118,6 +148,9 @@ pub struct Setpoints {
     /// The glider's yo-yo band (top, bottom) [m].
     #[serde(default)]
     pub yo_yo: Option<(f64, f64)>,
+    /// A station to hold (its heading replaces `heading`).
+    #[serde(default)]
+    pub station: Option<Station>,
 }
 
 /// The commands an autopilot writes: the channels' values and the allocation's τ.
@@ -182,6 +215,8 @@ pub struct Autopilot {
     pub speed: Option<Loop<SpeedController>>,
     /// The glider's yo-yo.
     pub glider: Option<Loop<YoYo>>,
+    /// The station keeper.
+    pub station: Option<StationLoop>,
     /// The limits the set-points must keep.
     pub limits: SetpointLimits,
 }
@@ -327,8 +362,46 @@ impl AutopilotSpec {
             }
             autopilot.glider = Some(Loop::new(YoYo::new(g.gains), target));
         }
+        if let Some(st) = &self.station {
+            autopilot.station = Some(resolve_station(st, vehicle, &format!("{field}.station"))?);
+            if autopilot.heading.is_none() {
+                return Err(bad(
+                    &format!("{field}.station"),
+                    "station keeping needs a `heading` loop".into(),
+                ));
+            }
+        }
         Ok(autopilot)
     }
+}
+
+/// A station loop checked against the vehicle.
+fn resolve_station(
+    st: &StationLoopSpec,
+    vehicle: &VehicleModel,
+    f: &str,
+) -> Result<StationLoop, SpecError> {
+    let surge = st.surge.resolve(vehicle, &format!("{f}.surge"))?;
+    let heave = st.heave.resolve(vehicle, &format!("{f}.heave"))?;
+    check_gains(&st.gains.surge, &format!("{f}.gains.surge"))?;
+    check_gains(&st.gains.heave, &format!("{f}.gains.heave"))?;
+    for (name, v) in [
+        ("lookahead", st.gains.lookahead),
+        ("max_correction", st.gains.max_correction),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(bad(
+                &format!("{f}.gains.{name}"),
+                format!("{v}: must be > 0"),
+            ));
+        }
+    }
+    Ok(StationLoop {
+        keeper: StationKeeper::new(st.gains),
+        surge,
+        heave,
+        engaged: false,
+    })
 }
 
 /// The surge speeds whose feedforward shaft speed lies within the channel's range (and the
@@ -410,6 +483,10 @@ impl Autopilot {
         commands: &mut Commands,
     ) {
         let (z, theta, psi, u) = (eta[2], eta[4], eta[5], nu[0]);
+        let mut setpoints = *setpoints;
+        if let Some(heading) = self.update_station(&setpoints, eta, dt, commands) {
+            setpoints.heading = Some(heading);
+        }
         if let Some(l) = &mut self.depth {
             run_loop(l, setpoints.depth, commands, |c, z_d, engage, current| {
                 if engage {
@@ -444,6 +521,31 @@ impl Autopilot {
             });
         }
         self.update_glider(setpoints.yo_yo, z, commands);
+    }
+
+    /// The station keeper: its forces into `commands`, and the heading it asks for.
+    fn update_station(
+        &mut self,
+        setpoints: &Setpoints,
+        eta: &Vector6<f64>,
+        dt: f64,
+        commands: &mut Commands,
+    ) -> Option<f64> {
+        let l = self.station.as_mut()?;
+        let Some(station) = setpoints.station else {
+            l.engaged = false;
+            return None;
+        };
+        if !l.engaged {
+            l.keeper = StationKeeper::new(l.keeper.gains);
+        }
+        let c = l
+            .keeper
+            .update(&station, (eta[0], eta[1], eta[2]), eta[5], dt);
+        commands.set(l.surge, c.surge);
+        commands.set(l.heave, c.heave);
+        l.engaged = true;
+        Some(c.heading)
     }
 
     /// The glider's yo-yo: engaged while there is a band.

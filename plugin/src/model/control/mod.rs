@@ -8,6 +8,7 @@
 //! | heading autopilot with a turn-rate limit | [`heading`] | PID on the wrapped error |
 //! | surge speed through the shaft speed | [`speed`] | feedforward + PID |
 //! | a glider's yo-yo between two depths by its buoyancy engine | [`yo_yo`] | relay with hysteresis |
+//! | station keeping in surge, heave and yaw (into a current) | [`station`] | PIDs on the heading-frame errors |
 //! | line-of-sight waypoint guidance with a depth profile | [`los`] | Fossen 2011 §10.3.2 |
 //! | the linear depth-plane model the cascade is designed on | [`pitch_model`] | seed 001 eq 4.10–4.16 |
 //! | depth + heading + speed loops composed, resolved to a vehicle's channels | [`autopilot`] | |
@@ -20,6 +21,7 @@ pub mod los;
 pub mod pid;
 pub mod pitch_model;
 pub mod speed;
+pub mod station;
 pub mod step_response;
 pub mod yo_yo;
 
@@ -29,5 +31,6 @@ pub use heading::{HeadingAutopilot, HeadingGains, wrap_angle};
 pub use los::{LosCommand, LosGains, LosGuidance, Waypoint};
 pub use pid::{AntiWindup, Pid, PidGains};
 pub use speed::{SpeedController, SpeedGains};
+pub use station::{Station, StationGains, StationKeeper};
 pub use step_response::{StepFigures, step_figures, stepinfo};
 pub use yo_yo::{YoYo, YoYoGains};
