@@ -159,10 +159,12 @@ type HoldQuery<'a> = (&'a mut Autopilot, &'a HydroState);
 
 /// `Z`/`X` toggle the holds (engaging at the depth or heading now), `PageUp`/`PageDown` and
 /// `Q`/`E` move their set-points; a fin key held lets go of its hold.
+/// (No keyboard in the headless demo app: nothing to do there.)
 fn autopilot_keys(
-    keys: Res<ButtonInput<KeyCode>>,
+    keys: Option<Res<ButtonInput<KeyCode>>>,
     mut vehicles: Query<HoldQuery, With<DemoVehicle>>,
 ) {
+    let Some(keys) = keys else { return };
     for (mut a, state) in &mut vehicles {
         let a = &mut *a;
         let (lo, hi) = a.pilot.limits.depth;
