@@ -168,7 +168,12 @@ impl Plugin for SimulationPlugin {
             .add_message::<ResetVehicle>()
             .add_message::<VehiclePlaced>()
             .add_systems(Update, (place_vehicle, watch_divergence).chain())
-            .add_systems(FixedUpdate, apply_commands.in_set(HydroSystems::Control))
+            .add_systems(
+                FixedUpdate,
+                apply_commands
+                    .in_set(HydroSystems::Control)
+                    .before(bevy_hydrodynamics::plugins::control::run_autopilots),
+            )
             .add_systems(FixedPostUpdate, record_step.after(PhysicsSet::Writeback));
     }
 }
@@ -243,6 +248,7 @@ fn row_of(
         nu,
         commands: actuators.commands.clone(),
         actuators: [&actuators.state[..], &actuators.outputs[..]].concat(),
+        autopilot: Vec::new(),
     }
 }
 
@@ -411,6 +417,7 @@ fn start_row(initial: &InitialState, actuators: &ActuatorState, t: f64) -> Row {
         nu: initial.nu,
         commands: actuators.commands.clone(),
         actuators: [&actuators.state[..], &actuators.outputs[..]].concat(),
+        autopilot: Vec::new(),
     }
 }
 
@@ -471,6 +478,7 @@ mod tests {
             nu: Vector6::zeros(),
             commands: Vec::new(),
             actuators: Vec::new(),
+            autopilot: Vec::new(),
         }
     }
 

@@ -5,6 +5,9 @@ use std::io::Write;
 use std::collections::BTreeMap;
 
 use bevy_hydrodynamics::model::VehicleModel;
+use bevy_hydrodynamics::model::control::{StepFigures, step_figures, wrap_angle};
+
+use crate::scenario::SetpointSchedule;
 use nalgebra::{Matrix3, Vector3, Vector6};
 use serde::Serialize;
 
@@ -23,6 +26,14 @@ pub fn csv_header(vehicle: &VehicleModel) -> String {
     cols.join(",")
 }
 
+/// The autopilot's telemetry columns (after [`csv_header`]'s): the set-points in force and the
+/// loops' inner references, `NaN` while a loop is disengaged.
+pub const AUTOPILOT_COLUMNS: &str = "setpoint.depth,setpoint.heading,setpoint.speed,autopilot.pitch_command,autopilot.heading_reference,mission.cross_track,mission.target";
+
+/// The sensors' telemetry columns (after the autopilot's): each sensor's last reading, `NaN`
+/// for a sensor the vehicle does not carry.
+pub const SENSOR_COLUMNS: &str = "sensor.depth,sensor.heading";
+
 /// One recorded sample.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
@@ -37,6 +48,10 @@ pub struct Row {
     pub commands: Vec<f64>,
     /// Each actuator's state now, then the actuators' reported figures over the last step.
     pub actuators: Vec<f64>,
+    /// The closed loop: with an autopilot, [`AUTOPILOT_COLUMNS`] (set-points [m, rad, m/s],
+    /// θ_d [rad], ψ_ref [rad], the mission's cross-track error [m] and target waypoint); then,
+    /// with sensors, [`SENSOR_COLUMNS`] ([m], [rad]); empty without either.
+    pub autopilot: Vec<f64>,
 }
 
 impl Row {
@@ -47,6 +62,7 @@ impl Row {
         cols.extend(self.nu.iter());
         cols.extend(&self.commands);
         cols.extend(&self.actuators);
+        cols.extend(&self.autopilot);
         cols.iter()
             .map(|c| c.to_string())
             .collect::<Vec<_>>()
@@ -125,6 +141,48 @@ pub struct Summary {
     pub clamped: BTreeMap<String, u64>,
     /// Present when the run diverged.
     pub diverged: Option<DivergenceReport>,
+    /// With an autopilot: the figures of each set-point change (rise time 10–90 %, settling
+    /// time 2 %, overshoot, steady-state error at the next change or the end).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub setpoint_changes: Vec<SetpointChange>,
+    /// With a mission: the cross-track error to the active leg over the run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cross_track: Option<CrossTrack>,
+    /// With a station set: the position error while it was.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub station_error: Option<StationError>,
+}
+
+/// Position error while holding a station [m].
+#[derive(Serialize, Clone, Copy, Debug, PartialEq)]
+pub struct StationError {
+    /// RMS of the horizontal distance to the station [m].
+    pub rms: f64,
+    /// Largest horizontal distance [m].
+    pub max: f64,
+    /// Largest horizontal distance over the second half of the time held [m].
+    pub max_second_half: f64,
+    /// Largest |depth − station depth| over the second half [m].
+    pub depth_max_second_half: f64,
+}
+
+/// Cross-track error of a mission (LOS guidance's e to the active leg) over every step [m].
+#[derive(Serialize, Clone, Copy, Debug, PartialEq)]
+pub struct CrossTrack {
+    /// Root mean square [m].
+    pub rms: f64,
+    /// Largest |e| [m].
+    pub max: f64,
+}
+
+/// The response to one set-point change.
+#[derive(Serialize, Clone, Debug, PartialEq)]
+pub struct SetpointChange {
+    /// Which set-point: `depth` [m], `heading` [rad] or `speed` [m/s].
+    pub signal: &'static str,
+    /// Its figures (in the signal's unit; a heading's `to` is unwrapped next to `from`).
+    #[serde(flatten)]
+    pub figures: StepFigures,
 }
 
 /// Circle through points in the least-squares sense (Kåsa fit): centre and radius.
@@ -142,24 +200,142 @@ pub fn fit_circle(points: &[(f64, f64)]) -> Option<(Vector3<f64>, f64)> {
     (r2 > 0.0).then(|| (Vector3::new(cx, cy, 0.0), r2.sqrt()))
 }
 
+/// A set-point's name, how to pick it from the set-points, how to measure it from a row, and
+/// whether it is an angle.
+type Signal = (
+    &'static str,
+    fn(&bevy_hydrodynamics::model::control::Setpoints) -> Option<f64>,
+    fn(&Row) -> f64,
+    bool,
+);
+
+/// The figures of a cross-track error series; `None` for none.
+fn cross_track(e: &[f64]) -> Option<CrossTrack> {
+    if e.is_empty() {
+        return None;
+    }
+    let rms = (e.iter().map(|e| e * e).sum::<f64>() / e.len() as f64).sqrt();
+    let max = e.iter().map(|e| e.abs()).fold(0.0, f64::max);
+    Some(CrossTrack { rms, max })
+}
+
+/// An angle's samples made continuous (each step the wrapped increment) [rad].
+fn unwrapped(samples: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for (t, a) in samples {
+        let next = match out.last() {
+            Some(&(_, prev)) => prev + wrap_angle(a - prev),
+            None => a,
+        };
+        out.push((t, next));
+    }
+    out
+}
+
 /// Accumulates the summary's figures from every step (recorded or not).
 #[derive(Default, Clone, Debug)]
 pub struct SummaryBuilder {
     rows: Vec<Row>,
     /// Steps each channel's command was clamped, by channel.
     pub clamped: BTreeMap<String, u64>,
+    /// The autopilot's set-point schedule, for the figures of its changes.
+    pub setpoints: Option<SetpointSchedule>,
+    cross_track: Vec<f64>,
 }
 
 impl SummaryBuilder {
     /// Adds one state (the summary needs t, η and ν only).
     pub fn add(&mut self, row: &Row) {
+        if let Some(&e) = row.autopilot.get(5)
+            && e.is_finite()
+        {
+            self.cross_track.push(e);
+        }
         self.rows.push(Row {
             t: row.t,
             eta: row.eta,
             nu: row.nu,
             commands: Vec::new(),
             actuators: Vec::new(),
+            autopilot: Vec::new(),
         });
+    }
+
+    /// The position error while a station is set.
+    fn station_error(&self) -> Option<StationError> {
+        let schedule = self.setpoints.as_ref()?;
+        let errors: Vec<(f64, f64)> = self
+            .rows
+            .iter()
+            .filter_map(|r| {
+                let st = schedule.at(r.t).station?;
+                let d = (r.eta[0] - st.north).hypot(r.eta[1] - st.east);
+                Some((d, (r.eta[2] - st.depth).abs()))
+            })
+            .collect();
+        if errors.is_empty() {
+            return None;
+        }
+        let rms = (errors.iter().map(|e| e.0 * e.0).sum::<f64>() / errors.len() as f64).sqrt();
+        let late = &errors[errors.len() / 2..];
+        let max_of =
+            |v: &[(f64, f64)], f: fn(&(f64, f64)) -> f64| v.iter().map(f).fold(0.0, f64::max);
+        Some(StationError {
+            rms,
+            max: max_of(&errors[..], |e| e.0),
+            max_second_half: max_of(late, |e| e.0),
+            depth_max_second_half: max_of(late, |e| e.1),
+        })
+    }
+
+    /// The figures of every set-point change of the schedule.
+    fn setpoint_changes(&self) -> Vec<SetpointChange> {
+        let Some(schedule) = &self.setpoints else {
+            return Vec::new();
+        };
+        let signals: [Signal; 3] = [
+            ("depth", |s| s.depth, |r| r.eta[2], false),
+            ("heading", |s| s.heading, |r| r.eta[5], true),
+            ("speed", |s| s.speed, |r| r.nu[0], false),
+        ];
+        let mut out = Vec::new();
+        for (signal, pick, measure, angle) in signals {
+            // the times this set-point changes, with its new value
+            let mut changes: Vec<(f64, f64)> = Vec::new();
+            let mut last = None;
+            for (t, s) in schedule.times.iter().zip(&schedule.setpoints) {
+                if pick(s) != last {
+                    last = pick(s);
+                    if let Some(v) = last {
+                        changes.push((*t, v));
+                    }
+                }
+            }
+            for (k, &(t0, to)) in changes.iter().enumerate() {
+                let t1 = changes.get(k + 1).map_or(f64::INFINITY, |c| c.0);
+                let rows = self
+                    .rows
+                    .iter()
+                    .filter(|r| r.t >= t0 - 1e-9 && r.t < t1 - 1e-9);
+                let samples = if angle {
+                    unwrapped(rows.map(|r| (r.t, measure(r))))
+                } else {
+                    rows.map(|r| (r.t, measure(r))).collect()
+                };
+                let Some(&(_, from)) = samples.first() else {
+                    continue;
+                };
+                let target = if angle {
+                    from + wrap_angle(to - from)
+                } else {
+                    to
+                };
+                if let Some(figures) = step_figures(&samples, target) {
+                    out.push(SetpointChange { signal, figures });
+                }
+            }
+        }
+        out
     }
 
     /// The summary of what was added.
@@ -205,6 +381,9 @@ impl SummaryBuilder {
             max_abs_pitch_deg: max_abs_pitch.to_degrees(),
             clamped: self.clamped.clone(),
             diverged,
+            setpoint_changes: self.setpoint_changes(),
+            cross_track: cross_track(&self.cross_track),
+            station_error: self.station_error(),
         }
     }
 }
@@ -229,6 +408,7 @@ mod tests {
                 nu: Vector6::new(u, 0.0, 0.0, 0.0, 0.0, r),
                 commands: vec![],
                 actuators: vec![],
+                autopilot: vec![],
             });
         }
         b.finish("test", n as u64, None)

@@ -10,7 +10,10 @@ use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::Velocity;
 
 use crate::app::headless_app_with;
-use crate::record::{CsvWriter, DivergenceReport, Row, Summary, SummaryBuilder, csv_header};
+use crate::record::{
+    AUTOPILOT_COLUMNS, CsvWriter, DivergenceReport, Row, SENSOR_COLUMNS, Summary, SummaryBuilder,
+    csv_header,
+};
 use crate::scenario::LoadedScenario;
 
 /// A scenario's app, ready to step.
@@ -52,6 +55,22 @@ impl Simulation {
                 .entity_mut(vehicle)
                 .insert(Allocation::default());
         }
+        if let Some(a) = &loaded.autopilot {
+            app.world_mut().entity_mut(vehicle).insert(Autopilot {
+                pilot: a.pilot.clone(),
+                mission: a.mission.clone(),
+                ..Autopilot::default()
+            });
+        }
+        if let Some(sensors) = &s.sensors {
+            let mut entity = app.world_mut().entity_mut(vehicle);
+            if let Some(noise) = sensors.depth {
+                entity.insert(DepthSensor::new(noise, sensors.seed_of(0)));
+            }
+            if let Some(noise) = sensors.compass {
+                entity.insert(Compass::new(noise, sensors.seed_of(1)));
+            }
+        }
         app.update();
         Self {
             app,
@@ -91,7 +110,45 @@ impl Simulation {
             nu,
             commands,
             actuators,
+            autopilot: self.autopilot_row(),
         }
+    }
+
+    /// The closed loop's telemetry ([`AUTOPILOT_COLUMNS`] with an autopilot, then
+    /// [`SENSOR_COLUMNS`] with sensors).
+    fn autopilot_row(&self) -> Vec<f64> {
+        let world = self.app.world();
+        let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+        let mut out = Vec::new();
+        if let Some(a) = world.get::<Autopilot>(self.vehicle) {
+            out.extend(Self::autopilot_values(a));
+        }
+        if self.loaded.scenario.sensors.is_some() {
+            out.push(or_nan(
+                world
+                    .get::<DepthSensor>(self.vehicle)
+                    .and_then(|s| s.reading),
+            ));
+            out.push(or_nan(
+                world.get::<Compass>(self.vehicle).and_then(|s| s.reading),
+            ));
+        }
+        out
+    }
+
+    /// [`AUTOPILOT_COLUMNS`]' values.
+    fn autopilot_values(a: &Autopilot) -> Vec<f64> {
+        let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+        let s = &a.setpoints;
+        vec![
+            or_nan(s.depth),
+            or_nan(s.heading),
+            or_nan(s.speed),
+            or_nan(a.pilot.pitch_command()),
+            or_nan(a.pilot.heading_reference()),
+            or_nan(a.guidance.map(|g| g.cross_track)),
+            or_nan(a.guidance.map(|g| g.target as f64)),
+        ]
     }
 
     /// Channels whose command was clamped in the last step.
@@ -110,6 +167,11 @@ impl Simulation {
         if let Some(mut c) = world.get_mut::<Controls>(self.vehicle) {
             c.values.clear();
             c.values.extend_from_slice(self.loaded.schedule.at(t));
+        }
+        if let Some(loaded) = &self.loaded.autopilot
+            && let Some(mut a) = world.get_mut::<Autopilot>(self.vehicle)
+        {
+            a.setpoints = loaded.schedule.at(t);
         }
         if let Some(tau) = self.loaded.schedule.allocation_at(t)
             && let Some(mut a) = world.get_mut::<Allocation>(self.vehicle)
@@ -158,6 +220,7 @@ pub fn run_with(
     let total = loaded.scenario.steps();
     let mut sim = Simulation::new(loaded);
     let mut summary = SummaryBuilder::default();
+    summary.setpoints = sim.loaded.autopilot.as_ref().map(|a| a.schedule.clone());
     let first = sim.row();
     summary.add(&first);
     on_row(&first)?;
@@ -192,7 +255,13 @@ pub fn run_to_dir(loaded: LoadedScenario, out_dir: &Path) -> Result<RunOutcome, 
     std::fs::create_dir_all(out_dir).map_err(io(out_dir))?;
     let csv_path = out_dir.join("telemetry.csv");
     let file = File::create(&csv_path).map_err(io(&csv_path))?;
-    let header = csv_header(&loaded.vehicle);
+    let mut header = csv_header(&loaded.vehicle);
+    if loaded.autopilot.is_some() {
+        header = format!("{header},{AUTOPILOT_COLUMNS}");
+    }
+    if loaded.scenario.sensors.is_some() {
+        header = format!("{header},{SENSOR_COLUMNS}");
+    }
     let mut csv = CsvWriter::new(BufWriter::new(file), &header).map_err(io(&csv_path))?;
     let summary = run_with(loaded, |row| csv.write(row)).map_err(io(&csv_path))?;
     csv.flush().map_err(io(&csv_path))?;

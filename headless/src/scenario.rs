@@ -7,7 +7,11 @@ use std::sync::Arc;
 
 use bevy_hydrodynamics::InitialState;
 use bevy_hydrodynamics::files::{self, FileError};
+use bevy_hydrodynamics::model::control::{
+    Autopilot, AutopilotSpec, LosGains, LosGuidance, Setpoints, Station, Waypoint,
+};
 use bevy_hydrodynamics::model::math::rzyx;
+use bevy_hydrodynamics::model::sensors::{NoiseSpec, SplitMix64};
 use bevy_hydrodynamics::model::{ActuatorState, Environment, SpecError, VehicleModel};
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
@@ -141,6 +145,158 @@ fn unknown_channel(name: &str, vehicle: &VehicleModel) -> String {
     }
 }
 
+/// From time `t` on, these set-points; one left out keeps its previous value (at first: none,
+/// that loop disengaged). Heading in [rad] (0 north, + towards east), depth in [m] (+ down),
+/// speed in [m/s].
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SetpointStep {
+    /// Time the set-points take effect [s].
+    pub t: f64,
+    /// Depth z_d [m].
+    #[serde(default)]
+    pub depth: Option<f64>,
+    /// Heading ψ_d [rad].
+    #[serde(default)]
+    pub heading: Option<f64>,
+    /// Surge speed u_d [m/s].
+    #[serde(default)]
+    pub speed: Option<f64>,
+    /// A glider's yo-yo band (top, bottom) [m].
+    #[serde(default)]
+    pub yo_yo: Option<(f64, f64)>,
+    /// A station to hold: (north, east, depth [m], heading [rad]).
+    #[serde(default)]
+    pub station: Option<Station>,
+}
+
+/// A mission: waypoints flown by LOS guidance from the vehicle's initial position.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MissionSpec {
+    /// Waypoints (north, east, depth) [m], in order; the path starts at the initial position.
+    pub waypoints: Vec<Waypoint>,
+    /// Lookahead distance and acceptance radius [m].
+    pub guidance: LosGains,
+}
+
+/// A scenario's closed-loop part: the controllers, a set-point schedule and a mission. The
+/// input schedule still sets every channel; a channel an engaged loop commands is the loop's.
+/// A mission sets the heading (and, with a depth loop, the depth) set-points from t = 0 on;
+/// the schedule's other set-points (speed) still apply.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AutopilotScenario {
+    /// The loops, their gains and outputs.
+    pub controllers: AutopilotSpec,
+    /// Set-point changes, in time order.
+    #[serde(default)]
+    pub setpoints: Vec<SetpointStep>,
+    /// Waypoints to fly, if any.
+    #[serde(default)]
+    pub mission: Option<MissionSpec>,
+}
+
+/// A scenario's autopilot, resolved against its vehicle.
+#[derive(Clone, Debug)]
+pub struct LoadedAutopilot {
+    /// The loops, at rest.
+    pub pilot: Autopilot,
+    /// The set-point schedule.
+    pub schedule: SetpointSchedule,
+    /// The mission's guidance (its path from the initial position), if any.
+    pub mission: Option<LosGuidance>,
+}
+
+/// A set-point schedule resolved: the full set-points from each change on.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct SetpointSchedule {
+    /// Times of the changes [s].
+    pub times: Vec<f64>,
+    /// The set-points in force from each change on.
+    pub setpoints: Vec<Setpoints>,
+}
+
+impl SetpointSchedule {
+    /// Resolves and checks `steps` against the autopilot's loops and limits.
+    pub fn new(steps: &[SetpointStep], autopilot: &Autopilot) -> Result<Self, SpecError> {
+        let mut current = Setpoints::default();
+        let mut schedule = Self::default();
+        let mut last = f64::NEG_INFINITY;
+        for (i, step) in steps.iter().enumerate() {
+            let field = format!("autopilot.setpoints[{i}]");
+            if !(step.t.is_finite() && step.t >= 0.0) || step.t < last {
+                return Err(bad(
+                    &format!("{field}.t"),
+                    format!(
+                        "{} s: set-point times must be finite, ≥ 0 and in increasing order",
+                        step.t
+                    ),
+                ));
+            }
+            last = step.t;
+            let given = Setpoints {
+                depth: step.depth,
+                heading: step.heading,
+                speed: step.speed,
+                yo_yo: step.yo_yo,
+                station: step.station,
+            };
+            autopilot.check(&given, &field)?;
+            current.depth = step.depth.or(current.depth);
+            current.heading = step.heading.or(current.heading);
+            current.speed = step.speed.or(current.speed);
+            current.yo_yo = step.yo_yo.or(current.yo_yo);
+            current.station = step.station.or(current.station);
+            schedule.times.push(step.t);
+            schedule.setpoints.push(current);
+        }
+        Ok(schedule)
+    }
+
+    /// The set-points in force at time `t` [s] (a change takes effect from 1 ns before its time).
+    pub fn at(&self, t: f64) -> Setpoints {
+        match self.times.partition_point(|&s| s <= t + 1e-9) {
+            0 => Setpoints::default(),
+            k => self.setpoints[k - 1],
+        }
+    }
+}
+
+/// The vehicle's sensors, each optional, with their noise; one seed for all (each sensor
+/// draws from its own stream of it). Controllers read them instead of the truth.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SensorsSpec {
+    /// Seed of the noise generators.
+    #[serde(default)]
+    pub seed: u64,
+    /// A pressure depth sensor: noise and bias [m].
+    #[serde(default)]
+    pub depth: Option<NoiseSpec>,
+    /// A compass: noise and bias [rad].
+    #[serde(default)]
+    pub compass: Option<NoiseSpec>,
+}
+
+impl SensorsSpec {
+    /// The seed of sensor `k`'s stream (SplitMix64 of seed + k: independent streams).
+    pub fn seed_of(&self, k: u64) -> u64 {
+        SplitMix64::new(self.seed.wrapping_add(k)).next_u64()
+    }
+
+    /// Checks the noises; names the field.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        for (name, spec) in [("depth", self.depth), ("compass", self.compass)] {
+            if let Some(n) = spec {
+                n.validate()
+                    .map_err(|(f, m)| bad(&format!("sensors.{name}.{f}"), m))?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// What to record.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -191,6 +347,12 @@ pub struct Scenario {
     /// Piecewise-constant input schedule, in time order.
     #[serde(default)]
     pub inputs: Vec<InputStep>,
+    /// Controllers and their set-points (closed loop), if any.
+    #[serde(default)]
+    pub autopilot: Option<AutopilotScenario>,
+    /// Sensors, if any.
+    #[serde(default)]
+    pub sensors: Option<SensorsSpec>,
     /// Simulated time [s].
     pub duration: f64,
     /// Fixed step [s].
@@ -218,6 +380,8 @@ pub struct LoadedScenario {
     pub initial_actuators: ActuatorState,
     /// The input schedule, resolved to the vehicle's channels.
     pub schedule: InputSchedule,
+    /// The autopilot, if the scenario has one.
+    pub autopilot: Option<LoadedAutopilot>,
 }
 
 fn bad(field: &str, message: String) -> SpecError {
@@ -300,6 +464,9 @@ impl Scenario {
                 }
             }
         }
+        if let Some(sensors) = &self.sensors {
+            sensors.validate()?;
+        }
         if self.record.every == 0 {
             return Err(bad("record.every", "must be at least 1".into()));
         }
@@ -354,6 +521,78 @@ impl Scenario {
         Ok(state)
     }
 
+    /// The scenario's autopilot resolved against the vehicle, with its set-point schedule.
+    pub fn resolve_autopilot(
+        &self,
+        vehicle: &VehicleModel,
+    ) -> Result<Option<LoadedAutopilot>, SpecError> {
+        let Some(a) = &self.autopilot else {
+            return Ok(None);
+        };
+        let pilot = a.controllers.resolve(vehicle, "autopilot.controllers")?;
+        let schedule = SetpointSchedule::new(&a.setpoints, &pilot)?;
+        let mission = match &a.mission {
+            Some(m) => Some(self.resolve_mission(m, &pilot)?),
+            None => None,
+        };
+        Ok(Some(LoadedAutopilot {
+            pilot,
+            schedule,
+            mission,
+        }))
+    }
+
+    /// A mission's guidance, its path starting at the initial position; checks the waypoints
+    /// (at least one, finite, depths within the depth loop's limits) and the guidance's figures.
+    fn resolve_mission(
+        &self,
+        m: &MissionSpec,
+        pilot: &Autopilot,
+    ) -> Result<LosGuidance, SpecError> {
+        let field = "autopilot.mission";
+        if pilot.heading.is_none() {
+            return Err(bad(
+                field,
+                "a mission needs a `heading` loop in `controllers`".into(),
+            ));
+        }
+        if m.waypoints.is_empty() {
+            return Err(bad(
+                &format!("{field}.waypoints"),
+                "the waypoint list is empty: give at least one (north, east, depth) [m]".into(),
+            ));
+        }
+        let (lo, hi) = pilot.limits.depth;
+        for (i, &Waypoint(x, y, z)) in m.waypoints.iter().enumerate() {
+            let f = format!("{field}.waypoints[{i}]");
+            if !(x.is_finite() && y.is_finite() && z.is_finite()) {
+                return Err(bad(&f, format!("({x}, {y}, {z}) is not finite")));
+            }
+            if pilot.depth.is_some() && !(lo..=hi).contains(&z) {
+                return Err(bad(
+                    &f,
+                    format!("depth {z} m is outside the depth loop's limits ({lo}, {hi}) m"),
+                ));
+            }
+        }
+        let g = m.guidance;
+        for (name, v) in [
+            ("lookahead", g.lookahead),
+            ("acceptance_radius", g.acceptance_radius),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(
+                    &format!("{field}.guidance.{name}"),
+                    format!("{v} m: must be > 0"),
+                ));
+            }
+        }
+        let [x0, y0, z0] = self.initial.position;
+        let mut path = vec![Waypoint(x0, y0, z0)];
+        path.extend(&m.waypoints);
+        Ok(LosGuidance::new(path, g).expect("at least two points"))
+    }
+
     /// The initial state in the model's terms.
     pub fn initial_state(&self) -> InitialState {
         let [phi, theta, psi] = self.initial.attitude;
@@ -397,6 +636,7 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
         initial_actuators.commands.clone(),
     )
     .map_err(invalid)?;
+    let autopilot = scenario.resolve_autopilot(&vehicle).map_err(invalid)?;
     Ok(LoadedScenario {
         path: path.to_path_buf(),
         scenario,
@@ -404,5 +644,6 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
         vehicle: Arc::new(vehicle),
         initial_actuators,
         schedule,
+        autopilot,
     })
 }

@@ -54,6 +54,8 @@ pub fn custom(
         initial,
         environment: Environment::default(),
         inputs,
+        autopilot: None,
+        sensors: None,
         duration,
         dt,
         record: RecordSpec::default(),
@@ -75,6 +77,7 @@ pub fn custom(
         vehicle: Arc::new(vehicle),
         initial_actuators,
         schedule,
+        autopilot: None,
     }
 }
 
