@@ -75,9 +75,9 @@ pub fn actuator_lines(model: &VehicleModel, states: &ActuatorState) -> Vec<Actua
             if k + 1 == channels.end {
                 // the actuator's own variables (beyond those following a channel), then its
                 // figures
-                for j in states_of.start + channels.len()..states_of.end {
-                    let v = states.state.get(j).copied().unwrap_or(0.0);
-                    text.push_str(&format!("  {} {v:.2}", short(&state_names[j])));
+                let own = states_of.start + channels.len()..states_of.end;
+                for (name, v) in state_names[own.clone()].iter().zip(&states.state[own]) {
+                    text.push_str(&format!("  {} {v:.2}", short(name)));
                 }
                 for o in set.output_range(i) {
                     let (Some(name), Some(v)) = (names.get(o), states.outputs.get(o)) else {
