@@ -76,7 +76,8 @@ pub fn actuator_lines(model: &VehicleModel, states: &ActuatorState) -> Vec<Actua
                 // the actuator's own variables (beyond those following a channel), then its
                 // figures
                 let own = states_of.start + channels.len()..states_of.end;
-                for (name, v) in state_names[own.clone()].iter().zip(&states.state[own]) {
+                let values = states.state.get(own.clone()).unwrap_or(&[]);
+                for (name, v) in state_names[own].iter().zip(values) {
                     text.push_str(&format!("  {} {v:.2}", short(name)));
                 }
                 for o in set.output_range(i) {
