@@ -20,7 +20,7 @@
 
 use bevy::prelude::*;
 use bevy_hydrodynamics::model::VehicleModel;
-use bevy_hydrodynamics::model::actuators::{Dof, OscillatingFin};
+use bevy_hydrodynamics::model::actuators::Dof;
 use bevy_hydrodynamics::model::geometry::SurfaceInput;
 use bevy_hydrodynamics::nalgebra::Vector6;
 
@@ -100,11 +100,7 @@ fn channel_axis(model: &VehicleModel, k: usize, increase: Action, decrease: Acti
 fn fin_channels(model: &VehicleModel) -> [Vec<usize>; 4] {
     let set = &model.actuators;
     let mut out: [Vec<usize>; 4] = Default::default();
-    for (i, a) in set.actuators.iter().enumerate() {
-        let any: &dyn std::any::Any = a.as_ref();
-        let Some(fin) = any.downcast_ref::<OscillatingFin>() else {
-            continue;
-        };
+    for (i, fin) in crate::fin_visuals::fins(model) {
         // channels: inclination, frequency, on (fin_propulsion.rs)
         let c = set.channel_range(i).start;
         out[0].push(c + 1);

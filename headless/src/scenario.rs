@@ -82,7 +82,7 @@ impl InputSchedule {
                 let Some(k) = set.channel(name) else {
                     return Err(bad(
                         &format!("inputs[{i}].commands.{name}"),
-                        unknown_channel(name, vehicle),
+                        vehicle.unknown_channel(name),
                     ));
                 };
                 current[k] = value;
@@ -126,22 +126,6 @@ impl InputSchedule {
             0 => None,
             k => self.allocation[k - 1],
         }
-    }
-}
-
-/// The message for a channel the vehicle does not have.
-fn unknown_channel(name: &str, vehicle: &VehicleModel) -> String {
-    let valid = vehicle.actuators.channel_names();
-    if valid.is_empty() {
-        format!(
-            "no channel `{name}`: the vehicle `{}` has no actuators",
-            vehicle.spec.name
-        )
-    } else {
-        format!(
-            "no channel `{name}`; the vehicle's channels are: {}",
-            valid.join(", ")
-        )
     }
 }
 
@@ -480,8 +464,8 @@ impl Scenario {
     /// Checks that the step resolves what the vehicle's actuators do (an oscillating fin's
     /// beat needs 20 steps a period).
     pub fn check_step(&self, vehicle: &VehicleModel) -> Result<(), SpecError> {
-        match vehicle.actuators.max_step() {
-            Some((max, why)) if self.dt > max * (1.0 + 1e-12) => Err(bad(
+        match vehicle.actuators.step_too_long(self.dt) {
+            Some((max, why)) => Err(bad(
                 "dt",
                 format!(
                     "{} s is too long for this vehicle: {why}, so dt must be at most {max:.6} s (or narrow the fin's frequency_range)",
@@ -501,7 +485,7 @@ impl Scenario {
         for (name, &value) in &self.initial.actuators {
             let field = format!("initial.actuators.{name}");
             let Some(k) = set.channel(name) else {
-                return Err(bad(&field, unknown_channel(name, vehicle)));
+                return Err(bad(&field, vehicle.unknown_channel(name)));
             };
             let ch = &set.channels[k];
             if !(value.is_finite() && (ch.min..=ch.max).contains(&value)) {

@@ -479,6 +479,23 @@ pub fn rigid_body_mass_matrix(
 }
 
 impl VehicleModel {
+    /// The message for a command channel `name` this vehicle does not have, listing the ones
+    /// it has.
+    pub fn unknown_channel(&self, name: &str) -> String {
+        let valid = self.actuators.channel_names();
+        if valid.is_empty() {
+            format!(
+                "no channel `{name}`: the vehicle `{}` has no actuators",
+                self.spec.name
+            )
+        } else {
+            format!(
+                "no channel `{name}`; the vehicle's channels are: {}",
+                valid.join(", ")
+            )
+        }
+    }
+
     /// Validates a description and prepares it.
     pub fn new(spec: VehicleSpec) -> Result<Self, SpecError> {
         let (hydrodynamics, geometry) = spec.hydrodynamics.resolve()?;

@@ -156,9 +156,7 @@ pub fn actuate(
         if model.actuators.actuators.is_empty() {
             continue;
         }
-        if let Some((max, why)) = model.actuators.max_step()
-            && dt > max * (1.0 + 1e-12)
-        {
+        if let Some((max, why)) = model.actuators.step_too_long(dt) {
             bevy::log::warn_once!(
                 "the fixed step of {dt} s is too long for `{}`: {why}, so it should be at most {max:.6} s",
                 model.spec.name

@@ -477,6 +477,11 @@ impl ActuatorSet {
             .map(|(dt, why)| (*dt, why.as_str()))
     }
 
+    /// [`Self::max_step`] when a step of `dt` [s] is longer than it (beyond rounding).
+    pub fn step_too_long(&self, dt: f64) -> Option<(f64, &str)> {
+        self.max_step().filter(|(max, _)| dt > max * (1.0 + 1e-12))
+    }
+
     /// The state when a run starts: every actuator at its initial state, each command at the
     /// state that follows it.
     pub fn initial_state(&self) -> ActuatorState {

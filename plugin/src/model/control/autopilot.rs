@@ -238,22 +238,6 @@ fn bad(field: &str, message: String) -> SpecError {
     }
 }
 
-/// The message for a channel the vehicle does not have.
-fn unknown_channel(name: &str, vehicle: &VehicleModel) -> String {
-    let valid = vehicle.actuators.channel_names();
-    if valid.is_empty() {
-        format!(
-            "no channel `{name}`: the vehicle `{}` has no actuators",
-            vehicle.spec.name
-        )
-    } else {
-        format!(
-            "no channel `{name}`; the vehicle's channels are: {}",
-            valid.join(", ")
-        )
-    }
-}
-
 impl Output {
     /// Resolves against the vehicle; `field` names this output in errors.
     pub fn resolve(&self, vehicle: &VehicleModel, field: &str) -> Result<Target, SpecError> {
@@ -262,7 +246,7 @@ impl Output {
                 .actuators
                 .channel(name)
                 .map(Target::Channel)
-                .ok_or_else(|| bad(field, unknown_channel(name, vehicle))),
+                .ok_or_else(|| bad(field, vehicle.unknown_channel(name))),
             Output::Allocation(dof) => {
                 let Some(allocator) = &vehicle.allocator else {
                     return Err(bad(
