@@ -4,11 +4,14 @@
 //! `autopilot` section flies its controllers, set-points and mission as `hydro-headless` does.
 //! `Z`/`X` toggle the holds, `PageUp`/`PageDown` move the depth set-point, `Q`/`E` the heading
 //! set-point; steering the fins by hand (the plane or rudder keys) lets go of that hold.
+//! A mission's waypoints are drawn in the scene: the path between them, each waypoint's
+//! acceptance sphere, the one being steered to in a brighter colour.
 
 use bevy::prelude::*;
-use bevy_hydrodynamics::frames::model_state;
+use bevy_hydrodynamics::frames::{model_state, ned_to_bevy};
 use bevy_hydrodynamics::model::VehicleModel;
 use bevy_hydrodynamics::model::control::autopilot::{DepthLoopSpec, HeadingLoopSpec, Output};
+use bevy_hydrodynamics::model::control::los::{LosGuidance, Waypoint};
 use bevy_hydrodynamics::model::control::{
     AutopilotSpec, DepthPitchGains, HeadingGains, PidGains, wrap_angle,
 };
@@ -132,7 +135,44 @@ fn engage_at_start(
                 a
             }
         };
-        commands.entity(entity).insert(autopilot);
+        let mut entity = commands.entity(entity);
+        entity.insert(autopilot);
+        let sensors = plan.scenario.as_ref().and_then(|s| s.scenario.sensors);
+        if let (PilotMode::Scenario, Some(sensors)) = (pilot.mode, sensors) {
+            insert_sensors(&mut entity, &sensors);
+        }
+    }
+}
+
+/// A waypoint's place in the scene.
+fn waypoint_position(w: &Waypoint) -> Vec3 {
+    ned_to_bevy(&nalgebra::Vector3::new(w.0, w.1, w.2))
+}
+
+/// Path and waypoint colours: the path, a waypoint ahead, the one being steered to, one passed.
+const PATH: Color = Color::srgb(1.0, 0.85, 0.3);
+const AHEAD: Color = Color::srgb(0.9, 0.6, 0.1);
+const TARGET: Color = Color::srgb(1.0, 1.0, 0.4);
+const PASSED: Color = Color::srgb(0.45, 0.45, 0.45);
+
+/// The colour of waypoint `k` of a mission.
+fn waypoint_colour(mission: &LosGuidance, k: usize) -> Color {
+    match k.cmp(&mission.target) {
+        std::cmp::Ordering::Less => PASSED,
+        std::cmp::Ordering::Equal => TARGET,
+        std::cmp::Ordering::Greater => AHEAD,
+    }
+}
+
+/// Draws each flying mission: the path through its waypoints and each acceptance sphere
+/// (with the HUD: the windowed demo only, which has gizmos).
+pub fn draw_missions(vehicles: Query<&Autopilot, With<DemoVehicle>>, mut gizmos: Gizmos) {
+    for mission in vehicles.iter().filter_map(|a| a.mission.as_ref()) {
+        gizmos.linestrip(mission.waypoints.iter().map(waypoint_position), PATH);
+        for (k, w) in mission.waypoints.iter().enumerate() {
+            let radius = mission.gains.acceptance_radius as f32;
+            gizmos.sphere(waypoint_position(w), radius, waypoint_colour(mission, k));
+        }
     }
 }
 
@@ -216,6 +256,26 @@ fn autopilot_keys(
 mod tests {
     use super::*;
     use std::path::Path;
+
+    #[test]
+    fn waypoints_passed_are_grey_the_target_bright_and_they_sit_where_ned_puts_them() {
+        let gains = bevy_hydrodynamics::model::control::LosGains {
+            lookahead: 10.0,
+            acceptance_radius: 5.0,
+        };
+        let wps = vec![
+            Waypoint(0.0, 0.0, 5.0),
+            Waypoint(100.0, 0.0, 5.0),
+            Waypoint(100.0, 50.0, 10.0),
+        ];
+        let mut mission = LosGuidance::new(wps, gains).expect("mission");
+        mission.target = 1;
+        let colours: Vec<Color> = (0..3).map(|k| waypoint_colour(&mission, k)).collect();
+        assert_eq!(colours, vec![PASSED, TARGET, AHEAD]);
+        // 100 m north, 50 m east, 10 m deep: Bevy (east, up, south) = (50, −10, −100)
+        let p = waypoint_position(&mission.waypoints[2]);
+        assert_eq!(p, Vec3::new(50.0, -10.0, -100.0));
+    }
 
     fn vehicle(file: &str) -> VehicleModel {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))

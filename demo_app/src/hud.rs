@@ -60,7 +60,15 @@ impl Plugin for HudPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<RealTimeFactor>()
             .init_resource::<Trail>()
-            .add_systems(Update, (measure_real_time, grow_trail, draw_trail))
+            .add_systems(
+                Update,
+                (
+                    measure_real_time,
+                    grow_trail,
+                    draw_trail,
+                    crate::autopilot::draw_missions,
+                ),
+            )
             .add_systems(
                 EguiPrimaryContextPass,
                 (state_panel, plots_panel, help_panel, errors_panel),

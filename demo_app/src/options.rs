@@ -232,7 +232,9 @@ impl StartPlan {
                 max_angular_speed: s.divergence.max_angular_speed,
             },
             initial_commands: s.initial.actuators.clone(),
-            seabed_depth: (s.initial.position[2] + SEABED_BELOW_START).max(MIN_SEABED_DEPTH),
+            seabed_depth: s
+                .seabed
+                .unwrap_or((s.initial.position[2] + SEABED_BELOW_START).max(MIN_SEABED_DEPTH)),
             scenario: Some(loaded),
         })
     }

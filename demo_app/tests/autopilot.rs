@@ -59,3 +59,33 @@ fn remus_flies_level_under_the_demo_autopilot_and_not_without_it() {
         "let go: {dz} m, {dpsi} rad"
     );
 }
+
+/// A played scenario with sensors (`remus_sensor_suite.ron`, its seabed at 40 m) gives the
+/// vehicle its sensors: the GPS fixes while the vehicle is awash at the start and loses the fix
+/// as it dives; the IMU reads on; the DVL has no lock yet at 20 s (the seabed is still beyond
+/// its 30 m).
+#[test]
+fn a_played_scenario_gives_the_vehicle_its_sensors() {
+    let file =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/remus_sensor_suite.ron");
+    let plan = StartPlan::from_scenario(&file).expect("plan");
+    assert_eq!(plan.seabed_depth, 40.0);
+    let dt = plan.dt;
+    let mut app = headless_demo_app(plan);
+    wait_for_vehicle(&mut app, "remus_sensor_suite.ron");
+    let mut fixes = 0;
+    for _ in 0..(20.0 / dt).round() as usize {
+        app.update();
+        let world = app.world_mut();
+        let mut q = world.query_filtered::<&Gps, With<DemoVehicle>>();
+        fixes += q.single(world).map_or(0, |g| g.reading.is_some() as usize);
+    }
+    let world = app.world_mut();
+    let mut q = world.query_filtered::<(&HydroState, &Imu, &Dvl, &Gps), With<DemoVehicle>>();
+    let (state, imu, dvl, gps) = q.single(world).expect("the vehicle with its sensors");
+    println!("at 20 s: z = {:.2} m, {fixes} GPS fixes", state.eta[2]);
+    assert!(fixes > 10, "{fixes} fixes");
+    assert!(gps.reading.is_none() && dvl.reading.is_none());
+    let pitch = imu.reading.expect("IMU reading").pitch;
+    assert!((pitch - state.eta[4]).abs() < 0.02, "IMU pitch {pitch}");
+}

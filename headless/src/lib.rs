@@ -17,3 +17,4 @@ pub mod plot;
 pub mod record;
 pub mod run;
 pub mod scenario;
+pub mod sensor_telemetry;

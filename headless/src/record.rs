@@ -30,10 +30,6 @@ pub fn csv_header(vehicle: &VehicleModel) -> String {
 /// loops' inner references, `NaN` while a loop is disengaged.
 pub const AUTOPILOT_COLUMNS: &str = "setpoint.depth,setpoint.heading,setpoint.speed,autopilot.pitch_command,autopilot.heading_reference,mission.cross_track,mission.target";
 
-/// The sensors' telemetry columns (after the autopilot's): each sensor's last reading, `NaN`
-/// for a sensor the vehicle does not carry.
-pub const SENSOR_COLUMNS: &str = "sensor.depth,sensor.heading";
-
 /// One recorded sample.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
@@ -50,7 +46,8 @@ pub struct Row {
     pub actuators: Vec<f64>,
     /// The closed loop: with an autopilot, [`AUTOPILOT_COLUMNS`] (set-points [m, rad, m/s],
     /// θ_d [rad], ψ_ref [rad], the mission's cross-track error [m] and target waypoint); then,
-    /// with sensors, [`SENSOR_COLUMNS`] ([m], [rad]); empty without either.
+    /// with sensors, their readings ([`crate::sensor_telemetry::columns`]); empty without
+    /// either.
     pub autopilot: Vec<f64>,
 }
 

@@ -7,14 +7,14 @@ use std::path::Path;
 use bevy::prelude::*;
 use bevy_hydrodynamics::frames::model_state;
 use bevy_hydrodynamics::prelude::*;
-use bevy_rapier3d::prelude::Velocity;
+use bevy_rapier3d::prelude::{Collider, RigidBody, Velocity};
 
 use crate::app::headless_app_with;
 use crate::record::{
-    AUTOPILOT_COLUMNS, CsvWriter, DivergenceReport, Row, SENSOR_COLUMNS, Summary, SummaryBuilder,
-    csv_header,
+    AUTOPILOT_COLUMNS, CsvWriter, DivergenceReport, Row, Summary, SummaryBuilder, csv_header,
 };
 use crate::scenario::LoadedScenario;
+use crate::sensor_telemetry;
 
 /// A scenario's app, ready to step.
 pub struct Simulation {
@@ -62,14 +62,11 @@ impl Simulation {
                 ..Autopilot::default()
             });
         }
+        if let Some(depth) = s.seabed {
+            spawn_seabed(app.world_mut(), depth);
+        }
         if let Some(sensors) = &s.sensors {
-            let mut entity = app.world_mut().entity_mut(vehicle);
-            if let Some(noise) = sensors.depth {
-                entity.insert(DepthSensor::new(noise, sensors.seed_of(0)));
-            }
-            if let Some(noise) = sensors.compass {
-                entity.insert(Compass::new(noise, sensors.seed_of(1)));
-            }
+            insert_sensors(&mut app.world_mut().commands().entity(vehicle), sensors);
         }
         app.update();
         Self {
@@ -115,23 +112,15 @@ impl Simulation {
     }
 
     /// The closed loop's telemetry ([`AUTOPILOT_COLUMNS`] with an autopilot, then
-    /// [`SENSOR_COLUMNS`] with sensors).
+    /// the sensors' readings ([`sensor_telemetry::columns`]) with sensors).
     fn autopilot_row(&self) -> Vec<f64> {
         let world = self.app.world();
-        let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
         let mut out = Vec::new();
         if let Some(a) = world.get::<Autopilot>(self.vehicle) {
             out.extend(Self::autopilot_values(a));
         }
-        if self.loaded.scenario.sensors.is_some() {
-            out.push(or_nan(
-                world
-                    .get::<DepthSensor>(self.vehicle)
-                    .and_then(|s| s.reading),
-            ));
-            out.push(or_nan(
-                world.get::<Compass>(self.vehicle).and_then(|s| s.reading),
-            ));
+        if let Some(suite) = &self.loaded.scenario.sensors {
+            out.extend(sensor_telemetry::values(suite, world, self.vehicle));
         }
         out
     }
@@ -191,6 +180,20 @@ impl Simulation {
                 reason: d.reason.clone(),
             })
     }
+}
+
+/// Half the side of the square seabed [m].
+const SEABED_HALF_SIZE: f32 = 20_000.0;
+
+/// A flat seabed at `depth` [m]: a fixed box 2 m thick, its top at that depth.
+fn spawn_seabed(world: &mut World, depth: f64) {
+    let top = -(depth as f32);
+    world.spawn((
+        Name::new("seabed"),
+        RigidBody::Fixed,
+        Collider::cuboid(SEABED_HALF_SIZE, 1.0, SEABED_HALF_SIZE),
+        Transform::from_xyz(0.0, top - 1.0, 0.0),
+    ));
 }
 
 /// What a finished (or stopped) run produced.
@@ -259,8 +262,8 @@ pub fn run_to_dir(loaded: LoadedScenario, out_dir: &Path) -> Result<RunOutcome, 
     if loaded.autopilot.is_some() {
         header = format!("{header},{AUTOPILOT_COLUMNS}");
     }
-    if loaded.scenario.sensors.is_some() {
-        header = format!("{header},{SENSOR_COLUMNS}");
+    if let Some(suite) = &loaded.scenario.sensors {
+        header = format!("{header},{}", sensor_telemetry::columns(suite).join(","));
     }
     let mut csv = CsvWriter::new(BufWriter::new(file), &header).map_err(io(&csv_path))?;
     let summary = run_with(loaded, |row| csv.write(row)).map_err(io(&csv_path))?;

@@ -11,7 +11,7 @@ use bevy_hydrodynamics::model::control::{
     Autopilot, AutopilotSpec, LosGains, LosGuidance, Setpoints, Station, Waypoint,
 };
 use bevy_hydrodynamics::model::math::rzyx;
-use bevy_hydrodynamics::model::sensors::{NoiseSpec, SplitMix64};
+pub use bevy_hydrodynamics::model::sensors::SensorsSpec;
 use bevy_hydrodynamics::model::{ActuatorState, Environment, SpecError, VehicleModel};
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
@@ -247,40 +247,6 @@ impl SetpointSchedule {
     }
 }
 
-/// The vehicle's sensors, each optional, with their noise; one seed for all (each sensor
-/// draws from its own stream of it). Controllers read them instead of the truth.
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
-#[serde(deny_unknown_fields)]
-pub struct SensorsSpec {
-    /// Seed of the noise generators.
-    #[serde(default)]
-    pub seed: u64,
-    /// A pressure depth sensor: noise and bias [m].
-    #[serde(default)]
-    pub depth: Option<NoiseSpec>,
-    /// A compass: noise and bias [rad].
-    #[serde(default)]
-    pub compass: Option<NoiseSpec>,
-}
-
-impl SensorsSpec {
-    /// The seed of sensor `k`'s stream (SplitMix64 of seed + k: independent streams).
-    pub fn seed_of(&self, k: u64) -> u64 {
-        SplitMix64::new(self.seed.wrapping_add(k)).next_u64()
-    }
-
-    /// Checks the noises; names the field.
-    pub fn validate(&self) -> Result<(), SpecError> {
-        for (name, spec) in [("depth", self.depth), ("compass", self.compass)] {
-            if let Some(n) = spec {
-                n.validate()
-                    .map_err(|(f, m)| bad(&format!("sensors.{name}.{f}"), m))?;
-            }
-        }
-        Ok(())
-    }
-}
-
 /// What to record.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -337,6 +303,10 @@ pub struct Scenario {
     /// Sensors, if any.
     #[serde(default)]
     pub sensors: Option<SensorsSpec>,
+    /// Depth of a flat seabed [m], if any: a fixed Rapier collider the vehicle rests on and a
+    /// DVL locks on to.
+    #[serde(default)]
+    pub seabed: Option<f64>,
     /// Simulated time [s].
     pub duration: f64,
     /// Fixed step [s].
@@ -368,6 +338,9 @@ pub struct LoadedScenario {
     pub autopilot: Option<LoadedAutopilot>,
 }
 
+/// The deepest seabed a scenario may have [m] (the Challenger Deep is 10 935 m).
+const MAX_SEABED_DEPTH: f64 = 11_000.0;
+
 fn bad(field: &str, message: String) -> SpecError {
     SpecError {
         field: field.to_string(),
@@ -376,6 +349,29 @@ fn bad(field: &str, message: String) -> SpecError {
 }
 
 impl Scenario {
+    /// A seabed must be a finite depth below the free surface and below the start.
+    fn validate_seabed(&self) -> Result<(), SpecError> {
+        let Some(depth) = self.seabed else {
+            return Ok(());
+        };
+        let (surface, start) = (self.environment.surface, self.initial.position[2]);
+        if !(depth.is_finite() && depth > surface && depth.abs() <= MAX_SEABED_DEPTH) {
+            return Err(bad(
+                "seabed",
+                format!(
+                    "{depth} m: a seabed must lie below the surface ({surface} m) and at most {MAX_SEABED_DEPTH} m deep"
+                ),
+            ));
+        }
+        if start >= depth {
+            return Err(bad(
+                "seabed",
+                format!("{depth} m: the vehicle starts at {start} m, at or below the seabed"),
+            ));
+        }
+        Ok(())
+    }
+
     /// Number of fixed steps (duration / dt, rounded).
     pub fn steps(&self) -> u64 {
         (self.duration / self.dt).round() as u64
@@ -449,8 +445,11 @@ impl Scenario {
             }
         }
         if let Some(sensors) = &self.sensors {
-            sensors.validate()?;
+            sensors
+                .validate()
+                .map_err(|(f, m)| bad(&format!("sensors.{f}"), m))?;
         }
+        self.validate_seabed()?;
         if self.record.every == 0 {
             return Err(bad("record.every", "must be at least 1".into()));
         }

@@ -5,13 +5,14 @@
 use bevy::ecs::intern::Interned;
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
+use nalgebra::Vector6;
 
 use crate::components::{Allocation, Controls, Diverged, HydroBody, HydroState};
 use crate::model::control::autopilot::{self, Commands, Setpoints};
 use crate::model::control::los::{LosCommand, LosGuidance};
 use crate::model::{SpecError, VehicleModel};
 use crate::plugins::HydroSystems;
-use crate::plugins::sensors::{Compass, DepthSensor};
+use crate::plugins::sensors::{Compass, DepthSensor, Dvl, Gps, Imu};
 
 /// A vehicle's autopilot and its set-points. Change `setpoints` to steer; a `None` set-point
 /// disengages that loop (its channel is then the user's), and setting it again takes over
@@ -68,25 +69,53 @@ type AutopilotQuery<'a> = (
     &'a mut Autopilot,
     &'a mut Controls,
     Option<&'a mut Allocation>,
-    (Option<&'a DepthSensor>, Option<&'a Compass>),
+    Measurements<'a>,
 );
 
+/// The sensors a body may carry, as the autopilot reads them.
+pub type Measurements<'a> = (
+    Option<&'a DepthSensor>,
+    Option<&'a Compass>,
+    Option<&'a Imu>,
+    Option<&'a Dvl>,
+    Option<&'a Gps>,
+);
+
+/// η and ν as the vehicle's sensors measured them: depth (depth sensor), heading (compass),
+/// roll, pitch and rates (IMU), velocity (DVL, with bottom lock) and north, east (GPS, with a
+/// fix); each other value is the truth of `state`. (No navigation filter: a value a sensor
+/// cannot give now is not estimated from the others.)
+pub fn measured_state(state: &HydroState, sensors: Measurements) -> (Vector6<f64>, Vector6<f64>) {
+    let (depth, compass, imu, dvl, gps) = sensors;
+    let (mut eta, mut nu) = (state.eta, state.nu);
+    if let Some(z) = depth.and_then(|d| d.reading) {
+        eta[2] = z;
+    }
+    if let Some(psi) = compass.and_then(|c| c.reading) {
+        eta[5] = psi;
+    }
+    if let Some(r) = imu.and_then(|s| s.reading) {
+        (eta[3], eta[4]) = (r.roll, r.pitch);
+        nu.fixed_rows_mut::<3>(3).copy_from(&r.gyro);
+    }
+    if let Some(r) = dvl.and_then(|s| s.reading) {
+        nu.fixed_rows_mut::<3>(0).copy_from(&r.velocity);
+    }
+    if let Some([x, y]) = gps.and_then(|s| s.reading) {
+        (eta[0], eta[1]) = (x, y);
+    }
+    (eta, nu)
+}
+
 /// Control: each autopilot's loops from η, ν over the fixed step → `Controls`, `Allocation`;
-/// depth and heading from the vehicle's [`DepthSensor`] and [`Compass`] when it has them.
+/// the state from the vehicle's sensors where it has them ([`measured_state`]).
 pub fn run_autopilots(time: Res<Time>, mut bodies: Query<AutopilotQuery, Without<Diverged>>) {
     let dt = time.delta_secs_f64();
     if dt <= 0.0 {
         return;
     }
-    for (body, state, mut autopilot, mut controls, allocation, (depth, compass)) in &mut bodies {
-        // what the sensors measured, where the vehicle has them; the truth otherwise
-        let mut eta = state.eta;
-        if let Some(z) = depth.and_then(|d| d.reading) {
-            eta[2] = z;
-        }
-        if let Some(psi) = compass.and_then(|c| c.reading) {
-            eta[5] = psi;
-        }
+    for (body, state, mut autopilot, mut controls, allocation, sensors) in &mut bodies {
+        let (eta, nu) = measured_state(state, sensors);
         if controls.values.len() < body.model.actuators.channels.len() {
             *controls = Controls::for_model(&body.model);
         }
@@ -107,12 +136,66 @@ pub fn run_autopilots(time: Res<Time>, mut bodies: Query<AutopilotQuery, Without
         };
         autopilot
             .pilot
-            .update(&autopilot.setpoints, &eta, &state.nu, dt, &mut commands);
+            .update(&autopilot.setpoints, &eta, &nu, dt, &mut commands);
         if commands.allocation_used
             && let Some(mut a) = allocation
         {
             a.tau = tau;
             a.enabled = true;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::sensors::{DvlReading, DvlSpec, GpsSpec, ImuReading, ImuSpec, NoiseSpec};
+    use nalgebra::Vector3;
+
+    /// Each reading replaces its part of η, ν; a sensor without a reading (no lock, no fix)
+    /// leaves the truth.
+    #[test]
+    fn the_controllers_see_each_reading_in_place_of_the_truth() {
+        let state = HydroState {
+            eta: Vector6::new(1.0, 2.0, 3.0, 0.1, 0.2, 0.3),
+            nu: Vector6::new(1.5, 0.1, 0.2, 0.01, 0.02, 0.03),
+            ..HydroState::default()
+        };
+        let mut depth = DepthSensor::new(NoiseSpec::default(), 0);
+        depth.reading = Some(3.5);
+        let mut compass = Compass::new(NoiseSpec::default(), 0);
+        compass.reading = Some(0.35);
+        let mut imu = Imu::new(ImuSpec::default(), 0);
+        imu.reading = Some(ImuReading {
+            accel: Vector3::zeros(),
+            gyro: Vector3::new(-0.01, -0.02, -0.03),
+            roll: 0.15,
+            pitch: 0.25,
+        });
+        let dvl_spec = DvlSpec {
+            position: [0.0; 3],
+            noise: NoiseSpec::default(),
+            max_altitude: 10.0,
+        };
+        let mut dvl = Dvl::new(dvl_spec, 0);
+        dvl.reading = Some(DvlReading {
+            velocity: Vector3::new(1.4, 0.0, 0.3),
+            altitude: 5.0,
+        });
+        let mut gps = Gps::new(GpsSpec::default(), 0);
+        gps.reading = Some([1.2, 2.2]);
+        let all = (
+            Some(&depth),
+            Some(&compass),
+            Some(&imu),
+            Some(&dvl),
+            Some(&gps),
+        );
+        let (eta, nu) = measured_state(&state, all);
+        assert_eq!(eta, Vector6::new(1.2, 2.2, 3.5, 0.15, 0.25, 0.35));
+        assert_eq!(nu, Vector6::new(1.4, 0.0, 0.3, -0.01, -0.02, -0.03));
+        (dvl.reading, gps.reading) = (None, None);
+        let lost = (None, None, None, Some(&dvl), Some(&gps));
+        assert_eq!(measured_state(&state, lost), (state.eta, state.nu));
     }
 }

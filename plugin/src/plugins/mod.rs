@@ -35,7 +35,10 @@ pub use self::core::{HydroCorePlugin, HydroSystems};
 pub use actuator_plugins::*;
 pub use control::{Autopilot, AutopilotPlugin};
 pub use effect_plugins::*;
-pub use sensors::{Compass, CompassPlugin, DepthSensor, DepthSensorPlugin};
+pub use sensors::{
+    Compass, CompassPlugin, DepthSensor, DepthSensorPlugin, Dvl, DvlPlugin, Gps, GpsPlugin, Imu,
+    ImuPlugin, insert_sensors,
+};
 
 /// Every hydrodynamic plugin: the core, one plugin per effect, one per actuator kind, one per
 /// sensor and the autopilots.
@@ -88,6 +91,15 @@ impl PluginGroup for HydroPlugins {
                 schedule: self.schedule,
             })
             .add(CompassPlugin {
+                schedule: self.schedule,
+            })
+            .add(ImuPlugin {
+                schedule: self.schedule,
+            })
+            .add(DvlPlugin {
+                schedule: self.schedule,
+            })
+            .add(GpsPlugin {
                 schedule: self.schedule,
             })
             .add(AutopilotPlugin {

@@ -6,8 +6,11 @@
 use bevy::ecs::intern::Interned;
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
+use bevy_rapier3d::prelude::{QueryFilter, ReadRapierContext};
+use nalgebra::Vector3;
 
-use crate::components::{Diverged, HydroState};
+use crate::components::{Diverged, HydroState, WaterEnvironment};
+use crate::frames::{attitude_from_bevy, ned_to_bevy};
 use crate::model::sensors;
 use crate::plugins::HydroSystems;
 
@@ -29,6 +32,63 @@ pub struct Compass {
     pub reading: Option<f64>,
 }
 
+/// An IMU on the body and its last reading.
+#[derive(Component, Clone, Debug)]
+pub struct Imu {
+    /// The sensor.
+    pub sensor: sensors::Imu,
+    /// The last reading; `None` before the first step.
+    pub reading: Option<sensors::ImuReading>,
+}
+
+/// A DVL on the body and its last reading.
+#[derive(Component, Clone, Debug)]
+pub struct Dvl {
+    /// The sensor.
+    pub sensor: sensors::Dvl,
+    /// The last reading; `None` before the first step and without bottom lock.
+    pub reading: Option<sensors::DvlReading>,
+}
+
+/// A GPS receiver on the body and its last fix (north, east) [m].
+#[derive(Component, Clone, Debug)]
+pub struct Gps {
+    /// The sensor.
+    pub sensor: sensors::Gps,
+    /// The last fix; `None` before the first step and while the antenna is under water.
+    pub reading: Option<[f64; 2]>,
+}
+
+impl Imu {
+    /// An IMU from its spec and seed.
+    pub fn new(spec: sensors::ImuSpec, seed: u64) -> Self {
+        Self {
+            sensor: sensors::Imu::new(spec, seed),
+            reading: None,
+        }
+    }
+}
+
+impl Dvl {
+    /// A DVL from its spec and seed.
+    pub fn new(spec: sensors::DvlSpec, seed: u64) -> Self {
+        Self {
+            sensor: sensors::Dvl::new(spec, seed),
+            reading: None,
+        }
+    }
+}
+
+impl Gps {
+    /// A GPS receiver from its spec and seed.
+    pub fn new(spec: sensors::GpsSpec, seed: u64) -> Self {
+        Self {
+            sensor: sensors::Gps::new(spec, seed),
+            reading: None,
+        }
+    }
+}
+
 impl DepthSensor {
     /// A depth sensor with this noise [m] and seed.
     pub fn new(noise: sensors::NoiseSpec, seed: u64) -> Self {
@@ -46,6 +106,26 @@ impl Compass {
             sensor: sensors::Compass::new(noise, seed),
             reading: None,
         }
+    }
+}
+
+/// Gives the entity the sensors of `suite`, each with its stream of the suite's seed.
+pub fn insert_sensors(entity: &mut EntityCommands, suite: &sensors::SensorsSpec) {
+    use sensors::SensorStream as S;
+    if let Some(noise) = suite.depth {
+        entity.insert(DepthSensor::new(noise, suite.seed_of(S::Depth)));
+    }
+    if let Some(noise) = suite.compass {
+        entity.insert(Compass::new(noise, suite.seed_of(S::Compass)));
+    }
+    if let Some(spec) = suite.imu {
+        entity.insert(Imu::new(spec, suite.seed_of(S::Imu)));
+    }
+    if let Some(spec) = suite.dvl {
+        entity.insert(Dvl::new(spec, suite.seed_of(S::Dvl)));
+    }
+    if let Some(spec) = suite.gps {
+        entity.insert(Gps::new(spec, suite.seed_of(S::Gps)));
     }
 }
 
@@ -84,6 +164,20 @@ sensor_plugin! {
     CompassPlugin => measure_heading
 }
 
+sensor_plugin! {
+    /// Measures every [`Imu`]. Part of [`crate::HydroPlugins`].
+    ImuPlugin => measure_imu
+}
+sensor_plugin! {
+    /// Measures every [`Dvl`], casting its beam in the body's Rapier context. Part of
+    /// [`crate::HydroPlugins`].
+    DvlPlugin => measure_dvl
+}
+sensor_plugin! {
+    /// Measures every [`Gps`]. Part of [`crate::HydroPlugins`].
+    GpsPlugin => measure_gps
+}
+
 /// Sense: depth sensors read the body origin's depth.
 pub fn measure_depth(mut bodies: Query<(&HydroState, &mut DepthSensor), Without<Diverged>>) {
     for (state, mut s) in &mut bodies {
@@ -97,5 +191,59 @@ pub fn measure_heading(mut bodies: Query<(&HydroState, &mut Compass), Without<Di
     for (state, mut s) in &mut bodies {
         let psi = s.sensor.measure(state.eta[5]);
         s.reading = Some(psi);
+    }
+}
+
+/// Sense: IMUs read the specific force of the last step's ν̇, the rates and roll and pitch.
+pub fn measure_imu(
+    time: Res<Time>,
+    env: Res<WaterEnvironment>,
+    mut bodies: Query<(&HydroState, &Transform, &mut Imu), Without<Diverged>>,
+) {
+    let dt = time.delta_secs_f64();
+    for (state, transform, mut s) in &mut bodies {
+        let attitude = attitude_from_bevy(transform.rotation);
+        let motion = sensors::Motion {
+            attitude: &attitude,
+            nu: &state.nu,
+            nu_dot: &state.nu_dot,
+            gravity: env.gravity,
+        };
+        let reading = s.sensor.measure(&motion, dt);
+        s.reading = Some(reading);
+    }
+}
+
+/// Sense: DVLs cast their beam down the body's z axis from their point (the body's own
+/// colliders excluded) and read with bottom lock.
+pub fn measure_dvl(
+    context: ReadRapierContext,
+    mut bodies: Query<(Entity, &HydroState, &Transform, &mut Dvl), Without<Diverged>>,
+) {
+    let context = context.single().ok();
+    for (entity, state, transform, mut s) in &mut bodies {
+        let r = Vector3::from(s.sensor.spec.position);
+        let origin = transform.translation + transform.rotation * ned_to_bevy(&r);
+        let down = transform.rotation * ned_to_bevy(&Vector3::z());
+        let reach = s.sensor.spec.max_altitude as f32;
+        let altitude = context.as_ref().and_then(|c| {
+            let filter = QueryFilter::default().exclude_rigid_body(entity);
+            c.cast_ray(origin, down, reach, true, filter)
+                .map(|(_, toi)| toi as f64)
+        });
+        let reading = s.sensor.measure(&state.nu, altitude);
+        s.reading = reading;
+    }
+}
+
+/// Sense: GPS receivers fix while their antenna is above the free surface.
+pub fn measure_gps(
+    env: Res<WaterEnvironment>,
+    mut bodies: Query<(&HydroState, &Transform, &mut Gps), Without<Diverged>>,
+) {
+    for (state, transform, mut s) in &mut bodies {
+        let attitude = attitude_from_bevy(transform.rotation);
+        let fix = s.sensor.measure(&state.eta, &attitude, env.surface);
+        s.reading = fix;
     }
 }

@@ -56,6 +56,7 @@ pub fn custom(
         inputs,
         autopilot: None,
         sensors: None,
+        seabed: None,
         duration,
         dt,
         record: RecordSpec::default(),
