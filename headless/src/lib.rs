@@ -18,3 +18,4 @@ pub mod record;
 pub mod run;
 pub mod scenario;
 pub mod sensor_telemetry;
+pub mod sweep;

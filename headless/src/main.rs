@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use hydro_headless::{coefficients, plot, run, scenario};
+use hydro_headless::{coefficients, plot, run, scenario, sweep};
 
 /// Exit code for bad input (unreadable, malformed or physically invalid files).
 const EXIT_BAD_INPUT: u8 = 2;
@@ -41,6 +41,19 @@ enum Command {
         /// with `vehicle.` overrides the vehicle file (e.g. `vehicle.buoyancy.force=299`).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
+    },
+    /// Run a parameter sweep (SWEEP.ron: a base scenario and axes over `--set` paths) on every
+    /// core; writes DIR/results.csv and each run's DIR/runs/NNNNNN/result.json. Runs already
+    /// done with the same overrides are skipped.
+    Sweep {
+        /// Sweep file (RON).
+        sweep: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "out/sweep")]
+        out: PathBuf,
+        /// Threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
     },
     /// Print the coefficient table of a vehicle file (for a geometry vehicle: derived from its
     /// hull and fins).
@@ -85,6 +98,7 @@ fn main() -> ExitCode {
             set.extend(duration.map(|v| format!("duration={v}")));
             run_scenario(&scenario, &out, &set)
         }
+        Command::Sweep { sweep, out, jobs } => run_sweep(&sweep, &out, jobs),
         Command::Coefficients {
             vehicle,
             format,
@@ -105,6 +119,33 @@ fn main() -> ExitCode {
                 ExitCode::from(EXIT_BAD_INPUT)
             }
         },
+    }
+}
+
+fn run_sweep(path: &std::path::Path, out: &std::path::Path, jobs: usize) -> ExitCode {
+    let loaded = match sweep::Sweep::load(path) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    match sweep::run_sweep(&loaded, out, jobs) {
+        Ok(o) => {
+            println!(
+                "runs               {} ({} ok, {} failed or diverged, {} already done)",
+                o.runs,
+                o.ok,
+                o.runs - o.ok,
+                o.skipped
+            );
+            println!("wrote              {}", out.join("results.csv").display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(EXIT_BAD_INPUT)
+        }
     }
 }
 

@@ -126,6 +126,12 @@ pub struct Summary {
     /// half [m]; `null` when the vehicle turns by less than 30° over it, or when the track is
     /// not as long as the arc it turned through (±50 %: turning on the spot).
     pub turning_diameter: Option<f64>,
+    /// Mean flight-path angle below the horizontal over the last half [rad] (+ = descending):
+    /// atan2(depth gained, horizontal path length); a glider's glide angle. `null` when the
+    /// vehicle moved less than 1 mm over it.
+    pub steady_glide_angle: Option<f64>,
+    /// The same in [deg].
+    pub steady_glide_angle_deg: Option<f64>,
     /// Depth at the end minus depth at the start [m] (+ = deeper).
     pub final_depth_change: f64,
     /// Largest |depth − depth at the start| of the run [m] (the depth excursion).
@@ -357,6 +363,7 @@ impl SummaryBuilder {
             None
         };
         let depth = |r: Option<&Row>| r.map_or(0.0, |r| r.eta[2]);
+        let glide = glide_angle(half);
         let max_abs_pitch = self.rows.iter().map(|r| r.eta[4].abs()).fold(0.0, f64::max);
         Summary {
             vehicle: vehicle.to_string(),
@@ -368,6 +375,8 @@ impl SummaryBuilder {
             steady_yaw_rate,
             steady_yaw_rate_deg: steady_yaw_rate.to_degrees(),
             turning_diameter,
+            steady_glide_angle: glide,
+            steady_glide_angle_deg: glide.map(f64::to_degrees),
             final_depth_change: depth(self.rows.last()) - depth(self.rows.first()),
             max_depth_excursion: self
                 .rows
@@ -385,9 +394,51 @@ impl SummaryBuilder {
     }
 }
 
+/// atan2(depth gained, horizontal path length) over `rows` [rad]; `None` under 1 mm of motion.
+fn glide_angle(rows: &[Row]) -> Option<f64> {
+    let (first, last) = (rows.first()?, rows.last()?);
+    let dz = last.eta[2] - first.eta[2];
+    let path: f64 = rows
+        .windows(2)
+        .map(|w| (w[1].eta[0] - w[0].eta[0]).hypot(w[1].eta[1] - w[0].eta[1]))
+        .sum();
+    (dz.hypot(path) >= 1e-3).then(|| dz.atan2(path))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A straight descent at 30° below the horizontal, a climb at 10° on a helix (the path
+    /// length, not the displacement, is the horizontal run), and no motion.
+    #[test]
+    fn the_glide_angle_is_the_flight_path_angle_over_the_last_half() {
+        let row = |x: f64, y: f64, z: f64| Row {
+            t: 0.0,
+            eta: Vector6::new(x, y, z, 0.0, 0.0, 0.0),
+            nu: Vector6::zeros(),
+            commands: vec![],
+            actuators: vec![],
+            autopilot: vec![],
+        };
+        let tan30 = 30f64.to_radians().tan();
+        let line: Vec<Row> = (0..=100)
+            .map(|k| row(k as f64, 0.0, 10.0 + tan30 * k as f64))
+            .collect();
+        let g = glide_angle(&line).expect("moving");
+        assert!((g - 30f64.to_radians()).abs() < 1e-12, "{g}");
+        let tan10 = 10f64.to_radians().tan();
+        let helix: Vec<Row> = (0..=2000)
+            .map(|k| {
+                let a = k as f64 * 0.01;
+                row(5.0 * a.cos(), 5.0 * a.sin(), 50.0 - tan10 * 5.0 * a)
+            })
+            .collect();
+        let g = glide_angle(&helix).expect("moving");
+        // the chords are 4e-6 shorter than the arc
+        assert!((g + 10f64.to_radians()).abs() < 1e-5, "{g}");
+        assert_eq!(glide_angle(&[row(1.0, 2.0, 3.0), row(1.0, 2.0, 3.0)]), None);
+    }
 
     /// A steady turn at yaw rate r and speed U on a circle of radius U/r, sampled every 0.01 s
     /// for `seconds`: the last half turns through r·seconds/2.
