@@ -151,11 +151,19 @@ impl Simulation {
 
     /// Sets the scheduled inputs and runs one fixed step. Returns the divergence, if any.
     pub fn step(&mut self) -> Option<DivergenceReport> {
+        self.step_with(|_| {})
+    }
+
+    /// [`Self::step`] with the scheduled commands changed by `commands` first (one per
+    /// channel, in the vehicle's channel order; an engaged autopilot still overrides the
+    /// channels it flies).
+    pub fn step_with(&mut self, commands: impl FnOnce(&mut [f64])) -> Option<DivergenceReport> {
         let t = self.time();
         let world = self.app.world_mut();
         if let Some(mut c) = world.get_mut::<Controls>(self.vehicle) {
             c.values.clear();
             c.values.extend_from_slice(self.loaded.schedule.at(t));
+            commands(&mut c.values);
         }
         if let Some(loaded) = &self.loaded.autopilot
             && let Some(mut a) = world.get_mut::<Autopilot>(self.vehicle)

@@ -1,0 +1,197 @@
+//! The Rust side of one Python simulation: a [`Simulation`] with the channels Python controls,
+//! free of any Python type (so that it can be stepped with the GIL released).
+
+use std::path::PathBuf;
+
+use hydro_headless::run::Simulation;
+use hydro_headless::scenario;
+use hydro_headless::sensor_telemetry;
+
+/// Length of a state: η (6) and ν (6).
+pub const STATE_LEN: usize = 12;
+
+/// A loaded simulation and what Python controls of it.
+pub struct Core {
+    /// The simulation.
+    pub sim: Simulation,
+    /// The scenario file.
+    path: PathBuf,
+    /// The constructor's overrides.
+    base: Vec<String>,
+    /// The controlled channels' names, as asked.
+    asked: Option<Vec<String>>,
+    /// Their indices among the vehicle's channels.
+    controlled: Vec<usize>,
+    /// Why the run diverged, once it has.
+    pub diverged: Option<String>,
+}
+
+// SAFETY: a headless `App` is `!Send`/`!Sync` only for its runner (`run_once` or the schedule
+// runner's closure over plain settings, never called here) and a sub-app's extract closure
+// (none in a headless app); its `World` is `Send + Sync` apart from `!Send` data, which
+// `Core::load` refuses (`no_non_send_data`). A `Core` is only stepped through `&mut` (one
+// thread at a time) and read through `&` without interior mutation.
+unsafe impl Send for Core {}
+// SAFETY: as above; `&Core` only reads the world.
+unsafe impl Sync for Core {}
+
+/// Refuses a world holding `!Send` data, which another thread must not touch.
+fn no_non_send_data(sim: &Simulation) -> Result<(), String> {
+    let n = sim.app.world().storages().non_sends.len();
+    if n == 0 {
+        return Ok(());
+    }
+    Err(format!(
+        "the simulation's world holds {n} !Send resources and cannot be stepped from Python's threads"
+    ))
+}
+
+impl Core {
+    /// Loads the scenario with `overrides`; `controlled` names the channels Python commands
+    /// (`None`: every channel).
+    pub fn load(
+        path: PathBuf,
+        overrides: Vec<String>,
+        controlled: Option<Vec<String>>,
+    ) -> Result<Self, String> {
+        let loaded = scenario::load(&path, &overrides).map_err(|e| e.to_string())?;
+        let set = &loaded.vehicle.actuators;
+        let controlled = match &controlled {
+            None => (0..set.channels.len()).collect(),
+            Some(names) => names
+                .iter()
+                .map(|n| {
+                    set.channel(n)
+                        .ok_or_else(|| loaded.vehicle.unknown_channel(n).to_string())
+                })
+                .collect::<Result<Vec<_>, _>>()?,
+        };
+        let asked = controlled_names(&controlled, &set.channel_names());
+        let sim = Simulation::new(loaded);
+        no_non_send_data(&sim)?;
+        Ok(Self {
+            sim,
+            path,
+            base: overrides,
+            asked,
+            controlled,
+            diverged: None,
+        })
+    }
+
+    /// Reloads the scenario with the constructor's overrides and `extra`.
+    pub fn reset(&mut self, extra: &[String]) -> Result<(), String> {
+        let mut overrides = self.base.clone();
+        overrides.extend_from_slice(extra);
+        let fresh = Self::load(self.path.clone(), overrides, self.asked.clone())?;
+        self.sim = fresh.sim;
+        self.diverged = None;
+        Ok(())
+    }
+
+    /// The controlled channels' names.
+    pub fn channel_names(&self) -> Vec<String> {
+        let set = &self.sim.loaded.vehicle.actuators;
+        self.controlled
+            .iter()
+            .map(|&k| set.channels[k].name.clone())
+            .collect()
+    }
+
+    /// The controlled channels' (lower, upper) limits.
+    pub fn ranges(&self) -> (Vec<f64>, Vec<f64>) {
+        let set = &self.sim.loaded.vehicle.actuators;
+        self.controlled
+            .iter()
+            .map(|&k| (set.channels[k].min, set.channels[k].max))
+            .unzip()
+    }
+
+    /// Checks an action: one finite value per controlled channel, within its range.
+    pub fn check_action(&self, action: &[f64]) -> Result<(), String> {
+        let names = self.channel_names();
+        if action.len() != names.len() {
+            return Err(format!(
+                "an action has {} values; this simulation controls {} channels ({})",
+                action.len(),
+                names.len(),
+                names.join(", ")
+            ));
+        }
+        let (lo, hi) = self.ranges();
+        for (i, &a) in action.iter().enumerate() {
+            if !(a.is_finite() && lo[i] <= a && a <= hi[i]) {
+                return Err(format!(
+                    "action[{i}] = {a} for `{}` is outside its range [{}, {}]",
+                    names[i], lo[i], hi[i]
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs `repeat` steps with `action` on the controlled channels; the divergence, if any.
+    pub fn step(&mut self, action: &[f64], repeat: usize) -> Result<(), String> {
+        if let Some(d) = &self.diverged {
+            return Err(format!("{d}; reset() the simulation"));
+        }
+        for _ in 0..repeat {
+            let controlled = &self.controlled;
+            let report = self.sim.step_with(|commands| {
+                for (&k, &a) in controlled.iter().zip(action) {
+                    commands[k] = a;
+                }
+            });
+            if let Some(d) = report {
+                let why = format!(
+                    "vehicle `{}` diverged at step {} (t = {} s): {}",
+                    d.vehicle, d.step, d.t, d.reason
+                );
+                self.diverged = Some(why.clone());
+                return Err(why);
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes η, ν into `out` (length [`STATE_LEN`]).
+    pub fn state(&self, out: &mut [f64]) {
+        let row = self.sim.row();
+        out[..6].copy_from_slice(row.eta.as_slice());
+        out[6..STATE_LEN].copy_from_slice(row.nu.as_slice());
+    }
+
+    /// The sensors' readings.
+    pub fn sensors(&self) -> Vec<f64> {
+        match &self.sim.loaded.scenario.sensors {
+            Some(suite) => sensor_telemetry::values(suite, self.sim.app.world(), self.sim.vehicle),
+            None => Vec::new(),
+        }
+    }
+
+    /// The sensor readings' names.
+    pub fn sensor_columns(&self) -> Vec<String> {
+        self.sim
+            .loaded
+            .scenario
+            .sensors
+            .as_ref()
+            .map(|s| {
+                sensor_telemetry::columns(s)
+                    .iter()
+                    .map(|c| c.to_string())
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+
+    /// The fixed step [s].
+    pub fn dt(&self) -> f64 {
+        self.sim.loaded.scenario.dt
+    }
+}
+
+/// The names of the controlled channels, to ask for again on reset.
+fn controlled_names(controlled: &[usize], names: &[&str]) -> Option<Vec<String>> {
+    Some(controlled.iter().map(|&k| names[k].to_string()).collect())
+}

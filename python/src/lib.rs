@@ -1,0 +1,255 @@
+//! Python bindings of bevy_hydrodynamics: the module `bevy_hydro._hydro`.
+//!
+//! - `Simulator(scenario, overrides=[], controlled=None)`: a scenario as `hydro-headless`
+//!   runs it, stepped from Python with commands for the `controlled` channels (default: all),
+//!   the other channels following the scenario's schedule.
+//! - `VectorSimulator(scenario, n, ...)`: `n` of them stepped in parallel on every core
+//!   (rayon) with the GIL released, reading actions from and writing states into numpy arrays
+//!   the caller owns (no per-step allocation).
+//!
+//! Bad input raises `ValueError` with the runner's message (file, field, line); a step of a
+//! diverged simulation raises `DivergedError`. No panic crosses into Python: pyo3 turns one
+//! into `PanicException`, and the code here validates shapes and values first.
+
+use std::path::PathBuf;
+
+use numpy::{
+    PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray2, PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+
+mod core;
+
+use crate::core::{Core, STATE_LEN};
+
+pyo3::create_exception!(
+    _hydro,
+    DivergedError,
+    PyRuntimeError,
+    "The simulation diverged (non-finite state or a speed beyond the scenario's limits)."
+);
+
+fn value_error(e: String) -> PyErr {
+    PyValueError::new_err(e)
+}
+
+/// One scenario stepped from Python.
+#[pyclass(name = "Simulator", module = "bevy_hydro._hydro")]
+struct Simulator {
+    core: Core,
+}
+
+#[pymethods]
+impl Simulator {
+    #[new]
+    #[pyo3(signature = (scenario, overrides = Vec::new(), controlled = None))]
+    fn new(
+        scenario: PathBuf,
+        overrides: Vec<String>,
+        controlled: Option<Vec<String>>,
+    ) -> PyResult<Self> {
+        let core = Core::load(scenario, overrides, controlled).map_err(value_error)?;
+        Ok(Self { core })
+    }
+
+    /// Starts again from the scenario's initial state, with `overrides` added to the
+    /// constructor's (domain randomisation: `["vehicle.buoyancy.force=301"]`).
+    #[pyo3(signature = (overrides = Vec::new()))]
+    fn reset(&mut self, overrides: Vec<String>) -> PyResult<()> {
+        self.core.reset(&overrides).map_err(value_error)
+    }
+
+    /// Runs `repeat` fixed steps with these commands (one per controlled channel, in its
+    /// unit, within its range), the GIL released. Raises `DivergedError` if the run diverges
+    /// (and on every step after, until `reset`); returns False otherwise.
+    #[pyo3(signature = (action, repeat = 1))]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        action: PyReadonlyArray1<'_, f64>,
+        repeat: usize,
+    ) -> PyResult<bool> {
+        let action = action
+            .as_slice()
+            .map_err(|e| value_error(e.to_string()))?
+            .to_vec();
+        self.core.check_action(&action).map_err(value_error)?;
+        let core = &mut self.core;
+        py.detach(move || core.step(&action, repeat))
+            .map(|()| false)
+            .map_err(DivergedError::new_err)
+    }
+
+    /// η and ν now: (x, y, z, φ, θ, ψ, u, v, w, p, q, r) [m, rad, m/s, rad/s], earth NED and
+    /// body FRD.
+    fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let mut out = [0.0; STATE_LEN];
+        self.core.state(&mut out);
+        PyArray1::from_slice(py, &out)
+    }
+
+    /// The sensors' last readings, in the order of `sensor_columns` (NaN: none).
+    fn sensors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.core.sensors())
+    }
+
+    /// The controlled channels' names.
+    #[getter]
+    fn channels(&self) -> Vec<String> {
+        self.core.channel_names()
+    }
+
+    /// Each controlled channel's lower limit, in its unit.
+    #[getter]
+    fn low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.core.ranges().0)
+    }
+
+    /// Each controlled channel's upper limit, in its unit.
+    #[getter]
+    fn high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.core.ranges().1)
+    }
+
+    /// The sensor readings' names.
+    #[getter]
+    fn sensor_columns(&self) -> Vec<String> {
+        self.core.sensor_columns()
+    }
+
+    /// The fixed step [s].
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.core.dt()
+    }
+
+    /// Simulated time [s].
+    #[getter]
+    fn time(&self) -> f64 {
+        self.core.sim.time()
+    }
+
+    /// Why the run diverged, if it did.
+    #[getter]
+    fn diverged(&self) -> Option<String> {
+        self.core.diverged.clone()
+    }
+}
+
+/// `n` simulations of one scenario stepped in parallel.
+#[pyclass(name = "VectorSimulator", module = "bevy_hydro._hydro")]
+struct VectorSimulator {
+    cores: Vec<Core>,
+    pool: rayon::ThreadPool,
+}
+
+#[pymethods]
+impl VectorSimulator {
+    #[new]
+    #[pyo3(signature = (scenario, n, overrides = Vec::new(), controlled = None, threads = 0))]
+    fn new(
+        scenario: PathBuf,
+        n: usize,
+        overrides: Vec<String>,
+        controlled: Option<Vec<String>>,
+        threads: usize,
+    ) -> PyResult<Self> {
+        if n == 0 {
+            return Err(value_error("n must be at least 1".into()));
+        }
+        let cores = (0..n)
+            .map(|_| Core::load(scenario.clone(), overrides.clone(), controlled.clone()))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(value_error)?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok(Self { cores, pool })
+    }
+
+    /// Resets simulation `index` with `overrides` added to the constructor's.
+    #[pyo3(signature = (index, overrides = Vec::new()))]
+    fn reset(&mut self, index: usize, overrides: Vec<String>) -> PyResult<()> {
+        let n = self.cores.len();
+        let core = self.cores.get_mut(index).ok_or_else(|| {
+            value_error(format!("index {index} out of range for {n} simulations"))
+        })?;
+        core.reset(&overrides).map_err(value_error)
+    }
+
+    /// Steps every simulation `repeat` times with its row of `actions` (n × channels), in
+    /// parallel with the GIL released, and writes each state into its row of `states`
+    /// (n × 12). A diverged simulation is not stepped; returns which have diverged.
+    #[pyo3(signature = (actions, states, repeat = 1))]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        actions: PyReadonlyArray2<'_, f64>,
+        mut states: PyReadwriteArray2<'_, f64>,
+        repeat: usize,
+    ) -> PyResult<Vec<bool>> {
+        let n = self.cores.len();
+        let channels = self.cores[0].channel_names().len();
+        let shape = actions.shape().to_vec();
+        if shape != [n, channels] {
+            return Err(value_error(format!(
+                "actions has shape {shape:?}; expected [{n}, {channels}] (simulations × channels)"
+            )));
+        }
+        let out_shape = states.shape().to_vec();
+        if out_shape != [n, STATE_LEN] {
+            return Err(value_error(format!(
+                "states has shape {out_shape:?}; expected [{n}, {STATE_LEN}]"
+            )));
+        }
+        let actions = actions.as_slice().map_err(|e| value_error(e.to_string()))?;
+        for (k, row) in actions.chunks(channels).enumerate() {
+            self.cores[k]
+                .check_action(row)
+                .map_err(|e| value_error(format!("simulation {k}: {e}")))?;
+        }
+        let states = states
+            .as_slice_mut()
+            .map_err(|e| value_error(e.to_string()))?;
+        let (cores, pool) = (&mut self.cores, &self.pool);
+        Ok(py.detach(move || {
+            use rayon::prelude::*;
+            pool.install(|| {
+                cores
+                    .par_iter_mut()
+                    .zip(actions.par_chunks(channels))
+                    .zip(states.par_chunks_mut(STATE_LEN))
+                    .map(|((core, action), out)| {
+                        let diverged =
+                            core.diverged.is_some() || core.step(action, repeat).is_err();
+                        core.state(out);
+                        diverged
+                    })
+                    .collect()
+            })
+        }))
+    }
+
+    /// Why each simulation diverged (`None`: it did not).
+    #[getter]
+    fn diverged(&self) -> Vec<Option<String>> {
+        self.cores.iter().map(|c| c.diverged.clone()).collect()
+    }
+
+    /// The number of simulations.
+    fn __len__(&self) -> usize {
+        self.cores.len()
+    }
+}
+
+/// The module.
+#[pymodule]
+fn _hydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Simulator>()?;
+    m.add_class::<VectorSimulator>()?;
+    m.add("DivergedError", m.py().get_type::<DivergedError>())?;
+    m.add("STATE_LEN", STATE_LEN)?;
+    Ok(())
+}
