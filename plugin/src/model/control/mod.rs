@@ -9,6 +9,7 @@
 //! | surge speed through the shaft speed | [`speed`] | feedforward + PID |
 //! | a glider's yo-yo between two depths by its buoyancy engine | [`yo_yo`] | relay with hysteresis |
 //! | station keeping in surge, heave and yaw (into a current) | [`station`] | PIDs on the heading-frame errors |
+//! | seed 003's underactuated circle tracking (surge and yaw thrust, sway free) | [`tracking`] | seed 003 eqs 30–70 corrected; Lefeber et al. 2003 |
 //! | line-of-sight waypoint guidance with a depth profile | [`los`] | Fossen 2011 §10.3.2 |
 //! | the linear depth-plane model the cascade is designed on | [`pitch_model`] | seed 001 eq 4.10–4.16 |
 //! | depth + heading + speed loops composed, resolved to a vehicle's channels | [`autopilot`] | |
@@ -23,6 +24,7 @@ pub mod pitch_model;
 pub mod speed;
 pub mod station;
 pub mod step_response;
+pub mod tracking;
 pub mod yo_yo;
 
 pub use autopilot::{Autopilot, AutopilotSpec, Output, Setpoints, Target};
@@ -33,4 +35,5 @@ pub use pid::{AntiWindup, Pid, PidGains};
 pub use speed::{SpeedController, SpeedGains};
 pub use station::{Station, StationGains, StationKeeper};
 pub use step_response::{StepFigures, step_figures, stepinfo};
+pub use tracking::{Circle, PlanarModel, TrackingController, TrackingGains, TrackingModel};
 pub use yo_yo::{YoYo, YoYoGains};
