@@ -53,9 +53,7 @@ pub fn fin_autopilot_spec(model: &VehicleModel) -> Option<AutopilotSpec> {
                 max_turn_rate: 0.1,
             },
         }),
-        speed: None,
-        glider: None,
-        station: None,
+        ..AutopilotSpec::default()
     })
 }
 

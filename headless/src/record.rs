@@ -151,6 +151,40 @@ pub struct Summary {
     /// With a station set: the position error while it was.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub station_error: Option<StationError>,
+    /// With a circle set: the distance from it while it was.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub circle_error: Option<CircleError>,
+    /// With a goto target set: where the run ended relative to it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub goto: Option<GotoOutcome>,
+}
+
+/// Distance from the circle being followed, |p − c| − R (+ outside) [m].
+#[derive(Serialize, Clone, Copy, Debug, PartialEq)]
+pub struct CircleError {
+    /// RMS over the time the circle was set [m].
+    pub rms: f64,
+    /// Largest |error| [m].
+    pub max: f64,
+    /// RMS over the second half of that time [m].
+    pub rms_second_half: f64,
+    /// Largest |error| over the second half [m].
+    pub max_second_half: f64,
+    /// Radius of the circle [m].
+    pub radius: f64,
+}
+
+/// The end of a go-to-point run.
+#[derive(Serialize, Clone, Copy, Debug, PartialEq)]
+pub struct GotoOutcome {
+    /// Horizontal distance to the target at the end [m].
+    pub final_distance: f64,
+    /// Heading minus the target's heading at the end, wrapped [rad].
+    pub final_heading_error: f64,
+    /// Horizontal speed over ground at the end |(u, v)| [m/s].
+    pub final_speed: f64,
+    /// The first time from which the vehicle stayed within 0.5 m of the target [s].
+    pub within_half_a_metre_from: Option<f64>,
 }
 
 /// Position error while holding a station [m].
@@ -288,6 +322,49 @@ impl SummaryBuilder {
         })
     }
 
+    /// The distance from the circle while one is set.
+    fn circle_error(&self) -> Option<CircleError> {
+        let schedule = self.setpoints.as_ref()?;
+        let mut radius = 0.0;
+        let errors: Vec<f64> = self
+            .rows
+            .iter()
+            .filter_map(|r| {
+                let c = schedule.at(r.t).circle?;
+                radius = c.radius;
+                Some((r.eta[0] - c.north).hypot(r.eta[1] - c.east) - c.radius)
+            })
+            .collect();
+        let all = cross_track(&errors)?;
+        let late = cross_track(&errors[errors.len() / 2..])?;
+        Some(CircleError {
+            rms: all.rms,
+            max: all.max,
+            rms_second_half: late.rms,
+            max_second_half: late.max,
+            radius,
+        })
+    }
+
+    /// Where the run ended relative to the goto target in force at its end.
+    fn goto_outcome(&self) -> Option<GotoOutcome> {
+        let schedule = self.setpoints.as_ref()?;
+        let last = self.rows.last()?;
+        let g = schedule.at(last.t).goto?;
+        let distance = |r: &Row| (r.eta[0] - g.north).hypot(r.eta[1] - g.east);
+        let out = self.rows.iter().rposition(|r| distance(r) >= 0.5);
+        let within = match out {
+            Some(k) => self.rows.get(k + 1).map(|r| r.t),
+            None => self.rows.first().map(|r| r.t),
+        };
+        Some(GotoOutcome {
+            final_distance: distance(last),
+            final_heading_error: wrap_angle(last.eta[5] - g.heading),
+            final_speed: last.nu[0].hypot(last.nu[1]),
+            within_half_a_metre_from: within,
+        })
+    }
+
     /// The figures of every set-point change of the schedule.
     fn setpoint_changes(&self) -> Vec<SetpointChange> {
         let Some(schedule) = &self.setpoints else {
@@ -384,6 +461,8 @@ impl SummaryBuilder {
             setpoint_changes: self.setpoint_changes(),
             cross_track: cross_track(&self.cross_track),
             station_error: self.station_error(),
+            circle_error: self.circle_error(),
+            goto: self.goto_outcome(),
         }
     }
 }

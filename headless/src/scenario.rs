@@ -8,7 +8,8 @@ use std::sync::Arc;
 use bevy_hydrodynamics::InitialState;
 use bevy_hydrodynamics::files::{self, FileError};
 use bevy_hydrodynamics::model::control::{
-    Autopilot, AutopilotSpec, LosGains, LosGuidance, Setpoints, Station, Waypoint,
+    Autopilot, AutopilotSpec, Circle, GotoTarget, LosGains, LosGuidance, Setpoints, Station,
+    Waypoint,
 };
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::sensors::{NoiseSpec, SplitMix64};
@@ -152,16 +153,32 @@ pub struct SetpointStep {
     /// A station to hold: (north, east, depth [m], heading [rad]).
     #[serde(default)]
     pub station: Option<Station>,
+    /// A circle to follow: (north, east, radius [m], speed [m/s], clockwise).
+    #[serde(default)]
+    pub circle: Option<Circle>,
+    /// A point to go to: (north, east [m], heading [rad]).
+    #[serde(default)]
+    pub goto: Option<GotoTarget>,
 }
 
-/// A mission: waypoints flown by LOS guidance from the vehicle's initial position.
+/// A mission, one of: waypoints flown by LOS guidance from the vehicle's initial position, a
+/// circle for the tracking loop, a point with a final heading for the goto loop (the last two
+/// from t = 0 on, for the whole run).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MissionSpec {
     /// Waypoints (north, east, depth) [m], in order; the path starts at the initial position.
-    pub waypoints: Vec<Waypoint>,
-    /// Lookahead distance and acceptance radius [m].
-    pub guidance: LosGains,
+    #[serde(default)]
+    pub waypoints: Option<Vec<Waypoint>>,
+    /// Lookahead distance and acceptance radius [m] (with `waypoints`).
+    #[serde(default)]
+    pub guidance: Option<LosGains>,
+    /// A circle: (north, east, radius [m], speed [m/s], clockwise).
+    #[serde(default)]
+    pub circle: Option<Circle>,
+    /// A target: (north, east [m], heading [rad]).
+    #[serde(default)]
+    pub goto: Option<GotoTarget>,
 }
 
 /// A scenario's closed-loop part: the controllers, a set-point schedule and a mission. The
@@ -225,6 +242,8 @@ impl SetpointSchedule {
                 speed: step.speed,
                 yo_yo: step.yo_yo,
                 station: step.station,
+                circle: step.circle,
+                goto: step.goto,
             };
             autopilot.check(&given, &field)?;
             current.depth = step.depth.or(current.depth);
@@ -232,10 +251,25 @@ impl SetpointSchedule {
             current.speed = step.speed.or(current.speed);
             current.yo_yo = step.yo_yo.or(current.yo_yo);
             current.station = step.station.or(current.station);
+            current.circle = step.circle.or(current.circle);
+            current.goto = step.goto.or(current.goto);
             schedule.times.push(step.t);
             schedule.setpoints.push(current);
         }
         Ok(schedule)
+    }
+
+    /// A mission's circle and goto target in force from t = 0 on, under every change that
+    /// does not set its own.
+    fn with_path(&mut self, circle: Option<Circle>, goto: Option<GotoTarget>) {
+        if self.times.first().is_none_or(|&t| t > 0.0) {
+            self.times.insert(0, 0.0);
+            self.setpoints.insert(0, Setpoints::default());
+        }
+        for s in &mut self.setpoints {
+            s.circle = s.circle.or(circle);
+            s.goto = s.goto.or(goto);
+        }
     }
 
     /// The set-points in force at time `t` [s] (a change takes effect from 1 ns before its time).
@@ -514,9 +548,9 @@ impl Scenario {
             return Ok(None);
         };
         let pilot = a.controllers.resolve(vehicle, "autopilot.controllers")?;
-        let schedule = SetpointSchedule::new(&a.setpoints, &pilot)?;
+        let mut schedule = SetpointSchedule::new(&a.setpoints, &pilot)?;
         let mission = match &a.mission {
-            Some(m) => Some(self.resolve_mission(m, &pilot)?),
+            Some(m) => self.resolve_mission(m, &pilot, &mut schedule)?,
             None => None,
         };
         Ok(Some(LoadedAutopilot {
@@ -526,11 +560,48 @@ impl Scenario {
         }))
     }
 
-    /// A mission's guidance, its path starting at the initial position; checks the waypoints
-    /// (at least one, finite, depths within the depth loop's limits) and the guidance's figures.
+    /// A mission: waypoints resolved to their guidance, or a circle or goto target checked
+    /// against the autopilot's loops and put into the set-points from t = 0 on.
     fn resolve_mission(
         &self,
         m: &MissionSpec,
+        pilot: &Autopilot,
+        schedule: &mut SetpointSchedule,
+    ) -> Result<Option<LosGuidance>, SpecError> {
+        let field = "autopilot.mission";
+        let given = [m.waypoints.is_some(), m.circle.is_some(), m.goto.is_some()];
+        if given.iter().filter(|&&g| g).count() != 1 {
+            return Err(bad(
+                field,
+                "a mission is one of `waypoints` (with `guidance`), `circle` or `goto`".into(),
+            ));
+        }
+        let path = Setpoints {
+            circle: m.circle,
+            goto: m.goto,
+            ..Setpoints::default()
+        };
+        pilot.check_paths(&path, field)?;
+        schedule.with_path(m.circle, m.goto);
+        match (&m.waypoints, m.guidance) {
+            (Some(waypoints), Some(guidance)) => {
+                self.resolve_waypoints(waypoints, guidance, pilot).map(Some)
+            }
+            (Some(_), None) => Err(bad(
+                field,
+                "`waypoints` need a `guidance` (lookahead, acceptance_radius)".into(),
+            )),
+            _ => Ok(None),
+        }
+    }
+
+    /// A waypoint mission's guidance, its path starting at the initial position; checks the
+    /// waypoints (at least one, finite, depths within the depth loop's limits) and the
+    /// guidance's figures.
+    fn resolve_waypoints(
+        &self,
+        waypoints: &[Waypoint],
+        g: LosGains,
         pilot: &Autopilot,
     ) -> Result<LosGuidance, SpecError> {
         let field = "autopilot.mission";
@@ -540,14 +611,14 @@ impl Scenario {
                 "a mission needs a `heading` loop in `controllers`".into(),
             ));
         }
-        if m.waypoints.is_empty() {
+        if waypoints.is_empty() {
             return Err(bad(
                 &format!("{field}.waypoints"),
                 "the waypoint list is empty: give at least one (north, east, depth) [m]".into(),
             ));
         }
         let (lo, hi) = pilot.limits.depth;
-        for (i, &Waypoint(x, y, z)) in m.waypoints.iter().enumerate() {
+        for (i, &Waypoint(x, y, z)) in waypoints.iter().enumerate() {
             let f = format!("{field}.waypoints[{i}]");
             if !(x.is_finite() && y.is_finite() && z.is_finite()) {
                 return Err(bad(&f, format!("({x}, {y}, {z}) is not finite")));
@@ -559,7 +630,6 @@ impl Scenario {
                 ));
             }
         }
-        let g = m.guidance;
         for (name, v) in [
             ("lookahead", g.lookahead),
             ("acceptance_radius", g.acceptance_radius),
@@ -573,7 +643,7 @@ impl Scenario {
         }
         let [x0, y0, z0] = self.initial.position;
         let mut path = vec![Waypoint(x0, y0, z0)];
-        path.extend(&m.waypoints);
+        path.extend(waypoints);
         Ok(LosGuidance::new(path, g).expect("at least two points"))
     }
 

@@ -239,6 +239,11 @@ fn bad_missions_are_clear_errors() {
         e.contains("autopilot.mission.waypoints[2]") && e.contains("outside"),
         "{e}"
     );
+    let e = load_error(file, &["autopilot.mission.guidance=null"]);
+    assert!(
+        e.contains("autopilot.mission") && e.contains("need a `guidance`"),
+        "{e}"
+    );
     let e = load_error(file, &["autopilot.mission.guidance.lookahead=-1"]);
     assert!(e.contains("lookahead") && e.contains("must be > 0"), "{e}");
     let e = load_error(file, &["autopilot.setpoints[0].speed=3"]);
@@ -428,4 +433,53 @@ fn a_station_loop_on_a_dof_the_allocation_lacks_is_an_error() {
         e.contains("autopilot.controllers.station.surge") && e.contains("not Sway"),
         "{e}"
     );
+}
+
+/// The hybrid AUV in thrust mode holds depth and heading with its stern planes and rudders
+/// (the propeller open loop): 50 m, then a 5 m step at 20 s; north, then 45° at 100 s. Once
+/// settled it stays within 5 cm of the depth and 0.5° of the heading, and the heading change
+/// does not take the depth out of that band.
+#[test]
+fn the_hybrid_auv_holds_depth_and_heading_in_thrust_mode() {
+    let (summary, rows) = run("hybrid_depth_heading_hold.ron", &[]);
+    let figures = |signal: &str| {
+        summary
+            .setpoint_changes
+            .iter()
+            .find(|c| c.signal == signal && c.figures.t > 1.0)
+            .map(|c| c.figures.clone())
+            .expect("the step")
+    };
+    let (depth, heading) = (figures("depth"), figures("heading"));
+    let psi_d = 45f64.to_radians();
+    let worst = |from: f64, to: f64, f: &dyn Fn(&Row) -> f64| {
+        rows.iter()
+            .filter(|r| r.t >= from && r.t < to)
+            .map(f)
+            .fold(0.0, f64::max)
+    };
+    let dz_before_turn = worst(60.0, 100.0, &|r| (r.eta[2] - 55.0).abs());
+    let dz_turning = worst(100.0, 200.1, &|r| (r.eta[2] - 55.0).abs());
+    let dpsi = worst(140.0, 200.1, &|r| (r.eta[5] - psi_d).abs());
+    println!(
+        "hybrid: depth step 50 → 55 m rise {:?} s, settling {:?} s, overshoot {:.2} %; heading 0 → 45° rise {:?} s, settling {:?} s, overshoot {:.1} %; |z − 55| ≤ {dz_before_turn:.4} m over 60–100 s, ≤ {dz_turning:.4} m from 100 s; |ψ − 45°| ≤ {:.3}° from 140 s; u {:.3} m/s",
+        depth.rise_time,
+        depth.settling_time,
+        depth.overshoot_percent,
+        heading.rise_time,
+        heading.settling_time,
+        heading.overshoot_percent,
+        dpsi.to_degrees(),
+        summary.steady_u
+    );
+    assert!(depth.settling_time.is_some_and(|s| s < 40.0), "{depth:?}");
+    assert!(
+        dz_before_turn < 0.05 && dz_turning < 0.05,
+        "{dz_before_turn} m, {dz_turning} m"
+    );
+    assert!(
+        heading.settling_time.is_some_and(|s| s < 40.0),
+        "{heading:?}"
+    );
+    assert!(dpsi < 0.5f64.to_radians(), "{dpsi} rad");
 }

@@ -8,10 +8,12 @@ use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
 
 use super::depth_pitch::{DepthPitchCascade, DepthPitchGains};
+use super::goto::{GotoCommand, GotoController, GotoGains, GotoTarget};
 use super::heading::{HeadingAutopilot, HeadingGains};
 use super::pid::PidGains;
 use super::speed::{SpeedController, SpeedGains};
 use super::station::{Station, StationGains, StationKeeper};
+use super::tracking::{Circle, PlanarModel, TrackingCommand, TrackingController, TrackingGains};
 use super::yo_yo::{YoYo, YoYoGains};
 use crate::model::actuators::Dof;
 use crate::model::{SpecError, VehicleModel};
@@ -88,6 +90,52 @@ pub struct StationLoopSpec {
     pub gains: StationGains,
 }
 
+/// The circle-tracking loop of an [`AutopilotSpec`] (seed 003's underactuated law): a surge
+/// force and a yaw moment, sway left free.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TrackingLoopSpec {
+    /// Where the surge force τ_u goes (`Allocation(Surge)`).
+    pub surge: Output,
+    /// Where the yaw moment τ_r goes (`Allocation(Yaw)`).
+    pub yaw: Output,
+    /// The law's gains.
+    pub gains: TrackingGains,
+}
+
+/// The go-to-point loop of an [`AutopilotSpec`]: a surge force and a yaw moment.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GotoLoopSpec {
+    /// Where the surge force goes (`Allocation(Surge)`).
+    pub surge: Output,
+    /// Where the yaw moment goes (`Allocation(Yaw)`).
+    pub yaw: Output,
+    /// Its gains.
+    pub gains: GotoGains,
+}
+
+/// A loop that writes a surge force and a yaw moment, with what it saw in the last step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanarLoop<C, R> {
+    /// The controller.
+    pub controller: C,
+    /// Where the surge force goes.
+    pub surge: Target,
+    /// Where the yaw moment goes.
+    pub yaw: Target,
+    /// What it commanded in the last step; `None` while disengaged.
+    pub last: Option<R>,
+}
+
+/// The tracking loop: the vehicle's planar model, and the controller designed on it for the
+/// circle in force (made when a circle is set: its damping is linearised on that circle).
+pub type TrackingLoop =
+    PlanarLoop<(PlanarModel, TrackingGains, Option<TrackingController>), TrackingCommand>;
+
+/// The go-to-point loop.
+pub type GotoLoop = PlanarLoop<GotoController, GotoCommand>;
+
 /// The station keeper with its two targets.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StationLoop {
@@ -120,6 +168,12 @@ pub struct AutopilotSpec {
     /// Station keeping.
     #[serde(default)]
     pub station: Option<StationLoopSpec>,
+    /// Circle tracking (seed 003's underactuated law).
+    #[serde(default)]
+    pub tracking: Option<TrackingLoopSpec>,
+    /// Go to a point with a final heading.
+    #[serde(default)]
+    pub goto: Option<GotoLoopSpec>,
 }
 
 /// A resolved output.
@@ -151,6 +205,12 @@ pub struct Setpoints {
     /// A station to hold (its heading replaces `heading`).
     #[serde(default)]
     pub station: Option<Station>,
+    /// A circle to follow (the tracking loop).
+    #[serde(default)]
+    pub circle: Option<Circle>,
+    /// A point to go to, with its final heading (the goto loop).
+    #[serde(default)]
+    pub goto: Option<GotoTarget>,
 }
 
 /// The commands an autopilot writes: the channels' values and the allocation's τ.
@@ -217,6 +277,10 @@ pub struct Autopilot {
     pub glider: Option<Loop<YoYo>>,
     /// The station keeper.
     pub station: Option<StationLoop>,
+    /// The circle tracker.
+    pub tracking: Option<TrackingLoop>,
+    /// The go-to-point controller.
+    pub goto: Option<GotoLoop>,
     /// The limits the set-points must keep.
     pub limits: SetpointLimits,
 }
@@ -355,8 +419,60 @@ impl AutopilotSpec {
                 ));
             }
         }
+        if let Some(t) = &self.tracking {
+            autopilot.tracking = Some(resolve_tracking(t, vehicle, &format!("{field}.tracking"))?);
+        }
+        if let Some(g) = &self.goto {
+            autopilot.goto = Some(resolve_goto(g, vehicle, &format!("{field}.goto"))?);
+        }
         Ok(autopilot)
     }
+}
+
+/// Resolves a loop's surge and yaw outputs and the vehicle's planar model.
+fn resolve_planar(
+    surge: &Output,
+    yaw: &Output,
+    vehicle: &VehicleModel,
+    f: &str,
+) -> Result<(Target, Target, PlanarModel), SpecError> {
+    let surge = surge.resolve(vehicle, &format!("{f}.surge"))?;
+    let yaw = yaw.resolve(vehicle, &format!("{f}.yaw"))?;
+    let model = PlanarModel::of_vehicle(vehicle).map_err(|m| bad(f, m))?;
+    Ok((surge, yaw, model))
+}
+
+/// A tracking loop checked against the vehicle (the gains' model-free conditions; those on
+/// d22, d33 when a circle is set).
+fn resolve_tracking(
+    t: &TrackingLoopSpec,
+    vehicle: &VehicleModel,
+    f: &str,
+) -> Result<TrackingLoop, SpecError> {
+    let (surge, yaw, model) = resolve_planar(&t.surge, &t.yaw, vehicle, f)?;
+    t.gains
+        .validate()
+        .map_err(|(g, m)| bad(&format!("{f}.gains.{g}"), m))?;
+    Ok(PlanarLoop {
+        controller: (model, t.gains, None),
+        surge,
+        yaw,
+        last: None,
+    })
+}
+
+/// A go-to-point loop checked against the vehicle.
+fn resolve_goto(g: &GotoLoopSpec, vehicle: &VehicleModel, f: &str) -> Result<GotoLoop, SpecError> {
+    let (surge, yaw, model) = resolve_planar(&g.surge, &g.yaw, vehicle, f)?;
+    g.gains
+        .validate()
+        .map_err(|(k, m)| bad(&format!("{f}.gains.{k}"), m))?;
+    Ok(PlanarLoop {
+        controller: GotoController::new(g.gains, model),
+        surge,
+        yaw,
+        last: None,
+    })
 }
 
 /// A station loop checked against the vehicle.
@@ -433,6 +549,7 @@ impl Autopilot {
                 "rad",
             ),
         ];
+        self.check_paths(setpoints, field)?;
         for (name, value, present, (lo, hi), unit) in checks {
             let Some(v) = value else { continue };
             let f = format!("{field}.{name}");
@@ -451,6 +568,44 @@ impl Autopilot {
                     format!("{v} {unit} is outside the limits ({lo}, {hi}) {unit}"),
                 ));
             }
+        }
+        Ok(())
+    }
+
+    /// Checks a circle and a goto target: a loop for them, finite and positive figures, and
+    /// seed 003's gain conditions on the model linearised on the circle.
+    pub fn check_paths(&self, setpoints: &Setpoints, field: &str) -> Result<(), SpecError> {
+        if let Some(circle) = &setpoints.circle {
+            let f = format!("{field}.circle");
+            let Some(l) = &self.tracking else {
+                return Err(bad(
+                    &f,
+                    "a circle, but the autopilot has no `tracking` loop".into(),
+                ));
+            };
+            circle
+                .validate()
+                .map_err(|(k, m)| bad(&format!("{f}.{k}"), m))?;
+            let (planar, gains, _) = &l.controller;
+            let model = planar.linearised(circle);
+            gains.check_against(&model).map_err(|(k, m)| {
+                bad(
+                    &f,
+                    format!("on this circle the tracking loop's gains.{k} breaks seed 003's condition: {m}"),
+                )
+            })?;
+        }
+        if let Some(target) = &setpoints.goto {
+            let f = format!("{field}.goto");
+            if self.goto.is_none() {
+                return Err(bad(
+                    &f,
+                    "a goto target, but the autopilot has no `goto` loop".into(),
+                ));
+            }
+            target
+                .validate()
+                .map_err(|(k, m)| bad(&format!("{f}.{k}"), m))?;
         }
         Ok(())
     }
@@ -505,6 +660,59 @@ impl Autopilot {
             });
         }
         self.update_glider(setpoints.yo_yo, z, commands);
+        self.update_tracking(setpoints.circle, eta, nu, dt, commands);
+        self.update_goto(setpoints.goto.as_ref(), eta, nu, commands);
+    }
+
+    /// The circle tracker: designs its controller on the circle when it changes.
+    fn update_tracking(
+        &mut self,
+        circle: Option<Circle>,
+        eta: &Vector6<f64>,
+        nu: &Vector6<f64>,
+        dt: f64,
+        commands: &mut Commands,
+    ) {
+        let Some(l) = &mut self.tracking else { return };
+        let Some(circle) = circle else {
+            l.last = None;
+            return;
+        };
+        let (planar, gains, controller) = &mut l.controller;
+        if l.last.is_none()
+            || controller
+                .as_ref()
+                .and_then(|c| c.reference)
+                .is_none_or(|r| r.circle != circle)
+        {
+            *controller = Some(TrackingController::new(*gains, planar.linearised(&circle)));
+        }
+        let Some(c) = controller else { return };
+        let cmd = c.update(circle, (eta[0], eta[1], eta[5]), (nu[0], nu[1], nu[5]), dt);
+        commands.set(l.surge, cmd.tau_u);
+        commands.set(l.yaw, cmd.tau_r);
+        l.last = Some(cmd);
+    }
+
+    /// The go-to-point controller.
+    fn update_goto(
+        &mut self,
+        target: Option<&GotoTarget>,
+        eta: &Vector6<f64>,
+        nu: &Vector6<f64>,
+        commands: &mut Commands,
+    ) {
+        let Some(l) = &mut self.goto else { return };
+        let Some(target) = target else {
+            l.last = None;
+            return;
+        };
+        let cmd = l
+            .controller
+            .update(target, (eta[0], eta[1], eta[5]), (nu[0], nu[5]));
+        commands.set(l.surge, cmd.tau_u);
+        commands.set(l.yaw, cmd.tau_r);
+        l.last = Some(cmd);
     }
 
     /// The station keeper: its forces into `commands`, and the heading it asks for.

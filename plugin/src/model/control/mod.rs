@@ -10,6 +10,7 @@
 //! | a glider's yo-yo between two depths by its buoyancy engine | [`yo_yo`] | relay with hysteresis |
 //! | station keeping in surge, heave and yaw (into a current) | [`station`] | PIDs on the heading-frame errors |
 //! | seed 003's underactuated circle tracking (surge and yaw thrust, sway free) | [`tracking`] | seed 003 eqs 30–70 corrected; Lefeber et al. 2003 |
+//! | go to a point with a final heading (surge and yaw thrust) | [`goto`] | Aicardi et al. 1995 |
 //! | line-of-sight waypoint guidance with a depth profile | [`los`] | Fossen 2011 §10.3.2 |
 //! | the linear depth-plane model the cascade is designed on | [`pitch_model`] | seed 001 eq 4.10–4.16 |
 //! | depth + heading + speed loops composed, resolved to a vehicle's channels | [`autopilot`] | |
@@ -17,6 +18,7 @@
 
 pub mod autopilot;
 pub mod depth_pitch;
+pub mod goto;
 pub mod heading;
 pub mod los;
 pub mod pid;
@@ -29,6 +31,7 @@ pub mod yo_yo;
 
 pub use autopilot::{Autopilot, AutopilotSpec, Output, Setpoints, Target};
 pub use depth_pitch::{DepthPitchCascade, DepthPitchGains};
+pub use goto::{GotoController, GotoGains, GotoTarget};
 pub use heading::{HeadingAutopilot, HeadingGains, wrap_angle};
 pub use los::{LosCommand, LosGains, LosGuidance, Waypoint};
 pub use pid::{AntiWindup, Pid, PidGains};

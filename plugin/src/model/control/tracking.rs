@@ -486,7 +486,7 @@ mod tests {
     }
 
     /// The plant of eqs 30–35 (corrected), in water moving at (V_N, V_E) [m/s]: the dynamics
-    /// act on the velocity through the water ν_r = ν − Rᵀ(ψ) V (Fossen 2011 eq 10.x for an
+    /// act on the velocity through the water ν_r = ν − Rᵀ(ψ) V (Fossen 2011 §8.3 for an
     /// irrotational constant current), the kinematics on ν over ground.
     struct Plant {
         model: TrackingModel,

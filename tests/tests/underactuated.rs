@@ -1,0 +1,262 @@
+//! The X4-AUV underactuated in sway through Bevy + Rapier: seed 003 §V's tracking law following
+//! a circle, and the go-to-point with a final heading (seed 003 VII), both writing only the
+//! surge force and the yaw moment of its thrust allocation; and their bad input.
+
+mod common;
+
+use bevy_hydrodynamics::model::control::wrap_angle;
+use hydro_headless::record::{Row, Summary};
+use hydro_headless::run::run_with;
+use hydro_headless::scenario;
+
+/// Runs a shipped scenario; returns its summary and every step's row.
+fn run(file: &str, overrides: &[&str]) -> (Summary, Vec<Row>) {
+    let mut rows = Vec::new();
+    let summary = run_with(common::scenario(file, overrides), |r| {
+        rows.push(r.clone());
+        Ok(())
+    })
+    .expect("run");
+    assert!(summary.diverged.is_none(), "{file}: {:?}", summary.diverged);
+    (summary, rows)
+}
+
+/// From 1 m outside the circle (R = 3 m, 0.3 m/s) and 30° off, the X4-AUV closes on the circle
+/// and stays on it; its steady sideslip and yaw rate are the reference's (v_r = −0.176 m/s
+/// from the sway balance m11 u r = −d22(v) v, r_r = U/R = 0.1 rad/s).
+#[test]
+fn the_x4_follows_a_circle_with_surge_and_yaw_only() {
+    let (summary, rows) = run("x4_circle_tracking.ron", &[]);
+    let e = summary.circle_error.expect("circle figures");
+    let radial = |r: &Row| r.eta[0].hypot(r.eta[1]) - 3.0;
+    let last_out = rows
+        .iter()
+        .rposition(|r| radial(r).abs() >= 0.05)
+        .map_or(0.0, |k| rows[k].t);
+    println!(
+        "circle R = 3 m: radial error RMS {:.4} m, max {:.3} m; second half RMS {:.4} m, max {:.4} m; within 5 cm from {last_out:.1} s; steady u {:.4}, v {:.4} m/s, r {:.5} rad/s",
+        e.rms,
+        e.max,
+        e.rms_second_half,
+        e.max_second_half,
+        summary.steady_u,
+        summary.steady_v,
+        summary.steady_yaw_rate
+    );
+    assert!(
+        e.rms_second_half < 0.02 && e.max_second_half < 0.05,
+        "{e:?}"
+    );
+    assert!(last_out < 100.0, "within 5 cm only from {last_out} s");
+    assert!(
+        (summary.steady_v + 0.176).abs() < 0.01 && (summary.steady_yaw_rate - 0.1).abs() < 1e-3,
+        "sideslip {} m/s, yaw rate {} rad/s",
+        summary.steady_v,
+        summary.steady_yaw_rate
+    );
+}
+
+#[test]
+fn a_tracking_run_is_bit_identical() {
+    let lines = |rows: &[Row]| rows.iter().map(Row::csv_line).collect::<Vec<_>>();
+    let (a, rows_a) = run("x4_circle_tracking.ron", &["duration=30"]);
+    let (b, rows_b) = run("x4_circle_tracking.ron", &["duration=30"]);
+    assert_eq!(a, b);
+    assert!(lines(&rows_a) == lines(&rows_b));
+}
+
+/// To 10 m north, 5 m east, facing west: the X4-AUV gets there (within the 0.1 m arrival radius,
+/// then the sway it coasts with after its last turn; it steers again beyond 0.2 m) and ends at
+/// the heading, at rest.
+#[test]
+fn the_x4_goes_to_a_point_and_ends_at_its_heading() {
+    let (summary, rows) = run("x4_go_to_point.ron", &[]);
+    let g = summary.goto.expect("goto figures");
+    let from = g.within_half_a_metre_from.expect("arrived");
+    let distance = |r: &Row| (r.eta[0] - 10.0).hypot(r.eta[1] - 5.0);
+    let arrived = rows
+        .iter()
+        .position(|r| distance(r) < 0.1)
+        .expect("within 0.1 m");
+    let worst = rows[arrived..].iter().map(distance).fold(0.0, f64::max);
+    println!(
+        "goto (10, 5, −90°): within 0.5 m from {from:.1} s, within 0.1 m at {:.1} s and at most {worst:.3} m away after, final distance {:.3} m, heading error {:.2e} rad, speed {:.4} m/s",
+        rows[arrived].t, g.final_distance, g.final_heading_error, g.final_speed
+    );
+    assert!(
+        g.final_distance < 0.2 && worst < 0.25,
+        "{g:?}, worst {worst}"
+    );
+    assert!(g.final_heading_error.abs() < 0.01, "{g:?}");
+    assert!(from < 40.0 && g.final_speed < 0.01, "{g:?}");
+    let last = rows.last().expect("rows");
+    assert!(wrap_angle(last.eta[5] + std::f64::consts::FRAC_PI_2).abs() < 0.01);
+}
+
+/// The error text of loading a scenario file with overrides.
+fn load_error(path: &std::path::Path, overrides: &[&str]) -> String {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    match scenario::load(path, &o) {
+        Ok(_) => panic!("{} {overrides:?} loaded", path.display()),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn shipped(file: &str) -> std::path::PathBuf {
+    common::assets().join("scenarios").join(file)
+}
+
+/// A shipped scenario's text with `from` replaced by `to`, written next to the shipped ones
+/// (so the vehicle's relative path holds) under a name of its own.
+fn edited(file: &str, from: &str, to: &str, name: &str) -> (std::path::PathBuf, String) {
+    let text = std::fs::read_to_string(shipped(file)).expect("file");
+    assert!(text.contains(from), "{from}");
+    let text = text.replace(from, to);
+    let dir = std::env::temp_dir().join(format!("hydro_underactuated_{name}"));
+    let scenarios = dir.join("scenarios");
+    std::fs::create_dir_all(&scenarios).expect("dir");
+    let vehicles = dir.join("vehicles");
+    std::fs::create_dir_all(&vehicles).expect("dir");
+    std::fs::copy(
+        common::assets().join("vehicles/x4_auv_sphere.ron"),
+        vehicles.join("x4_auv_sphere.ron"),
+    )
+    .expect("vehicle");
+    let path = scenarios.join(file);
+    std::fs::write(&path, &text).expect("write");
+    (path, text)
+}
+
+/// The 1-based line of the first line of `text` containing `needle`.
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).expect("line") + 1
+}
+
+#[test]
+fn bad_circles_are_clear_errors_with_file_field_and_line() {
+    let file = "x4_circle_tracking.ron";
+    let text = std::fs::read_to_string(shipped(file)).expect("file");
+    let circle_line = line_of(&text, "circle: (north");
+    for radius in ["0", "-3"] {
+        let e = load_error(
+            &shipped(file),
+            &[&format!("autopilot.mission.circle.radius={radius}")],
+        );
+        assert!(
+            e.contains(&format!("{file}:{circle_line}:"))
+                && e.contains("autopilot.mission.circle.radius")
+                && e.contains("must be finite and > 0"),
+            "{e}"
+        );
+    }
+    let (path, text) = edited(file, "radius: 3.0", "radius: NaN", "nan_radius");
+    let e = load_error(&path, &[]);
+    assert!(
+        e.contains(&format!("{file}:{}:", line_of(&text, "radius: NaN")))
+            && e.contains("autopilot.mission.circle.radius")
+            && e.contains("NaN m"),
+        "{e}"
+    );
+    let e = load_error(&shipped(file), &["autopilot.mission.circle.speed=0"]);
+    assert!(e.contains("autopilot.mission.circle.speed"), "{e}");
+    // a circle and waypoints at once
+    let e = load_error(
+        &shipped(file),
+        &["autopilot.mission.waypoints=[[0, 0, 10]]"],
+    );
+    assert!(
+        e.contains("autopilot.mission") && e.contains("one of"),
+        "{e}"
+    );
+    // a circle for an autopilot without the loop
+    let e = load_error(
+        &shipped("x4_sphere_heading.ron"),
+        &[
+            r#"autopilot.setpoints[1].circle={"north":0,"east":0,"radius":3,"speed":0.3,"clockwise":true}"#,
+        ],
+    );
+    assert!(
+        e.contains("autopilot.setpoints[1].circle") && e.contains("no `tracking` loop"),
+        "{e}"
+    );
+}
+
+#[test]
+fn bad_tracking_loops_are_clear_errors() {
+    let file = "x4_circle_tracking.ron";
+    let text = std::fs::read_to_string(shipped(file)).expect("file");
+    // a DOF the X4's allocation (surge, pitch, yaw) does not command
+    let e = load_error(
+        &shipped(file),
+        &[r#"autopilot.controllers.tracking.surge={"Allocation":"Sway"}"#],
+    );
+    assert!(
+        e.contains(&format!("{file}:{}:", line_of(&text, "surge: Allocation")))
+            && e.contains("autopilot.controllers.tracking.surge")
+            && e.contains("not Sway"),
+        "{e}"
+    );
+    let e = load_error(
+        &shipped(file),
+        &[r#"autopilot.controllers.tracking.yaw={"Channel":"rudder"}"#],
+    );
+    assert!(
+        e.contains("autopilot.controllers.tracking.yaw") && e.contains("no channel `rudder`"),
+        "{e}"
+    );
+    // the seed's conditions: k2, k5, k6 > 0
+    for k in ["k2", "k5", "k6"] {
+        let e = load_error(
+            &shipped(file),
+            &[&format!("autopilot.controllers.tracking.gains.{k}=-1")],
+        );
+        assert!(
+            e.contains(&format!("autopilot.controllers.tracking.gains.{k}"))
+                && e.contains(&format!("{k} > 0")),
+            "{e}"
+        );
+    }
+    // k5 above d22 k6 / m11 = 2.76 N/m on this circle
+    let e = load_error(
+        &shipped(file),
+        &["autopilot.controllers.tracking.gains.k5=3"],
+    );
+    assert!(
+        e.contains("autopilot.mission.circle")
+            && e.contains("gains.k5")
+            && e.contains("d22 k6 / m11"),
+        "{e}"
+    );
+    // k3 not above d22 − d11
+    let e = load_error(
+        &shipped(file),
+        &["autopilot.controllers.tracking.gains.k3=-2"],
+    );
+    assert!(e.contains("gains.k3") && e.contains("d22 − d11"), "{e}");
+}
+
+#[test]
+fn bad_goto_input_is_a_clear_error() {
+    let file = "x4_go_to_point.ron";
+    let (path, text) = edited(file, "north: 10.0", "north: NaN", "nan_goto");
+    let e = load_error(&path, &[]);
+    assert!(
+        e.contains(&format!("{file}:{}:", line_of(&text, "north: NaN")))
+            && e.contains("autopilot.mission.goto.north")
+            && e.contains("not a finite number"),
+        "{e}"
+    );
+    let e = load_error(&shipped(file), &["autopilot.controllers.goto.gains.k=-0.6"]);
+    assert!(
+        e.contains("autopilot.controllers.goto.gains.k") && e.contains("> 0"),
+        "{e}"
+    );
+    let e = load_error(
+        &shipped(file),
+        &[r#"autopilot.controllers.goto.yaw={"Allocation":"Roll"}"#],
+    );
+    assert!(
+        e.contains("autopilot.controllers.goto.yaw") && e.contains("not Roll"),
+        "{e}"
+    );
+}
