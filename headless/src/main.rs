@@ -68,6 +68,10 @@ enum Command {
         /// Title above the figure.
         #[arg(long, default_value = "")]
         title: String,
+        /// A scenario whose path (waypoints, circles, goto targets, stations) the track figure
+        /// draws under the runs.
+        #[arg(long)]
+        scenario: Option<PathBuf>,
     },
 }
 
@@ -95,16 +99,35 @@ fn main() -> ExitCode {
             telemetry,
             out,
             title,
-        } => match plot::plot(figure, &telemetry, &out, &title) {
-            Ok(()) => {
-                println!("wrote {}", out.display());
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(EXIT_BAD_INPUT)
-            }
-        },
+            scenario,
+        } => draw(figure, &telemetry, &out, &title, scenario.as_deref()),
+    }
+}
+
+fn draw(
+    figure: plot::Figure,
+    telemetry: &[PathBuf],
+    out: &std::path::Path,
+    title: &str,
+    scenario: Option<&std::path::Path>,
+) -> ExitCode {
+    let overlay = match scenario.map(|p| scenario::load(p, &[])) {
+        None => plot::Overlay::default(),
+        Some(Ok(loaded)) => plot::Overlay::of_scenario(&loaded),
+        Some(Err(e)) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    match plot::plot(figure, telemetry, out, title, &overlay) {
+        Ok(()) => {
+            println!("wrote {}", out.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(EXIT_BAD_INPUT)
+        }
     }
 }
 

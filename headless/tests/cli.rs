@@ -593,3 +593,88 @@ fn plot_draws_a_png_from_telemetry_and_names_a_missing_column() {
         o.stderr
     );
 }
+
+/// Draws `figure` of `telemetry` into `png` with `extra` arguments; the PNG's bytes.
+fn plotted(
+    figure: &str,
+    telemetry: &std::path::Path,
+    png: &std::path::Path,
+    extra: &[&str],
+) -> Vec<u8> {
+    let mut args = vec![
+        "plot",
+        figure,
+        telemetry.to_str().expect("utf-8"),
+        "--out",
+        png.to_str().expect("utf-8"),
+    ];
+    args.extend(extra);
+    let o = run(&args);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let bytes = std::fs::read(png).expect("png written");
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{figure}: a PNG");
+    bytes
+}
+
+/// The depth figure draws the depth set-point (and the commanded pitch) when the telemetry has
+/// them: the same run with those columns renamed draws a different picture. The track figure
+/// draws a scenario's circle under `--scenario`; a scenario that does not load is exit 2.
+#[test]
+fn plots_draw_the_set_points_and_the_scenario_path() {
+    let dir = temp_dir("plot_setpoints");
+    let run_dir = dir.join("step");
+    let scenario = assets().join("scenarios/remus_depth_step_1m.ron");
+    let (o, csv, _) = run_to(
+        &run_dir,
+        scenario.to_str().expect("utf-8"),
+        &["--duration", "15"],
+    );
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert!(
+        csv.lines()
+            .next()
+            .is_some_and(|h| h.contains("setpoint.depth"))
+    );
+    let telemetry = run_dir.join("telemetry.csv");
+    let with = plotted("depth", &telemetry, &dir.join("with.png"), &[]);
+    // the same rows without those columns, in a folder of the same name (the legend's label)
+    let without_path = dir.join("renamed/step/telemetry.csv");
+    std::fs::create_dir_all(without_path.parent().expect("folder")).expect("dir");
+    let text = csv.replacen("setpoint.depth", "other.depth", 1).replacen(
+        "autopilot.pitch_command",
+        "other.pitch",
+        1,
+    );
+    std::fs::write(&without_path, text).expect("write");
+    let without = plotted("depth", &without_path, &dir.join("without.png"), &[]);
+    assert_ne!(with, without, "the set-point lines change the picture");
+
+    let circle = assets().join("scenarios/x4_circle_tracking.ron");
+    let circle_dir = dir.join("circle");
+    let (o, _, _) = run_to(
+        &circle_dir,
+        circle.to_str().expect("utf-8"),
+        &["--duration", "5"],
+    );
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let track = circle_dir.join("telemetry.csv");
+    let bare = plotted("track", &track, &dir.join("bare.png"), &[]);
+    let with_path = plotted(
+        "track",
+        &track,
+        &dir.join("path.png"),
+        &["--scenario", circle.to_str().expect("utf-8")],
+    );
+    assert_ne!(bare, with_path, "the circle is drawn");
+    let o = run(&[
+        "plot",
+        "track",
+        track.to_str().expect("utf-8"),
+        "--out",
+        dir.join("x.png").to_str().expect("utf-8"),
+        "--scenario",
+        dir.join("missing.ron").to_str().expect("utf-8"),
+    ]);
+    assert_eq!(o.code, Some(2));
+    assert!(o.stderr.contains("missing.ron"), "{}", o.stderr);
+}
