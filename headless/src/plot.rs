@@ -410,26 +410,6 @@ fn draw_overlay(chart: &mut Chart, overlay: &Overlay, tick: f64) -> Result<(), S
 type Chart<'a, 'b> =
     ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_set_point_is_drawn_where_it_is_finite() {
-        let t = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
-        let z = [f64::NAN, 10.0, 10.0, f64::NAN, 11.0, 11.0];
-        let runs = finite_runs(&t, &z, 1.0);
-        assert_eq!(
-            runs,
-            vec![
-                vec![(1.0, 10.0), (2.0, 10.0)],
-                vec![(4.0, 11.0), (5.0, 11.0)]
-            ]
-        );
-        assert!(finite_runs(&t, &[f64::NAN; 6], 1.0).is_empty());
-    }
-}
-
 /// Draws one labelled line per run, in the run's colour, and the legend.
 fn draw_lines<'b>(
     chart: &mut Chart<'b, 'b>,
@@ -449,4 +429,24 @@ fn draw_lines<'b>(
         .border_style(BLACK)
         .draw()
         .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_set_point_is_drawn_where_it_is_finite() {
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+        let z = [f64::NAN, 10.0, 10.0, f64::NAN, 11.0, 11.0];
+        let runs = finite_runs(&t, &z, 1.0);
+        assert_eq!(
+            runs,
+            vec![
+                vec![(1.0, 10.0), (2.0, 10.0)],
+                vec![(4.0, 11.0), (5.0, 11.0)]
+            ]
+        );
+        assert!(finite_runs(&t, &[f64::NAN; 6], 1.0).is_empty());
+    }
 }

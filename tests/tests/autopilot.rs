@@ -447,7 +447,7 @@ fn the_hybrid_auv_holds_depth_and_heading_in_thrust_mode() {
             .setpoint_changes
             .iter()
             .find(|c| c.signal == signal && c.figures.t > 1.0)
-            .map(|c| c.figures.clone())
+            .map(|c| c.figures)
             .expect("the step")
     };
     let (depth, heading) = (figures("depth"), figures("heading"));

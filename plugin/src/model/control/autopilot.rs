@@ -128,10 +128,21 @@ pub struct PlanarLoop<C, R> {
     pub last: Option<R>,
 }
 
-/// The tracking loop: the vehicle's planar model, and the controller designed on it for the
-/// circle in force (made when a circle is set: its damping is linearised on that circle).
-pub type TrackingLoop =
-    PlanarLoop<(PlanarModel, TrackingGains, Option<TrackingController>), TrackingCommand>;
+/// The tracking loop's controller: the vehicle's planar model and the gains, and the law
+/// designed on them for the circle in force (made when a circle is set: its damping is
+/// linearised on that circle).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CircleTracker {
+    /// The vehicle's surge/sway/yaw mass and damping.
+    pub planar: PlanarModel,
+    /// The law's gains.
+    pub gains: TrackingGains,
+    /// The law for the circle in force.
+    pub law: Option<TrackingController>,
+}
+
+/// The tracking loop.
+pub type TrackingLoop = PlanarLoop<CircleTracker, TrackingCommand>;
 
 /// The go-to-point loop.
 pub type GotoLoop = PlanarLoop<GotoController, GotoCommand>;
@@ -454,7 +465,11 @@ fn resolve_tracking(
         .validate()
         .map_err(|(g, m)| bad(&format!("{f}.gains.{g}"), m))?;
     Ok(PlanarLoop {
-        controller: (model, t.gains, None),
+        controller: CircleTracker {
+            planar: model,
+            gains: t.gains,
+            law: None,
+        },
         surge,
         yaw,
         last: None,
@@ -586,9 +601,10 @@ impl Autopilot {
             circle
                 .validate()
                 .map_err(|(k, m)| bad(&format!("{f}.{k}"), m))?;
-            let (planar, gains, _) = &l.controller;
-            let model = planar.linearised(circle);
-            gains.check_against(&model).map_err(|(k, m)| {
+            let model = l.controller.planar.linearised(circle);
+            l.controller
+                .gains
+                .check_against(&model).map_err(|(k, m)| {
                 bad(
                     &f,
                     format!("on this circle the tracking loop's gains.{k} breaks seed 003's condition: {m}"),
@@ -678,16 +694,17 @@ impl Autopilot {
             l.last = None;
             return;
         };
-        let (planar, gains, controller) = &mut l.controller;
-        if l.last.is_none()
-            || controller
-                .as_ref()
-                .and_then(|c| c.reference)
-                .is_none_or(|r| r.circle != circle)
-        {
-            *controller = Some(TrackingController::new(*gains, planar.linearised(&circle)));
+        let tracker = &mut l.controller;
+        let same = tracker
+            .law
+            .as_ref()
+            .and_then(|c| c.reference)
+            .is_some_and(|r| r.circle == circle);
+        if l.last.is_none() || !same {
+            let model = tracker.planar.linearised(&circle);
+            tracker.law = Some(TrackingController::new(tracker.gains, model));
         }
-        let Some(c) = controller else { return };
+        let Some(c) = &mut tracker.law else { return };
         let cmd = c.update(circle, (eta[0], eta[1], eta[5]), (nu[0], nu[1], nu[5]), dt);
         commands.set(l.surge, cmd.tau_u);
         commands.set(l.yaw, cmd.tau_r);

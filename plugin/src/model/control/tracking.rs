@@ -602,8 +602,8 @@ mod tests {
                 out.last_out = t;
             }
             if t >= t_from {
-                for i in 0..4 {
-                    out.max[i] = out.max[i].max(e[i].abs());
+                for (m, e) in out.max.iter_mut().zip(e) {
+                    *m = m.max(e.abs());
                 }
             }
             plant.step((cmd.tau_u, cmd.tau_r), h);
@@ -721,8 +721,8 @@ mod tests {
                 "model × {f:?}: max |x_e|, |y_e|, |ψ_e|, radial from 300 s: {:.3?}",
                 r.max
             );
-            for i in 0..4 {
-                worst[i] = worst[i].max(r.max[i]);
+            for (w, m) in worst.iter_mut().zip(r.max) {
+                *w = w.max(m);
             }
         }
         worst
