@@ -68,6 +68,19 @@
 //!
 //! Eq 73's PID variant (k7 u̇_e, k8 ∫u_e) is not implemented.
 //!
+//! # What the tests below measure (the X4-AUV sphere on R = 3 m at 0.3 m/s)
+//!
+//! On the model of eqs 30–35 (RK4, h = 10 ms; gains k1 = 1.4, k2 = 5, k3 = 20, k5 = 1, k6 = 20),
+//! from 1 m outside the circle and 30° off: within 5 cm of the reference from 7.1 s; over
+//! 300–400 s |x_e|, |y_e| ≤ 4·10⁻⁶ m. With the controller's m11, m22, m33 off by ±20 % (all
+//! eight combinations; the reference a turn the plant can fly): radial error ≤ 9 cm, |ψ_e| ≤
+//! 0.079 rad — the wrong m11 − m22 puts (m11 − m22) u v into τ_r, which k2 ψ_e balances (0.4 m11
+//! |u_r v_r| / k2 = 0.075 rad; with k2 = 0.5 the heading error reached 1 rad). With d11, d22,
+//! d33 off by ±20 %: radial ≤ 4 cm. A 0.05 m/s current: a periodic radial error of 0.74 m that
+//! does not grow (the law has no integral action). Noise (σ = 1 cm, 1 mrad, 1 mm/s): radial
+//! ≤ 1 mm. The seed finds perturbed damping worse than perturbed mass; here, with a feasible
+//! reference, the mass errors matter more, through the Coriolis term of eq 63.
+//!
 //! # The reference: a circle
 //!
 //! A virtual vehicle of the controller's own model in a steady turn (eqs 50–52 with u̇_r =
@@ -700,11 +713,11 @@ mod tests {
             r.max[0], r.max[1], r.max[2], r.max[3], r.last_out
         );
         assert!(
-            r.max[0] < 1e-3 && r.max[1] < 1e-3 && r.max[2] < 1e-3,
+            r.max[0] < 1e-4 && r.max[1] < 1e-4 && r.max[2] < 1e-4,
             "{:?}",
             r.max
         );
-        assert!(r.last_out < 200.0, "within 5 cm from {} s", r.last_out);
+        assert!(r.last_out < 30.0, "within 5 cm from {} s", r.last_out);
     }
 
     /// The largest errors over every ±20 % combination of three of the controller's constants
@@ -728,11 +741,11 @@ mod tests {
         worst
     }
 
-    /// The seed's robustness claims: with ±20 % in the masses the controller uses the errors
-    /// stay small; ±20 % in its damping "seem to affect the control law" (the seed): the
-    /// reference's sideslip v_r = −m11 u_r r_r / d22 is then the wrong one, so the vehicle runs
-    /// at another heading and phase, but the radial error stays bounded; a current of 0.05 m/s
-    /// and noise (σ = 1 cm on position, 1 mrad on ψ, 1 mm/s on ν) leave small errors.
+    /// The seed's robustness claims, the reference a turn the plant can fly and the law on a
+    /// model off by ±20 %: in the masses, the radial error stays under 10 cm and ψ_e within the
+    /// bound the m11 − m22 error sets; in the damping, under 10 cm too (the seed: damping
+    /// errors "seem to affect the control law"); a current of 0.05 m/s leaves a bounded
+    /// periodic error; noise (σ = 1 cm on position, 1 mrad on ψ, 1 mm/s on ν) a small one.
     #[test]
     fn the_errors_stay_small_with_model_errors_current_and_noise() {
         let plant = x4().linearised(&circle());
@@ -749,7 +762,7 @@ mod tests {
         );
         let damping = worst_of_combinations(plant, 3);
         println!("damping ±20 %: worst {damping:.3?}");
-        assert!(damping[3] < 1.0, "damping ±20 %: {damping:?}");
+        assert!(damping[3] < 0.1, "damping ±20 %: {damping:?}");
         // a current is a disturbance at the circle's frequency (the water speed the vehicle
         // needs changes round the circle by ±|V|); without integral action (eq 73's k8) it
         // leaves a periodic error, bounded and not growing
