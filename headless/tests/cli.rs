@@ -563,17 +563,7 @@ fn plot_draws_a_png_from_telemetry_and_names_a_missing_column() {
     assert!(!csv.is_empty());
     let telemetry = run_dir.join("telemetry.csv");
     for figure in ["track", "depth"] {
-        let png = dir.join(format!("{figure}.png"));
-        let o = run(&[
-            "plot",
-            figure,
-            telemetry.to_str().expect("utf-8"),
-            "--out",
-            png.to_str().expect("utf-8"),
-        ]);
-        assert_eq!(o.code, Some(0), "{}", o.stderr);
-        let bytes = std::fs::read(&png).expect("png written");
-        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{figure}: a PNG");
+        let bytes = plotted(figure, &telemetry, &dir.join(format!("{figure}.png")), &[]);
         assert!(bytes.len() > 5_000, "{figure}: something drawn");
     }
     // a file that is not telemetry: exit 2 naming the file and the column

@@ -4,21 +4,8 @@
 
 mod common;
 
-use hydro_headless::record::{Row, Summary};
-use hydro_headless::run::run_with;
-use hydro_headless::scenario;
-
-/// Runs a shipped scenario; returns its summary and every step's row.
-fn run(file: &str, overrides: &[&str]) -> (Summary, Vec<Row>) {
-    let mut rows = Vec::new();
-    let summary = run_with(common::scenario(file, overrides), |r| {
-        rows.push(r.clone());
-        Ok(())
-    })
-    .expect("run");
-    assert!(summary.diverged.is_none(), "{file}: {:?}", summary.diverged);
-    (summary, rows)
-}
+use common::run;
+use hydro_headless::record::Row;
 
 /// The last time |z − z_d| was 5 cm or more [s], and the largest |ψ| after it [rad].
 fn held_from(rows: &[Row], z_d: f64) -> (f64, f64) {
@@ -86,11 +73,7 @@ fn remus_holds_a_10_m_depth_step_within_5_cm() {
 
 /// The error text of loading a shipped scenario with overrides.
 fn load_error(file: &str, overrides: &[&str]) -> String {
-    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    match scenario::load(&common::assets().join("scenarios").join(file), &o) {
-        Ok(_) => panic!("{file} {overrides:?} loaded"),
-        Err(e) => e.to_string(),
-    }
+    common::load_error_at(&common::assets().join("scenarios").join(file), overrides)
 }
 
 #[test]

@@ -5,21 +5,8 @@
 mod common;
 
 use bevy_hydrodynamics::model::control::wrap_angle;
-use hydro_headless::record::{Row, Summary};
-use hydro_headless::run::run_with;
-use hydro_headless::scenario;
-
-/// Runs a shipped scenario; returns its summary and every step's row.
-fn run(file: &str, overrides: &[&str]) -> (Summary, Vec<Row>) {
-    let mut rows = Vec::new();
-    let summary = run_with(common::scenario(file, overrides), |r| {
-        rows.push(r.clone());
-        Ok(())
-    })
-    .expect("run");
-    assert!(summary.diverged.is_none(), "{file}: {:?}", summary.diverged);
-    (summary, rows)
-}
+use common::{load_error_at as load_error, run};
+use hydro_headless::record::Row;
 
 /// From 1 m outside the circle (R = 3 m, 0.3 m/s) and 30° off, the X4-AUV closes on the circle
 /// and stays on it; its steady sideslip and yaw rate are the reference's (v_r = −0.176 m/s
@@ -93,15 +80,6 @@ fn the_x4_goes_to_a_point_and_ends_at_its_heading() {
     assert!(wrap_angle(last.eta[5] + std::f64::consts::FRAC_PI_2).abs() < 0.01);
 }
 
-/// The error text of loading a scenario file with overrides.
-fn load_error(path: &std::path::Path, overrides: &[&str]) -> String {
-    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    match scenario::load(path, &o) {
-        Ok(_) => panic!("{} {overrides:?} loaded", path.display()),
-        Err(e) => e.to_string(),
-    }
-}
-
 fn shipped(file: &str) -> std::path::PathBuf {
     common::assets().join("scenarios").join(file)
 }
@@ -127,57 +105,72 @@ fn edited(file: &str, from: &str, to: &str, name: &str) -> (std::path::PathBuf, 
     (path, text)
 }
 
+/// Loading `file` with `from` edited to `to` (a NaN: overrides go through JSON, which has
+/// none) fails naming the file, the edited line, `field` and `message`.
+fn assert_edit_fails(file: &str, (from, to): (&str, &str), field: &str, message: &str) {
+    let (path, text) = edited(file, from, to, &field.replace('.', "_"));
+    let e = load_error(&path, &[]);
+    assert!(
+        e.contains(&format!("{file}:{}:", line_of(&text, to)))
+            && e.contains(field)
+            && e.contains(message),
+        "{e}"
+    );
+}
+
 /// The 1-based line of the first line of `text` containing `needle`.
 fn line_of(text: &str, needle: &str) -> usize {
     text.lines().position(|l| l.contains(needle)).expect("line") + 1
+}
+
+/// Loading the shipped `file` with `setting` fails with every one of `needles` in the error;
+/// returns it.
+fn assert_fails(file: &str, setting: &str, needles: &[&str]) -> String {
+    let e = load_error(&shipped(file), &[setting]);
+    for n in needles {
+        assert!(e.contains(n), "{setting}: `{n}` not in: {e}");
+    }
+    e
 }
 
 #[test]
 fn bad_circles_are_clear_errors_with_file_field_and_line() {
     let file = "x4_circle_tracking.ron";
     let text = std::fs::read_to_string(shipped(file)).expect("file");
-    let circle_line = line_of(&text, "circle: (north");
+    let at = format!("{file}:{}:", line_of(&text, "circle: (north"));
     for radius in ["0", "-3"] {
-        let e = load_error(
-            &shipped(file),
-            &[&format!("autopilot.mission.circle.radius={radius}")],
-        );
-        assert!(
-            e.contains(&format!("{file}:{circle_line}:"))
-                && e.contains("autopilot.mission.circle.radius")
-                && e.contains("must be finite and > 0"),
-            "{e}"
+        assert_fails(
+            file,
+            &format!("autopilot.mission.circle.radius={radius}"),
+            &[
+                &at,
+                "autopilot.mission.circle.radius",
+                "must be finite and > 0",
+            ],
         );
     }
-    let (path, text) = edited(file, "radius: 3.0", "radius: NaN", "nan_radius");
-    let e = load_error(&path, &[]);
-    assert!(
-        e.contains(&format!("{file}:{}:", line_of(&text, "radius: NaN")))
-            && e.contains("autopilot.mission.circle.radius")
-            && e.contains("NaN m"),
-        "{e}"
+    assert_edit_fails(
+        file,
+        ("radius: 3.0", "radius: NaN"),
+        "autopilot.mission.circle.radius",
+        "NaN m",
     );
-    let e = load_error(&shipped(file), &["autopilot.mission.circle.speed=0"]);
-    assert!(e.contains("autopilot.mission.circle.speed"), "{e}");
+    assert_fails(
+        file,
+        "autopilot.mission.circle.speed=0",
+        &["autopilot.mission.circle.speed"],
+    );
     // a circle and waypoints at once
-    let e = load_error(
-        &shipped(file),
-        &["autopilot.mission.waypoints=[[0, 0, 10]]"],
-    );
-    assert!(
-        e.contains("autopilot.mission") && e.contains("one of"),
-        "{e}"
+    assert_fails(
+        file,
+        "autopilot.mission.waypoints=[[0, 0, 10]]",
+        &["autopilot.mission", "one of"],
     );
     // a circle for an autopilot without the loop
-    let e = load_error(
-        &shipped("x4_sphere_heading.ron"),
-        &[
-            r#"autopilot.setpoints[1].circle={"north":0,"east":0,"radius":3,"speed":0.3,"clockwise":true}"#,
-        ],
-    );
-    assert!(
-        e.contains("autopilot.setpoints[1].circle") && e.contains("no `tracking` loop"),
-        "{e}"
+    assert_fails(
+        "x4_sphere_heading.ron",
+        r#"autopilot.setpoints[1].circle={"north":0,"east":0,"radius":3,"speed":0.3,"clockwise":true}"#,
+        &["autopilot.setpoints[1].circle", "no `tracking` loop"],
     );
 }
 
@@ -185,78 +178,62 @@ fn bad_circles_are_clear_errors_with_file_field_and_line() {
 fn bad_tracking_loops_are_clear_errors() {
     let file = "x4_circle_tracking.ron";
     let text = std::fs::read_to_string(shipped(file)).expect("file");
-    // a DOF the X4's allocation (surge, pitch, yaw) does not command
-    let e = load_error(
-        &shipped(file),
-        &[r#"autopilot.controllers.tracking.surge={"Allocation":"Sway"}"#],
+    // a DOF the X4's allocation (surge, pitch, yaw) does not command, a channel it lacks
+    assert_fails(
+        file,
+        r#"autopilot.controllers.tracking.surge={"Allocation":"Sway"}"#,
+        &[
+            &format!("{file}:{}:", line_of(&text, "surge: Allocation")),
+            "autopilot.controllers.tracking.surge",
+            "not Sway",
+        ],
     );
-    assert!(
-        e.contains(&format!("{file}:{}:", line_of(&text, "surge: Allocation")))
-            && e.contains("autopilot.controllers.tracking.surge")
-            && e.contains("not Sway"),
-        "{e}"
-    );
-    let e = load_error(
-        &shipped(file),
-        &[r#"autopilot.controllers.tracking.yaw={"Channel":"rudder"}"#],
-    );
-    assert!(
-        e.contains("autopilot.controllers.tracking.yaw") && e.contains("no channel `rudder`"),
-        "{e}"
+    assert_fails(
+        file,
+        r#"autopilot.controllers.tracking.yaw={"Channel":"rudder"}"#,
+        &["autopilot.controllers.tracking.yaw", "no channel `rudder`"],
     );
     // the seed's conditions: k2, k5, k6 > 0
     for k in ["k2", "k5", "k6"] {
-        let e = load_error(
-            &shipped(file),
-            &[&format!("autopilot.controllers.tracking.gains.{k}=-1")],
-        );
-        assert!(
-            e.contains(&format!("autopilot.controllers.tracking.gains.{k}"))
-                && e.contains(&format!("{k} > 0")),
-            "{e}"
+        assert_fails(
+            file,
+            &format!("autopilot.controllers.tracking.gains.{k}=-1"),
+            &[
+                &format!("autopilot.controllers.tracking.gains.{k}"),
+                &format!("{k} > 0"),
+            ],
         );
     }
-    // k5 above d22 k6 / m11 = 2.76 N/m on this circle
-    let e = load_error(
-        &shipped(file),
-        &["autopilot.controllers.tracking.gains.k5=3"],
+    // k5 above d22 k6 / m11 = 2.76 N/m on this circle; k3 not above d22 − d11
+    assert_fails(
+        file,
+        "autopilot.controllers.tracking.gains.k5=3",
+        &["autopilot.mission.circle", "gains.k5", "d22 k6 / m11"],
     );
-    assert!(
-        e.contains("autopilot.mission.circle")
-            && e.contains("gains.k5")
-            && e.contains("d22 k6 / m11"),
-        "{e}"
+    assert_fails(
+        file,
+        "autopilot.controllers.tracking.gains.k3=-2",
+        &["gains.k3", "d22 − d11"],
     );
-    // k3 not above d22 − d11
-    let e = load_error(
-        &shipped(file),
-        &["autopilot.controllers.tracking.gains.k3=-2"],
-    );
-    assert!(e.contains("gains.k3") && e.contains("d22 − d11"), "{e}");
 }
 
 #[test]
 fn bad_goto_input_is_a_clear_error() {
     let file = "x4_go_to_point.ron";
-    let (path, text) = edited(file, "north: 10.0", "north: NaN", "nan_goto");
-    let e = load_error(&path, &[]);
-    assert!(
-        e.contains(&format!("{file}:{}:", line_of(&text, "north: NaN")))
-            && e.contains("autopilot.mission.goto.north")
-            && e.contains("not a finite number"),
-        "{e}"
+    assert_edit_fails(
+        file,
+        ("north: 10.0", "north: NaN"),
+        "autopilot.mission.goto.north",
+        "not a finite number",
     );
-    let e = load_error(&shipped(file), &["autopilot.controllers.goto.gains.k=-0.6"]);
-    assert!(
-        e.contains("autopilot.controllers.goto.gains.k") && e.contains("> 0"),
-        "{e}"
+    assert_fails(
+        file,
+        "autopilot.controllers.goto.gains.k=-0.6",
+        &["autopilot.controllers.goto.gains.k", "> 0"],
     );
-    let e = load_error(
-        &shipped(file),
-        &[r#"autopilot.controllers.goto.yaw={"Allocation":"Roll"}"#],
-    );
-    assert!(
-        e.contains("autopilot.controllers.goto.yaw") && e.contains("not Roll"),
-        "{e}"
+    assert_fails(
+        file,
+        r#"autopilot.controllers.goto.yaw={"Allocation":"Roll"}"#,
+        &["autopilot.controllers.goto.yaw", "not Roll"],
     );
 }

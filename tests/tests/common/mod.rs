@@ -9,6 +9,8 @@ use bevy_hydrodynamics::model::vehicle::{BuoyancySpec, HullSpec, RigidBodySpec};
 use bevy_hydrodynamics::model::{
     Environment, Hydrodynamics, PhysicalHydrodynamics, VehicleModel, VehicleSpec,
 };
+use hydro_headless::record::{Row, Summary};
+use hydro_headless::run::run_with;
 use hydro_headless::scenario::{
     self, DivergenceSpec, InitialSpec, InputSchedule, InputStep, LoadedScenario, RecordSpec,
     Scenario,
@@ -29,6 +31,28 @@ pub fn vehicle(file: &str, overrides: &[&str]) -> VehicleModel {
 pub fn scenario(file: &str, overrides: &[&str]) -> LoadedScenario {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     scenario::load(&assets().join("scenarios").join(file), &o).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Runs a shipped scenario with overrides; returns its summary and every step's row (panics if
+/// it diverges).
+pub fn run(file: &str, overrides: &[&str]) -> (Summary, Vec<Row>) {
+    let mut rows = Vec::new();
+    let summary = run_with(scenario(file, overrides), |r| {
+        rows.push(r.clone());
+        Ok(())
+    })
+    .expect("run");
+    assert!(summary.diverged.is_none(), "{file}: {:?}", summary.diverged);
+    (summary, rows)
+}
+
+/// The error text of loading the scenario file `path` with overrides (panics if it loads).
+pub fn load_error_at(path: &Path, overrides: &[&str]) -> String {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    match scenario::load(path, &o) {
+        Ok(_) => panic!("{} {overrides:?} loaded", path.display()),
+        Err(e) => e.to_string(),
+    }
 }
 
 /// Commands from `t` on, by channel.
