@@ -4,7 +4,7 @@
 
 mod common;
 
-use bevy_hydrodynamics::model::control::wrap_angle;
+use bevy_hydrodynamics::model::control::{PlanarModel, wrap_angle};
 use common::{load_error_at as load_error, run};
 use hydro_headless::record::Row;
 
@@ -41,6 +41,42 @@ fn the_x4_follows_a_circle_with_surge_and_yaw_only() {
         summary.steady_v,
         summary.steady_yaw_rate
     );
+}
+
+/// In a 0.05 m/s current (a sixth of the speed) the law, which has no integral action, leaves
+/// a radial error that comes round with the lap but does not grow: the drag the current adds or
+/// takes away (≈ 0.45 N at the front and back of the lap) against the along-track gain k5 =
+/// 1 N/m, which seed 003's condition k5 < d22 k6 / m11 keeps small on this lightly damped hull.
+#[test]
+fn in_a_current_the_circle_error_stays_bounded() {
+    let (summary, _) = run(
+        "x4_circle_tracking.ron",
+        &["environment.current=[0.05, 0, 0]", "duration=400"],
+    );
+    let e = summary.circle_error.expect("circle figures");
+    println!(
+        "current 0.05 m/s north: radial error RMS {:.3} m, max {:.3} m; second half RMS {:.3} m, max {:.3} m",
+        e.rms, e.max, e.rms_second_half, e.max_second_half
+    );
+    assert!(
+        e.max_second_half <= e.max && e.max_second_half < 0.5 * 3.0,
+        "{e:?}"
+    );
+}
+
+/// The law's model comes from the vehicle file: M = M_RB + M_A diagonal, the damping's terms.
+#[test]
+fn the_tracking_model_is_the_vehicles() {
+    let x4 = common::vehicle("x4_auv_sphere.ron", &[]);
+    let p = PlanarModel::of_vehicle(&x4).expect("physical");
+    let m = 14.561281949388688 + 7.280640974694344;
+    assert!((p.mass[0] - m).abs() < 1e-12 && (p.mass[1] - m).abs() < 1e-12);
+    assert!((p.mass[2] - 0.1310515375444982).abs() < 1e-12, "{p:?}");
+    assert_eq!(p.linear, [0.0, 0.0, 0.05]);
+    assert_eq!(p.quadratic, [17.10950629053171, 17.10950629053171, 0.13]);
+    let remus = common::vehicle("remus100.ron", &[]);
+    let e = PlanarModel::of_vehicle(&remus).expect_err("a coefficient model");
+    assert!(e.contains("`Physical` hydrodynamics"), "{e}");
 }
 
 #[test]
@@ -214,6 +250,12 @@ fn bad_tracking_loops_are_clear_errors() {
         file,
         "autopilot.controllers.tracking.gains.k3=-2",
         &["gains.k3", "d22 − d11"],
+    );
+    // a vehicle with a coefficient model has no diagonal damping for the law
+    assert_fails(
+        "remus_depth_step_1m.ron",
+        r#"autopilot.controllers.tracking={"surge":{"Channel":"propeller"},"yaw":{"Channel":"rudder"},"gains":{"k1":1,"k2":1,"k3":1,"k5":1,"k6":1}}"#,
+        &["autopilot.controllers.tracking", "`Physical` hydrodynamics"],
     );
 }
 
