@@ -232,6 +232,46 @@ impl VectorSimulator {
         }))
     }
 
+    /// Simulation `index`'s η and ν now (as `Simulator.state`).
+    fn state<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let n = self.cores.len();
+        let core = self
+            .cores
+            .get(index)
+            .ok_or_else(|| value_error(format!("index {index} out of range for {n} simulations")))?;
+        let mut out = [0.0; STATE_LEN];
+        core.state(&mut out);
+        Ok(PyArray1::from_slice(py, &out))
+    }
+
+    /// Simulation `index`'s sensor readings (NaN: none).
+    fn sensors<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let n = self.cores.len();
+        let core = self
+            .cores
+            .get(index)
+            .ok_or_else(|| value_error(format!("index {index} out of range for {n} simulations")))?;
+        Ok(PyArray1::from_vec(py, core.sensors()))
+    }
+
+    /// The controlled channels' names.
+    #[getter]
+    fn channels(&self) -> Vec<String> {
+        self.cores[0].channel_names()
+    }
+
+    /// Each controlled channel's lower limit, in its unit.
+    #[getter]
+    fn low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.cores[0].ranges().0)
+    }
+
+    /// Each controlled channel's upper limit, in its unit.
+    #[getter]
+    fn high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.cores[0].ranges().1)
+    }
+
     /// Why each simulation diverged (`None`: it did not).
     #[getter]
     fn diverged(&self) -> Vec<Option<String>> {
@@ -244,6 +284,12 @@ impl VectorSimulator {
     }
 }
 
+/// The repository's `assets/` folder at build time (the package is built from the repository).
+#[pyfunction]
+fn build_assets_dir() -> String {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/../assets").to_string()
+}
+
 /// The module.
 #[pymodule]
 fn _hydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -251,5 +297,6 @@ fn _hydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<VectorSimulator>()?;
     m.add("DivergedError", m.py().get_type::<DivergedError>())?;
     m.add("STATE_LEN", STATE_LEN)?;
+    m.add_function(wrap_pyfunction!(build_assets_dir, m)?)?;
     Ok(())
 }

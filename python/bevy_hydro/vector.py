@@ -1,0 +1,105 @@
+"""A gymnasium vector environment whose N simulations step inside Rust, in parallel on every
+core with the GIL released (``VectorSimulator``); observations, rewards and resets are the
+single environment's, per simulation.
+
+    envs = gym.make_vec("BevyHydro/RemusDepth-v0", num_envs=8, vectorization_mode="vector_entry_point")
+
+Autoreset is gymnasium's next-step mode: the step after an episode ends returns the new
+episode's first observation with reward 0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import scenario_path
+from ._hydro import STATE_LEN, VectorSimulator
+from .envs import DIVERGED_REWARD, ENVIRONMENTS, HydroEnv
+
+
+class _View:
+    """What an environment sees of its simulation inside the vector: its row of the states
+    and its sensors; resets go to the vector."""
+
+    def __init__(self, vec: VectorSimulator, index: int, states: np.ndarray):
+        self.vec, self.index, self.states = vec, index, states
+        self.low, self.high = vec.low, vec.high
+
+    def state(self) -> np.ndarray:
+        return self.states[self.index].copy()
+
+    def sensors(self) -> np.ndarray:
+        return self.vec.sensors(self.index)
+
+    def reset(self, overrides: list[str]) -> None:
+        self.vec.reset(self.index, overrides)
+        self.states[self.index] = self.vec.state(self.index)
+
+
+class HydroVectorEnv(VectorEnv):
+    """``num_envs`` copies of a ``BevyHydro`` environment (default ``RemusDepth-v0``)."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 4, env: str = "RemusDepth-v0", randomize: bool = True, threads: int = 0):
+        cls: type[HydroEnv] = ENVIRONMENTS[env]
+        self.num_envs = num_envs
+        self.vec = VectorSimulator(str(scenario_path(cls.scenario)), num_envs, [], cls.channels, threads)
+        self.states = np.zeros((num_envs, STATE_LEN))
+        self._actions = np.zeros((num_envs, len(cls.channels)))
+        self.envs = []
+        for i in range(num_envs):
+            e = cls.__new__(cls)
+            e.randomize = randomize
+            e.sim = _View(self.vec, i, self.states)
+            e._low, e._high = np.asarray(self.vec.low), np.asarray(self.vec.high)
+            e.action_space = spaces.Box(-1.0, 1.0, shape=(len(cls.channels),), dtype=np.float32)
+            e._steps = 0
+            self.envs.append(e)
+        self.single_action_space = self.envs[0].action_space
+        self.single_observation_space = cls.observation_space
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self._done = np.zeros(num_envs, dtype=bool)
+
+    def _reset_one(self, i: int, seed: int | None) -> np.ndarray:
+        obs, _ = self.envs[i].reset(seed=seed)
+        return obs
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        seeds = [None] * self.num_envs if seed is None else [seed + i for i in range(self.num_envs)]
+        obs = np.stack([self._reset_one(i, seeds[i]) for i in range(self.num_envs)])
+        self._done[:] = False
+        return obs, {}
+
+    def step(self, actions):
+        actions = np.asarray(actions, dtype=np.float64)
+        if actions.shape != self.action_space.shape:
+            raise ValueError(f"actions of shape {actions.shape}; expected {self.action_space.shape}")
+        for i, e in enumerate(self.envs):
+            self._actions[i] = e.command(actions[i])
+        cls = type(self.envs[0])
+        diverged = self.vec.step(self._actions, self.states, cls.frame_skip)
+        obs, rewards = [], np.zeros(self.num_envs)
+        terminated = np.zeros(self.num_envs, dtype=bool)
+        truncated = np.zeros(self.num_envs, dtype=bool)
+        for i, e in enumerate(self.envs):
+            if self._done[i]:
+                obs.append(self._reset_one(i, None))
+                self._done[i] = False
+                continue
+            e._steps += 1
+            if diverged[i]:
+                obs.append(np.zeros(cls.observation_space.shape, dtype=np.float32))
+                rewards[i], terminated[i] = DIVERGED_REWARD, True
+            else:
+                state = self.states[i].copy()
+                rewards[i], terminated[i] = e._reward(state, self._actions[i])
+                truncated[i] = not terminated[i] and e._steps >= cls.max_steps
+                obs.append(e._observe(state))
+            self._done[i] = terminated[i] or truncated[i]
+        return np.stack(obs), rewards, terminated, truncated, {}

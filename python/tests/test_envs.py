@@ -1,0 +1,64 @@
+"""The gymnasium environments: each passes gymnasium's own checker, is reproducible from its
+seed, refuses bad actions, and the vector environment agrees with the single one."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import bevy_hydro  # noqa: F401  (registers the environments)
+from bevy_hydro.envs import ENVIRONMENTS
+
+IDS = [f"BevyHydro/{name}" for name in ENVIRONMENTS]
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_each_environment_passes_the_gymnasium_checker(env_id):
+    env = gym.make(env_id)
+    check_env(env.unwrapped, skip_render_check=True)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_an_episode_repeats_from_its_seed(env_id):
+    def rollout(seed):
+        env = gym.make(env_id)
+        obs, info = env.reset(seed=seed)
+        out = [obs]
+        rng = np.random.default_rng(0)
+        for _ in range(20):
+            obs, reward, terminated, truncated, _ = env.step(
+                rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+            )
+            out.append(np.append(obs, reward))
+            if terminated or truncated:
+                break
+        return info["overrides"], np.concatenate(out)
+
+    a, b, c = rollout(3), rollout(3), rollout(4)
+    assert a[0] == b[0] and np.array_equal(a[1], b[1])
+    assert a[0] != c[0]
+
+
+def test_bad_actions_are_value_errors():
+    env = gym.make("BevyHydro/RovStation-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(3, dtype=np.float32))
+    with pytest.raises(ValueError, match=r"outside \[-1, 1\]"):
+        env.step(np.array([0, 0, 0, 1.5], dtype=np.float32))
+
+
+def test_the_vector_environment_matches_the_single_one():
+    n = 3
+    vec = gym.make_vec("BevyHydro/RemusDepth-v0", num_envs=n, vectorization_mode="vector_entry_point")
+    obs, _ = vec.reset(seed=10)
+    singles = [gym.make("BevyHydro/RemusDepth-v0") for _ in range(n)]
+    single_obs = [e.reset(seed=10 + i)[0] for i, e in enumerate(singles)]
+    assert np.array_equal(obs, np.stack(single_obs))
+    actions = np.array([[-0.5], [0.0], [0.5]], dtype=np.float32)
+    for _ in range(10):
+        obs, rewards, term, trunc, _ = vec.step(actions)
+        expected = [e.step(actions[i]) for i, e in enumerate(singles)]
+        assert np.array_equal(obs, np.stack([x[0] for x in expected]))
+        assert np.allclose(rewards, [x[1] for x in expected], rtol=0, atol=0)
+    vec.close()

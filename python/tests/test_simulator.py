@@ -1,0 +1,85 @@
+"""The Rust engine from Python: the same physics as hydro-headless, clear errors, parallel
+vector stepping that gives the same states as one at a time."""
+
+import numpy as np
+import pytest
+
+import bevy_hydro
+from bevy_hydro import DivergedError, Simulator, VectorSimulator, scenario_path
+
+TURN = str(scenario_path("remus_turn_10.ron"))
+
+
+def test_a_scenario_steps_from_python_as_the_runner_steps_it():
+    sim = Simulator(TURN)
+    assert sim.channels == ["propeller", "rudder", "stern_plane"]
+    assert sim.dt == 0.01
+    start = sim.state()
+    assert start.shape == (bevy_hydro.STATE_LEN,)
+    # the schedule's commands: shaft at 25 rev/s, rudder +10 deg
+    sim.step(np.array([25.0, 0.17453292519943295, 0.0]), 1000)
+    s = sim.state()
+    assert sim.time == pytest.approx(10.0)
+    # turning to port (r < 0) and under way
+    assert s[11] < -0.05 and 1.0 < s[6] < 1.6
+    # the same commands give the same bits
+    again = Simulator(TURN)
+    again.step(np.array([25.0, 0.17453292519943295, 0.0]), 1000)
+    assert np.array_equal(again.state(), s)
+    sim.reset()
+    assert np.array_equal(sim.state(), start) and sim.time == 0.0
+
+
+def test_controlled_channels_and_bad_actions_are_clear_errors():
+    sim = Simulator(TURN, [], ["rudder"])
+    assert sim.channels == ["rudder"]
+    assert np.allclose(sim.low, [-0.5236]) and np.allclose(sim.high, [0.5236])
+    with pytest.raises(ValueError, match="1 channels"):
+        sim.step(np.array([0.1, 0.2]))
+    with pytest.raises(ValueError, match="outside its range"):
+        sim.step(np.array([2.0]))
+    with pytest.raises(ValueError, match="outside its range"):
+        sim.step(np.array([np.nan]))
+    with pytest.raises(ValueError, match="no channel `elevator`"):
+        Simulator(TURN, [], ["elevator"])
+    with pytest.raises(ValueError, match="buoyancy"):
+        Simulator(TURN, ["vehicle.buoyancy.force=-1"])
+    with pytest.raises(ValueError, match="no_such.ron|No such file"):
+        Simulator("no_such.ron")
+
+
+def test_a_divergence_raises_until_reset():
+    sim = Simulator(TURN, ["divergence.max_speed=0.5"])
+    with pytest.raises(DivergedError, match="exceeds the limit"):
+        sim.step(np.array([25.0, 0.0, 0.0]))
+    assert sim.diverged is not None
+    with pytest.raises(DivergedError, match="reset"):
+        sim.step(np.array([25.0, 0.0, 0.0]))
+    sim.reset(["divergence.max_speed=50"])
+    sim.step(np.array([25.0, 0.0, 0.0]))
+    assert sim.diverged is None
+
+
+def test_the_vector_steps_each_simulation_as_one_alone_would():
+    n = 4
+    vec = VectorSimulator(TURN, n, [], ["rudder"], 2)
+    assert len(vec) == n
+    actions = np.linspace(-0.4, 0.4, n).reshape(n, 1)
+    states = np.zeros((n, bevy_hydro.STATE_LEN))
+    for _ in range(5):
+        diverged = vec.step(actions, states, 20)
+    assert diverged == [False] * n
+    for i in range(n):
+        one = Simulator(TURN, [], ["rudder"])
+        for _ in range(5):
+            one.step(actions[i], 20)
+        assert np.array_equal(one.state(), states[i]), i
+        assert np.array_equal(vec.state(i), states[i])
+    with pytest.raises(ValueError, match="shape"):
+        vec.step(np.zeros((n, 2)), states)
+    with pytest.raises(ValueError, match="simulation 2"):
+        bad = actions.copy()
+        bad[2, 0] = 9.0
+        vec.step(bad, states)
+    with pytest.raises(ValueError, match="out of range"):
+        vec.reset(n)
