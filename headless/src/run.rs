@@ -184,12 +184,17 @@ impl Simulation {
         self.app
             .world()
             .get::<Diverged>(self.vehicle)
-            .map(|d| DivergenceReport {
-                vehicle: self.loaded.vehicle.spec.name.clone(),
-                step: d.step,
-                t: d.step as f64 * self.loaded.scenario.dt,
-                reason: d.reason.clone(),
-            })
+            .map(|d| self.report(d.step, d.reason.clone()))
+    }
+
+    /// A divergence of this run's vehicle at `step`.
+    pub fn report(&self, step: u64, reason: String) -> DivergenceReport {
+        DivergenceReport {
+            vehicle: self.loaded.vehicle.spec.name.clone(),
+            step,
+            t: step as f64 * self.loaded.scenario.dt,
+            reason,
+        }
     }
 }
 
@@ -230,11 +235,15 @@ pub fn run_with(
         if diverged.is_some() {
             break;
         }
+        let row = sim.row();
+        if let Some(reason) = sim.loaded.scenario.divergence.check(&row.eta, &row.nu) {
+            diverged = Some(sim.report(sim.step, format!("after Rapier's step: {reason}")));
+            break;
+        }
         for i in sim.clamped() {
             let name = &sim.loaded.vehicle.actuators.channels[i].name;
             *summary.clamped.entry(name.clone()).or_default() += 1;
         }
-        let row = sim.row();
         summary.add(&row);
         if sim.step.is_multiple_of(every) || sim.step == total {
             on_row(&row)?;

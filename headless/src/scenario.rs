@@ -305,6 +305,33 @@ pub struct DivergenceSpec {
     pub max_angular_speed: f64,
 }
 
+impl DivergenceSpec {
+    /// Why a state read back from Rapier counts as diverged, if it does: not finite, or past
+    /// the limits.
+    pub fn check(&self, eta: &Vector6<f64>, nu: &Vector6<f64>) -> Option<String> {
+        if !eta.iter().chain(nu.iter()).all(|x| x.is_finite()) {
+            return Some(format!(
+                "non-finite state: eta = {:?}, nu = {:?}",
+                eta.as_slice(),
+                nu.as_slice()
+            ));
+        }
+        let (speed, spin) = (nu.fixed_rows::<3>(0).norm(), nu.fixed_rows::<3>(3).norm());
+        if speed > self.max_speed {
+            return Some(format!(
+                "speed {speed:.3} m/s exceeds the limit {} m/s",
+                self.max_speed
+            ));
+        }
+        (spin > self.max_angular_speed).then(|| {
+            format!(
+                "angular speed {spin:.3} rad/s exceeds the limit {} rad/s",
+                self.max_angular_speed
+            )
+        })
+    }
+}
+
 impl Default for DivergenceSpec {
     fn default() -> Self {
         Self {

@@ -34,10 +34,56 @@ fn a_runaway_speed_stops_the_run_at_the_first_step_past_the_limit() {
 #[test]
 fn a_runaway_rotation_trips_the_angular_speed_limit() {
     // REMUS starts without rotation; the propeller's roll torque and the rudder turn it in
-    // the first step, so the check at the start of the second step trips
+    // the first step: the state at the end of that step, checked before Rapier takes it, trips
     let r = diverge(&["divergence.max_angular_speed=1e-9"]);
-    assert_eq!(r.step, 2);
-    assert!(r.reason.contains("angular speed"), "{}", r.reason);
+    assert_eq!(r.step, 1);
+    assert!(
+        r.reason.contains("angular speed") && r.reason.contains("at the end of the step"),
+        "{}",
+        r.reason
+    );
+}
+
+/// A thrust that overflows (1e17 and 1e100 times REMUS's thrust coefficient) stops the run at
+/// the first step, before Rapier takes the force, and names the propeller.
+#[test]
+fn an_overflowing_thrust_is_caught_in_its_step_and_named() {
+    for k in ["1e17", "1e100"] {
+        let r = diverge(&[&format!(
+            "vehicle.actuators[0].Thruster.thrust_coefficient={k}"
+        )]);
+        assert_eq!(r.step, 1, "{k}: {r:?}");
+        assert!(
+            r.reason.contains("at the end of the step")
+                && r.reason.contains("`propeller thruster` at the start"),
+            "{k}: {}",
+            r.reason
+        );
+    }
+}
+
+/// A coefficient that overflows as soon as the vehicle sways names the coefficient model.
+#[test]
+fn an_overflowing_coefficient_is_named() {
+    let r = diverge(&["vehicle.hydrodynamics.Coefficients.Yvv=1e308"]);
+    assert_eq!(r.step, 1, "{r:?}");
+    assert!(r.reason.contains("`coefficient model`"), "{}", r.reason);
+}
+
+/// The last step is checked: a one-step run whose step ends past the speed limit diverges.
+#[test]
+fn the_last_step_is_checked() {
+    let r = diverge(&[
+        "duration=0.01",
+        "vehicle.actuators[0].Thruster.thrust_coefficient=1e6",
+    ]);
+    assert_eq!(r.step, 1, "{r:?}");
+    assert!(
+        r.reason
+            .contains("m/s at the end of the step exceeds the limit 50 m/s"),
+        "{}",
+        r.reason
+    );
 }
 
 #[test]

@@ -8,6 +8,7 @@ use super::effects::{Effect, EffectContext};
 use super::environment::Environment;
 use super::math::{ang, lin, stack};
 use super::vehicle::{MassMatrices, VehicleModel};
+use super::waterline::Submersion;
 
 /// Everything the Solve step needs about one vehicle at the start of a step.
 #[derive(Clone, Copy, Debug)]
@@ -142,6 +143,26 @@ impl Dynamics<'_> {
         self.acceleration_in(state, &current_body(&state.attitude, self.environment))
     }
 
+    /// What the effects see at `state`, with ν_r and the submersion worked out.
+    pub fn context<'b>(
+        &'b self,
+        state: &'b BodyState,
+        nu_r: &'b Vector6<f64>,
+        submersion: &'b Submersion,
+    ) -> EffectContext<'b> {
+        EffectContext {
+            vehicle: self.vehicle,
+            attitude: &state.attitude,
+            depth: state.depth,
+            nu: &state.nu,
+            nu_r,
+            deflections: &self.actuation.deflections,
+            actuators: self.actuation.acting,
+            environment: self.environment,
+            submersion,
+        }
+    }
+
     /// [`Self::acceleration`] with the current in body axes ν_c [m/s] given.
     fn acceleration_in(&self, state: &BodyState, nu_c: &Vector6<f64>) -> Vector6<f64> {
         let (vehicle, env) = (self.vehicle, self.environment);
@@ -150,17 +171,7 @@ impl Dynamics<'_> {
         let submersion = vehicle
             .slices
             .submersion(&state.attitude, state.depth, env.surface);
-        let ctx = EffectContext {
-            vehicle,
-            attitude: &state.attitude,
-            depth: state.depth,
-            nu,
-            nu_r: &nu_r,
-            deflections: &self.actuation.deflections,
-            actuators: self.actuation.acting,
-            environment: env,
-            submersion: &submersion,
-        };
+        let ctx = self.context(state, &nu_r, &submersion);
         let tau: Vector6<f64> = self
             .effects
             .iter()

@@ -12,6 +12,7 @@
 //! | τ of propellers, thrusters, fins, ballast, moving masses; allocation | [`actuators`] |
 //! | τ of each effect | [`effects`] |
 //! | solving for ν̇ | [`dynamics`] |
+//! | naming the term that went non-finite | [`diagnosis`] |
 //! | body ↔ centre-of-mass velocities | [`kinematics`] |
 //! | how Rapier steps a body, the torque to hand it | [`stepping`] |
 //! | the model integrated alone | [`integrator`] |
@@ -25,6 +26,7 @@ pub mod coefficients;
 pub mod control;
 pub mod coriolis;
 pub mod damping;
+pub mod diagnosis;
 pub mod dynamics;
 pub mod effects;
 pub mod environment;

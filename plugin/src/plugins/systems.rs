@@ -10,10 +10,10 @@ use crate::components::*;
 use crate::frames::{attitude_from_bevy, model_state, ned_to_bevy};
 use crate::model::Effect;
 use crate::model::dynamics::{Actuation, BodyState, Dynamics, StepAcceleration, current_body};
-use crate::model::integrator;
 use crate::model::kinematics::step_com_acceleration;
 use crate::model::math::{ang, lin};
 use crate::model::stepping::{RapierStepping, rapier_torque};
+use crate::model::{diagnosis, integrator};
 
 /// Counts fixed steps (first system of [`crate::HydroSystems::ReadState`]).
 pub fn count_step(mut count: ResMut<HydroStepCount>) {
@@ -95,33 +95,73 @@ impl Contexts<'_, '_> {
     }
 }
 
-/// Why a state counts as diverged, if it does.
+/// Why a step counts as diverged, if it does: a state or acceleration that is not finite, or a
+/// speed past the limits at the start of the step or at its end (ν + dt ν̇, checked before
+/// Rapier takes the step, so the last step of a run is checked too).
 fn divergence(
     nu: &Vector6<f64>,
-    nu_dot: &Vector6<f64>,
+    step: &StepAcceleration,
+    dt: f64,
     settings: &HydroSettings,
 ) -> Option<String> {
-    if !nu.iter().chain(nu_dot.iter()).all(|x| x.is_finite()) {
+    let (nu_dot, nu_mid) = (&step.nu_dot, &step.nu_mid);
+    if !nu
+        .iter()
+        .chain(nu_dot.iter())
+        .chain(nu_mid.iter())
+        .all(|x| x.is_finite())
+    {
         return Some(format!(
             "non-finite state: nu = {:?}, nu_dot = {:?}",
             nu.as_slice(),
             nu_dot.as_slice()
         ));
     }
-    let (speed, spin) = (lin(nu).norm(), ang(nu).norm());
-    if speed > settings.max_speed {
-        return Some(format!(
-            "speed {speed:.3} m/s exceeds the limit {} m/s",
-            settings.max_speed
-        ));
-    }
-    if spin > settings.max_angular_speed {
-        return Some(format!(
-            "angular speed {spin:.3} rad/s exceeds the limit {} rad/s",
-            settings.max_angular_speed
-        ));
+    let end = nu + dt * nu_dot;
+    for (state, when) in [(nu, ""), (&end, " at the end of the step")] {
+        let (speed, spin) = (lin(state).norm(), ang(state).norm());
+        if speed > settings.max_speed {
+            return Some(format!(
+                "speed {} m/s{when} exceeds the limit {} m/s",
+                figure(speed),
+                settings.max_speed
+            ));
+        }
+        if spin > settings.max_angular_speed {
+            return Some(format!(
+                "angular speed {} rad/s{when} exceeds the limit {} rad/s",
+                figure(spin),
+                settings.max_angular_speed
+            ));
+        }
     }
     None
+}
+
+/// A figure for a message: three decimals, or three significant digits past a million.
+fn figure(x: f64) -> String {
+    if x.abs() < 1e6 {
+        format!("{x:.3}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// Marks a body diverged at `step` and takes its force off.
+fn mark_diverged(commands: &mut Commands, entity: Entity, who: &str, step: u64, reason: String) {
+    error!(
+        "vehicle `{}` diverged at step {step}: {reason}",
+        who.escape_debug()
+    );
+    commands
+        .entity(entity)
+        .insert((Diverged { step, reason }, ExternalForce::default()));
+}
+
+/// The name a divergence report gives a body: its `Name`, else its vehicle's.
+fn body_name(name: Option<&Name>, body: &HydroBody) -> String {
+    name.map(|n| n.to_string())
+        .unwrap_or_else(|| body.model.spec.name.clone())
 }
 
 /// The effects as a list of references.
@@ -244,18 +284,16 @@ pub fn solve(
             tau_external: tau_ext.0,
         };
         let step = dynamics.step_acceleration(&input, stepping.dt, stepping.total_substeps());
-        if let Some(reason) = divergence(&state.nu, &step.nu_dot, &settings) {
-            let who = name
-                .map(|n| n.to_string())
-                .unwrap_or_else(|| model.spec.name.clone());
-            error!("vehicle `{who}` diverged at step {}: {reason}", count.0);
-            commands.entity(entity).insert((
-                Diverged {
-                    step: count.0,
-                    reason,
-                },
-                ExternalForce::default(),
-            ));
+        if let Some(reason) = divergence(&state.nu, &step, stepping.dt, &settings) {
+            let culprit = diagnosis::culprit(&dynamics, &input, &step.nu_mid);
+            let who = body_name(name, body);
+            mark_diverged(
+                &mut commands,
+                entity,
+                &who,
+                count.0,
+                format!("{reason}; {culprit}"),
+            );
             continue;
         }
         state.nu_dot = step.nu_dot;
@@ -265,6 +303,7 @@ pub fn solve(
 
 /// What the Apply step reads and writes of each body.
 type ApplyQuery<'a> = (
+    (Entity, Option<&'a Name>),
     &'a HydroBody,
     &'a Transform,
     &'a HydroState,
@@ -281,12 +320,14 @@ type ApplyQuery<'a> = (
 /// one whose angular accelerations over Rapier's pipeline steps, each with the world inertia
 /// refreshed, add up to α dt).
 pub fn apply(
+    mut commands: Commands,
+    count: Res<HydroStepCount>,
     mode: Option<Res<TimestepMode>>,
     time: Res<Time>,
     contexts: Contexts,
     mut bodies: Query<ApplyQuery, Without<Diverged>>,
 ) {
-    for (body, transform, state, mut force, (link, extra)) in &mut bodies {
+    for ((entity, name), body, transform, state, mut force, (link, extra)) in &mut bodies {
         let stepping = body_stepping(mode.as_deref(), &time, contexts.of(link), extra);
         let model = &body.model;
         let attitude = attitude_from_bevy(transform.rotation);
@@ -301,6 +342,22 @@ pub fn apply(
             force: ned_to_bevy(&(model.mass() * a)),
             torque: ned_to_bevy(&torque),
         };
+        if !(new.force.is_finite() && new.torque.is_finite()) {
+            let reason = format!(
+                "the wrench handed to Rapier is not finite in f32: force {}, torque {} (ν̇ = {:?})",
+                new.force,
+                new.torque,
+                state.nu_dot.as_slice()
+            );
+            mark_diverged(
+                &mut commands,
+                entity,
+                &body_name(name, body),
+                count.0,
+                reason,
+            );
+            continue;
+        }
         if *force != new {
             *force = new;
         }
