@@ -144,6 +144,18 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
+    let columns = hydro_headless::record::csv_header(&loaded.vehicle)
+        .split(',')
+        .count();
+    let bytes = loaded.scenario.telemetry_bytes(columns);
+    if bytes > 1e9 {
+        eprintln!(
+            "warning: this run writes about {:.1} GB of telemetry ({} steps, a row every {}); raise `record.every` to write less",
+            bytes / 1e9,
+            loaded.scenario.steps(),
+            loaded.scenario.record.every
+        );
+    }
     let outcome = match run::run_to_dir(loaded, out) {
         Ok(o) => o,
         Err(e) => {
@@ -152,7 +164,7 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
         }
     };
     let s = &outcome.summary;
-    println!("vehicle            {}", s.vehicle);
+    println!("vehicle            {}", s.vehicle.escape_debug());
     println!("steps              {} ({} s)", s.steps, s.duration);
     println!("steady u           {:.4} m/s", s.steady_u);
     println!("steady v           {:.4} m/s", s.steady_v);
@@ -165,13 +177,17 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
     println!("max depth change   {:.4} m", s.max_depth_excursion);
     println!("max |pitch|        {:.4} deg", s.max_abs_pitch_deg);
     for (channel, steps) in &s.clamped {
+        let channel = channel.escape_debug();
         eprintln!("warning: `{channel}` was commanded beyond its range (clamped) in {steps} steps");
     }
     println!("wrote              {}", out.display());
     if let Some(d) = &s.diverged {
         eprintln!(
             "error: vehicle `{}` diverged at step {} (t = {} s): {}; kept the rows recorded so far",
-            d.vehicle, d.step, d.t, d.reason
+            d.vehicle.escape_debug(),
+            d.step,
+            d.t,
+            d.reason.escape_debug()
         );
         return ExitCode::from(EXIT_DIVERGED);
     }

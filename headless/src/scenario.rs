@@ -93,7 +93,7 @@ impl InputSchedule {
                         &format!("inputs[{i}].allocation"),
                         format!(
                             "the vehicle `{}` has no `allocation` in its file",
-                            vehicle.spec.name
+                            vehicle.spec.name.escape_debug()
                         ),
                     ));
                 }
@@ -395,6 +395,16 @@ pub struct LoadedScenario {
     pub autopilot: Option<LoadedAutopilot>,
 }
 
+/// The shortest step a scenario may take [s] (bevy_time panics below a nanosecond; a
+/// microsecond already resolves any actuator this crate models).
+pub const MIN_DT: f64 = 1e-6;
+
+/// The most steps a run may take (about four hours of one core at 15 µs a step).
+pub const MAX_STEPS: u64 = 1_000_000_000;
+
+/// How far from the earth origin a vehicle may start [m]: ten thousand kilometres.
+pub const MAX_DISTANCE: f64 = 1e7;
+
 fn bad(field: &str, message: String) -> SpecError {
     SpecError {
         field: field.to_string(),
@@ -403,23 +413,35 @@ fn bad(field: &str, message: String) -> SpecError {
 }
 
 impl Scenario {
-    /// Number of fixed steps (duration / dt, rounded).
+    /// Number of fixed steps (duration / dt, rounded; [`Self::validate`] refuses a duration
+    /// that is not a whole number of steps).
     pub fn steps(&self) -> u64 {
         (self.duration / self.dt).round() as u64
     }
 
-    /// Checks every value; names the field.
-    pub fn validate(&self) -> Result<(), SpecError> {
-        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 1.0) {
+    /// Checks the step and the duration: dt in [[`MIN_DT`], 1] s, a duration of a whole number
+    /// of steps (to 1e-9 of a step), at most [`MAX_STEPS`] of them.
+    fn validate_time(&self) -> Result<(), SpecError> {
+        if !(self.dt.is_finite() && (MIN_DT..=1.0).contains(&self.dt)) {
             return Err(bad(
                 "dt",
-                format!("{} s: the step must be in (0, 1] s", self.dt),
+                format!("{:?} s: the step must be in [{MIN_DT:?}, 1] s", self.dt),
             ));
         }
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return Err(bad(
                 "duration",
                 format!("{} s: must be positive", self.duration),
+            ));
+        }
+        let steps = self.duration / self.dt;
+        if steps > MAX_STEPS as f64 {
+            return Err(bad(
+                "duration",
+                format!(
+                    "{:?} s is {steps:.3e} steps of {:?} s, more than the {MAX_STEPS:.0e} a run may take",
+                    self.duration, self.dt
+                ),
             ));
         }
         if self.steps() == 0 {
@@ -431,12 +453,30 @@ impl Scenario {
                 ),
             ));
         }
-        self.environment.validate()?;
+        if (steps - steps.round()).abs() > 1e-9 * steps.max(1.0) {
+            return Err(bad(
+                "duration",
+                format!(
+                    "{:?} s is not a whole number of steps of {:?} s (it would run {} step(s), {:?} s): give a multiple of dt",
+                    self.duration,
+                    self.dt,
+                    self.steps(),
+                    self.steps() as f64 * self.dt
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks the initial state: finite, within [`MAX_DISTANCE`] of the origin, angles within
+    /// ±4π.
+    fn validate_initial(&self) -> Result<(), SpecError> {
         let init = &self.initial;
-        for (name, values) in [
-            ("initial.position", &init.position[..]),
-            ("initial.attitude", &init.attitude[..]),
-            ("initial.velocity", &init.velocity[..]),
+        let angle = 4.0 * std::f64::consts::PI;
+        for (name, values, max) in [
+            ("initial.position", &init.position[..], MAX_DISTANCE),
+            ("initial.attitude", &init.attitude[..], angle),
+            ("initial.velocity", &init.velocity[..], f64::INFINITY),
         ] {
             if let Some(i) = values.iter().position(|v| !v.is_finite()) {
                 return Err(bad(
@@ -444,7 +484,26 @@ impl Scenario {
                     format!("{} is not a finite number", values[i]),
                 ));
             }
+            if let Some(i) = values.iter().position(|v| v.abs() > max) {
+                return Err(bad(
+                    &format!("{name}[{i}]"),
+                    format!("{:?}: beyond ±{max:.4e}", values[i]),
+                ));
+            }
         }
+        Ok(())
+    }
+
+    /// The size of the telemetry this run writes, roughly [bytes] (25 bytes a column).
+    pub fn telemetry_bytes(&self, columns: usize) -> f64 {
+        (self.steps() / self.record.every.max(1) as u64 + 1) as f64 * columns as f64 * 25.0
+    }
+
+    /// Checks every value; names the field.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        self.validate_time()?;
+        self.environment.validate()?;
+        self.validate_initial()?;
         let mut last = f64::NEG_INFINITY;
         for (i, step) in self.inputs.iter().enumerate() {
             if !(step.t.is_finite() && step.t >= 0.0) || step.t < last {
@@ -637,7 +696,21 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
             .iter()
             .map(|o| o["vehicle.".len()..].to_string()),
     );
-    let vehicle = files::load_vehicle(&vehicle_path, &vehicle_overrides)?;
+    let vehicle_text = files::read_text(&vehicle_path).map_err(|e| match e {
+        FileError::Io { source, .. } => FileError::invalid(
+            path,
+            &text,
+            bad(
+                "vehicle",
+                format!(
+                    "cannot read the vehicle file {}: {source}",
+                    vehicle_path.display()
+                ),
+            ),
+        ),
+        other => other,
+    })?;
+    let vehicle = files::vehicle_from_str(&vehicle_path, &vehicle_text, &vehicle_overrides)?;
     let invalid = |e| FileError::invalid(path, &text, e);
     scenario.check_step(&vehicle).map_err(invalid)?;
     let initial_actuators = scenario.initial_actuators(&vehicle).map_err(invalid)?;

@@ -75,27 +75,45 @@ pub fn ron_options() -> ron::Options {
         .with_default_extension(Extensions::IMPLICIT_SOME | Extensions::UNWRAP_VARIANT_NEWTYPES)
 }
 
-/// Reads a file to a string.
+/// Reads a file to a string; text that is not UTF-8 is a parse error at the line and column
+/// of its first bad byte.
 pub fn read_text(path: &Path) -> Result<String, FileError> {
-    std::fs::read_to_string(path).map_err(|source| FileError::Io {
+    let bytes = std::fs::read(path).map_err(|source| FileError::Io {
         path: path.to_path_buf(),
         source,
+    })?;
+    String::from_utf8(bytes).map_err(|e| {
+        let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        FileError::Parse {
+            path: path.to_path_buf(),
+            line: good.iter().filter(|&&b| b == b'\n').count() + 1,
+            column: String::from_utf8_lossy(&good[line_start..]).chars().count() + 1,
+            message: "the file is not valid UTF-8 text".into(),
+        }
+    })
+}
+
+/// Parses RON text into `T` (errors name the line and column).
+fn parse<T: DeserializeOwned>(path: &Path, text: &str) -> Result<T, FileError> {
+    ron_options().from_str(text).map_err(|e| FileError::Parse {
+        path: path.to_path_buf(),
+        line: e.span.start.line,
+        column: e.span.start.col,
+        message: e.code.to_string(),
     })
 }
 
 /// Parses RON text into `T`, then applies `overrides` (`a.b[2]=value`, value as JSON or a bare
-/// string).
+/// string) to one JSON copy of it. A value that the type refuses is blamed on the last
+/// override that wrote it, alone; one no override wrote is the file's own (a NaN or inf, which
+/// JSON cannot hold), reported at its field and line.
 pub fn parse_with_overrides<T: DeserializeOwned + Serialize>(
     path: &Path,
     text: &str,
     overrides: &[String],
 ) -> Result<T, FileError> {
-    let value: T = ron_options().from_str(text).map_err(|e| FileError::Parse {
-        path: path.to_path_buf(),
-        line: e.span.start.line,
-        column: e.span.start.col,
-        message: e.code.to_string(),
-    })?;
+    let value: T = parse(path, text)?;
     if overrides.is_empty() {
         return Ok(value);
     }
@@ -105,10 +123,27 @@ pub fn parse_with_overrides<T: DeserializeOwned + Serialize>(
         message,
     };
     let mut json = serde_json::to_value(&value).map_err(|e| err("", e.to_string()))?;
+    drop(value);
     for spec in overrides {
         apply_override(&mut json, spec).map_err(|m| err(spec, m))?;
     }
-    serde_json::from_value(json).map_err(|e| err(&overrides.join(" "), e.to_string()))
+    serde_path_to_error::deserialize(json).map_err(|e| {
+        let field = e.path().to_string();
+        let at = path_segments(&field);
+        let culprit = overrides.iter().rev().find(|o| {
+            let written = path_segments(o.split_once('=').map_or("", |(p, _)| p.trim()));
+            at.starts_with(&written) || written.starts_with(&at)
+        });
+        match culprit {
+            Some(spec) => err(spec, format!("field `{field}`: {}", e.inner())),
+            None => FileError::Invalid {
+                path: path.to_path_buf(),
+                line: line_of_field(text, &field),
+                field,
+                message: "not a finite number (NaN or inf)".into(),
+            },
+        }
+    })
 }
 
 /// Splits `a.b[2].c` into `["a", "b", "2", "c"]`.

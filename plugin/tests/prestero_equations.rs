@@ -135,7 +135,10 @@ proptest! {
     fn fossen_form_equals_prestero_equations(
         nu in proptest::array::uniform6(-2.0f64..2.0),
         phi in -1.0f64..1.0, theta in -1.0f64..1.0, psi in -3.0f64..3.0,
-        xg in -0.05f64..0.05, yg in -0.05f64..0.05, zg in 0.0f64..0.05,
+        // REMUS is slender (I_xx = 0.177 kg·m² about the CB): a CG more than
+        // √(I_xx / 2m) = 5.4 cm off the axis would leave an inertia about the CG that violates
+        // the triangle inequality, which the load refuses
+        xg in -0.05f64..0.05, yg in -0.035f64..0.035, zg in 0.0f64..0.035,
         rudder in -0.4f64..0.4, stern in -0.4f64..0.4, prop in 0.0f64..1.0,
     ) {
         let v = remus([xg, yg, zg]);

@@ -45,16 +45,11 @@ impl Environment {
                 message,
             })
         };
-        if !(self.density.is_finite() && self.density > 0.0) {
-            return bad(
-                "environment.density",
-                format!("{} kg/m³: must be positive", self.density),
-            );
-        }
-        if !(self.gravity.is_finite() && self.gravity >= 0.0) {
+        super::physical_limits::check_water_density("environment.density", self.density)?;
+        if !(self.gravity.is_finite() && (0.0..=100.0).contains(&self.gravity)) {
             return bad(
                 "environment.gravity",
-                format!("{} m/s²: must be finite and non-negative", self.gravity),
+                format!("{} m/s²: must be 0 to 100 m/s²", self.gravity),
             );
         }
         if !self.surface.is_finite() {

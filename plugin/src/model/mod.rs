@@ -5,6 +5,7 @@
 //! | term | file |
 //! |---|---|
 //! | M_RB, M_A, the vehicle description | [`vehicle`] |
+//! | the bounds a physical vehicle stays within | [`physical_limits`] |
 //! | C_RB(ν), C_A(ν_r) | [`coriolis`] |
 //! | D(ν_r) | [`damping`] |
 //! | g(η) | [`restoring`] |
@@ -34,6 +35,7 @@ pub mod geometry;
 pub mod integrator;
 pub mod kinematics;
 pub mod math;
+pub mod physical_limits;
 pub mod restoring;
 pub mod sensors;
 pub mod stepping;

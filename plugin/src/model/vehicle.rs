@@ -12,6 +12,7 @@ use super::geometry::{
     EndShape, GeometryFigures, GeometryModel, GeometrySpec, HullShape, SurfaceModel, derive,
 };
 use super::math::{from_blocks, smtrx};
+use super::physical_limits;
 use super::waterline::{HullSlices, WATERLINE_SLICES};
 
 /// Rigid-body mass properties, about the body origin (for REMUS the centre of buoyancy).
@@ -49,6 +50,10 @@ pub struct BuoyancySpec {
     pub force: f64,
     /// Centre of buoyancy r_B in body axes, relative to the origin [m].
     pub r_b: [f64; 3],
+    /// The file claims neutral buoyancy: checked at load, `force` must equal m g₀ to
+    /// [`super::physical_limits::NEUTRAL_TOLERANCE`].
+    #[serde(default)]
+    pub neutral: bool,
 }
 
 /// Fossen matrix-form hydrodynamics: `M_A ν̇_r + C_A(ν_r) ν_r + D(ν_r) ν_r`.
@@ -268,7 +273,7 @@ impl VehicleSpec {
                 ),
             ));
         }
-        self.resolved_reference_density()?;
+        let rho_ref = self.resolved_reference_density()?;
         if self.buoyancy.force < 0.0 {
             return Err(SpecError::new(
                 "buoyancy.force",
@@ -292,6 +297,10 @@ impl VehicleSpec {
                 format!("({w}, {h}) m: width and height must be positive"),
             ));
         }
+        check_finite("hull.origin_from_nose", &[self.hull.origin()])?;
+        physical_limits::check_hull(self)?;
+        physical_limits::check_mass_properties(self, rho_ref)?;
+        physical_limits::check_neutral(self)?;
         validate_hydrodynamics(hydrodynamics)?;
         let inertia = inertia_origin(rb);
         if inertia.cholesky().is_none() {
@@ -309,6 +318,7 @@ impl VehicleSpec {
                 "the inertia about the centre of gravity (I_O + m S(r_G)²) is not positive definite: r_G is too far from the origin for these moments of inertia",
             ));
         }
+        physical_limits::check_triangle_inequality(&inertia_cg)?;
         let m = m_rb + hydrodynamics.added_mass();
         if !is_positive_definite(&(0.5 * (m + m.transpose()))) || m.try_inverse().is_none() {
             return Err(SpecError::new(
@@ -341,12 +351,7 @@ impl VehicleSpec {
             (None, Some(g)) => g,
             (None, None) => SEA_WATER_DENSITY,
         };
-        if !(rho.is_finite() && rho > 0.0) {
-            return Err(SpecError::new(
-                "reference_density",
-                format!("{rho} kg/m³: must be positive"),
-            ));
-        }
+        physical_limits::check_water_density("reference_density", rho)?;
         Ok(rho)
     }
 }
@@ -486,7 +491,7 @@ impl VehicleModel {
         if valid.is_empty() {
             format!(
                 "no channel `{name}`: the vehicle `{}` has no actuators",
-                self.spec.name
+                self.spec.name.escape_debug()
             )
         } else {
             format!(

@@ -101,6 +101,7 @@ pub fn sphere(ratio: f64) -> VehicleModel {
             products_of_inertia: [0.0; 3],
         },
         buoyancy: BuoyancySpec {
+            neutral: false,
             force: mass * 9.81,
             r_b: [0.0; 3],
         },
@@ -159,6 +160,7 @@ pub fn coupled_spec() -> VehicleSpec {
             products_of_inertia: [0.01, -0.02, 0.015],
         },
         buoyancy: BuoyancySpec {
+            neutral: false,
             force: 300.0,
             r_b: [0.0, 0.0, 0.0],
         },

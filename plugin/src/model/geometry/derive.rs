@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::fins::{CruciformFins, SurfaceSpec};
-use super::hull::{HullShape, SLICES, integrate};
+use super::hull::{EndShape, HullShape, SLICES, integrate};
 use super::lamb::lamb_factors;
 use crate::model::PresteroCoefficients;
 
@@ -411,7 +411,7 @@ impl GeometrySpec {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                bad(field, format!("{v}: must be a positive number"))
+                bad(field, format!("{v:?}: must be a positive number"))
             }
         };
         positive("water_density", self.water_density)?;
@@ -442,10 +442,33 @@ impl GeometrySpec {
                 }
             }
             HullShape::Cylinder {
-                length, diameter, ..
+                length,
+                diameter,
+                nose,
+                tail,
             } => {
                 positive("hull.length", length)?;
                 positive("hull.diameter", diameter)?;
+                let mut ends = 0.0;
+                for (f, end) in [("hull.nose", nose), ("hull.tail", tail)] {
+                    let l = match end {
+                        EndShape::Ellipsoid(l) => {
+                            positive(f, l)?;
+                            l
+                        }
+                        EndShape::Hemisphere => 0.5 * diameter,
+                        EndShape::Flat => 0.0,
+                    };
+                    ends += l;
+                    if ends > length {
+                        return bad(
+                            f,
+                            format!(
+                                "the nose and tail are {ends:?} m long together, longer than the hull's {length:?} m"
+                            ),
+                        );
+                    }
+                }
             }
             HullShape::Sphere { diameter } => positive("hull.diameter", diameter)?,
             HullShape::ProlateSpheroid { length, diameter } => {
