@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 use hydro_headless::{coefficients, plot, run, scenario};
@@ -10,6 +11,11 @@ use hydro_headless::{coefficients, plot, run, scenario};
 const EXIT_BAD_INPUT: u8 = 2;
 /// Exit code for a simulation that diverged.
 const EXIT_DIVERGED: u8 = 3;
+/// Exit code for a run stopped by SIGINT or SIGTERM (128 + SIGINT, as shells report it).
+const EXIT_INTERRUPTED: u8 = 130;
+
+/// Set by the SIGINT/SIGTERM handler; the run stops before its next step.
+static STOP: AtomicBool = AtomicBool::new(false);
 
 #[derive(Parser)]
 #[command(
@@ -156,7 +162,10 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
             loaded.scenario.record.every
         );
     }
-    let outcome = match run::run_to_dir(loaded, out) {
+    if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)) {
+        eprintln!("warning: cannot catch SIGINT/SIGTERM ({e}): a killed run leaves no summary");
+    }
+    let outcome = match run::run_to_dir_until(loaded, out, &STOP) {
         Ok(o) => o,
         Err(e) => {
             eprintln!("error: cannot write output: {e}");
@@ -181,6 +190,13 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
         eprintln!("warning: `{channel}` was commanded beyond its range (clamped) in {steps} steps");
     }
     println!("wrote              {}", out.display());
+    if let Some(i) = &s.interrupted {
+        eprintln!(
+            "error: interrupted after step {} (t = {} s); the telemetry and the summary hold the steps run",
+            i.step, i.t
+        );
+        return ExitCode::from(EXIT_INTERRUPTED);
+    }
     if let Some(d) = &s.diverged {
         eprintln!(
             "error: vehicle `{}` diverged at step {} (t = {} s): {}; kept the rows recorded so far",

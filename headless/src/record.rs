@@ -106,6 +106,15 @@ pub struct DivergenceReport {
     pub reason: String,
 }
 
+/// Where a run stopped on a signal (SIGINT, SIGTERM).
+#[derive(Serialize, Clone, Copy, Debug, PartialEq)]
+pub struct Interrupted {
+    /// Steps run when it stopped.
+    pub step: u64,
+    /// Simulated time reached [s].
+    pub t: f64,
+}
+
 /// Figures of merit of a run; averages are over its last half.
 #[derive(Serialize, Clone, Debug, PartialEq)]
 pub struct Summary {
@@ -141,6 +150,10 @@ pub struct Summary {
     pub clamped: BTreeMap<String, u64>,
     /// Present when the run diverged.
     pub diverged: Option<DivergenceReport>,
+    /// Present when a signal stopped the run before its end: the figures are those of the
+    /// part run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interrupted: Option<Interrupted>,
     /// With an autopilot: the figures of each set-point change (rise time 10–90 %, settling
     /// time 2 %, overshoot, steady-state error at the next change or the end).
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -241,6 +254,8 @@ pub struct SummaryBuilder {
     /// The autopilot's set-point schedule, for the figures of its changes.
     pub setpoints: Option<SetpointSchedule>,
     cross_track: Vec<f64>,
+    /// Where a signal stopped the run, if one did.
+    pub interrupted: Option<Interrupted>,
 }
 
 impl SummaryBuilder {
@@ -381,6 +396,7 @@ impl SummaryBuilder {
             max_abs_pitch_deg: max_abs_pitch.to_degrees(),
             clamped: self.clamped.clone(),
             diverged,
+            interrupted: self.interrupted,
             setpoint_changes: self.setpoint_changes(),
             cross_track: cross_track(&self.cross_track),
             station_error: self.station_error(),

@@ -1,8 +1,9 @@
 //! Running a loaded scenario step by step.
 
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use bevy::prelude::*;
 use bevy_hydrodynamics::frames::model_state;
@@ -11,10 +12,10 @@ use bevy_rapier3d::prelude::Velocity;
 
 use crate::app::headless_app_with;
 use crate::record::{
-    AUTOPILOT_COLUMNS, CsvWriter, DivergenceReport, Row, SENSOR_COLUMNS, Summary, SummaryBuilder,
-    csv_header,
+    AUTOPILOT_COLUMNS, CsvWriter, DivergenceReport, Interrupted, Row, SENSOR_COLUMNS, Summary,
+    SummaryBuilder, csv_header,
 };
-use crate::scenario::LoadedScenario;
+use crate::scenario::{Cursor, LoadedScenario};
 
 /// A scenario's app, ready to step.
 pub struct Simulation {
@@ -26,6 +27,8 @@ pub struct Simulation {
     pub loaded: LoadedScenario,
     /// Steps run so far.
     pub step: u64,
+    /// Where the input and set-point schedules stand.
+    cursors: (Cursor, Cursor),
 }
 
 impl Simulation {
@@ -77,6 +80,7 @@ impl Simulation {
             vehicle,
             loaded,
             step: 0,
+            cursors: Default::default(),
         }
     }
 
@@ -164,16 +168,17 @@ impl Simulation {
     pub fn step(&mut self) -> Option<DivergenceReport> {
         let t = self.time();
         let world = self.app.world_mut();
+        let (commands, tau) = self.loaded.schedule.at_cursor(t, &mut self.cursors.0);
         if let Some(mut c) = world.get_mut::<Controls>(self.vehicle) {
             c.values.clear();
-            c.values.extend_from_slice(self.loaded.schedule.at(t));
+            c.values.extend_from_slice(commands);
         }
         if let Some(loaded) = &self.loaded.autopilot
             && let Some(mut a) = world.get_mut::<Autopilot>(self.vehicle)
         {
-            a.setpoints = loaded.schedule.at(t);
+            a.setpoints = loaded.schedule.at_cursor(t, &mut self.cursors.1);
         }
-        if let Some(tau) = self.loaded.schedule.allocation_at(t)
+        if let Some(tau) = tau
             && let Some(mut a) = world.get_mut::<Allocation>(self.vehicle)
         {
             a.tau = tau;
@@ -219,7 +224,17 @@ pub struct OutputError {
 /// Stops at the first divergence, having recorded everything up to it.
 pub fn run_with(
     loaded: LoadedScenario,
+    on_row: impl FnMut(&Row) -> std::io::Result<()>,
+) -> std::io::Result<Summary> {
+    run_until(loaded, on_row, &AtomicBool::new(false))
+}
+
+/// [`run_with`] that also stops, before the next step, once `stop` is set (a signal): the
+/// summary then says the run was interrupted and after which step.
+pub fn run_until(
+    loaded: LoadedScenario,
     mut on_row: impl FnMut(&Row) -> std::io::Result<()>,
+    stop: &AtomicBool,
 ) -> std::io::Result<Summary> {
     let every = loaded.scenario.record.every as u64;
     let total = loaded.scenario.steps();
@@ -230,7 +245,19 @@ pub fn run_with(
     summary.add(&first);
     on_row(&first)?;
     let mut diverged = None;
+    let mut last = first;
     while sim.step < total {
+        if stop.load(Ordering::Relaxed) {
+            // the last state is recorded whatever `record.every` says
+            if !sim.step.is_multiple_of(every) {
+                on_row(&last)?;
+            }
+            summary.interrupted = Some(Interrupted {
+                step: sim.step,
+                t: sim.time(),
+            });
+            break;
+        }
         diverged = sim.step();
         if diverged.is_some() {
             break;
@@ -248,12 +275,44 @@ pub fn run_with(
         if sim.step.is_multiple_of(every) || sim.step == total {
             on_row(&row)?;
         }
+        last = row;
     }
     Ok(summary.finish(&sim.loaded.vehicle.spec.name, sim.step, diverged))
 }
 
+/// Writes `bytes` to `path` through a temporary file in the same folder, synced and renamed
+/// over it: `path` is then either absent, the old file, or the whole new one, never a part
+/// (a full disk leaves no temporary file behind either).
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut File) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".summary-").suffix(".tmp");
+    // readable like any output file (a temporary file is created owner-only)
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+    let mut tmp = builder.tempfile_in(dir.unwrap_or(Path::new(".")))?;
+    write(tmp.as_file_mut())?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
 /// Runs the scenario and writes `out_dir/telemetry.csv` and `out_dir/summary.json`.
 pub fn run_to_dir(loaded: LoadedScenario, out_dir: &Path) -> Result<RunOutcome, OutputError> {
+    run_to_dir_until(loaded, out_dir, &AtomicBool::new(false))
+}
+
+/// [`run_to_dir`] that stops once `stop` is set ([`run_until`]). A folder never mixes two
+/// runs: the previous `summary.json` is removed before the new CSV is started, and the new
+/// one is written whole ([`write_atomically`]) once the run has ended, interrupted or not.
+pub fn run_to_dir_until(
+    loaded: LoadedScenario,
+    out_dir: &Path,
+    stop: &AtomicBool,
+) -> Result<RunOutcome, OutputError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| OutputError {
@@ -262,6 +321,11 @@ pub fn run_to_dir(loaded: LoadedScenario, out_dir: &Path) -> Result<RunOutcome, 
         }
     };
     std::fs::create_dir_all(out_dir).map_err(io(out_dir))?;
+    let json_path = out_dir.join("summary.json");
+    match std::fs::remove_file(&json_path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&json_path)(e)),
+        _ => {}
+    }
     let csv_path = out_dir.join("telemetry.csv");
     let file = File::create(&csv_path).map_err(io(&csv_path))?;
     let mut header = csv_header(&loaded.vehicle);
@@ -272,13 +336,13 @@ pub fn run_to_dir(loaded: LoadedScenario, out_dir: &Path) -> Result<RunOutcome, 
         header = format!("{header},{SENSOR_COLUMNS}");
     }
     let mut csv = CsvWriter::new(BufWriter::new(file), &header).map_err(io(&csv_path))?;
-    let summary = run_with(loaded, |row| csv.write(row)).map_err(io(&csv_path))?;
+    let summary = run_until(loaded, |row| csv.write(row), stop).map_err(io(&csv_path))?;
     csv.flush().map_err(io(&csv_path))?;
-    let json_path = out_dir.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).map_err(|e| OutputError {
         path: json_path.clone(),
         source: e.into(),
     })?;
-    std::fs::write(&json_path, json + "\n").map_err(io(&json_path))?;
+    write_atomically(&json_path, |f| f.write_all((json + "\n").as_bytes()))
+        .map_err(io(&json_path))?;
     Ok(RunOutcome { summary })
 }

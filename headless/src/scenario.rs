@@ -52,12 +52,32 @@ pub struct InputStep {
     pub allocation: Option<[f64; 6]>,
 }
 
+/// A position in a sorted list of change times that moves forward with time: a look-up is
+/// O(1) amortised while time only grows (a step back searches from the start).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Cursor(usize);
+
+impl Cursor {
+    /// How many of `times` (sorted) have begun at time `t` [s] (each from 1 ns before it).
+    pub fn begun(&mut self, times: &[f64], t: f64) -> usize {
+        let t = t + 1e-9;
+        if self.0 > times.len() || (self.0 > 0 && times[self.0 - 1] > t) {
+            self.0 = times.partition_point(|&s| s <= t);
+        }
+        while self.0 < times.len() && times[self.0] <= t {
+            self.0 += 1;
+        }
+        self.0
+    }
+}
+
 /// A scenario's input schedule resolved to the vehicle's channels: the full command vector
-/// from each change on, looked up with a cursor (O(1) per step when time moves forward).
+/// from each change on (one flat list, `channels` values a change), looked up with a
+/// [`Cursor`] (O(1) amortised per step as time moves forward) or by binary search.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct InputSchedule {
     times: Vec<f64>,
-    commands: Vec<Vec<f64>>,
+    commands: Vec<f64>,
     allocation: Vec<Option<Vector6<f64>>>,
     initial: Vec<f64>,
 }
@@ -100,7 +120,7 @@ impl InputSchedule {
                 tau = Some(Vector6::from(t));
             }
             schedule.times.push(step.t);
-            schedule.commands.push(current.clone());
+            schedule.commands.extend_from_slice(&current);
             schedule.allocation.push(tau);
         }
         Ok(schedule)
@@ -112,20 +132,32 @@ impl InputSchedule {
         self.times.partition_point(|&s| s <= t + 1e-9)
     }
 
+    /// The commands after `k` changes.
+    fn commands_after(&self, k: usize) -> &[f64] {
+        let n = self.initial.len();
+        match k {
+            0 => &self.initial,
+            k => &self.commands[(k - 1) * n..k * n],
+        }
+    }
+
     /// The commands in force at time `t` [s], one per channel.
     pub fn at(&self, t: f64) -> &[f64] {
-        match self.begun(t) {
-            0 => &self.initial,
-            k => &self.commands[k - 1],
-        }
+        self.commands_after(self.begun(t))
     }
 
     /// The desired τ for the allocation at time `t` [s], once one has been given.
     pub fn allocation_at(&self, t: f64) -> Option<Vector6<f64>> {
-        match self.begun(t) {
-            0 => None,
-            k => self.allocation[k - 1],
-        }
+        self.begun(t)
+            .checked_sub(1)
+            .and_then(|k| self.allocation[k])
+    }
+
+    /// [`Self::at`] and [`Self::allocation_at`] through `cursor`: O(1) amortised as `t` grows.
+    pub fn at_cursor(&self, t: f64, cursor: &mut Cursor) -> (&[f64], Option<Vector6<f64>>) {
+        let k = cursor.begun(&self.times, t);
+        let tau = k.checked_sub(1).and_then(|k| self.allocation[k]);
+        (self.commands_after(k), tau)
     }
 }
 
@@ -236,6 +268,14 @@ impl SetpointSchedule {
             schedule.setpoints.push(current);
         }
         Ok(schedule)
+    }
+
+    /// [`Self::at`] through `cursor`: O(1) amortised as `t` grows.
+    pub fn at_cursor(&self, t: f64, cursor: &mut Cursor) -> Setpoints {
+        match cursor.begun(&self.times, t) {
+            0 => Setpoints::default(),
+            k => self.setpoints[k - 1],
+        }
     }
 
     /// The set-points in force at time `t` [s] (a change takes effect from 1 ns before its time).
@@ -674,6 +714,28 @@ impl Scenario {
     }
 }
 
+/// Parses a scenario and applies its overrides. Its input schedule (which may hold millions
+/// of steps) goes through the overrides' JSON copy only when an override writes it.
+fn parse_scenario(path: &Path, text: &str, overrides: &[String]) -> Result<Scenario, FileError> {
+    let mut scenario: Scenario = files::parse_with_overrides(path, text, &[])?;
+    if overrides.is_empty() {
+        return Ok(scenario);
+    }
+    let keep = !overrides
+        .iter()
+        .any(|o| o.trim_start().starts_with("inputs"));
+    let inputs = if keep {
+        std::mem::take(&mut scenario.inputs)
+    } else {
+        Vec::new()
+    };
+    let mut scenario = files::apply_overrides(path, text, scenario, overrides)?;
+    if keep {
+        scenario.inputs = inputs;
+    }
+    Ok(scenario)
+}
+
 /// Loads a scenario and its vehicle. `overrides` are `PATH=VALUE`; a path starting with
 /// `vehicle.` goes to the vehicle file, any other to the scenario.
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileError> {
@@ -682,7 +744,7 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
         .iter()
         .cloned()
         .partition(|o| o.starts_with("vehicle."));
-    let scenario: Scenario = files::parse_with_overrides(path, &text, &for_scenario)?;
+    let scenario = parse_scenario(path, &text, &for_scenario)?;
     scenario
         .validate()
         .map_err(|e| FileError::invalid(path, &text, e))?;
@@ -730,4 +792,32 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
         schedule,
         autopilot,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cursor;
+
+    /// The cursor agrees with a binary search, times going forward, standing still, and now
+    /// and then jumping back.
+    #[test]
+    fn the_cursor_agrees_with_a_binary_search() {
+        let times: Vec<f64> = (0..500).map(|i| (i / 3) as f64 * 0.07).collect();
+        let mut cursor = Cursor::default();
+        let mut x: u64 = 7;
+        let mut t = 0.0;
+        for _ in 0..20_000 {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            t = match x >> 60 {
+                0 => (t - 0.1f64).max(0.0),
+                1..=3 => t,
+                _ => t + (x >> 40) as f64 / (1u64 << 24) as f64 * 0.05,
+            };
+            let want = times.partition_point(|&s| s <= t + 1e-9);
+            assert_eq!(cursor.begun(&times, t), want, "t = {t}");
+        }
+        assert!(t > 12.0, "the times were all covered: t = {t}");
+    }
 }

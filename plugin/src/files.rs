@@ -117,6 +117,16 @@ pub fn parse_with_overrides<T: DeserializeOwned + Serialize>(
     if overrides.is_empty() {
         return Ok(value);
     }
+    apply_overrides(path, text, value, overrides)
+}
+
+/// Applies `overrides` to `value`, parsed from `text` ([`parse_with_overrides`]).
+pub fn apply_overrides<T: DeserializeOwned + Serialize>(
+    path: &Path,
+    text: &str,
+    value: T,
+    overrides: &[String],
+) -> Result<T, FileError> {
     let err = |spec: &str, message: String| FileError::Override {
         path: path.to_path_buf(),
         spec: spec.to_string(),
