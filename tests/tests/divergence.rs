@@ -93,3 +93,21 @@ fn a_force_that_overflows_is_reported_as_non_finite() {
     assert_eq!(r.step, 1);
     assert!(r.reason.contains("non-finite"), "{}", r.reason);
 }
+
+/// With the speed limits out of the way, a force finite in f64 but not in Rapier's f32 is still
+/// caught before Rapier takes it.
+#[test]
+fn a_wrench_past_f32_is_caught_in_apply() {
+    let r = diverge(&[
+        "divergence.max_speed=1e300",
+        "divergence.max_angular_speed=1e300",
+        "vehicle.actuators[0].Thruster.thrust_coefficient=1e40",
+    ]);
+    assert_eq!(r.step, 1, "{r:?}");
+    assert!(
+        r.reason
+            .contains("the wrench handed to Rapier is not finite in f32"),
+        "{}",
+        r.reason
+    );
+}

@@ -120,6 +120,20 @@ fn mutate(bytes: &mut Vec<u8>, m: &Mutation) {
     }
 }
 
+/// `text`'s bytes after `edits`.
+fn mutated(text: String, edits: &[Mutation]) -> Vec<u8> {
+    let mut bytes = text.into_bytes();
+    for m in edits {
+        mutate(&mut bytes, m);
+    }
+    bytes
+}
+
+/// Which numbers [`renumber`] replaces, and by what.
+fn picks() -> impl Strategy<Value = Vec<(usize, usize, u64)>> {
+    proptest::collection::vec((any::<usize>(), 0..VALUES.len() + 4, any::<u64>()), 1..4)
+}
+
 /// Byte ranges of the numbers written in `text` (a digit, or a `-` before one, not inside a
 /// name).
 fn numbers(text: &str) -> Vec<(usize, usize)> {
@@ -307,17 +321,13 @@ proptest! {
         k in 0usize..64,
         edits in proptest::collection::vec(mutation(), 1..5),
     ) {
-        let mut bytes = vehicle_text(k).into_bytes();
-        for m in &edits {
-            mutate(&mut bytes, m);
-        }
-        try_vehicle(&bytes, &[]);
+        try_vehicle(&mutated(vehicle_text(k), &edits), &[]);
     }
 
     #[test]
     fn vehicle_files_with_random_numbers_are_loaded_or_refused_with_a_field(
         k in 0usize..64,
-        picks in proptest::collection::vec((any::<usize>(), 0..VALUES.len() + 4, any::<u64>()), 1..4),
+        picks in picks(),
         set in overrides(),
     ) {
         try_vehicle(renumber(&vehicle_text(k), &picks).as_bytes(), &set);
@@ -328,17 +338,13 @@ proptest! {
         k in 0usize..64,
         edits in proptest::collection::vec(mutation(), 1..5),
     ) {
-        let mut bytes = scenario_text(k).into_bytes();
-        for m in &edits {
-            mutate(&mut bytes, m);
-        }
-        try_scenario(&bytes, &[]);
+        try_scenario(&mutated(scenario_text(k), &edits), &[]);
     }
 
     #[test]
     fn scenario_files_with_random_numbers_are_loaded_or_refused_with_a_field(
         k in 0usize..64,
-        picks in proptest::collection::vec((any::<usize>(), 0..VALUES.len() + 4, any::<u64>()), 1..4),
+        picks in picks(),
         set in overrides(),
     ) {
         try_scenario(renumber(&scenario_text(k), &picks).as_bytes(), &set);
