@@ -29,7 +29,7 @@ fn table(vehicle: &VehicleModel) -> Option<PresteroCoefficients> {
 /// its unit.
 pub fn as_text(vehicle: &VehicleModel) -> Result<String, String> {
     let c = table(vehicle).ok_or("a Physical vehicle has no coefficient table")?;
-    let mut out = format!("{}\n", vehicle.spec.name);
+    let mut out = format!("{}\n", vehicle.spec.name.escape_debug());
     if let Some(g) = &vehicle.geometry {
         out += "geometry\n";
         for (name, value, unit) in [
@@ -75,6 +75,6 @@ pub fn as_ron(vehicle: &VehicleModel) -> Result<String, String> {
         .map_err(|e| e.to_string())?;
     Ok(format!(
         "// Coefficient table of `{}`, written by `hydro-headless coefficients --format ron`.\n// Units SI, SNAME axes; see assets/vehicles/remus100.ron for what each field means.\n{body}\n",
-        vehicle.spec.name
+        vehicle.spec.name.escape_debug()
     ))
 }

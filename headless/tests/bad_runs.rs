@@ -171,3 +171,23 @@ fn a_nan_in_the_scenario_is_blamed_on_its_line_not_on_an_override() {
         "{err}"
     );
 }
+
+#[test]
+fn a_vehicle_name_cannot_break_the_coefficient_file_comment() {
+    let out = Command::new(env!("CARGO_BIN_EXE_hydro-headless"))
+        .args(["coefficients", "--format", "ron", "--set", "name=a\nb"])
+        .arg(assets().join("vehicles/remus100_geometry.ron"))
+        .output()
+        .expect("runs");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0));
+    let first = text.lines().next().expect("a line");
+    assert!(
+        first.starts_with("// Coefficient table of `a\\nb`"),
+        "{text}"
+    );
+    assert!(
+        text.lines().nth(1).expect("line").starts_with("// Units"),
+        "{text}"
+    );
+}
