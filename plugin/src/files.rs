@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use ron::extensions::Extensions;
 use serde::{Serialize, de::DeserializeOwned};
 
-use crate::model::{SpecError, VehicleModel, VehicleSpec};
+use crate::model::{SpecError, VehicleModel, VehicleSpec, physical_limits};
 
 /// Why a file could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -294,8 +294,20 @@ pub fn vehicle_from_str(
     text: &str,
     overrides: &[String],
 ) -> Result<VehicleModel, FileError> {
-    let spec: VehicleSpec = parse_with_overrides(path, text, overrides)?;
-    VehicleModel::new(spec).map_err(|e| FileError::invalid(path, text, e))
+    let invalid = |e| FileError::invalid(path, text, e);
+    let file: VehicleSpec = parse(path, text)?;
+    if overrides.is_empty() {
+        return VehicleModel::new(file).map_err(invalid);
+    }
+    // `neutral: true` is a claim about the file's own numbers: checked on them, and dropped
+    // when an override changes B or m (a sweep over the buoyancy makes no such claim)
+    physical_limits::check_neutral(&file).map_err(invalid)?;
+    let (b, m) = (file.buoyancy.force, file.rigid_body.mass);
+    let mut spec = apply_overrides(path, text, file, overrides)?;
+    if (spec.buoyancy.force, spec.rigid_body.mass) != (b, m) {
+        spec.buoyancy.neutral = false;
+    }
+    VehicleModel::new(spec).map_err(invalid)
 }
 
 #[cfg(test)]

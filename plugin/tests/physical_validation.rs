@@ -208,3 +208,22 @@ fn errors_are_blamed_on_the_file_or_on_one_override() {
     assert_eq!(spec, "rigid_body.mass=heavy", "{err}");
     assert!(message.contains("rigid_body.mass"), "{err}");
 }
+
+/// The claim is the file's: an override that changes B or m makes none, one that leaves them
+/// keeps it, and a file that breaks it is refused whatever the overrides.
+#[test]
+fn the_neutral_claim_is_about_the_file() {
+    let set = |o: &[&str]| o.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let v =
+        vehicle_from_str(Path::new(PATH), HYBRID, &set(&["buoyancy.force=0"])).expect("a sweep");
+    assert!(!v.spec.buoyancy.neutral);
+    let v = vehicle_from_str(Path::new(PATH), HYBRID, &set(&["name=x"])).expect("loads");
+    assert!(v.spec.buoyancy.neutral);
+    let broken = HYBRID.replacen("force: 605.55168,", "force: 605.55,", 1);
+    let err =
+        vehicle_from_str(Path::new(PATH), &broken, &set(&["name=x"])).expect_err("not neutral");
+    assert!(
+        matches!(&err, FileError::Invalid { field, .. } if field == "buoyancy.force"),
+        "{err}"
+    );
+}

@@ -51,7 +51,8 @@ pub struct BuoyancySpec {
     /// Centre of buoyancy r_B in body axes, relative to the origin [m].
     pub r_b: [f64; 3],
     /// The file claims neutral buoyancy: checked at load, `force` must equal m g₀ to
-    /// [`super::physical_limits::NEUTRAL_TOLERANCE`].
+    /// [`super::physical_limits::NEUTRAL_TOLERANCE`] (an override that changes B or m drops
+    /// the claim).
     #[serde(default)]
     pub neutral: bool,
 }
