@@ -105,8 +105,7 @@ fn soak(duration: f64) {
 }
 
 /// Every neutral shipped vehicle, left at rest at 50 m in the water its file is given for
-/// (ρ_ref) for `duration`, moves less than 1 mm
-/// an hour.
+/// (ρ_ref) for `duration`, moves less than 1 mm an hour, and never faster.
 fn neutral_at_rest(duration: f64) {
     let mut neutral = 0;
     for file in shipped_vehicles() {
@@ -122,12 +121,21 @@ fn neutral_at_rest(duration: f64) {
         loaded.scenario.environment.density = density;
         let steps = loaded.scenario.steps();
         let mut sim = Simulation::new(loaded);
+        // Rapier's f32 pose loses motions slower than an ulp a step, so the speed is checked
+        // too: never faster than 1 mm an hour
+        let mut fastest: f64 = 0.0;
         while sim.step < steps {
             assert!(sim.step().is_none(), "{file} diverged");
+            fastest = fastest.max(sim.row().nu.fixed_rows::<3>(0).norm());
         }
+        assert!(
+            fastest < 1e-3 / HOUR,
+            "{file}: moved at {fastest} m/s at rest"
+        );
         let row = sim.row();
         let drift = (row.eta.fixed_rows::<3>(0) - nalgebra::Vector3::from(start)).norm();
         let allowed = 1e-3 * duration / HOUR;
+        eprintln!("{file}: drifted {drift:e} m in {duration} s at rest");
         assert!(
             drift < allowed,
             "{file}: drifted {drift} m in {duration} s (< {allowed} m)"
