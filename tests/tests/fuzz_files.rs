@@ -3,8 +3,9 @@
 //! panics, every refusal is an error that names the file and a line, a field or the override
 //! (the CLI's exit 2), and a scenario that loads steps without panicking.
 //!
-//! `cargo test` runs `HYDRO_FUZZ_CASES` cases of each (256 by default); a longer run:
-//! `HYDRO_FUZZ_CASES=100000 cargo test -p hydro_tests --test fuzz_files --release`.
+//! `cargo test` runs `HYDRO_FUZZ_CASES` cases of each of the four properties (256 by default,
+//! about a second); a longer run: `HYDRO_FUZZ_CASES=25000 cargo test -p hydro_tests --test
+//! fuzz_files` (100 000 cases, 46 s in the dev profile on this machine).
 
 use std::path::{Path, PathBuf};
 
