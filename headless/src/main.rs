@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 use hydro_headless::{coefficients, plot, run, scenario, sweep};
@@ -10,6 +11,11 @@ use hydro_headless::{coefficients, plot, run, scenario, sweep};
 const EXIT_BAD_INPUT: u8 = 2;
 /// Exit code for a simulation that diverged.
 const EXIT_DIVERGED: u8 = 3;
+/// Exit code for a run stopped by SIGINT or SIGTERM (128 + SIGINT, as shells report it).
+const EXIT_INTERRUPTED: u8 = 130;
+
+/// Set by the SIGINT/SIGTERM handler; the run stops before its next step.
+static STOP: AtomicBool = AtomicBool::new(false);
 
 #[derive(Parser)]
 #[command(
@@ -208,7 +214,22 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
-    let outcome = match run::run_to_dir(loaded, out) {
+    let columns = hydro_headless::record::csv_header(&loaded.vehicle)
+        .split(',')
+        .count();
+    let bytes = loaded.scenario.telemetry_bytes(columns);
+    if bytes > 1e9 {
+        eprintln!(
+            "warning: this run writes about {:.1} GB of telemetry ({} steps, a row every {}); raise `record.every` to write less",
+            bytes / 1e9,
+            loaded.scenario.steps(),
+            loaded.scenario.record.every
+        );
+    }
+    if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)) {
+        eprintln!("warning: cannot catch SIGINT/SIGTERM ({e}): a killed run leaves no summary");
+    }
+    let outcome = match run::run_to_dir_until(loaded, out, &STOP) {
         Ok(o) => o,
         Err(e) => {
             eprintln!("error: cannot write output: {e}");
@@ -216,7 +237,7 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
         }
     };
     let s = &outcome.summary;
-    println!("vehicle            {}", s.vehicle);
+    println!("vehicle            {}", s.vehicle.escape_debug());
     println!("steps              {} ({} s)", s.steps, s.duration);
     println!("steady u           {:.4} m/s", s.steady_u);
     println!("steady v           {:.4} m/s", s.steady_v);
@@ -229,13 +250,24 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
     println!("max depth change   {:.4} m", s.max_depth_excursion);
     println!("max |pitch|        {:.4} deg", s.max_abs_pitch_deg);
     for (channel, steps) in &s.clamped {
+        let channel = channel.escape_debug();
         eprintln!("warning: `{channel}` was commanded beyond its range (clamped) in {steps} steps");
     }
     println!("wrote              {}", out.display());
+    if let Some(i) = &s.interrupted {
+        eprintln!(
+            "error: interrupted after step {} (t = {} s); the telemetry and the summary hold the steps run",
+            i.step, i.t
+        );
+        return ExitCode::from(EXIT_INTERRUPTED);
+    }
     if let Some(d) = &s.diverged {
         eprintln!(
             "error: vehicle `{}` diverged at step {} (t = {} s): {}; kept the rows recorded so far",
-            d.vehicle, d.step, d.t, d.reason
+            d.vehicle.escape_debug(),
+            d.step,
+            d.t,
+            d.reason.escape_debug()
         );
         return ExitCode::from(EXIT_DIVERGED);
     }

@@ -53,12 +53,32 @@ pub struct InputStep {
     pub allocation: Option<[f64; 6]>,
 }
 
+/// A position in a sorted list of change times that moves forward with time: a look-up is
+/// O(1) amortised while time only grows (a step back searches from the start).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Cursor(usize);
+
+impl Cursor {
+    /// How many of `times` (sorted) have begun at time `t` [s] (each from 1 ns before it).
+    pub fn begun(&mut self, times: &[f64], t: f64) -> usize {
+        let t = t + 1e-9;
+        if self.0 > times.len() || (self.0 > 0 && times[self.0 - 1] > t) {
+            self.0 = times.partition_point(|&s| s <= t);
+        }
+        while self.0 < times.len() && times[self.0] <= t {
+            self.0 += 1;
+        }
+        self.0
+    }
+}
+
 /// A scenario's input schedule resolved to the vehicle's channels: the full command vector
-/// from each change on, looked up with a cursor (O(1) per step when time moves forward).
+/// from each change on (one flat list, `channels` values a change), looked up with a
+/// [`Cursor`] (O(1) amortised per step as time moves forward) or by binary search.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct InputSchedule {
     times: Vec<f64>,
-    commands: Vec<Vec<f64>>,
+    commands: Vec<f64>,
     allocation: Vec<Option<Vector6<f64>>>,
     initial: Vec<f64>,
 }
@@ -94,14 +114,14 @@ impl InputSchedule {
                         &format!("inputs[{i}].allocation"),
                         format!(
                             "the vehicle `{}` has no `allocation` in its file",
-                            vehicle.spec.name
+                            vehicle.spec.name.escape_debug()
                         ),
                     ));
                 }
                 tau = Some(Vector6::from(t));
             }
             schedule.times.push(step.t);
-            schedule.commands.push(current.clone());
+            schedule.commands.extend_from_slice(&current);
             schedule.allocation.push(tau);
         }
         Ok(schedule)
@@ -113,20 +133,32 @@ impl InputSchedule {
         self.times.partition_point(|&s| s <= t + 1e-9)
     }
 
+    /// The commands after `k` changes.
+    fn commands_after(&self, k: usize) -> &[f64] {
+        let n = self.initial.len();
+        match k {
+            0 => &self.initial,
+            k => &self.commands[(k - 1) * n..k * n],
+        }
+    }
+
     /// The commands in force at time `t` [s], one per channel.
     pub fn at(&self, t: f64) -> &[f64] {
-        match self.begun(t) {
-            0 => &self.initial,
-            k => &self.commands[k - 1],
-        }
+        self.commands_after(self.begun(t))
     }
 
     /// The desired τ for the allocation at time `t` [s], once one has been given.
     pub fn allocation_at(&self, t: f64) -> Option<Vector6<f64>> {
-        match self.begun(t) {
-            0 => None,
-            k => self.allocation[k - 1],
-        }
+        self.begun(t)
+            .checked_sub(1)
+            .and_then(|k| self.allocation[k])
+    }
+
+    /// [`Self::at`] and [`Self::allocation_at`] through `cursor`: O(1) amortised as `t` grows.
+    pub fn at_cursor(&self, t: f64, cursor: &mut Cursor) -> (&[f64], Option<Vector6<f64>>) {
+        let k = cursor.begun(&self.times, t);
+        let tau = k.checked_sub(1).and_then(|k| self.allocation[k]);
+        (self.commands_after(k), tau)
     }
 }
 
@@ -272,6 +304,14 @@ impl SetpointSchedule {
         }
     }
 
+    /// [`Self::at`] through `cursor`: O(1) amortised as `t` grows.
+    pub fn at_cursor(&self, t: f64, cursor: &mut Cursor) -> Setpoints {
+        match cursor.begun(&self.times, t) {
+            0 => Setpoints::default(),
+            k => self.setpoints[k - 1],
+        }
+    }
+
     /// The set-points in force at time `t` [s] (a change takes effect from 1 ns before its time).
     pub fn at(&self, t: f64) -> Setpoints {
         match self.times.partition_point(|&s| s <= t + 1e-9) {
@@ -303,6 +343,33 @@ pub struct DivergenceSpec {
     pub max_speed: f64,
     /// Largest angular speed [rad/s].
     pub max_angular_speed: f64,
+}
+
+impl DivergenceSpec {
+    /// Why a state read back from Rapier counts as diverged, if it does: not finite, or past
+    /// the limits.
+    pub fn check(&self, eta: &Vector6<f64>, nu: &Vector6<f64>) -> Option<String> {
+        if !eta.iter().chain(nu.iter()).all(|x| x.is_finite()) {
+            return Some(format!(
+                "non-finite state: eta = {:?}, nu = {:?}",
+                eta.as_slice(),
+                nu.as_slice()
+            ));
+        }
+        let (speed, spin) = (nu.fixed_rows::<3>(0).norm(), nu.fixed_rows::<3>(3).norm());
+        if speed > self.max_speed {
+            return Some(format!(
+                "speed {speed:.3} m/s exceeds the limit {} m/s",
+                self.max_speed
+            ));
+        }
+        (spin > self.max_angular_speed).then(|| {
+            format!(
+                "angular speed {spin:.3} rad/s exceeds the limit {} rad/s",
+                self.max_angular_speed
+            )
+        })
+    }
 }
 
 impl Default for DivergenceSpec {
@@ -375,6 +442,16 @@ pub struct LoadedScenario {
 /// The deepest seabed a scenario may have [m] (the Challenger Deep is 10 935 m).
 const MAX_SEABED_DEPTH: f64 = 11_000.0;
 
+/// The shortest step a scenario may take [s] (bevy_time panics below a nanosecond; a
+/// microsecond already resolves any actuator this crate models).
+pub const MIN_DT: f64 = 1e-6;
+
+/// The most steps a run may take (about four hours of one core at 15 µs a step).
+pub const MAX_STEPS: u64 = 1_000_000_000;
+
+/// How far from the earth origin a vehicle may start [m]: ten thousand kilometres.
+pub const MAX_DISTANCE: f64 = 1e7;
+
 fn bad(field: &str, message: String) -> SpecError {
     SpecError {
         field: field.to_string(),
@@ -406,23 +483,35 @@ impl Scenario {
         Ok(())
     }
 
-    /// Number of fixed steps (duration / dt, rounded).
+    /// Number of fixed steps (duration / dt, rounded; [`Self::validate`] refuses a duration
+    /// that is not a whole number of steps).
     pub fn steps(&self) -> u64 {
         (self.duration / self.dt).round() as u64
     }
 
-    /// Checks every value; names the field.
-    pub fn validate(&self) -> Result<(), SpecError> {
-        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 1.0) {
+    /// Checks the step and the duration: dt in [[`MIN_DT`], 1] s, a duration of a whole number
+    /// of steps (to 1e-9 of a step), at most [`MAX_STEPS`] of them.
+    fn validate_time(&self) -> Result<(), SpecError> {
+        if !(self.dt.is_finite() && (MIN_DT..=1.0).contains(&self.dt)) {
             return Err(bad(
                 "dt",
-                format!("{} s: the step must be in (0, 1] s", self.dt),
+                format!("{:?} s: the step must be in [{MIN_DT:?}, 1] s", self.dt),
             ));
         }
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return Err(bad(
                 "duration",
                 format!("{} s: must be positive", self.duration),
+            ));
+        }
+        let steps = self.duration / self.dt;
+        if steps > MAX_STEPS as f64 {
+            return Err(bad(
+                "duration",
+                format!(
+                    "{:?} s is {steps:.3e} steps of {:?} s, more than the {MAX_STEPS:.0e} a run may take",
+                    self.duration, self.dt
+                ),
             ));
         }
         if self.steps() == 0 {
@@ -434,12 +523,30 @@ impl Scenario {
                 ),
             ));
         }
-        self.environment.validate()?;
+        if (steps - steps.round()).abs() > 1e-9 * steps.max(1.0) {
+            return Err(bad(
+                "duration",
+                format!(
+                    "{:?} s is not a whole number of steps of {:?} s (it would run {} step(s), {:?} s): give a multiple of dt",
+                    self.duration,
+                    self.dt,
+                    self.steps(),
+                    self.steps() as f64 * self.dt
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks the initial state: finite, within [`MAX_DISTANCE`] of the origin, angles within
+    /// ±4π.
+    fn validate_initial(&self) -> Result<(), SpecError> {
         let init = &self.initial;
-        for (name, values) in [
-            ("initial.position", &init.position[..]),
-            ("initial.attitude", &init.attitude[..]),
-            ("initial.velocity", &init.velocity[..]),
+        let angle = 4.0 * std::f64::consts::PI;
+        for (name, values, max) in [
+            ("initial.position", &init.position[..], MAX_DISTANCE),
+            ("initial.attitude", &init.attitude[..], angle),
+            ("initial.velocity", &init.velocity[..], f64::INFINITY),
         ] {
             if let Some(i) = values.iter().position(|v| !v.is_finite()) {
                 return Err(bad(
@@ -447,7 +554,26 @@ impl Scenario {
                     format!("{} is not a finite number", values[i]),
                 ));
             }
+            if let Some(i) = values.iter().position(|v| v.abs() > max) {
+                return Err(bad(
+                    &format!("{name}[{i}]"),
+                    format!("{:?}: beyond ±{max:.4e}", values[i]),
+                ));
+            }
         }
+        Ok(())
+    }
+
+    /// The size of the telemetry this run writes, roughly [bytes] (25 bytes a column).
+    pub fn telemetry_bytes(&self, columns: usize) -> f64 {
+        (self.steps() / self.record.every.max(1) as u64 + 1) as f64 * columns as f64 * 25.0
+    }
+
+    /// Checks every value; names the field.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        self.validate_time()?;
+        self.environment.validate()?;
+        self.validate_initial()?;
         let mut last = f64::NEG_INFINITY;
         for (i, step) in self.inputs.iter().enumerate() {
             if !(step.t.is_finite() && step.t >= 0.0) || step.t < last {
@@ -657,6 +783,28 @@ impl Scenario {
     }
 }
 
+/// Parses a scenario and applies its overrides. Its input schedule (which may hold millions
+/// of steps) goes through the overrides' JSON copy only when an override writes it.
+fn parse_scenario(path: &Path, text: &str, overrides: &[String]) -> Result<Scenario, FileError> {
+    let mut scenario: Scenario = files::parse_with_overrides(path, text, &[])?;
+    if overrides.is_empty() {
+        return Ok(scenario);
+    }
+    let keep = !overrides
+        .iter()
+        .any(|o| o.trim_start().starts_with("inputs"));
+    let inputs = if keep {
+        std::mem::take(&mut scenario.inputs)
+    } else {
+        Vec::new()
+    };
+    let mut scenario = files::apply_overrides(path, text, scenario, overrides)?;
+    if keep {
+        scenario.inputs = inputs;
+    }
+    Ok(scenario)
+}
+
 /// Loads a scenario and its vehicle. `overrides` are `PATH=VALUE`; a path starting with
 /// `vehicle.` goes to the vehicle file, any other to the scenario.
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileError> {
@@ -665,7 +813,7 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
         .iter()
         .cloned()
         .partition(|o| o.starts_with("vehicle."));
-    let scenario: Scenario = files::parse_with_overrides(path, &text, &for_scenario)?;
+    let scenario = parse_scenario(path, &text, &for_scenario)?;
     scenario
         .validate()
         .map_err(|e| FileError::invalid(path, &text, e))?;
@@ -679,7 +827,21 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
             .iter()
             .map(|o| o["vehicle.".len()..].to_string()),
     );
-    let vehicle = files::load_vehicle(&vehicle_path, &vehicle_overrides)?;
+    let vehicle_text = files::read_text(&vehicle_path).map_err(|e| match e {
+        FileError::Io { source, .. } => FileError::invalid(
+            path,
+            &text,
+            bad(
+                "vehicle",
+                format!(
+                    "cannot read the vehicle file {}: {source}",
+                    vehicle_path.display()
+                ),
+            ),
+        ),
+        other => other,
+    })?;
+    let vehicle = files::vehicle_from_str(&vehicle_path, &vehicle_text, &vehicle_overrides)?;
     let invalid = |e| FileError::invalid(path, &text, e);
     scenario.check_step(&vehicle).map_err(invalid)?;
     let initial_actuators = scenario.initial_actuators(&vehicle).map_err(invalid)?;
@@ -699,4 +861,32 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
         schedule,
         autopilot,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cursor;
+
+    /// The cursor agrees with a binary search, times going forward, standing still, and now
+    /// and then jumping back.
+    #[test]
+    fn the_cursor_agrees_with_a_binary_search() {
+        let times: Vec<f64> = (0..500).map(|i| (i / 3) as f64 * 0.07).collect();
+        let mut cursor = Cursor::default();
+        let mut x: u64 = 7;
+        let mut t = 0.0;
+        for _ in 0..20_000 {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            t = match x >> 60 {
+                0 => (t - 0.1f64).max(0.0),
+                1..=3 => t,
+                _ => t + (x >> 40) as f64 / (1u64 << 24) as f64 * 0.05,
+            };
+            let want = times.partition_point(|&s| s <= t + 1e-9);
+            assert_eq!(cursor.begun(&times, t), want, "t = {t}");
+        }
+        assert!(t > 12.0, "the times were all covered: t = {t}");
+    }
 }

@@ -235,10 +235,9 @@ impl VectorSimulator {
     /// Simulation `index`'s η and ν now (as `Simulator.state`).
     fn state<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let n = self.cores.len();
-        let core = self
-            .cores
-            .get(index)
-            .ok_or_else(|| value_error(format!("index {index} out of range for {n} simulations")))?;
+        let core = self.cores.get(index).ok_or_else(|| {
+            value_error(format!("index {index} out of range for {n} simulations"))
+        })?;
         let mut out = [0.0; STATE_LEN];
         core.state(&mut out);
         Ok(PyArray1::from_slice(py, &out))
@@ -247,10 +246,9 @@ impl VectorSimulator {
     /// Simulation `index`'s sensor readings (NaN: none).
     fn sensors<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let n = self.cores.len();
-        let core = self
-            .cores
-            .get(index)
-            .ok_or_else(|| value_error(format!("index {index} out of range for {n} simulations")))?;
+        let core = self.cores.get(index).ok_or_else(|| {
+            value_error(format!("index {index} out of range for {n} simulations"))
+        })?;
         Ok(PyArray1::from_vec(py, core.sensors()))
     }
 

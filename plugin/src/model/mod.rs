@@ -5,6 +5,7 @@
 //! | term | file |
 //! |---|---|
 //! | M_RB, M_A, the vehicle description | [`vehicle`] |
+//! | the bounds a physical vehicle stays within | [`physical_limits`] |
 //! | C_RB(ν), C_A(ν_r) | [`coriolis`] |
 //! | D(ν_r) | [`damping`] |
 //! | g(η) | [`restoring`] |
@@ -12,6 +13,7 @@
 //! | τ of propellers, thrusters, fins, ballast, moving masses; allocation | [`actuators`] |
 //! | τ of each effect | [`effects`] |
 //! | solving for ν̇ | [`dynamics`] |
+//! | naming the term that went non-finite | [`diagnosis`] |
 //! | body ↔ centre-of-mass velocities | [`kinematics`] |
 //! | how Rapier steps a body, the torque to hand it | [`stepping`] |
 //! | the model integrated alone | [`integrator`] |
@@ -25,6 +27,7 @@ pub mod coefficients;
 pub mod control;
 pub mod coriolis;
 pub mod damping;
+pub mod diagnosis;
 pub mod dynamics;
 pub mod effects;
 pub mod environment;
@@ -32,6 +35,7 @@ pub mod geometry;
 pub mod integrator;
 pub mod kinematics;
 pub mod math;
+pub mod physical_limits;
 pub mod restoring;
 pub mod sensors;
 pub mod stepping;
