@@ -9,7 +9,7 @@ use std::collections::VecDeque;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use bevy_hydrodynamics::prelude::*;
-use egui_plot::{Line, Plot, PlotPoints};
+use egui_plot::{Line, LineStyle, Plot, PlotPoints};
 
 use crate::actuator_readout::{ActuatorLine, actuator_lines, allocation_line, with_unit};
 use crate::camera::CameraMode;
@@ -234,6 +234,7 @@ fn plots_panel(mut contexts: EguiContexts, telemetry: Res<Telemetry>) -> Result 
         telemetry
             .history
             .iter()
+            .filter(|h| h[k].is_finite())
             .map(|h| [h[0] - t_end, h[k]])
             .collect::<Vec<_>>()
             .into()
@@ -245,8 +246,14 @@ fn plots_panel(mut contexts: EguiContexts, telemetry: Res<Telemetry>) -> Result 
         .interactable(false)
         .show(ctx, |ui| {
             for (id, label, k, invert, span) in [
-                ("depth", "depth [m]", 1, true, 1.0),
-                ("heading", "heading [°], unwrapped", 2, false, 10.0),
+                ("depth", "depth [m] (dashed: set-point)", 1, true, 1.0),
+                (
+                    "heading",
+                    "heading [°], unwrapped (dashed: set-point)",
+                    2,
+                    false,
+                    10.0,
+                ),
             ] {
                 ui.label(label);
                 // at least `span` tall around the data, so a steady value is a line, not noise
@@ -268,7 +275,12 @@ fn plots_panel(mut contexts: EguiContexts, telemetry: Res<Telemetry>) -> Result 
                     .allow_drag(false)
                     .allow_zoom(false)
                     .allow_scroll(false)
-                    .show(ui, |plot| plot.line(Line::new(label, series(k))));
+                    .show(ui, |plot| {
+                        plot.line(Line::new(label, series(k)));
+                        plot.line(
+                            Line::new("set-point", series(k + 2)).style(LineStyle::dashed_loose()),
+                        );
+                    });
             }
         });
     Ok(())

@@ -81,10 +81,11 @@ pub const HISTORY_SPACING: f64 = 0.1;
 pub struct Telemetry {
     /// The state after the latest step (or at placement).
     pub latest: Option<Row>,
-    /// (t [s], depth [m], heading [°]) every [`HISTORY_SPACING`] over the last
-    /// [`HISTORY_SECONDS`]; the heading is unwrapped (continuous through north), so a turn
-    /// shows as a slope, not a saw.
-    pub history: VecDeque<[f64; 3]>,
+    /// (t [s], depth [m], heading [°], depth set-point [m], heading set-point [°]) every
+    /// [`HISTORY_SPACING`] over the last [`HISTORY_SECONDS`]; the heading is unwrapped
+    /// (continuous through north), so a turn shows as a slope, not a saw, and its set-point
+    /// is unwrapped next to it; a set-point is NaN while its hold is off.
+    pub history: VecDeque<[f64; 5]>,
     /// Every row since placement, kept only when `keep_all` is set (tests).
     pub all: Vec<Row>,
     /// Keep every row in `all`.
@@ -110,7 +111,11 @@ impl Telemetry {
             // the multiple of 360° closest to the previous sample
             heading += 360.0 * ((last[2] - heading) / 360.0).round();
         }
-        self.history.push_back([row.t, row.eta[2], heading]);
+        let setpoint = |k: usize| row.autopilot.get(k).copied().unwrap_or(f64::NAN);
+        let mut heading_sp = setpoint(1).to_degrees();
+        heading_sp += 360.0 * ((heading - heading_sp) / 360.0).round();
+        self.history
+            .push_back([row.t, row.eta[2], heading, setpoint(0), heading_sp]);
         while self
             .history
             .front()
@@ -258,6 +263,7 @@ type RecordQuery<'a> = (
     &'a Transform,
     &'a Velocity,
     &'a ActuatorStates,
+    Option<&'a Autopilot>,
 );
 
 fn record_step(
@@ -265,11 +271,16 @@ fn record_step(
     mut telemetry: ResMut<Telemetry>,
     vehicles: Query<RecordQuery, With<DemoVehicle>>,
 ) {
-    let Ok((body, transform, velocity, actuators)) = vehicles.single() else {
+    let Ok((body, transform, velocity, actuators, autopilot)) = vehicles.single() else {
         return;
     };
     clock.steps += 1;
-    let row = row_of(&body.model, clock.time(), transform, velocity, actuators);
+    let mut row = row_of(&body.model, clock.time(), transform, velocity, actuators);
+    if let Some(a) = autopilot {
+        // the holds' set-points, as the runner's first two autopilot columns
+        let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+        row.autopilot = vec![or_nan(a.setpoints.depth), or_nan(a.setpoints.heading)];
+    }
     telemetry.push(row);
 }
 
@@ -480,6 +491,22 @@ mod tests {
             actuators: Vec::new(),
             autopilot: Vec::new(),
         }
+    }
+
+    #[test]
+    fn the_history_keeps_the_set_points_with_the_heading_unwrapped_next_to_the_heading() {
+        let mut telemetry = Telemetry::default();
+        telemetry.push(row(0.0, 10.0, 0.0));
+        // one turn and a bit to starboard (unwrapped 370°), the set-point at 15° (wrapped)
+        let mut held = row(0.1, 10.2, 10f64.to_radians());
+        held.autopilot = vec![12.0, 15f64.to_radians()];
+        telemetry.history.back_mut().expect("a sample")[2] = 360.0;
+        telemetry.push(held);
+        let h = telemetry.history.back().expect("a sample");
+        assert!((h[2] - 370.0).abs() < 1e-9, "heading {}", h[2]);
+        assert_eq!(h[3], 12.0);
+        assert!((h[4] - 375.0).abs() < 1e-9, "set-point {}", h[4]);
+        assert!(telemetry.history[0][3].is_nan() && telemetry.history[0][4].is_nan());
     }
 
     #[test]

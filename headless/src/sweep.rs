@@ -373,8 +373,8 @@ fn run_or_resume(sweep: &Sweep, out: &Path, k: usize) -> Result<(RunResult, bool
     Ok((result, false))
 }
 
-/// Loads and runs one scenario of the sweep.
-fn run_one(sweep: &Sweep, dir: &Path, k: usize, overrides: Vec<String>) -> RunResult {
+/// Loads and runs run `k` of the sweep (its telemetry, when the sweep keeps it, into `dir`).
+pub fn run_one(sweep: &Sweep, dir: &Path, k: usize, overrides: Vec<String>) -> RunResult {
     let mut result = RunResult {
         run: k,
         parameters: sweep.runs[k].clone(),
@@ -460,7 +460,7 @@ fn csv_field(s: &str) -> String {
 
 /// The results table: `run`, each axis's path, `status`, `reason`, then every summary field
 /// any run has but `diverged` (in the order first met), empty where a run lacks it.
-fn results_csv<'a>(sweep: &Sweep, results: impl Iterator<Item = &'a RunResult>) -> String {
+pub fn results_csv<'a>(sweep: &Sweep, results: impl Iterator<Item = &'a RunResult>) -> String {
     let rows: Vec<(&RunResult, Vec<(String, String)>)> = results
         .map(|r| {
             let mut fields = Vec::new();

@@ -130,8 +130,9 @@ class RemusDepthEnv(HydroEnv):
     """REMUS 100 holds a target depth with its stern planes (``gym_remus_depth.ron``).
 
     - Action: the stern plane, [-1, 1] = [-30 deg, +30 deg].
-    - Observation (float32, clipped to +-10): the depth error (z - z_d) / 5 m as the pressure
-      sensor reads it, theta [rad], q [rad/s], w [m/s], u - 1.5 [m/s].
+    - Observation (float32, clipped to +-10): the depth error z - z_d [m] as the pressure
+      sensor reads it, 10 theta [rad], 10 q [rad/s], 10 w [m/s], u - 1.5 [m/s] (scaled so
+      that a good linear policy has gains of order one).
     - Reward per step: -((z - z_d)^2 + 2 theta^2) / 10 (z in m, theta in rad) - 0.01 a^2.
     - Terminated: |z - z_d| > 15 m, or the simulation diverged; truncated after 200 steps
       (20 s of 0.1 s).
@@ -164,8 +165,8 @@ class RemusDepthEnv(HydroEnv):
         return sensors[0] if len(sensors) and math.isfinite(sensors[0]) else state[2]
 
     def _observe(self, state):
-        e = (self._depth(state) - self.target) / 5.0
-        return _clipped([e, state[4], state[10], state[8], state[6] - 1.5])
+        e = self._depth(state) - self.target
+        return _clipped([e, 10.0 * state[4], 10.0 * state[10], 10.0 * state[8], state[6] - 1.5])
 
     def _reward(self, state, command):
         e = state[2] - self.target

@@ -44,9 +44,17 @@ class HydroVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 4, env: str = "RemusDepth-v0", randomize: bool = True, threads: int = 0):
+    def __init__(
+        self,
+        num_envs: int = 4,
+        env: str = "RemusDepth-v0",
+        randomize: bool = True,
+        threads: int = 0,
+        max_episode_steps: int | None = None,
+    ):
         cls: type[HydroEnv] = ENVIRONMENTS[env]
         self.num_envs = num_envs
+        self.max_episode_steps = max_episode_steps or cls.max_steps
         self.vec = VectorSimulator(str(scenario_path(cls.scenario)), num_envs, [], cls.channels, threads)
         self.states = np.zeros((num_envs, STATE_LEN))
         self._actions = np.zeros((num_envs, len(cls.channels)))
@@ -99,7 +107,7 @@ class HydroVectorEnv(VectorEnv):
             else:
                 state = self.states[i].copy()
                 rewards[i], terminated[i] = e._reward(state, self._actions[i])
-                truncated[i] = not terminated[i] and e._steps >= cls.max_steps
+                truncated[i] = not terminated[i] and e._steps >= self.max_episode_steps
                 obs.append(e._observe(state))
             self._done[i] = terminated[i] or truncated[i]
         return np.stack(obs), rewards, terminated, truncated, {}

@@ -21,6 +21,8 @@ use pyo3::prelude::*;
 
 mod core;
 
+use hydro_headless::sweep::{RunResult, Sweep, results_csv, run_one};
+
 use crate::core::{Core, STATE_LEN};
 
 pyo3::create_exception!(
@@ -137,6 +139,16 @@ impl Simulator {
     }
 }
 
+impl VectorSimulator {
+    /// Simulation `index`, or a `ValueError` naming the range.
+    fn core(&self, index: usize) -> PyResult<&Core> {
+        let n = self.cores.len();
+        self.cores
+            .get(index)
+            .ok_or_else(|| value_error(format!("index {index} out of range for {n} simulations")))
+    }
+}
+
 /// `n` simulations of one scenario stepped in parallel.
 #[pyclass(name = "VectorSimulator", module = "bevy_hydro._hydro")]
 struct VectorSimulator {
@@ -172,10 +184,8 @@ impl VectorSimulator {
     /// Resets simulation `index` with `overrides` added to the constructor's.
     #[pyo3(signature = (index, overrides = Vec::new()))]
     fn reset(&mut self, index: usize, overrides: Vec<String>) -> PyResult<()> {
-        let n = self.cores.len();
-        let core = self.cores.get_mut(index).ok_or_else(|| {
-            value_error(format!("index {index} out of range for {n} simulations"))
-        })?;
+        self.core(index)?;
+        let core = &mut self.cores[index];
         core.reset(&overrides).map_err(value_error)
     }
 
@@ -234,10 +244,7 @@ impl VectorSimulator {
 
     /// Simulation `index`'s η and ν now (as `Simulator.state`).
     fn state<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let n = self.cores.len();
-        let core = self.cores.get(index).ok_or_else(|| {
-            value_error(format!("index {index} out of range for {n} simulations"))
-        })?;
+        let core = self.core(index)?;
         let mut out = [0.0; STATE_LEN];
         core.state(&mut out);
         Ok(PyArray1::from_slice(py, &out))
@@ -245,10 +252,7 @@ impl VectorSimulator {
 
     /// Simulation `index`'s sensor readings (NaN: none).
     fn sensors<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let n = self.cores.len();
-        let core = self.cores.get(index).ok_or_else(|| {
-            value_error(format!("index {index} out of range for {n} simulations"))
-        })?;
+        let core = self.core(index)?;
         Ok(PyArray1::from_vec(py, core.sensors()))
     }
 
@@ -282,6 +286,42 @@ impl VectorSimulator {
     }
 }
 
+/// The number of runs in a sweep file (refused as `hydro-headless sweep` refuses it).
+#[pyfunction]
+fn sweep_size(sweep: PathBuf) -> PyResult<usize> {
+    let s = Sweep::load(&sweep).map_err(|e| value_error(e.to_string()))?;
+    Ok(s.runs.len())
+}
+
+/// Runs run `k` of a sweep file (no telemetry) with the GIL released; its result as the JSON
+/// `hydro-headless sweep` writes to `runs/NNNNNN/result.json`.
+#[pyfunction]
+fn sweep_run(py: Python<'_>, sweep: PathBuf, k: usize) -> PyResult<String> {
+    let s = Sweep::load(&sweep).map_err(|e| value_error(e.to_string()))?;
+    if k >= s.runs.len() {
+        return Err(value_error(format!(
+            "run {k} out of range for {} runs",
+            s.runs.len()
+        )));
+    }
+    let mut s = s;
+    s.spec.telemetry = false;
+    let result = py.detach(|| run_one(&s, std::path::Path::new("."), k, s.overrides(k)));
+    serde_json::to_string(&result).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// The results table (`results.csv`) of a sweep from its runs' result JSON, in run order.
+#[pyfunction]
+fn sweep_table(sweep: PathBuf, results: Vec<String>) -> PyResult<String> {
+    let s = Sweep::load(&sweep).map_err(|e| value_error(e.to_string()))?;
+    let mut parsed = results
+        .iter()
+        .map(|r| serde_json::from_str::<RunResult>(r).map_err(|e| value_error(e.to_string())))
+        .collect::<PyResult<Vec<_>>>()?;
+    parsed.sort_by_key(|r| r.run);
+    Ok(results_csv(&s, parsed.iter()))
+}
+
 /// The repository's `assets/` folder at build time (the package is built from the repository).
 #[pyfunction]
 fn build_assets_dir() -> String {
@@ -296,5 +336,8 @@ fn _hydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DivergedError", m.py().get_type::<DivergedError>())?;
     m.add("STATE_LEN", STATE_LEN)?;
     m.add_function(wrap_pyfunction!(build_assets_dir, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_size, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_table, m)?)?;
     Ok(())
 }
