@@ -28,6 +28,18 @@ pub const DEPTH_STEP: f64 = 1.0;
 /// Heading set-point step of `Q`/`E` [rad] (10°).
 pub const HEADING_STEP: f64 = 10.0 * std::f64::consts::PI / 180.0;
 
+/// The inner pitch PID of the demo's depth hold: seed 001 Table 4.4 case 5 (Kp −8.729,
+/// Ki −4.398, Kd −3.965, N 13.51), except for the hybrid AUV, whose hull limit-cycles at ±40°
+/// of pitch under those gains and takes those of `hybrid_depth_heading_hold.ron` (Kp −4,
+/// Ki −1, Kd −3).
+fn inner_pitch_gains(model: &VehicleModel) -> PidGains {
+    if model.spec.name == "hybrid AUV" {
+        PidGains::pid(-4.0, -1.0, -3.0, 13.51)
+    } else {
+        PidGains::pid(-8.729, -4.398, -3.965, 13.51)
+    }
+}
+
 /// The holds the demo gives a vehicle with a `rudder` and a `stern_plane` channel: the gains
 /// of `assets/scenarios/remus_depth_step_1m.ron` (seed 001 Table 4.4 case 5 for the pitch loop,
 /// γ = −0.4 rad/m with a small depth integral, |θ_d| ≤ 20°; a rudder PID turning at most
@@ -45,7 +57,7 @@ pub fn fin_autopilot_spec(model: &VehicleModel) -> Option<AutopilotSpec> {
             gains: DepthPitchGains {
                 depth: PidGains::pid(-0.4, -0.01, 0.0, f64::INFINITY),
                 max_pitch: 0.35,
-                pitch: PidGains::pid(-8.729, -4.398, -3.965, 13.51).with_limits(planes.0, planes.1),
+                pitch: inner_pitch_gains(model).with_limits(planes.0, planes.1),
             },
             limits: (0.5, f64::INFINITY),
         }),

@@ -60,6 +60,43 @@ fn remus_flies_level_under_the_demo_autopilot_and_not_without_it() {
     );
 }
 
+/// The hybrid AUV under the demo's depth hold takes a 5 m step (five presses of `PageDown`,
+/// 20 s after the start) and settles within 10 cm and 5° of pitch in 90 s; with REMUS's inner
+/// pitch gains its hull is still swinging through ±23° then (5.5 m down).
+#[test]
+fn the_hybrid_auv_takes_a_5_m_depth_step_under_the_demo_autopilot() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/vehicles/hybrid_auv.ron");
+    let plan = StartPlan::from_vehicle(&file).expect("plan");
+    let (z0, dt) = (plan.initial.position.z, plan.dt);
+    let mut app = headless_demo_app(plan);
+    wait_for_vehicle(&mut app, "hybrid_auv.ron");
+    let (mut max_theta, mut last) = (0.0f64, (0.0, 0.0));
+    for k in 0..(110.0 / dt).round() as usize {
+        app.update();
+        let world = app.world_mut();
+        let mut q =
+            world.query_filtered::<(&HydroState, Option<&mut Autopilot>), With<DemoVehicle>>();
+        let (state, autopilot) = q.single_mut(world).expect("the vehicle");
+        if k == 2000
+            && let Some(mut a) = autopilot
+        {
+            a.setpoints.depth = Some(z0 + 5.0);
+        }
+        if k >= 2000 {
+            max_theta = max_theta.max(state.eta[4].abs());
+        }
+        last = (state.eta[2], state.eta[4]);
+    }
+    println!(
+        "hybrid, 5 m step: max |θ| {:.1}°, at 110 s z − z0 = {:.3} m, θ = {:.2}°",
+        max_theta.to_degrees(),
+        last.0 - z0,
+        last.1.to_degrees()
+    );
+    assert!((last.0 - z0 - 5.0).abs() < 0.1, "z − z0 = {}", last.0 - z0);
+    assert!(last.1.abs() < 5f64.to_radians(), "θ = {} rad", last.1);
+}
+
 /// A played scenario with sensors (`remus_sensor_suite.ron`, its seabed at 40 m) gives the
 /// vehicle its sensors: the GPS fixes while the vehicle is awash at the start and loses the fix
 /// as it dives; the IMU reads on; the DVL has no lock yet at 20 s (the seabed is still beyond
