@@ -174,10 +174,34 @@ fn waypoint_colour(mission: &LosGuidance, k: usize) -> Color {
     }
 }
 
-/// Draws each flying mission: the path through its waypoints and each acceptance sphere
-/// (with the HUD: the windowed demo only, which has gizmos).
-pub fn draw_missions(vehicles: Query<&Autopilot, With<DemoVehicle>>, mut gizmos: Gizmos) {
-    for mission in vehicles.iter().filter_map(|a| a.mission.as_ref()) {
+/// Draws each flying mission: the path through its waypoints and each acceptance sphere, a
+/// circle being tracked, a goto target with an arrow along its final heading (the last two at
+/// the vehicle's depth: they have none) (with the HUD: the windowed demo only, which has
+/// gizmos).
+pub fn draw_missions(
+    vehicles: Query<(&Autopilot, &HydroState), With<DemoVehicle>>,
+    mut gizmos: Gizmos,
+) {
+    for (a, state) in &vehicles {
+        let depth = state.eta[2];
+        if let Some(c) = a.setpoints.circle {
+            let centre = waypoint_position(&Waypoint(c.north, c.east, depth));
+            // Bevy's circle lies in its isometry's XY plane: turned about X into the horizontal
+            let flat = Quat::from_rotation_x(std::f32::consts::FRAC_PI_2);
+            gizmos.circle(Isometry3d::new(centre, flat), c.radius as f32, PATH);
+        }
+        if let Some(g) = a.setpoints.goto {
+            let p = waypoint_position(&Waypoint(g.north, g.east, depth));
+            let ahead = ned_to_bevy(&nalgebra::Vector3::new(
+                g.heading.cos(),
+                g.heading.sin(),
+                0.0,
+            ));
+            gizmos.sphere(p, 0.25, TARGET);
+            gizmos.arrow(p, p + 1.5 * ahead, TARGET);
+        }
+    }
+    for mission in vehicles.iter().filter_map(|(a, _)| a.mission.as_ref()) {
         gizmos.linestrip(mission.waypoints.iter().map(waypoint_position), PATH);
         for (k, w) in mission.waypoints.iter().enumerate() {
             let radius = mission.gains.acceptance_radius as f32;
