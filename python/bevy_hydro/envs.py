@@ -174,6 +174,27 @@ class RemusDepthEnv(HydroEnv):
         reward = -(e * e + 2.0 * state[4] ** 2) / 10.0 - 0.01 * a * a
         return reward, abs(e) > 15.0
 
+    # The same for all the environments of a vector at once (numpy; the same bits as the
+    # per-environment methods above, tested).
+    @staticmethod
+    def observe_batch(envs, states: np.ndarray, sensors: np.ndarray) -> np.ndarray:
+        targets = np.array([e.target for e in envs])
+        depth = sensors[:, 0] if sensors.shape[1] else states[:, 2]
+        depth = np.where(np.isfinite(depth), depth, states[:, 2])
+        obs = np.stack(
+            [depth - targets, 10.0 * states[:, 4], 10.0 * states[:, 10], 10.0 * states[:, 8], states[:, 6] - 1.5],
+            axis=1,
+        )
+        return np.clip(obs.astype(np.float32), -10.0, 10.0)
+
+    @staticmethod
+    def reward_batch(envs, states: np.ndarray, commands: np.ndarray):
+        targets = np.array([e.target for e in envs])
+        e = states[:, 2] - targets
+        a = commands[:, 0] / envs[0]._high[0]
+        reward = -(e * e + 2.0 * states[:, 4] ** 2) / 10.0 - 0.01 * a * a
+        return reward, np.abs(e) > 15.0
+
 
 class RemusWaypointEnv(HydroEnv):
     """REMUS 100 steers through three waypoints with its rudder, its depth held at 10 m by the

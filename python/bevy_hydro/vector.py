@@ -4,7 +4,9 @@ single environment's, per simulation.
 
     envs = gym.make_vec("BevyHydro/RemusDepth-v0", num_envs=8, vectorization_mode="vector_entry_point")
 
-Autoreset is gymnasium's next-step mode: the step after an episode ends returns the new
+An environment class with ``observe_batch`` and ``reward_batch`` (``RemusDepth-v0``) has its
+observations and rewards computed for all simulations at once in numpy; the others call each
+environment's own. Autoreset is gymnasium's next-step mode: the step after an episode ends returns the new
 episode's first observation with reward 0.
 """
 
@@ -57,6 +59,7 @@ class HydroVectorEnv(VectorEnv):
         self.max_episode_steps = max_episode_steps or cls.max_steps
         self.vec = VectorSimulator(str(scenario_path(cls.scenario)), num_envs, [], cls.channels, threads)
         self.states = np.zeros((num_envs, STATE_LEN))
+        self._sensors = np.zeros((num_envs, len(self.vec.sensor_columns)))
         self._actions = np.zeros((num_envs, len(cls.channels)))
         self.envs = []
         for i in range(num_envs):
@@ -88,10 +91,19 @@ class HydroVectorEnv(VectorEnv):
         actions = np.asarray(actions, dtype=np.float64)
         if actions.shape != self.action_space.shape:
             raise ValueError(f"actions of shape {actions.shape}; expected {self.action_space.shape}")
-        for i, e in enumerate(self.envs):
-            self._actions[i] = e.command(actions[i])
+        if not (np.all(np.isfinite(actions)) and np.all(np.abs(actions) <= 1.0 + 1e-6)):
+            bad = int(np.argmax(~(np.isfinite(actions).all(axis=1) & (np.abs(actions) <= 1.0 + 1e-6).all(axis=1))))
+            raise ValueError(f"environment {bad}: action {actions[bad].tolist()} is outside [-1, 1]")
+        # HydroEnv.command for every row at once (the same arithmetic, the same bits)
+        low, high = self.envs[0]._low, self.envs[0]._high
+        self._actions[:] = low + (np.clip(actions, -1.0, 1.0) + 1.0) * 0.5 * (high - low)
         cls = type(self.envs[0])
         diverged = self.vec.step(self._actions, self.states, cls.frame_skip)
+        batched = hasattr(cls, "observe_batch")
+        if batched:
+            self.vec.sensors_into(self._sensors)
+            all_obs = cls.observe_batch(self.envs, self.states, self._sensors)
+            all_rewards, all_terminated = cls.reward_batch(self.envs, self.states, self._actions)
         obs, rewards = [], np.zeros(self.num_envs)
         terminated = np.zeros(self.num_envs, dtype=bool)
         truncated = np.zeros(self.num_envs, dtype=bool)
@@ -105,9 +117,13 @@ class HydroVectorEnv(VectorEnv):
                 obs.append(np.zeros(cls.observation_space.shape, dtype=np.float32))
                 rewards[i], terminated[i] = DIVERGED_REWARD, True
             else:
-                state = self.states[i].copy()
-                rewards[i], terminated[i] = e._reward(state, self._actions[i])
+                if batched:
+                    rewards[i], terminated[i] = all_rewards[i], all_terminated[i]
+                    obs.append(all_obs[i])
+                else:
+                    state = self.states[i].copy()
+                    rewards[i], terminated[i] = e._reward(state, self._actions[i])
+                    obs.append(e._observe(state))
                 truncated[i] = not terminated[i] and e._steps >= self.max_episode_steps
-                obs.append(e._observe(state))
             self._done[i] = terminated[i] or truncated[i]
         return np.stack(obs), rewards, terminated, truncated, {}

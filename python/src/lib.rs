@@ -256,6 +256,30 @@ impl VectorSimulator {
         Ok(PyArray1::from_vec(py, core.sensors()))
     }
 
+    /// Writes every simulation's sensor readings into its row of `out` (n × sensors; NaN:
+    /// no reading), without allocating.
+    fn sensors_into(&self, mut out: PyReadwriteArray2<'_, f64>) -> PyResult<()> {
+        let n = self.cores.len();
+        let width = self.cores[0].sensor_columns().len();
+        let shape = out.shape().to_vec();
+        if shape != [n, width] {
+            return Err(value_error(format!(
+                "out has shape {shape:?}; expected [{n}, {width}] (simulations × sensor readings)"
+            )));
+        }
+        let out = out.as_slice_mut().map_err(|e| value_error(e.to_string()))?;
+        for (core, row) in self.cores.iter().zip(out.chunks_mut(width.max(1))) {
+            row.copy_from_slice(&core.sensors());
+        }
+        Ok(())
+    }
+
+    /// The sensor readings' names.
+    #[getter]
+    fn sensor_columns(&self) -> Vec<String> {
+        self.cores[0].sensor_columns()
+    }
+
     /// The controlled channels' names.
     #[getter]
     fn channels(&self) -> Vec<String> {

@@ -61,4 +61,6 @@ def test_the_vector_environment_matches_the_single_one():
         expected = [e.step(actions[i]) for i, e in enumerate(singles)]
         assert np.array_equal(obs, np.stack([x[0] for x in expected]))
         assert np.allclose(rewards, [x[1] for x in expected], rtol=0, atol=0)
+    with pytest.raises(ValueError, match=r"environment 1: .* outside \[-1, 1\]"):
+        vec.step(np.array([[0.0], [1.5], [0.0]], dtype=np.float32))
     vec.close()
