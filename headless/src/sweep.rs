@@ -350,26 +350,40 @@ fn progress_bar(len: usize) -> ProgressBar {
     bar
 }
 
-/// Run `k`'s result: the one already written with the same overrides, or a fresh run's.
-/// The flag says whether it was already there.
-fn run_or_resume(sweep: &Sweep, out: &Path, k: usize) -> Result<(RunResult, bool), SweepError> {
-    let dir = out.join("runs").join(format!("{k:06}"));
-    let path = dir.join("result.json");
-    let overrides = sweep.overrides(k);
-    let previous = std::fs::read_to_string(&path)
+/// Run `k`'s folder in the output folder `out`.
+fn run_dir(out: &Path, k: usize) -> PathBuf {
+    out.join("runs").join(format!("{k:06}"))
+}
+
+/// Run `k`'s result already written in `out`, if it has the overrides the sweep gives it now.
+pub fn previous_result(sweep: &Sweep, out: &Path, k: usize) -> Option<RunResult> {
+    let text = std::fs::read_to_string(run_dir(out, k).join("result.json")).ok()?;
+    serde_json::from_str::<RunResult>(&text)
         .ok()
-        .and_then(|t| serde_json::from_str::<RunResult>(&t).ok());
-    if let Some(r) = previous.filter(|r| r.overrides == overrides) {
-        return Ok((r, true));
-    }
-    let result = run_one(sweep, &dir, k, overrides);
+        .filter(|r| r.overrides == sweep.overrides(k))
+}
+
+/// Writes a run's result to `out/runs/NNNNNN/result.json` (atomically).
+pub fn save_result(out: &Path, result: &RunResult) -> Result<(), SweepError> {
+    let dir = run_dir(out, result.run);
+    let path = dir.join("result.json");
     let output = |source| SweepError::Output {
         path: path.clone(),
         source,
     };
     std::fs::create_dir_all(&dir).map_err(output)?;
-    let json = serde_json::to_string_pretty(&result).map_err(|e| output(e.into()))?;
-    write_atomically(&path, (json + "\n").as_bytes()).map_err(output)?;
+    let json = serde_json::to_string_pretty(result).map_err(|e| output(e.into()))?;
+    write_atomically(&path, (json + "\n").as_bytes()).map_err(output)
+}
+
+/// Run `k`'s result: the one already written with the same overrides, or a fresh run's.
+/// The flag says whether it was already there.
+fn run_or_resume(sweep: &Sweep, out: &Path, k: usize) -> Result<(RunResult, bool), SweepError> {
+    if let Some(r) = previous_result(sweep, out, k) {
+        return Ok((r, true));
+    }
+    let result = run_one(sweep, &run_dir(out, k), k, sweep.overrides(k));
+    save_result(out, &result)?;
     Ok((result, false))
 }
 

@@ -118,6 +118,25 @@ class HydroEnv(gym.Env):
         return self._observe(state), float(reward), terminated, truncated, {}
 
 
+# REMUS 100's mass [kg] in remus100.ron (Prestero), the base of its randomised mass and weight
+REMUS_MASS = 30.479102956167175
+# the RRC ROV's mass [kg] in rrc_rov.ron
+ROV_MASS = 115.0
+
+
+def _scaled(path: str, nominal: float, rng: np.random.Generator, low: float, high: float) -> str:
+    """An override setting ``path`` to ``nominal`` times a uniform draw from [low, high)."""
+    return f"{path}={nominal * rng.uniform(low, high)!r}"
+
+
+def _current(rng: np.random.Generator, low: float, high: float) -> str:
+    """An override for a horizontal current of uniform speed in [low, high) m/s, from a
+    uniform direction."""
+    c = rng.uniform(low, high)
+    heading = rng.uniform(-math.pi, math.pi)
+    return f"environment.current=[{c * math.cos(heading)!r}, {c * math.sin(heading)!r}, 0.0]"
+
+
 def _box(n: int, bound: float = 10.0) -> spaces.Box:
     return spaces.Box(-bound, bound, shape=(n,), dtype=np.float32)
 
@@ -147,14 +166,13 @@ class RemusDepthEnv(HydroEnv):
     observation_space = _box(5)
 
     def _randomisation(self, rng):
-        c = rng.uniform(0.0, 0.2)
-        heading = rng.uniform(-math.pi, math.pi)
-        weight = 30.479102956167175 * 9.81
+        # drawn in this order: current, mass, buoyancy, Mqq
+        current = _current(rng, 0.0, 0.2)
         return [
-            f"vehicle.rigid_body.mass={30.479102956167175 * rng.uniform(0.97, 1.03)!r}",
-            f"vehicle.buoyancy.force={weight * rng.uniform(1.0, 1.03)!r}",
-            f"vehicle.hydrodynamics.Coefficients.Mqq={-188.0 * rng.uniform(0.8, 1.2)!r}",
-            f"environment.current=[{c * math.cos(heading)!r}, {c * math.sin(heading)!r}, 0.0]",
+            _scaled("vehicle.rigid_body.mass", REMUS_MASS, rng, 0.97, 1.03),
+            _scaled("vehicle.buoyancy.force", REMUS_MASS * 9.81, rng, 1.0, 1.03),
+            _scaled("vehicle.hydrodynamics.Coefficients.Mqq", -188.0, rng, 0.8, 1.2),
+            current,
         ]
 
     def _start(self, rng):
@@ -219,12 +237,11 @@ class RemusWaypointEnv(HydroEnv):
     acceptance = 5.0
 
     def _randomisation(self, rng):
-        c = rng.uniform(0.0, 0.2)
-        heading = rng.uniform(-math.pi, math.pi)
+        current = _current(rng, 0.0, 0.2)
         return [
-            f"vehicle.rigid_body.mass={30.479102956167175 * rng.uniform(0.97, 1.03)!r}",
-            f"vehicle.hydrodynamics.Coefficients.Nrr={-94.0 * rng.uniform(0.8, 1.2)!r}",
-            f"environment.current=[{c * math.cos(heading)!r}, {c * math.sin(heading)!r}, 0.0]",
+            _scaled("vehicle.rigid_body.mass", REMUS_MASS, rng, 0.97, 1.03),
+            _scaled("vehicle.hydrodynamics.Coefficients.Nrr", -94.0, rng, 0.8, 1.2),
+            current,
         ]
 
     def _start(self, rng):
@@ -284,12 +301,8 @@ class RovStationEnv(HydroEnv):
     station = (0.0, 0.0, 20.0, 0.0)
 
     def _randomisation(self, rng):
-        c = rng.uniform(0.2, 0.4)
-        heading = rng.uniform(-math.pi, math.pi)
-        return [
-            f"vehicle.rigid_body.mass={115.0 * rng.uniform(0.95, 1.05)!r}",
-            f"environment.current=[{c * math.cos(heading)!r}, {c * math.sin(heading)!r}, 0.0]",
-        ]
+        current = _current(rng, 0.2, 0.4)
+        return [_scaled("vehicle.rigid_body.mass", ROV_MASS, rng, 0.95, 1.05), current]
 
     def _errors(self, state):
         n, e, z, psi = self.station

@@ -12,10 +12,9 @@ with the CLI. Telemetry is not kept (workers on other nodes would write it there
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from ._hydro import sweep_size, sweep_table
+from ._hydro import sweep_previous, sweep_save, sweep_size, sweep_table
 
 
 def _run(sweep: str, k: int) -> str:
@@ -23,24 +22,6 @@ def _run(sweep: str, k: int) -> str:
     from bevy_hydro._hydro import sweep_run as run
 
     return run(sweep, k)
-
-
-def _done(out: Path, k: int) -> str | None:
-    """Run k's result already written, if any (the same overrides: the sweep file decides
-    them, so a changed file gets a fresh folder from its user)."""
-    path = out / "runs" / f"{k:06d}" / "result.json"
-    try:
-        return path.read_text()
-    except OSError:
-        return None
-
-
-def _write(out: Path, k: int, result: str) -> None:
-    folder = out / "runs" / f"{k:06d}"
-    folder.mkdir(parents=True, exist_ok=True)
-    tmp = folder / "result.json.tmp"
-    tmp.write_text(json.dumps(json.loads(result), indent=2) + "\n")
-    tmp.replace(folder / "result.json")
 
 
 def run_sweep(sweep: str | Path, out: str | Path, address: str | None = None, num_cpus: int | None = None) -> Path:
@@ -57,8 +38,7 @@ def run_sweep(sweep: str | Path, out: str | Path, address: str | None = None, nu
         task = ray.remote(_run)
         results: dict[int, str] = {}
         pending = {}
-        for k in range(n):
-            previous = _done(out, k)
+        for k, previous in enumerate(sweep_previous(sweep, str(out))):
             if previous is not None:
                 results[k] = previous
             else:
@@ -67,7 +47,7 @@ def run_sweep(sweep: str | Path, out: str | Path, address: str | None = None, nu
             ready, _ = ray.wait(list(pending), num_returns=1)
             k = pending.pop(ready[0])
             results[k] = ray.get(ready[0])
-            _write(out, k, results[k])
+            sweep_save(str(out), results[k])
     finally:
         if started_here:
             ray.shutdown()

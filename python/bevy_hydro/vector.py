@@ -28,7 +28,6 @@ class _View:
 
     def __init__(self, vec: VectorSimulator, index: int, states: np.ndarray):
         self.vec, self.index, self.states = vec, index, states
-        self.low, self.high = vec.low, vec.high
 
     def state(self) -> np.ndarray:
         return self.states[self.index].copy()

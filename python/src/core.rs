@@ -18,8 +18,6 @@ pub struct Core {
     path: PathBuf,
     /// The constructor's overrides.
     base: Vec<String>,
-    /// The controlled channels' names, as asked.
-    asked: Option<Vec<String>>,
     /// Their indices among the vehicle's channels.
     controlled: Vec<usize>,
     /// Why the run diverged, once it has.
@@ -66,14 +64,12 @@ impl Core {
                 })
                 .collect::<Result<Vec<_>, _>>()?,
         };
-        let asked = controlled_names(&controlled, &set.channel_names());
         let sim = Simulation::new(loaded);
         no_non_send_data(&sim)?;
         Ok(Self {
             sim,
             path,
             base: overrides,
-            asked,
             controlled,
             diverged: None,
         })
@@ -83,7 +79,7 @@ impl Core {
     pub fn reset(&mut self, extra: &[String]) -> Result<(), String> {
         let mut overrides = self.base.clone();
         overrides.extend_from_slice(extra);
-        let fresh = Self::load(self.path.clone(), overrides, self.asked.clone())?;
+        let fresh = Self::load(self.path.clone(), overrides, Some(self.channel_names()))?;
         self.sim = fresh.sim;
         self.diverged = None;
         Ok(())
@@ -189,9 +185,4 @@ impl Core {
     pub fn dt(&self) -> f64 {
         self.sim.loaded.scenario.dt
     }
-}
-
-/// The names of the controlled channels, to ask for again on reset.
-fn controlled_names(controlled: &[usize], names: &[&str]) -> Option<Vec<String>> {
-    Some(controlled.iter().map(|&k| names[k].to_string()).collect())
 }

@@ -21,7 +21,7 @@ use pyo3::prelude::*;
 
 mod core;
 
-use hydro_headless::sweep::{RunResult, Sweep, results_csv, run_one};
+use hydro_headless::sweep::{RunResult, Sweep, previous_result, results_csv, run_one, save_result};
 
 use crate::core::{Core, STATE_LEN};
 
@@ -334,6 +334,28 @@ fn sweep_run(py: Python<'_>, sweep: PathBuf, k: usize) -> PyResult<String> {
     serde_json::to_string(&result).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
+/// Each run's result JSON already in the output folder `out` with the overrides the sweep
+/// gives it now (as `hydro-headless sweep` resumes), None for a run still to do.
+#[pyfunction]
+fn sweep_previous(sweep: PathBuf, out: PathBuf) -> PyResult<Vec<Option<String>>> {
+    let s = Sweep::load(&sweep).map_err(|e| value_error(e.to_string()))?;
+    (0..s.runs.len())
+        .map(|k| {
+            previous_result(&s, &out, k)
+                .map(|r| serde_json::to_string(&r))
+                .transpose()
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+        })
+        .collect()
+}
+
+/// Writes a run's result JSON to `out/runs/NNNNNN/result.json` as `hydro-headless sweep` does.
+#[pyfunction]
+fn sweep_save(out: PathBuf, result: String) -> PyResult<()> {
+    let r: RunResult = serde_json::from_str(&result).map_err(|e| value_error(e.to_string()))?;
+    save_result(&out, &r).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
 /// The results table (`results.csv`) of a sweep from its runs' result JSON, in run order.
 #[pyfunction]
 fn sweep_table(sweep: PathBuf, results: Vec<String>) -> PyResult<String> {
@@ -363,5 +385,7 @@ fn _hydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_size, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_table, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_previous, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_save, m)?)?;
     Ok(())
 }
