@@ -6,13 +6,13 @@
 use std::path::Path;
 
 use bevy_hydrodynamics::model::dynamics::Actuation;
-use bevy_hydrodynamics::model::dynamics::{BodyState, Dynamics};
+use bevy_hydrodynamics::model::dynamics::{Dynamics, VehicleState};
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{Effect, Environment, all_effects};
 use divan::{Bencher, black_box};
 use hydro_headless::run::Simulation;
 use hydro_headless::scenario;
-use nalgebra::Vector6;
+use nalgebra::{Vector3, Vector6};
 
 fn main() {
     divan::main();
@@ -79,11 +79,11 @@ fn remus_model_acceleration(bencher: Bencher) {
     let loaded = turn_scenario();
     let effects = all_effects();
     let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
-    let state = BodyState {
-        attitude: rzyx(0.05, -0.1, 1.0),
-        depth: 50.0,
-        nu: Vector6::new(1.4, 0.05, -0.1, 0.02, -0.01, -0.1),
-    };
+    let state = VehicleState::new(
+        Vector3::new(0.0, 0.0, 50.0),
+        rzyx(0.05, -0.1, 1.0),
+        Vector6::new(1.4, 0.05, -0.1, 0.02, -0.01, -0.1),
+    );
     let env = Environment::default();
     // propeller at 1500 rpm, rudder 0.17 rad, stern planes 0 (remus100.ron's channel order)
     let acting = [25.0, 0.17, 0.0];
@@ -95,7 +95,7 @@ fn remus_model_acceleration(bencher: Bencher) {
         environment: &env,
         tau_external: Vector6::zeros(),
     };
-    bencher.bench_local(|| black_box(dynamics.step_acceleration(black_box(&state), 0.01, 4)));
+    bencher.bench_local(|| black_box(dynamics.midpoint_step(black_box(&state), 0.01)));
 }
 
 /// The pure model's evaluation with the effects of the constant-thrust model only (restoring,
@@ -107,11 +107,11 @@ fn remus_model_acceleration_three_effects(bencher: Bencher) {
     let loaded = turn_scenario();
     let thrusters = ActuatorForces { kind: "thruster" };
     let list: [&dyn Effect; 3] = [&Restoring, &CoefficientModel, &thrusters];
-    let state = BodyState {
-        attitude: rzyx(0.05, -0.1, 1.0),
-        depth: 50.0,
-        nu: Vector6::new(1.4, 0.05, -0.1, 0.02, -0.01, -0.1),
-    };
+    let state = VehicleState::new(
+        Vector3::new(0.0, 0.0, 50.0),
+        rzyx(0.05, -0.1, 1.0),
+        Vector6::new(1.4, 0.05, -0.1, 0.02, -0.01, -0.1),
+    );
     let env = Environment::default();
     let acting = [25.0, 0.17, 0.0];
     let dynamics = Dynamics {
@@ -121,5 +121,5 @@ fn remus_model_acceleration_three_effects(bencher: Bencher) {
         environment: &env,
         tau_external: Vector6::zeros(),
     };
-    bencher.bench_local(|| black_box(dynamics.step_acceleration(black_box(&state), 0.01, 4)));
+    bencher.bench_local(|| black_box(dynamics.midpoint_step(black_box(&state), 0.01)));
 }

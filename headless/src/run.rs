@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use bevy::prelude::*;
 use bevy_hydrodynamics::frames::model_state;
 use bevy_hydrodynamics::prelude::*;
+use bevy_hydrodynamics::nalgebra::{Vector3, Vector6};
 use bevy_rapier3d::prelude::{Collider, RigidBody, Velocity};
 
 use crate::app::headless_app_with;
@@ -91,15 +92,7 @@ impl Simulation {
     pub fn row(&self) -> Row {
         let world = self.app.world();
         let model = &self.loaded.vehicle;
-        let transform = world
-            .get::<Transform>(self.vehicle)
-            .copied()
-            .unwrap_or_default();
-        let velocity = world
-            .get::<Velocity>(self.vehicle)
-            .copied()
-            .unwrap_or_default();
-        let (_, eta, nu) = model_state(&model.r_g, &transform, &velocity);
+        let (eta, nu) = vehicle_state(world, self.vehicle, &model.r_g);
         let (mut commands, mut actuators) = (Vec::new(), Vec::new());
         if let Some(a) = world.get::<ActuatorStates>(self.vehicle) {
             commands.extend(&a.commands);
@@ -199,6 +192,18 @@ impl Simulation {
             reason,
         }
     }
+}
+
+/// η and ν of a vehicle: its f64 state ([`EarthPose`]), or for a body without one (never the
+/// runner's) its `Transform` and `Velocity` from the world origin.
+fn vehicle_state(world: &World, vehicle: Entity, r_g: &Vector3<f64>) -> (Vector6<f64>, Vector6<f64>) {
+    if let Some(s) = world.get::<EarthPose>(vehicle).and_then(|p| p.state) {
+        return (s.eta(), s.nu);
+    }
+    let transform = world.get::<Transform>(vehicle).copied().unwrap_or_default();
+    let velocity = world.get::<Velocity>(vehicle).copied().unwrap_or_default();
+    let (_, eta, nu) = model_state(r_g, &transform, &velocity);
+    (eta, nu)
 }
 
 /// Half the side of the square seabed [m].

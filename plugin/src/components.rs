@@ -3,14 +3,14 @@
 use std::sync::Arc;
 
 use bevy::prelude::*;
-use nalgebra::Vector6;
+use nalgebra::{Vector3, Vector6};
 
-use crate::model::{ActuatorState, Environment, VehicleModel};
+use crate::model::{ActuatorState, Environment, VehicleModel, VehicleState};
 
 /// A hydrodynamic body: its model. Put it on an entity with a Rapier `RigidBody::Dynamic`
 /// (see [`crate::spawn::hydro_body_bundle`], which adds the rest).
 #[derive(Component, Clone, Debug)]
-#[require(Controls, ActuatorStates, HydroState, ExternalGeneralizedForce)]
+#[require(Controls, ActuatorStates, HydroState, ExternalGeneralizedForce, EarthPose, ContactForces)]
 pub struct HydroBody {
     /// The vehicle's checked model.
     pub model: Arc<VehicleModel>,
@@ -171,3 +171,79 @@ pub struct HydroStepCount(pub u64);
 /// The effects the Solve step sums, one per effect plugin.
 #[derive(Resource, Default, Clone)]
 pub struct HydroEffects(pub Vec<Arc<dyn crate::model::Effect>>);
+
+/// The body's state in f64, which the hydrodynamics integrate and Rapier's f32 pose follows:
+/// the earth position of the body origin wherever the vehicle is (Rapier's world is kept near
+/// the bodies by the [`FloatingOrigin`]), the attitude and ν.
+///
+/// [`crate::spawn::hydro_body_bundle`] sets it from the initial state exactly. A body spawned
+/// without it, or moved by writing its `Transform` or `Velocity` between steps (a teleport), is
+/// read from those (f32) at the next step.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct EarthPose {
+    /// The state: origin position (north, east, depth) [m], attitude, ν [m/s, rad/s].
+    pub state: Option<VehicleState>,
+    /// The state at the end of the step under way, before contacts (set by the Solve step).
+    pub(crate) free_end: Option<VehicleState>,
+    /// The `Transform` translation and rotation and the `Velocity` last written from `state`,
+    /// to tell a user's teleport from the plugin's own writes.
+    pub(crate) written: Option<(Vec3, Quat, Vec3, Vec3)>,
+}
+
+impl EarthPose {
+    /// A pose known exactly, placed in Rapier's world at the first step.
+    pub fn new(state: VehicleState) -> Self {
+        Self {
+            state: Some(state),
+            ..Self::default()
+        }
+    }
+}
+
+/// What the contacts did to the body in the last step, solved by the plugin with the full mass
+/// matrix M = M_RB + M_A ([`crate::model::contact`]); zero in free flight.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactForces {
+    /// Mean contact force over the step, earth axes (NED) [N].
+    pub force: Vector3<f64>,
+    /// Mean contact moment about the centre of mass over the step, earth axes (NED) [N·m].
+    pub torque: Vector3<f64>,
+    /// Sum of the normal forces [N].
+    pub normal: f64,
+    /// Contact points in the step.
+    pub points: usize,
+}
+
+/// Where Rapier's (and Bevy's) world origin lies on the earth: north and east [m] of the NED
+/// origin. Rapier works in f32, whose resolution 8 km from its origin is ≈ 1 mm; the plugin
+/// moves the origin to the bodies ([`crate::plugins::floating_origin`]) and every root
+/// entity's `Transform` with it, so that contacts are resolved near Rapier's origin wherever
+/// the vehicles are. Depth is never shifted: world Y stays −depth. A world position of an
+/// entity is `FloatingOrigin::ned() + bevy_to_ned(translation)`.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct FloatingOrigin {
+    /// North of the world origin [m].
+    pub north: f64,
+    /// East of the world origin [m].
+    pub east: f64,
+    /// Horizontal distance of the bodies' mean position from the world origin beyond which the
+    /// origin moves to it [m] (default 1 km; `f64::INFINITY` keeps it where it is).
+    pub recentre_beyond: f64,
+}
+
+impl Default for FloatingOrigin {
+    fn default() -> Self {
+        Self {
+            north: 0.0,
+            east: 0.0,
+            recentre_beyond: 1000.0,
+        }
+    }
+}
+
+impl FloatingOrigin {
+    /// The world origin as a NED vector [m].
+    pub fn ned(&self) -> Vector3<f64> {
+        Vector3::new(self.north, self.east, 0.0)
+    }
+}

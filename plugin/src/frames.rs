@@ -17,7 +17,8 @@ use bevy::transform::components::Transform;
 use bevy_rapier3d::prelude::Velocity;
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3, Vector6};
 
-use crate::model::kinematics::body_velocity;
+use crate::model::VehicleState;
+use crate::model::kinematics::{body_velocity, world_velocity};
 use crate::model::math::euler_zyx;
 
 /// The rotation taking NED (or FRD) coordinates to Bevy coordinates.
@@ -71,6 +72,43 @@ pub fn model_state(
         &bevy_to_ned(velocity.angular),
     );
     (attitude, eta, nu)
+}
+
+/// A vehicle's state as Bevy's `Transform` (translation and rotation of the body origin,
+/// relative to the world origin `origin` [m, NED]) and Rapier's `Velocity` (world, at the
+/// centre of mass `r_g` [m, body axes]): `(translation, rotation, linear, angular)`.
+pub fn state_to_bevy(
+    state: &VehicleState,
+    r_g: &Vector3<f64>,
+    origin: &Vector3<f64>,
+) -> (Vec3, Quat, Vec3, Vec3) {
+    let (v_com, omega) = world_velocity(&state.attitude, r_g, &state.nu);
+    (
+        ned_to_bevy(&(state.position - origin)),
+        attitude_to_bevy(&state.attitude),
+        ned_to_bevy(&v_com),
+        ned_to_bevy(&omega),
+    )
+}
+
+/// The vehicle's state from its `Transform` and `Velocity` (inverse of [`state_to_bevy`]).
+pub fn state_from_bevy(
+    transform: &Transform,
+    velocity: &Velocity,
+    r_g: &Vector3<f64>,
+    origin: &Vector3<f64>,
+) -> VehicleState {
+    let attitude = attitude_from_bevy(transform.rotation);
+    VehicleState {
+        position: bevy_to_ned(transform.translation) + origin,
+        attitude,
+        nu: body_velocity(
+            &attitude,
+            r_g,
+            &bevy_to_ned(velocity.linear),
+            &bevy_to_ned(velocity.angular),
+        ),
+    }
 }
 
 /// Depth [m] of a Bevy world position (depth = −Y).

@@ -19,8 +19,9 @@ pub use spawn::{InitialState, hydro_body_bundle};
 /// The types most apps need.
 pub mod prelude {
     pub use crate::components::{
-        ActuatorStates, Allocation, Controls, Diverged, ExternalGeneralizedForce, HydroBody,
-        HydroSettings, HydroState, UnknownChannel, WaterEnvironment,
+        ActuatorStates, Allocation, ContactForces, Controls, Diverged, EarthPose,
+        ExternalGeneralizedForce, FloatingOrigin, HydroBody, HydroSettings, HydroState,
+        UnknownChannel, WaterEnvironment,
     };
     pub use crate::files::{FileError, load_vehicle};
     pub use crate::model::control::{AutopilotSpec, Setpoints};

@@ -7,9 +7,9 @@ use bevy::prelude::*;
 use bevy_rapier3d::prelude::*;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
 
-use crate::components::{ActuatorStates, Controls, HydroBody};
+use crate::components::{ActuatorStates, Controls, EarthPose, HydroBody};
 use crate::frames::{attitude_to_bevy, ned_to_bevy};
-use crate::model::VehicleModel;
+use crate::model::{VehicleModel, VehicleState};
 use crate::model::kinematics::world_velocity;
 
 /// Initial pose and velocity of a vehicle, in the model's axes.
@@ -63,7 +63,9 @@ fn principal_inertia(model: &VehicleModel) -> (Vec3, Quat) {
 /// the model's mass, centre of mass and inertia (colliders add none), no Rapier gravity (the
 /// model holds the weight), no Rapier damping (the model holds it), never sleeping, a capsule
 /// collider from the hull dimensions (centred on the hull: `hull.origin_from_nose`), and the
-/// initial pose and velocity, and the actuators at their initial state with their commands.
+/// initial pose and velocity (exact, in f64: [`EarthPose`]; the `Transform` is placed relative to
+/// the [`crate::FloatingOrigin`] at the first step), and the actuators at their initial state
+/// with their commands.
 pub fn hydro_body_bundle(model: Arc<VehicleModel>, initial: &InitialState) -> impl Bundle {
     let (inertia, frame) = principal_inertia(&model);
     let (v_com, omega) = world_velocity(&initial.attitude, &model.r_g, &initial.nu);
@@ -107,6 +109,11 @@ pub fn hydro_body_bundle(model: Arc<VehicleModel>, initial: &InitialState) -> im
             angular: ned_to_bevy(&omega),
         },
         ExternalForce::default(),
+        EarthPose::new(VehicleState {
+            position: initial.position,
+            attitude: initial.attitude,
+            nu: initial.nu,
+        }),
         Controls::for_model(&model),
         ActuatorStates(model.actuators.initial_state()),
         HydroBody { model },

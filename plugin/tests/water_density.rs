@@ -6,7 +6,8 @@ use std::path::Path;
 
 use bevy_hydrodynamics::files::load_vehicle;
 use bevy_hydrodynamics::model::dynamics::Actuation;
-use bevy_hydrodynamics::model::integrator::{self, RigidState};
+use bevy_hydrodynamics::model::VehicleState;
+use bevy_hydrodynamics::model::integrator;
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{
     ActuatorState, BodyState, Dynamics, Effect, Environment, VehicleModel, all_effects,
@@ -75,11 +76,7 @@ fn a_sphere_neutral_in_the_sea_sinks_in_fresh_water_as_its_weight_excess_predict
     // terminal speed
     let effects = all_effects();
     let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
-    let mut s = RigidState::from_origin(
-        &v,
-        Vector3::new(0.0, 0.0, 50.0),
-        rzyx(0.0, 0.0, 0.0),
-        &Vector6::zeros(),
+    let mut s = VehicleState::new(Vector3::new(0.0, 0.0, 50.0), rzyx(0.0, 0.0, 0.0), Vector6::zeros(),
     );
     for _ in 0..6000 {
         integrator::step(
@@ -90,11 +87,10 @@ fn a_sphere_neutral_in_the_sea_sinks_in_fresh_water_as_its_weight_excess_predict
             &[],
             &env,
             0.01,
-            4,
         );
     }
     let w_t = (excess / (7.604225018014095 * 1000.0 / 1030.0)).sqrt();
-    let w = s.nu(&v)[2];
+    let w = s.nu[2];
     println!("terminal: w = {w} m/s, expected {w_t} m/s");
     assert!((w - w_t).abs() < 1e-6 * w_t, "w = {w} m/s after 60 s");
 }

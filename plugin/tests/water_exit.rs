@@ -6,7 +6,8 @@ use std::path::Path;
 
 use bevy_hydrodynamics::files::{load_vehicle, vehicle_from_str};
 use bevy_hydrodynamics::model::dynamics::Actuation;
-use bevy_hydrodynamics::model::integrator::{self, RigidState};
+use bevy_hydrodynamics::model::VehicleState;
+use bevy_hydrodynamics::model::integrator;
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{
     ActuatorState, BodyState, Dynamics, Effect, Environment, VehicleModel, all_effects,
@@ -50,17 +51,17 @@ fn cross(z0: f64, w0: f64, z1: f64) -> (f64, f64) {
     let effects = all_effects();
     let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
     let nu = Vector6::new(0.0, 0.0, w0, 0.0, 0.0, 0.0);
-    let mut s = RigidState::from_origin(&v, Vector3::new(0.0, 0.0, z0), rzyx(0.0, 0.0, 0.0), &nu);
-    let energy = |s: &RigidState| {
-        let nu = s.nu(&v);
+    let mut s = VehicleState::new(Vector3::new(0.0, 0.0, z0), rzyx(0.0, 0.0, 0.0), nu);
+    let energy = |s: &VehicleState| {
+        let nu = s.nu;
         let f = v
             .slices
-            .submersion(&s.attitude, s.origin(&v).z, 0.0)
+            .submersion(&s.attitude, s.position.z, 0.0)
             .fraction;
         0.5 * nu.dot(&((v.m_rb + f * v.m_a) * nu))
     };
     let (mut last, mut rise) = (energy(&s), 0.0f64);
-    while (s.origin(&v).z - z1) * (z0 - z1) > 0.0 {
+    while (s.position.z - z1) * (z0 - z1) > 0.0 {
         integrator::step(
             &v,
             &list,
@@ -69,13 +70,12 @@ fn cross(z0: f64, w0: f64, z1: f64) -> (f64, f64) {
             &[],
             &env,
             1e-4,
-            4,
         );
         let e = energy(&s);
         rise = rise.max(e - last);
         last = e;
     }
-    (s.nu(&v)[2], rise)
+    (s.nu[2], rise)
 }
 
 /// Rising through the surface at 1 m/s, the sphere leaves at 1 m/s: the water it carried stays

@@ -7,9 +7,10 @@ mod common;
 
 use bevy::prelude::*;
 use bevy_hydrodynamics::frames::bevy_to_ned;
-use bevy_hydrodynamics::model::integrator::{self, RigidState};
+use bevy_hydrodynamics::model::integrator;
+use bevy_hydrodynamics::model::kinematics;
 use bevy_hydrodynamics::model::math::rzyx;
-use bevy_hydrodynamics::model::{ActuatorState, Effect, Environment, all_effects};
+use bevy_hydrodynamics::model::{ActuatorState, Effect, Environment, VehicleState, all_effects};
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::Velocity;
 use hydro_headless::app::headless_app;
@@ -18,8 +19,6 @@ use std::sync::Arc;
 
 const RATIOS: [f64; 6] = [0.5, 1.0, 2.0, 3.0, 5.0, 10.0];
 const DT: f64 = 0.01;
-/// Rapier's solver substeps (`IntegrationParameters::num_solver_iterations`).
-const SUBSTEPS: usize = 4;
 
 /// One app with a sphere per ratio, 10 m apart, each pushed by `force` (body axes), starting
 /// tilted by `attitude` and spinning at `spin` (body axes) [rad/s].
@@ -107,9 +106,12 @@ fn one_step_reaches_f_over_m_plus_m_a_while_spinning() {
             let a = world_velocity(&app, e) / DT;
             let f = force.fixed_rows::<3>(0).into_owned() / (m + m_a);
             let expected = r_mid * f;
+            // the midpoint rule on the whole state (body-axes ν, the attitude turning) is second
+            // order: off by a few (|ω| dt)² relative
+            let bound = (omega_world.norm() * DT).powi(2);
             let rel = (a - expected).norm() / expected.norm();
             assert!(
-                rel < 1e-6,
+                rel < bound,
                 "axis {axis}, M_A/m = {}: a = {a}, R_mid F/(m + m_a) = {expected}, rel {rel:e}",
                 m_a / m
             );
@@ -125,7 +127,7 @@ fn one_step_reaches_f_over_m_plus_m_a_while_spinning() {
                 / n as f64;
             let rel_exact = (a - exact).norm() / exact.norm();
             assert!(
-                rel_exact < 1e-5,
+                rel_exact < bound,
                 "axis {axis}: against the exact step average, rel {rel_exact:e}"
             );
         }
@@ -179,7 +181,7 @@ fn a_rotating_body_with_cg_offset_and_full_added_mass_matches_the_model() {
     app.update();
     let effects = all_effects();
     let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
-    let mut state = RigidState::from_origin(&model, origin, attitude, &nu);
+    let mut state = VehicleState::new(origin, attitude, nu);
     // rapier integrates with dt in f32
     let dt = DT as f32 as f64;
     for step in 1..=50 {
@@ -192,16 +194,19 @@ fn a_rotating_body_with_cg_offset_and_full_added_mass_matches_the_model() {
             &[],
             &Environment::default(),
             dt,
-            SUBSTEPS,
         );
         let vel = app.world().get::<Velocity>(e).expect("velocity");
         let (v, w) = (bevy_to_ned(vel.linear), bevy_to_ned(vel.angular));
-        let (dv, dw) = ((v - state.v_com).norm(), (w - state.omega).norm());
+        let (v_com, omega) = kinematics::world_velocity(&state.attitude, &model.r_g, &state.nu);
+        let (dv, dw) = ((v - v_com).norm(), (w - omega).norm());
         assert!(
-            dv < 1e-5 * (1.0 + state.v_com.norm()) && dw < 1e-5 * (1.0 + state.omega.norm()),
+            dv < 1e-5 * (1.0 + v_com.norm()) && dw < 1e-5 * (1.0 + omega.norm()),
             "step {step}: Δv = {dv:e}, Δω = {dw:e}"
         );
+        let pose = app.world().get::<EarthPose>(e).expect("pose").state;
+        assert_eq!(pose, Some(state), "step {step}: the f64 state is the model's");
     }
     // the solve's ω̇ is not Rapier's: the gyroscopic term is the model's alone
-    assert!(state.omega.norm() > 0.1, "the body really rotates");
+    let omega = kinematics::world_velocity(&state.attitude, &model.r_g, &state.nu).1;
+    assert!(omega.norm() > 0.1, "the body really rotates");
 }

@@ -9,13 +9,12 @@ use std::sync::Arc;
 use bevy::app::PluginGroup;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
-use bevy_hydrodynamics::frames::{attitude_from_bevy, model_state};
 use bevy_hydrodynamics::model::dynamics::Actuation;
 use bevy_hydrodynamics::model::effects::{
     ActuatorForces, AddedMassCoriolis, CoefficientModel, Damping, Lift, Restoring,
 };
 use bevy_hydrodynamics::model::integrator;
-use bevy_hydrodynamics::model::{BodyState, Dynamics, Effect, Environment};
+use bevy_hydrodynamics::model::{Dynamics, Effect, Environment};
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::*;
 use nalgebra::{Vector3, Vector6};
@@ -79,17 +78,8 @@ fn one_step(
         .map(|e| {
             let w = app.world();
             let body = w.get::<HydroBody>(*e).expect("body").model.clone();
-            let t = *w.get::<Transform>(*e).expect("transform");
-            let v = *w.get::<Velocity>(*e).expect("velocity");
-            let (_, eta, nu) = model_state(&body.r_g, &t, &v);
-            (
-                body,
-                BodyState {
-                    attitude: attitude_from_bevy(t.rotation),
-                    depth: eta[2],
-                    nu,
-                },
-            )
+            let state = w.get::<EarthPose>(*e).expect("pose").state;
+            (body, state.expect("an exact initial state"))
         })
         .collect();
     app.update();
@@ -101,7 +91,15 @@ fn one_step(
             let mut actuators = model.actuators.initial_state();
             let dt = DT as f32 as f64;
             let values = commands(&model).values;
-            integrator::actuate(&model, effects, &mut actuators, &values, &state, &env, dt);
+            integrator::actuate(
+                &model,
+                effects,
+                &mut actuators,
+                &values,
+                &state.body(),
+                &env,
+                dt,
+            );
             let dynamics = Dynamics {
                 vehicle: &model,
                 effects,
@@ -109,9 +107,7 @@ fn one_step(
                 environment: &env,
                 tau_external: Vector6::zeros(),
             };
-            let expected = dynamics
-                .step_acceleration(&state, DT as f32 as f64, 4)
-                .nu_dot;
+            let expected = dynamics.midpoint_step(&state, DT as f32 as f64).1.nu_dot;
             (
                 app.world().get::<HydroState>(*e).expect("state").nu_dot,
                 expected,

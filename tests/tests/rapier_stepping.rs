@@ -1,7 +1,8 @@
 //! The hand-over to Rapier in every way it can step a body: `TimestepMode::Fixed { substeps: k }`
 //! (k pipeline steps, the world inertia refreshed between them) and `AdditionalSolverIterations`
-//! (more solver substeps): the Bevy path against the model integrated alone the way Rapier
-//! steps, and against the model's own angular acceleration.
+//! (more solver substeps). The plugin integrates the state itself, so the body follows the model
+//! integrated alone to the bit whatever Rapier's stepping; and the force and torque it hands
+//! Rapier make Rapier's own body reach the same velocity at the end of its step (to f32).
 
 mod common;
 
@@ -9,21 +10,33 @@ use std::sync::Arc;
 
 use bevy::prelude::*;
 use bevy_hydrodynamics::frames::bevy_to_ned;
-use bevy_hydrodynamics::model::integrator::{self, RigidState};
+use bevy_hydrodynamics::model::integrator;
+use bevy_hydrodynamics::model::kinematics::world_velocity;
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::stepping::RapierStepping;
-use bevy_hydrodynamics::model::{ActuatorState, Effect, Environment, all_effects};
+use bevy_hydrodynamics::model::{ActuatorState, Effect, Environment, VehicleState, all_effects};
 use bevy_hydrodynamics::plugins::systems::timestep_support;
 use bevy_hydrodynamics::prelude::*;
-use bevy_rapier3d::prelude::{AdditionalSolverIterations, TimestepMode, Velocity};
+use bevy_rapier3d::prelude::{AdditionalSolverIterations, PhysicsSet, TimestepMode, Velocity};
 use hydro_headless::app::headless_app;
 use nalgebra::{Vector3, Vector6};
 
 const DT: f64 = 0.01;
 
+/// Rapier's own velocity of the body at the end of its step, before the plugin hands its state
+/// back (linear at the centre of mass, angular; NED).
+#[derive(Resource, Default)]
+struct RapierEnd(Vec<(Vector3<f64>, Vector3<f64>)>);
+
+fn record_rapier_end(bodies: Query<&Velocity, With<HydroBody>>, mut end: ResMut<RapierEnd>) {
+    for v in &bodies {
+        end.0.push((bevy_to_ned(v.linear), bevy_to_ned(v.angular)));
+    }
+}
+
 /// The coupled test body (CG offset, products of inertia, I_yy/I_xx ≈ 9, full M_A), spinning,
 /// in an app stepping as `stepping` says; the body's entity.
-fn spinning_body(stepping: &RapierStepping) -> (App, Entity, RigidState) {
+fn spinning_body(stepping: &RapierStepping) -> (App, Entity, VehicleState) {
     let model = Arc::new(common::coupled());
     let (attitude, origin) = (rzyx(0.3, -0.2, 0.8), Vector3::new(1.0, 2.0, 30.0));
     let nu = Vector6::new(1.2, -0.3, 0.25, 0.4, -0.35, 0.5);
@@ -32,6 +45,12 @@ fn spinning_body(stepping: &RapierStepping) -> (App, Entity, RigidState) {
         dt: DT as f32,
         substeps: stepping.pipeline_steps,
     });
+    app.init_resource::<RapierEnd>().add_systems(
+        FixedUpdate,
+        record_rapier_end
+            .after(PhysicsSet::Writeback)
+            .before(HydroSystems::Contacts),
+    );
     let extra = stepping.solver_substeps - 4;
     let e = app
         .world_mut()
@@ -48,21 +67,16 @@ fn spinning_body(stepping: &RapierStepping) -> (App, Entity, RigidState) {
         ))
         .id();
     app.update();
-    let state = RigidState::from_origin(&model, origin, attitude, &nu);
-    (app, e, state)
+    (app, e, VehicleState::new(origin, attitude, nu))
 }
 
-fn velocities(app: &App, e: Entity) -> (Vector3<f64>, Vector3<f64>) {
-    let vel = app.world().get::<Velocity>(e).expect("velocity");
-    (bevy_to_ned(vel.linear), bevy_to_ned(vel.angular))
-}
+const MODES: [(usize, usize); 4] = [(1, 4), (2, 4), (1, 7), (3, 6)];
 
-const MODES: [(usize, usize); 3] = [(2, 4), (1, 7), (3, 6)];
-
-/// 50 steps of the spinning body: Rapier's velocities match the model integrated alone with
-/// Rapier's pipeline steps and substeps, to 10⁻⁵ (f32).
+/// 50 steps of the spinning body in every stepping mode: the plugin's state is the model's
+/// integrated alone, bit for bit; Rapier's own velocity at the end of each of its steps is the
+/// same to f32 (10⁻⁵ relative).
 #[test]
-fn substeps_and_extra_iterations_match_the_model_alone() {
+fn every_stepping_mode_follows_the_model_and_rapier_reaches_its_velocity() {
     let model = common::coupled();
     let effects = all_effects();
     let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
@@ -75,106 +89,33 @@ fn substeps_and_extra_iterations_match_the_model_alone() {
         let (mut app, e, mut state) = spinning_body(&stepping);
         for step in 1..=50 {
             app.update();
-            integrator::step_as_rapier(
+            integrator::step(
                 &model,
                 &list,
                 &mut state,
                 &mut ActuatorState::default(),
                 &[],
                 &Environment::default(),
-                &stepping,
+                stepping.dt,
             );
-            let (v, w) = velocities(&app, e);
-            let (dv, dw) = ((v - state.v_com).norm(), (w - state.omega).norm());
+            let pose = app.world().get::<EarthPose>(e).expect("pose").state;
+            assert_eq!(pose, Some(state), "{stepping:?}, step {step}");
+            let (v, w) = app.world().resource::<RapierEnd>().0[step - 1];
+            let (v_m, w_m) = world_velocity(&state.attitude, &model.r_g, &state.nu);
+            let (dv, dw) = ((v - v_m).norm(), (w - w_m).norm());
             assert!(
-                dv < 1e-5 * (1.0 + state.v_com.norm()) && dw < 1e-5 * (1.0 + state.omega.norm()),
-                "{stepping:?}, step {step}: Δv = {dv:e}, Δω = {dw:e}"
+                dv < 1e-5 * (1.0 + v_m.norm()) && dw < 1e-5 * (1.0 + w_m.norm()),
+                "{stepping:?}, step {step}: Rapier's Δv = {dv:e}, Δω = {dw:e}"
             );
         }
-        assert!(state.omega.norm() > 0.1, "the body really rotates");
+        assert!(ang_speed(&state) > 0.1, "the body really rotates");
     }
 }
 
-/// One step: the angular velocity Rapier's body gains is the model's α·dt, whatever the
-/// pipeline steps; the reference is the model integrated with its α held (no Rapier inertia
-/// refresh), so it does not share the plugin's torque formula.
-#[test]
-fn one_step_gains_the_models_angular_acceleration() {
-    let model = common::coupled();
-    let effects = all_effects();
-    let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
-    for (pipeline_steps, solver_substeps) in MODES {
-        let stepping = RapierStepping {
-            dt: DT as f32 as f64,
-            pipeline_steps,
-            solver_substeps,
-        };
-        let (mut app, e, state) = spinning_body(&stepping);
-        let (_, w0) = velocities(&app, e);
-        app.update();
-        let (_, w1) = velocities(&app, e);
-        // the model's α held over all k·n substeps
-        let mut ideal = state;
-        let flat = RapierStepping::single(stepping.dt, stepping.total_substeps());
-        integrator::step_as_rapier(
-            &model,
-            &list,
-            &mut ideal,
-            &mut ActuatorState::default(),
-            &[],
-            &Environment::default(),
-            &flat,
-        );
-        let (gained, expected) = (w1 - w0, ideal.omega - state.omega);
-        let err = (gained - expected).norm() / expected.norm();
-        println!(
-            "{stepping:?}: Δω = {gained:.6e}, model α dt = {expected:.6e}, relative error {err:e}"
-        );
-        assert!(
-            err < 1e-4,
-            "{stepping:?}: Rapier gained {gained}, the model's α dt is {expected} ({err:e})"
-        );
-    }
+fn ang_speed(s: &VehicleState) -> f64 {
+    Vector3::new(s.nu[3], s.nu[4], s.nu[5]).norm()
 }
 
-/// REMUS turning for 60 s, one pipeline step and 4 substeps (the default), two pipeline steps,
-/// and two extra solver iterations, against the model alone stepped the same way: the same
-/// bound as `model_vs_bevy.rs` (10⁻³ of the distance run) on the position, 10⁻³ rad on roll
-/// (REMUS's I_yy/I_xx ≈ 20 would leak pitch torque into roll). A long-run check, not a sharp
-/// one: REMUS turns slowly, and the torque handed over for the first of two pipeline steps only
-/// moved the track by 6.6 mm against 3.7 mm of f32 noise; the spinning body above shows it.
-#[test]
-fn remus_turn_with_substeps_matches_the_model_alone() {
-    for (pipeline_steps, solver_substeps) in [(1, 4), (2, 4), (1, 6)] {
-        let loaded = common::scenario("remus_turn_10.ron", &["duration=60"]);
-        let dt = loaded.scenario.dt;
-        let stepping = RapierStepping {
-            dt: dt as f32 as f64,
-            pipeline_steps,
-            solver_substeps,
-        };
-        let c = common::bevy_against_model_stepped(loaded, &stepping, |sim| {
-            sim.app.insert_resource(TimestepMode::Fixed {
-                dt: dt as f32,
-                substeps: pipeline_steps,
-            });
-            sim.app
-                .world_mut()
-                .entity_mut(sim.vehicle)
-                .insert(AdditionalSolverIterations(solver_substeps - 4));
-        });
-        let (worst, worst_roll, distance) = (c.worst, c.worst_roll, c.distance);
-        println!(
-            "{stepping:?}: over {distance:.1} m, largest position difference {worst:e} m, roll {worst_roll:e} rad"
-        );
-        assert!(
-            worst < 1e-3 * distance && worst_roll < 1e-3,
-            "{stepping:?}: {worst} m, {worst_roll} rad"
-        );
-    }
-}
-
-/// `Interpolated` is refused with a message that says what to use; the others are served.
 #[test]
 fn interpolated_timestep_mode_is_refused() {
     let err = timestep_support(&TimestepMode::Interpolated {

@@ -1,12 +1,12 @@
 //! The Solve step: `ν̇ = M⁻¹ (Σ τ − C_RB(ν) ν + M_A ν̇_c)`.
 
-use nalgebra::{UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Matrix6, UnitQuaternion, Vector3, Vector6};
 
 use super::actuators::FinDeflections;
 use super::coriolis::c_rb;
 use super::effects::{Effect, EffectContext};
 use super::environment::Environment;
-use super::math::{ang, lin, stack};
+use super::math::{ang, euler_zyx, lin, stack};
 use super::vehicle::{MassMatrices, VehicleModel};
 use super::waterline::Submersion;
 
@@ -19,22 +19,6 @@ pub struct BodyState {
     pub depth: f64,
     /// Body velocity at the origin ν [m/s, rad/s].
     pub nu: Vector6<f64>,
-}
-
-impl BodyState {
-    /// The pose `lead` [s] ahead at the present velocity, with the same ν.
-    pub fn advanced(&self, lead: f64) -> Self {
-        if lead == 0.0 {
-            return *self;
-        }
-        let omega = self.attitude.transform_vector(&ang(&self.nu));
-        let velocity = self.attitude.transform_vector(&lin(&self.nu));
-        Self {
-            attitude: UnitQuaternion::from_scaled_axis(lead * omega) * self.attitude,
-            depth: self.depth + lead * velocity.z,
-            nu: self.nu,
-        }
-    }
 }
 
 /// The ocean current in body axes, ν_c = [Rᵀ v_c, 0] [m/s].
@@ -199,40 +183,91 @@ impl Dynamics<'_> {
         }
     }
 
-    /// The acceleration to hold over one step of `dt` [s] that a rigid-body engine splits into
-    /// `substeps` equal velocity increments, integrating the pose after each (Rapier's TGS
-    /// substeps; 1 is symplectic Euler).
-    ///
-    /// - Velocity-dependent forces: the explicit midpoint rule, `ν̇(ν + ½ dt ν̇(ν))`, with the
-    ///   current's body-axes velocity at mid-step too (a turning body turns under the current;
-    ///   taking it from the start made ν_r at the midpoint wrong by ½ dt ω × v_c, a first-order
-    ///   error in a current), second order in dt (plain Euler gives 2·10⁻⁴ relative error in the tanh surge test at
-    ///   dt = 0.01 s; this is limited by Rapier's f32, 2·10⁻⁶).
-    /// - Pose-dependent forces (restoring, the waterline): evaluated at the pose a lead
-    ///   β·dt ahead, β = (n − 1)/(2n) for n substeps. A force held over n substeps moves the
-    ///   body by (n + 1)/(2n)·dt²·a instead of symplectic Euler's dt²·a, and for a spring that
-    ///   makes each step expand phase space by 1 + ((n + 1)/(2n) − 1 + β) dt² ω²: β cancels
-    ///   it, so restoring oscillations neither grow nor decay (with β = 0 and n = 4 a
-    ///   floating sphere's heave grew by e^0.375 per second of ω² dt).
-    pub fn step_acceleration(
-        &self,
-        state: &BodyState,
-        dt: f64,
-        substeps: usize,
-    ) -> StepAcceleration {
-        let n = substeps.max(1) as f64;
-        let lead = dt * (n - 1.0) / (2.0 * n);
-        // the current in body axes at mid-step, R(t + ½dt)ᵀ v_c: the body turns under it
-        let nu_c_mid = current_body(&state.advanced(0.5 * dt).attitude, self.environment);
-        let state = &state.advanced(lead);
-        let a1 = self.acceleration(state);
-        let mid = BodyState {
-            nu: state.nu + 0.5 * dt * a1,
-            ..*state
+    /// The mass matrix M = M_RB + s M_A at `state` [kg, kg·m, kg·m²], body axes about the
+    /// origin, with s the wetted factor and the actuators' masses, as [`Self::acceleration`]
+    /// solves with it.
+    pub fn mass_matrix(&self, state: &BodyState) -> Matrix6<f64> {
+        let (vehicle, env) = (self.vehicle, self.environment);
+        let submersion = vehicle
+            .slices
+            .submersion(&state.attitude, state.depth, env.surface);
+        let s = submersion.fraction * vehicle.density_ratio(env);
+        let m_rb = self.actuation.mass.as_ref().map_or(&vehicle.m_rb, |m| &m.m_rb);
+        m_rb + s * vehicle.m_a
+    }
+
+    /// One step of `dt` [s] of the explicit midpoint rule (RK2) on the whole state, η and ν
+    /// together: `k1 = f(η, ν)`; the midpoint `η + ½dt η̇`, `ν + ½dt k1`; `k2 = f(midpoint)`;
+    /// `ν' = ν + dt k2`, the position `p + dt R(q_mid) ν1,mid`, the attitude
+    /// `q ⊗ exp(dt ν2,mid)` (Fossen 2011 eq 2.40 with the body rates held at the midpoint's).
+    /// Every pose-dependent force (restoring, the waterline, the current in body axes) is
+    /// evaluated at the midpoint's pose, so the step is second order in dt for all of them.
+    /// Returns the state at the end of the step and the acceleration used.
+    pub fn midpoint_step(&self, state: &VehicleState, dt: f64) -> (VehicleState, StepAcceleration) {
+        let half = 0.5 * dt;
+        let k1 = self.acceleration(&state.body());
+        let mid = VehicleState {
+            position: state.position + half * state.attitude.transform_vector(&lin(&state.nu)),
+            attitude: turned(&state.attitude, &ang(&state.nu), half),
+            nu: state.nu + half * k1,
         };
-        StepAcceleration {
-            nu_dot: self.acceleration_in(&mid, &nu_c_mid),
-            nu_mid: mid.nu,
-        }
+        let k2 = self.acceleration(&mid.body());
+        let end = VehicleState {
+            position: state.position + dt * mid.attitude.transform_vector(&lin(&mid.nu)),
+            attitude: turned(&state.attitude, &ang(&mid.nu), dt),
+            nu: state.nu + dt * k2,
+        };
+        (
+            end,
+            StepAcceleration {
+                nu_dot: k2,
+                nu_mid: mid.nu,
+            },
+        )
     }
 }
+
+/// The attitude `q ⊗ exp(h ω)` after turning at body rates `omega` [rad/s] for `h` [s].
+pub fn turned(q: &UnitQuaternion<f64>, omega: &Vector3<f64>, h: f64) -> UnitQuaternion<f64> {
+    q * UnitQuaternion::from_scaled_axis(h * omega)
+}
+
+/// A vehicle's whole state in the model's terms: where its origin is, how it is turned, how it
+/// moves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleState {
+    /// Body-origin position (north, east, depth) [m].
+    pub position: Vector3<f64>,
+    /// Body-to-earth rotation.
+    pub attitude: UnitQuaternion<f64>,
+    /// Body velocity ν at the origin [m/s, rad/s].
+    pub nu: Vector6<f64>,
+}
+
+impl VehicleState {
+    /// The state of an origin at `position` [m], turned by `attitude`, moving at `nu`.
+    pub fn new(position: Vector3<f64>, attitude: UnitQuaternion<f64>, nu: Vector6<f64>) -> Self {
+        Self {
+            position,
+            attitude,
+            nu,
+        }
+    }
+
+    /// What the effects see of this state.
+    pub fn body(&self) -> BodyState {
+        BodyState {
+            attitude: self.attitude,
+            depth: self.position.z,
+            nu: self.nu,
+        }
+    }
+
+    /// η = (x, y, z, φ, θ, ψ) of the origin [m, rad].
+    pub fn eta(&self) -> Vector6<f64> {
+        let (phi, theta, psi) = euler_zyx(&self.attitude);
+        let p = &self.position;
+        Vector6::new(p.x, p.y, p.z, phi, theta, psi)
+    }
+}
+

@@ -24,6 +24,7 @@
 
 pub mod actuators;
 pub mod coefficients;
+pub mod contact;
 pub mod control;
 pub mod coriolis;
 pub mod damping;
@@ -47,7 +48,7 @@ pub use coefficients::PresteroCoefficients;
 pub use dynamics::{BodyState, Dynamics, StepAcceleration};
 pub use effects::{Effect, EffectContext, all_effects};
 pub use environment::Environment;
-pub use integrator::RigidState;
+pub use dynamics::VehicleState;
 pub use vehicle::{
     Hydrodynamics, MassMatrices, PhysicalHydrodynamics, SpecError, VehicleModel, VehicleSpec,
 };

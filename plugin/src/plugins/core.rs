@@ -5,7 +5,7 @@ use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
 use bevy_rapier3d::prelude::PhysicsSet;
 
-use super::systems;
+use super::{contacts, floating_origin, systems};
 use crate::components::*;
 
 /// The chained steps of one hydrodynamic fixed step, placed before Rapier's
@@ -27,6 +27,10 @@ pub enum HydroSystems {
     Solve,
     /// ν̇ → Rapier's `ExternalForce`.
     Apply,
+    /// After Rapier's step (`PhysicsSet::Writeback`): contacts solved with the full mass
+    /// matrix, the f64 state handed back to `Transform` and `Velocity`
+    /// ([`crate::plugins::contacts`]).
+    Contacts,
 }
 
 /// Sets, resources and systems shared by every effect. Part of [`crate::HydroPlugins`].
@@ -49,7 +53,8 @@ impl Plugin for HydroCorePlugin {
         app.init_resource::<WaterEnvironment>()
             .init_resource::<HydroSettings>()
             .init_resource::<HydroStepCount>()
-            .init_resource::<HydroEffects>();
+            .init_resource::<HydroEffects>()
+            .init_resource::<FloatingOrigin>();
         app.configure_sets(
             self.schedule,
             (
@@ -64,15 +69,24 @@ impl Plugin for HydroCorePlugin {
                 .chain()
                 .before(PhysicsSet::SyncBackend),
         );
+        app.configure_sets(
+            self.schedule,
+            HydroSystems::Contacts.after(PhysicsSet::Writeback),
+        );
         app.add_systems(
             self.schedule,
             (
-                (systems::count_step, systems::read_state)
+                (
+                    systems::count_step,
+                    floating_origin::recentre,
+                    systems::read_state,
+                )
                     .chain()
                     .in_set(HydroSystems::ReadState),
                 systems::actuate.in_set(HydroSystems::Actuate),
                 systems::solve.in_set(HydroSystems::Solve),
                 systems::apply.in_set(HydroSystems::Apply),
+                contacts::follow.in_set(HydroSystems::Contacts),
                 systems::disable_gyroscopic_forces
                     .after(PhysicsSet::SyncBackend)
                     .before(PhysicsSet::StepSimulation),

@@ -9,8 +9,8 @@ use bevy::prelude::*;
 use bevy_rapier3d::prelude::{QueryFilter, ReadRapierContext};
 use nalgebra::Vector3;
 
-use crate::components::{Diverged, HydroState, WaterEnvironment};
-use crate::frames::{attitude_from_bevy, ned_to_bevy};
+use crate::components::{Diverged, EarthPose, HydroState, WaterEnvironment};
+use crate::frames::ned_to_bevy;
 use crate::model::sensors;
 use crate::plugins::HydroSystems;
 
@@ -198,11 +198,13 @@ pub fn measure_heading(mut bodies: Query<(&HydroState, &mut Compass), Without<Di
 pub fn measure_imu(
     time: Res<Time>,
     env: Res<WaterEnvironment>,
-    mut bodies: Query<(&HydroState, &Transform, &mut Imu), Without<Diverged>>,
+    mut bodies: Query<(&HydroState, &EarthPose, &mut Imu), Without<Diverged>>,
 ) {
     let dt = time.delta_secs_f64();
-    for (state, transform, mut s) in &mut bodies {
-        let attitude = attitude_from_bevy(transform.rotation);
+    for (state, pose, mut s) in &mut bodies {
+        let Some(attitude) = pose.state.map(|p| p.attitude) else {
+            continue;
+        };
         let motion = sensors::Motion {
             attitude: &attitude,
             nu: &state.nu,
@@ -239,10 +241,12 @@ pub fn measure_dvl(
 /// Sense: GPS receivers fix while their antenna is above the free surface.
 pub fn measure_gps(
     env: Res<WaterEnvironment>,
-    mut bodies: Query<(&HydroState, &Transform, &mut Gps), Without<Diverged>>,
+    mut bodies: Query<(&HydroState, &EarthPose, &mut Gps), Without<Diverged>>,
 ) {
-    for (state, transform, mut s) in &mut bodies {
-        let attitude = attitude_from_bevy(transform.rotation);
+    for (state, pose, mut s) in &mut bodies {
+        let Some(attitude) = pose.state.map(|p| p.attitude) else {
+            continue;
+        };
         let fix = s.sensor.measure(&state.eta, &attitude, env.surface);
         s.reading = fix;
     }

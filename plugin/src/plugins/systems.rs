@@ -1,17 +1,18 @@
-//! The systems of the four chained steps: read state, (effects), solve, apply.
+//! The systems of the chained steps: read state, (sense, control), actuate, (effects), solve,
+//! apply; the contacts and the hand-back to Rapier after its step are in [`super::contacts`].
 
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy_rapier3d::prelude::*;
 use bevy_rapier3d::rapier::dynamics::IntegrationParameters;
-use nalgebra::Vector6;
+use nalgebra::Vector3;
 
 use crate::components::*;
-use crate::frames::{attitude_from_bevy, model_state, ned_to_bevy};
-use crate::model::Effect;
-use crate::model::dynamics::{Actuation, BodyState, Dynamics, StepAcceleration, current_body};
-use crate::model::kinematics::step_com_acceleration;
+use crate::frames::{ned_to_bevy, state_from_bevy, state_to_bevy};
+use crate::model::dynamics::{Actuation, Dynamics, StepAcceleration, VehicleState, current_body};
+use crate::model::kinematics::world_velocity;
 use crate::model::math::{ang, lin};
+use crate::model::Effect;
 use crate::model::stepping::{RapierStepping, rapier_torque};
 use crate::model::{diagnosis, integrator};
 
@@ -20,18 +21,72 @@ pub fn count_step(mut count: ResMut<HydroStepCount>) {
     count.0 += 1;
 }
 
-/// ReadState: pose from `Transform` (the body origin; not `GlobalTransform`, which is stale
-/// between frames) and velocity from Rapier (world, at the centre of mass) → η, ν, ν_r.
+/// ReadState: the f64 state of [`EarthPose`] → η, ν, ν_r in [`HydroState`]. A new exact pose
+/// is placed in Rapier's world (`Transform` and `Velocity`); a body whose `Transform` or
+/// `Velocity` someone else changed since the plugin wrote them (a teleport), or that came
+/// without a pose, is read from them.
 pub fn read_state(
     env: Res<WaterEnvironment>,
-    mut bodies: Query<(&HydroBody, &Transform, &Velocity, &mut HydroState), Without<Diverged>>,
+    origin: Res<FloatingOrigin>,
+    mut bodies: Query<ReadQuery, Without<Diverged>>,
 ) {
-    for (body, transform, velocity, mut state) in &mut bodies {
-        let (attitude, eta, nu) = model_state(&body.model.r_g, transform, velocity);
-        state.eta = eta;
-        state.nu = nu;
-        state.nu_r = nu - current_body(&attitude, &env);
+    let origin = origin.ned();
+    for (body, mut pose, mut transform, mut velocity, mut state) in &mut bodies {
+        let r_g = &body.model.r_g;
+        let now = (
+            transform.translation,
+            transform.rotation,
+            velocity.linear,
+            velocity.angular,
+        );
+        let s = match (pose.state, pose.written) {
+            (Some(s), Some(w)) if w == now => s,
+            (Some(s), None) => {
+                pose.written = Some(write_bevy(&s, r_g, &origin, &mut transform, &mut velocity));
+                s
+            }
+            _ => {
+                pose.written = Some(now);
+                state_from_bevy(&transform, &velocity, r_g, &origin)
+            }
+        };
+        pose.state = Some(s);
+        state.eta = s.eta();
+        state.nu = s.nu;
+        state.nu_r = s.nu - current_body(&s.attitude, &env);
     }
+}
+
+/// What ReadState reads and writes of each body.
+type ReadQuery<'a> = (
+    &'a HydroBody,
+    &'a mut EarthPose,
+    &'a mut Transform,
+    &'a mut Velocity,
+    &'a mut HydroState,
+);
+
+/// Writes `state` to `Transform` and `Velocity` (where they differ) and returns what was
+/// written.
+pub(crate) fn write_bevy(
+    state: &VehicleState,
+    r_g: &Vector3<f64>,
+    origin: &Vector3<f64>,
+    transform: &mut Mut<Transform>,
+    velocity: &mut Mut<Velocity>,
+) -> (Vec3, Quat, Vec3, Vec3) {
+    let w = state_to_bevy(state, r_g, origin);
+    let new_t = Transform {
+        translation: w.0,
+        rotation: w.1,
+        scale: transform.scale,
+    };
+    transform.set_if_neq(new_t);
+    velocity.set_if_neq(Velocity {
+        linear: w.2,
+        angular: w.3,
+    });
+    w
 }
 
 /// The step Rapier integrates per update [s] and its pipeline steps per update, as
@@ -56,6 +111,11 @@ fn rapier_step(mode: Option<&TimestepMode>, time: &Time) -> (f64, usize) {
         }) => ((dt * time_scale) as f64, *substeps),
         None => (time.delta_secs_f64(), 1),
     }
+}
+
+/// The step Rapier integrates this update [s] ([`rapier_step`]'s).
+pub(crate) fn step_length(mode: Option<&TimestepMode>, time: &Time) -> f64 {
+    rapier_step(mode, time).0
 }
 
 /// How Rapier steps one body this update: the timestep mode's step and pipeline steps, and the
@@ -96,20 +156,24 @@ impl Contexts<'_, '_> {
 }
 
 /// Why a step counts as diverged, if it does: a state or acceleration that is not finite, or a
-/// speed past the limits at the start of the step or at its end (ν + dt ν̇, checked before
-/// Rapier takes the step, so the last step of a run is checked too).
+/// speed past the limits at the start of the step or at its end (checked before Rapier takes
+/// the step, so the last step of a run is checked too).
 fn divergence(
-    nu: &Vector6<f64>,
+    start: &VehicleState,
+    end: &VehicleState,
     step: &StepAcceleration,
-    dt: f64,
     settings: &HydroSettings,
 ) -> Option<String> {
-    let (nu_dot, nu_mid) = (&step.nu_dot, &step.nu_mid);
-    if !nu
-        .iter()
-        .chain(nu_dot.iter())
-        .chain(nu_mid.iter())
-        .all(|x| x.is_finite())
+    let (nu, nu_dot, nu_mid) = (&start.nu, &step.nu_dot, &step.nu_mid);
+    let pose_finite = end.position.iter().all(|x| x.is_finite())
+        && end.attitude.coords.iter().all(|x| x.is_finite());
+    if !(pose_finite
+        && nu
+            .iter()
+            .chain(nu_dot.iter())
+            .chain(nu_mid.iter())
+            .chain(end.nu.iter())
+            .all(|x| x.is_finite()))
     {
         return Some(format!(
             "non-finite state: nu = {:?}, nu_dot = {:?}",
@@ -117,8 +181,7 @@ fn divergence(
             nu_dot.as_slice()
         ));
     }
-    let end = nu + dt * nu_dot;
-    for (state, when) in [(nu, ""), (&end, " at the end of the step")] {
+    for (state, when) in [(nu, ""), (&end.nu, " at the end of the step")] {
         let (speed, spin) = (lin(state).norm(), ang(state).norm());
         if speed > settings.max_speed {
             return Some(format!(
@@ -172,8 +235,7 @@ fn effect_list(effects: &HydroEffects) -> Vec<&dyn Effect> {
 /// What the Actuate step reads and writes of each body.
 type ActuateQuery<'a> = (
     &'a HydroBody,
-    &'a Transform,
-    &'a HydroState,
+    &'a EarthPose,
     &'a mut Controls,
     &'a mut ActuatorStates,
     Option<&'a mut Allocation>,
@@ -191,8 +253,9 @@ pub fn actuate(
 ) {
     let (dt, _) = rapier_step(mode.as_deref(), &time);
     let list = effect_list(&effects);
-    for (body, transform, state, mut controls, mut actuators, allocation) in &mut bodies {
+    for (body, pose, mut controls, mut actuators, allocation) in &mut bodies {
         let model = &body.model;
+        let Some(pose) = pose.state else { continue };
         if model.actuators.actuators.is_empty() {
             continue;
         }
@@ -217,11 +280,7 @@ pub fn actuate(
             wanted.unmet = result.unmet;
             wanted.saturated = result.saturated;
         }
-        let input = BodyState {
-            attitude: attitude_from_bevy(transform.rotation),
-            depth: state.eta[2],
-            nu: state.nu,
-        };
+        let input = pose.body();
         integrator::actuate(
             model,
             &list,
@@ -239,7 +298,7 @@ type SolveQuery<'a> = (
     Entity,
     &'a HydroBody,
     (
-        &'a Transform,
+        &'a mut EarthPose,
         &'a ActuatorStates,
         &'a ExternalGeneralizedForce,
     ),
@@ -251,8 +310,9 @@ type SolveQuery<'a> = (
     ),
 );
 
-/// Solve: ν̇ = M⁻¹(Σ τ − C_RB ν + M_A ν̇_c) by the explicit midpoint rule over the step; marks
-/// bodies whose state is no longer finite or physical.
+/// Solve: ν̇ = M⁻¹(Σ τ − C_RB ν + M_A ν̇_c), and the whole state advanced over the step by the
+/// explicit midpoint rule ([`Dynamics::midpoint_step`]) to the free end of the step (contacts
+/// come after Rapier's step); marks bodies whose state is no longer finite or physical.
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     mut commands: Commands,
@@ -266,16 +326,13 @@ pub fn solve(
     mut bodies: Query<SolveQuery, Without<Diverged>>,
 ) {
     let list = effect_list(&effects);
-    for (entity, body, (transform, actuators, tau_ext), mut state, name, (link, extra)) in
+    for (entity, body, (mut pose, actuators, tau_ext), mut state, name, (link, extra)) in
         &mut bodies
     {
         let stepping = body_stepping(mode.as_deref(), &time, contexts.of(link), extra);
         let model = &body.model;
-        let input = BodyState {
-            attitude: attitude_from_bevy(transform.rotation),
-            depth: state.eta[2],
-            nu: state.nu,
-        };
+        let Some(start) = pose.state else { continue };
+        let input = start.body();
         let dynamics = Dynamics {
             vehicle: model,
             effects: &list,
@@ -283,8 +340,8 @@ pub fn solve(
             environment: &env,
             tau_external: tau_ext.0,
         };
-        let step = dynamics.step_acceleration(&input, stepping.dt, stepping.total_substeps());
-        if let Some(reason) = divergence(&state.nu, &step, stepping.dt, &settings) {
+        let (end, step) = dynamics.midpoint_step(&start, stepping.dt);
+        if let Some(reason) = divergence(&start, &end, &step, &settings) {
             let culprit = diagnosis::culprit(&dynamics, &input, &step.nu_mid);
             let who = body_name(name, body);
             mark_diverged(
@@ -298,6 +355,7 @@ pub fn solve(
         }
         state.nu_dot = step.nu_dot;
         state.nu_mid = step.nu_mid;
+        pose.free_end = Some(end);
     }
 }
 
@@ -305,7 +363,7 @@ pub fn solve(
 type ApplyQuery<'a> = (
     (Entity, Option<&'a Name>),
     &'a HydroBody,
-    &'a Transform,
+    &'a EarthPose,
     &'a HydroState,
     &'a mut ExternalForce,
     (
@@ -315,7 +373,8 @@ type ApplyQuery<'a> = (
 );
 
 /// Apply: the world force and torque about the centre of mass that make Rapier's rigid body
-/// (mass m, inertia I_G, gyroscopic term off) reach exactly ν̇ over its step: `F = m a_G`, and
+/// (mass m, inertia I_G, gyroscopic term off), which starts the step at the plugin's state,
+/// reach the velocity of the step's free end: `F = m Δv_G/dt`, and
 /// the torque of [`rapier_torque`] (`T = I_G,world α` for one pipeline step; for several, the
 /// one whose angular accelerations over Rapier's pipeline steps, each with the world inertia
 /// refreshed, add up to α dt).
@@ -327,16 +386,16 @@ pub fn apply(
     contexts: Contexts,
     mut bodies: Query<ApplyQuery, Without<Diverged>>,
 ) {
-    for ((entity, name), body, transform, state, mut force, (link, extra)) in &mut bodies {
+    for ((entity, name), body, pose, state, mut force, (link, extra)) in &mut bodies {
         let stepping = body_stepping(mode.as_deref(), &time, contexts.of(link), extra);
         let model = &body.model;
-        let attitude = attitude_from_bevy(transform.rotation);
-        let step = StepAcceleration {
-            nu_dot: state.nu_dot,
-            nu_mid: state.nu_mid,
+        let (Some(start), Some(end)) = (pose.state, pose.free_end) else {
+            continue;
         };
-        let (a, alpha) = step_com_acceleration(&attitude, &model.r_g, &step, stepping.dt);
-        let omega = attitude.transform_vector(&ang(&state.nu));
+        let (v0, omega) = world_velocity(&start.attitude, &model.r_g, &start.nu);
+        let (v1, omega1) = world_velocity(&end.attitude, &model.r_g, &end.nu);
+        let (a, alpha) = ((v1 - v0) / stepping.dt, (omega1 - omega) / stepping.dt);
+        let attitude = start.attitude;
         let torque = rapier_torque(&attitude, &omega, &alpha, &model.inertia_cg(), &stepping);
         let new = ExternalForce {
             force: ned_to_bevy(&(model.mass() * a)),

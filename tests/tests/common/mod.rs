@@ -279,34 +279,27 @@ pub struct Comparison {
 }
 
 /// A shipped scenario run through Bevy + Rapier and through the model-alone integrator side by
-/// side (same dt in f32 as Rapier has it, Rapier's default substeps): the largest distance
-/// between the two positions and the distance run [m]. Each step the actuators' states must
-/// agree exactly.
+/// side (same dt in f32 as Rapier has it): the largest distance between the two positions and
+/// the distance run [m]. Each step the actuators' states must agree exactly.
 pub fn bevy_against_model(file: &str, overrides: &[&str]) -> (f64, f64) {
     let loaded = scenario(file, overrides);
-    let substeps =
-        bevy_rapier3d::rapier::dynamics::IntegrationParameters::default().num_solver_iterations;
-    let stepping = bevy_hydrodynamics::model::stepping::RapierStepping::single(
-        loaded.scenario.dt as f32 as f64,
-        substeps,
-    );
-    let c = bevy_against_model_stepped(loaded, &stepping, |_| {});
+    let c = bevy_against_model_with(loaded, |_| {});
     (c.worst, c.distance)
 }
 
-/// [`bevy_against_model`] for a loaded scenario, the model alone stepped as `stepping` says
-/// and the Bevy app first set up by `setup` (to run Rapier the same way).
-pub fn bevy_against_model_stepped(
+/// [`bevy_against_model`] for a loaded scenario, the Bevy app first set up by `setup` (to run
+/// Rapier another way).
+pub fn bevy_against_model_with(
     loaded: LoadedScenario,
-    stepping: &bevy_hydrodynamics::model::stepping::RapierStepping,
     setup: impl FnOnce(&mut hydro_headless::run::Simulation),
 ) -> Comparison {
-    use bevy_hydrodynamics::model::integrator::{self, RigidState};
-    use bevy_hydrodynamics::model::{Effect, all_effects};
+    use bevy_hydrodynamics::model::integrator;
+    use bevy_hydrodynamics::model::{Effect, VehicleState, all_effects};
     let s = loaded.scenario.clone();
     let model = loaded.vehicle.clone();
     let init = s.initial_state();
-    let mut pure = RigidState::from_origin(&model, init.position, init.attitude, &init.nu);
+    let mut pure = VehicleState::new(init.position, init.attitude, init.nu);
+    let dt = s.dt as f32 as f64;
     let mut actuators = loaded.initial_actuators.clone();
     let schedule = loaded.schedule.clone();
     let effects = all_effects();
@@ -322,22 +315,22 @@ pub fn bevy_against_model_stepped(
     while sim.step < s.steps() {
         let commands = schedule.at(sim.time()).to_vec();
         assert!(sim.step().is_none(), "diverged");
-        integrator::step_as_rapier(
+        integrator::step(
             &model,
             &list,
             &mut pure,
             &mut actuators,
             &commands,
             &s.environment,
-            stepping,
+            dt,
         );
-        let p = pure.origin(&model);
+        let p = pure.position;
         c.distance += (p - last).norm();
         last = p;
         let row = sim.row();
         let bevy = nalgebra::Vector3::new(row.eta[0], row.eta[1], row.eta[2]);
         c.worst = c.worst.max((bevy - p).norm());
-        c.worst_roll = c.worst_roll.max((row.eta[3] - pure.eta(&model)[3]).abs());
+        c.worst_roll = c.worst_roll.max((row.eta[3] - pure.eta()[3]).abs());
         let n = actuators.state.len();
         assert_eq!(
             &row.actuators[..n],

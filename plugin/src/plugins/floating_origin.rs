@@ -1,0 +1,65 @@
+//! The floating origin: Rapier's world is kept near the hydrodynamic bodies.
+//!
+//! The plugin integrates every body's pose in f64 ([`EarthPose`]); Rapier works in f32 and
+//! only resolves contacts. Their precision depends on the distance from Rapier's origin (an
+//! f32 ulp is ≈ 1 mm at 8 km), so when the bodies' mean position is further than
+//! [`FloatingOrigin::recentre_beyond`] from the world origin, the origin moves to it (rounded to
+//! whole metres) and every root entity's `Transform` moves back by the same amount, in north
+//! and east only (world Y stays −depth). A hydrodynamic body's `Transform` is rewritten from
+//! its f64 state, so the shift loses nothing.
+
+use bevy::prelude::*;
+use nalgebra::Vector3;
+
+use crate::components::*;
+use crate::frames::ned_to_bevy;
+
+/// A root entity's transform, and its pose and model if it is a hydrodynamic body.
+type RootQuery<'a> = (
+    &'a mut Transform,
+    Option<&'a mut EarthPose>,
+    Option<&'a HydroBody>,
+);
+
+/// ReadState, first: moves the world origin to the bodies when they are far from it.
+pub fn recentre(
+    mut origin: ResMut<FloatingOrigin>,
+    mut queries: ParamSet<(
+        Query<&EarthPose, (With<HydroBody>, Without<Diverged>)>,
+        Query<RootQuery, Without<ChildOf>>,
+    )>,
+) {
+    let (mut sum, mut n) = (Vector3::zeros(), 0.0);
+    for pose in &queries.p0() {
+        if let Some(s) = pose.state {
+            sum += s.position;
+            n += 1.0;
+        }
+    }
+    if n == 0.0 {
+        return;
+    }
+    let mean = sum / n;
+    let (north, east) = (mean.x - origin.north, mean.y - origin.east);
+    if north.hypot(east) <= origin.recentre_beyond {
+        return;
+    }
+    let shift = Vector3::new(north.round(), east.round(), 0.0);
+    origin.north += shift.x;
+    origin.east += shift.y;
+    let moved = ned_to_bevy(&shift);
+    let world_origin = origin.ned();
+    for (mut transform, pose, body) in &mut queries.p1() {
+        match (pose, body) {
+            (Some(mut pose), Some(body)) if pose.written.is_some() => {
+                let Some(state) = pose.state else { continue };
+                let w = crate::frames::state_to_bevy(&state, &body.model.r_g, &world_origin);
+                transform.translation = w.0;
+                if let Some(written) = pose.written.as_mut() {
+                    written.0 = w.0;
+                }
+            }
+            _ => transform.translation -= moved,
+        }
+    }
+}
