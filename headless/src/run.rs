@@ -7,8 +7,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use bevy::prelude::*;
 use bevy_hydrodynamics::frames::model_state;
-use bevy_hydrodynamics::prelude::*;
 use bevy_hydrodynamics::nalgebra::{Vector3, Vector6};
+use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::{Collider, RigidBody, Velocity};
 
 use crate::app::headless_app_with;
@@ -46,6 +46,7 @@ impl Simulation {
         app.insert_resource(HydroSettings {
             max_speed: s.divergence.max_speed,
             max_angular_speed: s.divergence.max_angular_speed,
+            ..HydroSettings::default()
         });
         let vehicle = app
             .world_mut()
@@ -68,7 +69,8 @@ impl Simulation {
             });
         }
         if let Some(depth) = s.seabed {
-            spawn_seabed(app.world_mut(), depth);
+            let start = s.initial.position;
+            spawn_seabed(app.world_mut(), depth, (start[0], start[1]));
         }
         if let Some(sensors) = &s.sensors {
             insert_sensors(&mut app.world_mut().commands().entity(vehicle), sensors);
@@ -196,7 +198,11 @@ impl Simulation {
 
 /// η and ν of a vehicle: its f64 state ([`EarthPose`]), or for a body without one (never the
 /// runner's) its `Transform` and `Velocity` from the world origin.
-fn vehicle_state(world: &World, vehicle: Entity, r_g: &Vector3<f64>) -> (Vector6<f64>, Vector6<f64>) {
+fn vehicle_state(
+    world: &World,
+    vehicle: Entity,
+    r_g: &Vector3<f64>,
+) -> (Vector6<f64>, Vector6<f64>) {
     if let Some(s) = world.get::<EarthPose>(vehicle).and_then(|p| p.state) {
         return (s.eta(), s.nu);
     }
@@ -209,14 +215,15 @@ fn vehicle_state(world: &World, vehicle: Entity, r_g: &Vector3<f64>) -> (Vector6
 /// Half the side of the square seabed [m].
 const SEABED_HALF_SIZE: f32 = 20_000.0;
 
-/// A flat seabed at `depth` [m]: a fixed box 2 m thick, its top at that depth.
-fn spawn_seabed(world: &mut World, depth: f64) {
+/// A flat seabed at `depth` [m]: a fixed box 2 m thick, its top at that depth, centred under
+/// `(north, east)` [m] (the start; the floating origin moves it with the world).
+fn spawn_seabed(world: &mut World, depth: f64, (north, east): (f64, f64)) {
     let top = -(depth as f32);
     world.spawn((
         Name::new("seabed"),
         RigidBody::Fixed,
         Collider::cuboid(SEABED_HALF_SIZE, 1.0, SEABED_HALF_SIZE),
-        Transform::from_xyz(0.0, top - 1.0, 0.0),
+        Transform::from_xyz(east as f32, top - 1.0, -north as f32),
     ));
 }
 

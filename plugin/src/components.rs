@@ -10,7 +10,14 @@ use crate::model::{ActuatorState, Environment, VehicleModel, VehicleState};
 /// A hydrodynamic body: its model. Put it on an entity with a Rapier `RigidBody::Dynamic`
 /// (see [`crate::spawn::hydro_body_bundle`], which adds the rest).
 #[derive(Component, Clone, Debug)]
-#[require(Controls, ActuatorStates, HydroState, ExternalGeneralizedForce, EarthPose, ContactForces)]
+#[require(
+    Controls,
+    ActuatorStates,
+    HydroState,
+    ExternalGeneralizedForce,
+    EarthPose,
+    ContactForces
+)]
 pub struct HydroBody {
     /// The vehicle's checked model.
     pub model: Arc<VehicleModel>,
@@ -146,13 +153,15 @@ pub struct Diverged {
 #[derive(Resource, Clone, Copy, Debug, Default, Deref, DerefMut, PartialEq)]
 pub struct WaterEnvironment(pub Environment);
 
-/// Limits beyond which a body counts as diverged.
+/// Limits beyond which a body counts as diverged, and how contacts are resolved.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct HydroSettings {
     /// Largest linear speed |ν1| [m/s].
     pub max_speed: f64,
     /// Largest angular speed |ν2| [rad/s].
     pub max_angular_speed: f64,
+    /// Who resolves the contacts of hydrodynamic bodies.
+    pub contacts: ContactModel,
 }
 
 impl Default for HydroSettings {
@@ -160,8 +169,25 @@ impl Default for HydroSettings {
         Self {
             max_speed: 50.0,
             max_angular_speed: 50.0,
+            contacts: ContactModel::Rapier,
         }
     }
+}
+
+/// Who resolves the contacts of hydrodynamic bodies ([`crate::plugins::contacts`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ContactModel {
+    /// Rapier, with the rigid mass only: in a step with contacts the body takes Rapier's end
+    /// pose and velocity (f32, near the floating origin). A vehicle on the seabed presses on
+    /// it with m/(m + m_a) of its net weight (46 of REMUS's 99 N) and its roll is not damped
+    /// by the contact. The default.
+    #[default]
+    Rapier,
+    /// The plugin, with the full mass matrix M = M_RB + M_A ([`crate::model::contact`]):
+    /// full net weight on the seabed, Coulomb friction with that normal force. Experimental:
+    /// Rapier 0.35 hands a resting body no solver contacts on some steps, and a REMUS left on
+    /// the seabed sinks through it after ≈ 9 s.
+    FullMass,
 }
 
 /// Number of hydrodynamic fixed steps run so far.
@@ -200,15 +226,15 @@ impl EarthPose {
     }
 }
 
-/// What the contacts did to the body in the last step, solved by the plugin with the full mass
-/// matrix M = M_RB + M_A ([`crate::model::contact`]); zero in free flight.
+/// What the contacts did to the body in the last step (by [`HydroSettings::contacts`]); zero in
+/// free flight.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactForces {
     /// Mean contact force over the step, earth axes (NED) [N].
     pub force: Vector3<f64>,
     /// Mean contact moment about the centre of mass over the step, earth axes (NED) [N·m].
     pub torque: Vector3<f64>,
-    /// Sum of the normal forces [N].
+    /// Sum of the normal forces [N] (NaN with [`ContactModel::Rapier`], which does not say).
     pub normal: f64,
     /// Contact points in the step.
     pub points: usize,

@@ -9,8 +9,8 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
 
 use crate::components::{ActuatorStates, Controls, EarthPose, HydroBody};
 use crate::frames::{attitude_to_bevy, ned_to_bevy};
-use crate::model::{VehicleModel, VehicleState};
 use crate::model::kinematics::world_velocity;
+use crate::model::{VehicleModel, VehicleState};
 
 /// Initial pose and velocity of a vehicle, in the model's axes.
 #[derive(Clone, Copy, Debug, PartialEq)]

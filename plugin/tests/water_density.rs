@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use bevy_hydrodynamics::files::load_vehicle;
-use bevy_hydrodynamics::model::dynamics::Actuation;
 use bevy_hydrodynamics::model::VehicleState;
+use bevy_hydrodynamics::model::dynamics::Actuation;
 use bevy_hydrodynamics::model::integrator;
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{
@@ -76,7 +76,10 @@ fn a_sphere_neutral_in_the_sea_sinks_in_fresh_water_as_its_weight_excess_predict
     // terminal speed
     let effects = all_effects();
     let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
-    let mut s = VehicleState::new(Vector3::new(0.0, 0.0, 50.0), rzyx(0.0, 0.0, 0.0), Vector6::zeros(),
+    let mut s = VehicleState::new(
+        Vector3::new(0.0, 0.0, 50.0),
+        rzyx(0.0, 0.0, 0.0),
+        Vector6::zeros(),
     );
     for _ in 0..6000 {
         integrator::step(

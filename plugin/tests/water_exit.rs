@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use bevy_hydrodynamics::files::{load_vehicle, vehicle_from_str};
-use bevy_hydrodynamics::model::dynamics::Actuation;
 use bevy_hydrodynamics::model::VehicleState;
+use bevy_hydrodynamics::model::dynamics::Actuation;
 use bevy_hydrodynamics::model::integrator;
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{
@@ -54,10 +54,7 @@ fn cross(z0: f64, w0: f64, z1: f64) -> (f64, f64) {
     let mut s = VehicleState::new(Vector3::new(0.0, 0.0, z0), rzyx(0.0, 0.0, 0.0), nu);
     let energy = |s: &VehicleState| {
         let nu = s.nu;
-        let f = v
-            .slices
-            .submersion(&s.attitude, s.position.z, 0.0)
-            .fraction;
+        let f = v.slices.submersion(&s.attitude, s.position.z, 0.0).fraction;
         0.5 * nu.dot(&((v.m_rb + f * v.m_a) * nu))
     };
     let (mut last, mut rise) = (energy(&s), 0.0f64);

@@ -204,7 +204,11 @@ fn a_rotating_body_with_cg_offset_and_full_added_mass_matches_the_model() {
             "step {step}: Δv = {dv:e}, Δω = {dw:e}"
         );
         let pose = app.world().get::<EarthPose>(e).expect("pose").state;
-        assert_eq!(pose, Some(state), "step {step}: the f64 state is the model's");
+        assert_eq!(
+            pose,
+            Some(state),
+            "step {step}: the f64 state is the model's"
+        );
     }
     // the solve's ω̇ is not Rapier's: the gyroscopic term is the model's alone
     let omega = kinematics::world_velocity(&state.attitude, &model.r_g, &state.nu).1;

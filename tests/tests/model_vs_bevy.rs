@@ -1,5 +1,6 @@
 //! The Bevy + Rapier path against the same equations integrated by the model alone (no Bevy,
-//! same dt, Rapier's substeps): REMUS with a 10° rudder for 120 s.
+//! same dt): REMUS with a 10° rudder for 120 s. The plugin integrates the state itself and hands
+//! Rapier only the pose to find contacts at, so in free flight the two agree to the bit.
 
 mod common;
 
@@ -11,8 +12,8 @@ fn remus_turn_matches_the_model_alone() {
         worst / distance
     );
     assert!(distance > 50.0, "the vehicle really moved: {distance} m");
-    assert!(
-        worst <= 1e-3 * distance,
+    assert_eq!(
+        worst, 0.0,
         "position difference {worst} m over {distance} m"
     );
 }

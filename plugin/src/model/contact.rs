@@ -121,7 +121,8 @@ impl Row {
         let j_a = -stack(dir, &c.r_a.cross(dir));
         let j_b = stack(dir, &c.r_b.cross(dir));
         let m_a = bodies[c.a].inverse_mass * j_a;
-        let m_b = c.b.map_or(Vector6::zeros(), |b| bodies[b].inverse_mass * j_b);
+        let m_b =
+            c.b.map_or(Vector6::zeros(), |b| bodies[b].inverse_mass * j_b);
         let k = j_a.dot(&m_a) + j_b.dot(&m_b);
         Self {
             j_a,
@@ -176,7 +177,10 @@ pub fn solve(bodies: &[ContactBody], points: &[ContactPoint], dt: f64) -> Contac
             let (t1, t2) = tangents(&c.normal);
             PointRows {
                 normal: Row::new(bodies, c, &c.normal),
-                t: [(t1, Row::new(bodies, c, &t1)), (t2, Row::new(bodies, c, &t2))],
+                t: [
+                    (t1, Row::new(bodies, c, &t1)),
+                    (t2, Row::new(bodies, c, &t2)),
+                ],
             }
         })
         .collect();

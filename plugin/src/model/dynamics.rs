@@ -192,7 +192,11 @@ impl Dynamics<'_> {
             .slices
             .submersion(&state.attitude, state.depth, env.surface);
         let s = submersion.fraction * vehicle.density_ratio(env);
-        let m_rb = self.actuation.mass.as_ref().map_or(&vehicle.m_rb, |m| &m.m_rb);
+        let m_rb = self
+            .actuation
+            .mass
+            .as_ref()
+            .map_or(&vehicle.m_rb, |m| &m.m_rb);
         m_rb + s * vehicle.m_a
     }
 
@@ -270,4 +274,3 @@ impl VehicleState {
         Vector6::new(p.x, p.y, p.z, phi, theta, psi)
     }
 }
-

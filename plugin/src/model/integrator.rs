@@ -62,7 +62,15 @@ pub fn step(
     env: &Environment,
     dt: f64,
 ) -> Vector6<f64> {
-    actuate(vehicle, effects, actuators, commands, &state.body(), env, dt);
+    actuate(
+        vehicle,
+        effects,
+        actuators,
+        commands,
+        &state.body(),
+        env,
+        dt,
+    );
     let dynamics = Dynamics {
         vehicle,
         effects,

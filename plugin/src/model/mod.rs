@@ -45,10 +45,10 @@ pub mod waterline;
 
 pub use actuators::{ActuatorSet, ActuatorSpec, ActuatorState, FinDeflections};
 pub use coefficients::PresteroCoefficients;
+pub use dynamics::VehicleState;
 pub use dynamics::{BodyState, Dynamics, StepAcceleration};
 pub use effects::{Effect, EffectContext, all_effects};
 pub use environment::Environment;
-pub use dynamics::VehicleState;
 pub use vehicle::{
     Hydrodynamics, MassMatrices, PhysicalHydrodynamics, SpecError, VehicleModel, VehicleSpec,
 };

@@ -27,6 +27,10 @@ use crate::model::contact::{self, ContactBody, ContactPoint};
 use crate::model::dynamics::{Actuation, Dynamics, VehicleState};
 use crate::model::kinematics::{body_velocity, world_velocity};
 use crate::model::math::{ang, lin, stack};
+use crate::model::stepping::world_inertia;
+
+/// Largest offset across the normal between the two sides of a contact point [m].
+const MAX_TANGENTIAL_OFFSET: f64 = 0.01;
 
 /// What the hand-back reads and writes of each body.
 type FollowQuery<'a> = (
@@ -48,11 +52,14 @@ struct Participant {
     com: Vector3<f64>,
     body: ContactBody,
     points: usize,
+    /// Whether Rapier found solver contacts for the body this step.
+    touched: bool,
 }
 
 /// After Rapier's step: contacts, then every body's state handed back to Rapier.
 pub fn follow(
     env: Res<WaterEnvironment>,
+    settings: Res<HydroSettings>,
     origin: Res<FloatingOrigin>,
     context: ReadRapierContext,
     time: Res<Time>,
@@ -92,13 +99,15 @@ pub fn follow(
                 velocity: stack(&v, &w),
             },
             points: 0,
+            touched: false,
         });
     }
     let points = match context.single() {
         Ok(ctx) => gather(&ctx, &mut solve_bodies, &index),
         Err(_) => Vec::new(),
     };
-    let solution = (!points.is_empty()).then(|| {
+    let full_mass = settings.contacts == ContactModel::FullMass;
+    let solution = (full_mass && !points.is_empty()).then(|| {
         let list: Vec<ContactBody> = solve_bodies.iter().map(|p| p.body).collect();
         contact::solve(&list, &points, dt)
     });
@@ -109,6 +118,20 @@ pub fn follow(
         let p = &solve_bodies[i];
         let model = &body.model;
         let state = match &solution {
+            _ if p.touched && !full_mass => {
+                // Rapier's contact response, on the rigid mass: its end pose and velocity
+                let rigid =
+                    crate::frames::state_from_bevy(&transform, &velocity, &model.r_g, &origin);
+                let (v_free, w_free) = world_velocity(&p.end.attitude, &model.r_g, &p.end.nu);
+                let (v, w) = world_velocity(&rigid.attitude, &model.r_g, &rigid.nu);
+                forces.set_if_neq(ContactForces {
+                    force: model.mass() * (v - v_free) / dt,
+                    torque: world_inertia(&rigid.attitude, &model.inertia_cg()) * (w - w_free) / dt,
+                    normal: f64::NAN,
+                    points: 0,
+                });
+                rigid
+            }
             Some(s) if p.points > 0 => {
                 let normal: f64 = points
                     .iter()
@@ -143,8 +166,11 @@ pub fn follow(
 }
 
 /// The end state of a body with contacts: the free end's centre-of-mass velocity changed by
-/// `dv`, and its pose moved by the velocity change over the step (symplectic, as a rigid-body
-/// engine does) plus the penetration `correction`.
+/// `dv`, and the pose moved from the start by that end velocity over the step (symplectic Euler,
+/// as a rigid-body engine integrates contacts, and as the speculative contact rows assume:
+/// a gap d closed by v_n dt ≤ d) plus the penetration `correction`. (The free step's midpoint
+/// displacement, dt v_mid, would leave a body at rest on the seabed with a velocity of ½ g' dt
+/// into it, where g' is its free acceleration.)
 fn with_contacts(
     p: &Participant,
     r_g: &Vector3<f64>,
@@ -152,15 +178,11 @@ fn with_contacts(
     correction: &Vector6<f64>,
     dt: f64,
 ) -> VehicleState {
-    let end = &p.end;
+    let (start, end) = (&p.start, &p.end);
     let (v, w) = world_velocity(&end.attitude, r_g, &end.nu);
     let (v, w) = (v + lin(dv), w + ang(dv));
-    let com = end.position
-        + end.attitude.transform_vector(r_g)
-        + dt * lin(dv)
-        + lin(correction);
-    let attitude =
-        UnitQuaternion::from_scaled_axis(dt * ang(dv) + ang(correction)) * end.attitude;
+    let com = start.position + start.attitude.transform_vector(r_g) + dt * v + lin(correction);
+    let attitude = UnitQuaternion::from_scaled_axis(dt * w + ang(correction)) * start.attitude;
     VehicleState {
         position: com - attitude.transform_vector(r_g),
         attitude,
@@ -229,6 +251,10 @@ fn manifold_points(
         data.rigid_body1
     };
     for sc in manifold.solver_contacts() {
+        bodies[i].touched = true;
+        if let Some(j) = other_index {
+            bodies[j].touched = true;
+        }
         let raw = sc.raw;
         let (mine, theirs) = if first {
             (raw.anchor1, raw.anchor2)
@@ -254,6 +280,13 @@ fn manifold_points(
                 (p, v)
             }
         };
+        // a point whose two sides are not across the normal from each other is not a contact
+        // (Rapier 0.35 can hand one with a stale far side: one 22 m off a REMUS resting on the
+        // seabed, which sank the vehicle through it)
+        let gap = p_other - p_me;
+        if (gap - normal * gap.dot(&normal)).norm() > MAX_TANGENTIAL_OFFSET {
+            continue;
+        }
         let point = 0.5 * (p_me + p_other);
         points.push(ContactPoint {
             a: i,

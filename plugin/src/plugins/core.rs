@@ -87,7 +87,7 @@ impl Plugin for HydroCorePlugin {
                 systems::solve.in_set(HydroSystems::Solve),
                 systems::apply.in_set(HydroSystems::Apply),
                 contacts::follow.in_set(HydroSystems::Contacts),
-                systems::disable_gyroscopic_forces
+                (systems::disable_gyroscopic_forces, systems::fresh_contacts)
                     .after(PhysicsSet::SyncBackend)
                     .before(PhysicsSet::StepSimulation),
             ),

@@ -9,10 +9,10 @@ use nalgebra::Vector3;
 
 use crate::components::*;
 use crate::frames::{ned_to_bevy, state_from_bevy, state_to_bevy};
+use crate::model::Effect;
 use crate::model::dynamics::{Actuation, Dynamics, StepAcceleration, VehicleState, current_body};
 use crate::model::kinematics::world_velocity;
 use crate::model::math::{ang, lin};
-use crate::model::Effect;
 use crate::model::stepping::{RapierStepping, rapier_torque};
 use crate::model::{diagnosis, integrator};
 
@@ -440,6 +440,25 @@ pub fn disable_gyroscopic_forces(
             .is_some_and(|rb| rb.gyroscopic_forces_enabled());
         if needs && let Some(rb) = set.bodies.get_mut(handle.0) {
             rb.enable_gyroscopic_forces(false);
+        }
+    }
+}
+
+/// Rapier 0.35 recycles a contact pair's solver contacts while the pair's relative pose moved
+/// less than `contact_recycle_distance` (5 cm by default) since its last full update: the points
+/// then ride rigidly with the bodies. The plugin reads the contacts of hydrodynamic bodies from
+/// those points at the pose it hands Rapier, and a vehicle rolling or rocking on the seabed
+/// needs them fresh every step, so recycling is switched off.
+pub fn fresh_contacts(mut contexts: Query<&mut RapierContextSimulation>) {
+    for mut context in &mut contexts {
+        if context
+            .integration_parameters
+            .normalized_contact_recycle_distance
+            != 0.0
+        {
+            context
+                .integration_parameters
+                .normalized_contact_recycle_distance = 0.0;
         }
     }
 }
