@@ -42,6 +42,26 @@ pub fn add_physics_with(
     .insert_resource(WaterEnvironment(environment));
 }
 
+/// Runs exactly one fixed step (`FixedMain`, with Rapier and the hydrodynamics inside) without
+/// the rest of the frame: virtual time advances by one step and Bevy's own fixed-loop runner
+/// expends it, so the fixed systems see the same `Time` as under `app.update()`. Saves the
+/// frame's other schedules (≈ 8 µs); nothing the runner reads lives there (Rapier's
+/// `sync_removals` runs in `PostUpdate`: call [`after_removals`] after despawning a body).
+/// Call one `app.update()` first, for start-up.
+pub fn step_fixed(app: &mut App) {
+    let world = app.world_mut();
+    let dt = world.resource::<Time<Fixed>>().timestep();
+    world.resource_mut::<Time<Virtual>>().advance_by(dt);
+    bevy::time::run_fixed_main_schedule(world);
+    world.clear_trackers();
+}
+
+/// Runs `PostUpdate` (Rapier's `sync_removals`, transform propagation) after bodies were
+/// despawned between [`step_fixed`] calls, so that Rapier drops them before the next step.
+pub fn after_removals(app: &mut App) {
+    app.world_mut().run_schedule(PostUpdate);
+}
+
 /// A headless app: `MinimalPlugins`, transforms, Rapier and the hydrodynamics, with time
 /// advanced by exactly one fixed step per `update()`. The first `update()` runs start-up and
 /// no fixed step.

@@ -10,7 +10,7 @@ use bevy_hydrodynamics::frames::model_state;
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::{Collider, RigidBody, Velocity};
 
-use crate::app::headless_app_with;
+use crate::app::{headless_app_with, step_fixed};
 use crate::record::{
     AUTOPILOT_COLUMNS, CsvWriter, DivergenceReport, Interrupted, Row, Summary, SummaryBuilder,
     csv_header,
@@ -182,7 +182,7 @@ impl Simulation {
             a.tau = tau;
             a.enabled = true;
         }
-        self.app.update();
+        step_fixed(&mut self.app);
         self.step += 1;
         self.app
             .world()
