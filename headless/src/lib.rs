@@ -13,6 +13,7 @@
 
 pub mod app;
 pub mod coefficients;
+pub mod fleet;
 pub mod plot;
 pub mod record;
 pub mod run;

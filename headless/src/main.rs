@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
-use hydro_headless::{coefficients, plot, run, scenario, sweep};
+use hydro_headless::{coefficients, fleet, plot, run, scenario, sweep};
 
 /// Exit code for bad input (unreadable, malformed or physically invalid files).
 const EXIT_BAD_INPUT: u8 = 2;
@@ -30,7 +30,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scenario; writes DIR/telemetry.csv and DIR/summary.json.
+    /// Run a scenario; writes DIR/telemetry.csv and DIR/summary.json (a fleet: DIR/fleet.json
+    /// and DIR/vehicles/NAME/telemetry.csv and summary.json for each vehicle).
     Run {
         /// Scenario file (RON).
         scenario: PathBuf,
@@ -207,8 +208,9 @@ fn print_coefficients(
 }
 
 fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[String]) -> ExitCode {
-    let loaded = match scenario::load(path, overrides) {
-        Ok(l) => l,
+    let loaded = match fleet::load_any(path, overrides) {
+        Ok(fleet::Loaded::One(l)) => *l,
+        Ok(fleet::Loaded::Fleet(f)) => return run_fleet(*f, out),
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(EXIT_BAD_INPUT);
@@ -226,9 +228,7 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
             loaded.scenario.record.every
         );
     }
-    if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)) {
-        eprintln!("warning: cannot catch SIGINT/SIGTERM ({e}): a killed run leaves no summary");
-    }
+    catch_signals();
     let outcome = match run::run_to_dir_until(loaded, out, &STOP) {
         Ok(o) => o,
         Err(e) => {
@@ -272,4 +272,58 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
         return ExitCode::from(EXIT_DIVERGED);
     }
     ExitCode::SUCCESS
+}
+
+/// Sets [`STOP`] on SIGINT and SIGTERM.
+fn catch_signals() {
+    if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)) {
+        eprintln!("warning: cannot catch SIGINT/SIGTERM ({e}): a killed run leaves no summary");
+    }
+}
+
+/// Runs a fleet: every vehicle to the end (a diverged one stopped, exit code 3 at the end).
+fn run_fleet(loaded: fleet::LoadedFleet, out: &std::path::Path) -> ExitCode {
+    catch_signals();
+    let outcome = match fleet::run_fleet_to_dir(loaded, out, &STOP) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: cannot write output: {e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    let r = &outcome.report;
+    println!(
+        "vehicles           {} ({} diverged)",
+        r.vehicles.len(),
+        r.diverged.len()
+    );
+    println!("steps              {} ({} s)", r.steps, r.duration);
+    for s in &outcome.summaries {
+        println!(
+            "  {:<16} steady speed {:.4} m/s, final depth change {:.4} m",
+            s.vehicle, s.steady_speed, s.final_depth_change
+        );
+    }
+    println!("wrote              {}", out.display());
+    if let Some(i) = &r.interrupted {
+        eprintln!(
+            "error: interrupted after step {} (t = {} s); the telemetry and the summaries hold the steps run",
+            i.step, i.t
+        );
+        return ExitCode::from(EXIT_INTERRUPTED);
+    }
+    for d in &r.diverged {
+        eprintln!(
+            "error: vehicle `{}` diverged at step {} (t = {} s): {}; it was stopped, the others ran on",
+            d.vehicle.escape_debug(),
+            d.step,
+            d.t,
+            d.reason.escape_debug()
+        );
+    }
+    if r.diverged.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_DIVERGED)
+    }
 }

@@ -29,7 +29,133 @@ pub struct Simulation {
     /// Steps run so far.
     pub step: u64,
     /// Where the input and set-point schedules stand.
-    cursors: (Cursor, Cursor),
+    cursors: Cursors,
+}
+
+/// Spawns a scenario's vehicle into `world`: its body, its actuators at their initial state,
+/// its allocation and autopilot if it has them, its sensors (queued: they are inserted at the
+/// next `app.update()`).
+pub fn spawn_vehicle(world: &mut World, loaded: &LoadedScenario) -> Entity {
+    let s = &loaded.scenario;
+    let vehicle = world
+        .spawn(hydro_body_bundle(
+            loaded.vehicle.clone(),
+            &s.initial_state(),
+        ))
+        .insert(ActuatorStates(loaded.initial_actuators.clone()))
+        .id();
+    if loaded.vehicle.allocator.is_some() {
+        world.entity_mut(vehicle).insert(Allocation::default());
+    }
+    if let Some(a) = &loaded.autopilot {
+        world.entity_mut(vehicle).insert(Autopilot {
+            pilot: a.pilot.clone(),
+            mission: a.mission.clone(),
+            ..Autopilot::default()
+        });
+    }
+    if let Some(sensors) = &s.sensors {
+        insert_sensors(&mut world.commands().entity(vehicle), sensors);
+    }
+    vehicle
+}
+
+/// The telemetry row of `vehicle` (spawned from `loaded`) at time `t` [s]: its state and the
+/// inputs in force.
+pub fn vehicle_row(world: &World, vehicle: Entity, loaded: &LoadedScenario, t: f64) -> Row {
+    let model = &loaded.vehicle;
+    let transform = world.get::<Transform>(vehicle).copied().unwrap_or_default();
+    let velocity = world.get::<Velocity>(vehicle).copied().unwrap_or_default();
+    let (_, eta, nu) = model_state(&model.r_g, &transform, &velocity);
+    let (mut commands, mut actuators) = (Vec::new(), Vec::new());
+    if let Some(a) = world.get::<ActuatorStates>(vehicle) {
+        commands.extend(&a.commands);
+        actuators.extend(&a.state);
+        actuators.extend(&a.outputs);
+    }
+    // the closed loop's telemetry (AUTOPILOT_COLUMNS with an autopilot), then the sensors'
+    // readings (sensor_telemetry::columns) with sensors
+    let mut autopilot = Vec::new();
+    if let Some(a) = world.get::<Autopilot>(vehicle) {
+        autopilot.extend(autopilot_values(a));
+    }
+    if let Some(suite) = &loaded.scenario.sensors {
+        autopilot.extend(sensor_telemetry::values(suite, world, vehicle));
+    }
+    Row {
+        t,
+        eta,
+        nu,
+        commands,
+        actuators,
+        autopilot,
+    }
+}
+
+/// [`AUTOPILOT_COLUMNS`]' values.
+fn autopilot_values(a: &Autopilot) -> Vec<f64> {
+    let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+    let s = &a.setpoints;
+    vec![
+        or_nan(s.depth),
+        or_nan(s.heading),
+        or_nan(s.speed),
+        or_nan(a.pilot.pitch_command()),
+        or_nan(a.pilot.heading_reference()),
+        or_nan(a.guidance.map(|g| g.cross_track)),
+        or_nan(a.guidance.map(|g| g.target as f64)),
+    ]
+}
+
+/// The channels of `vehicle` whose command was clamped in the last step.
+pub fn clamped_channels(world: &World, vehicle: Entity) -> Vec<usize> {
+    world
+        .get::<ActuatorStates>(vehicle)
+        .map(|a| (0..a.clamped.len()).filter(|&i| a.clamped[i]).collect())
+        .unwrap_or_default()
+}
+
+/// Where a vehicle's input and set-point schedules stand.
+pub type Cursors = (Cursor, Cursor);
+
+/// Writes the inputs `loaded` schedules at time `t` [s] into `vehicle`'s components (the
+/// commands changed by `change` first; an engaged autopilot still overrides the channels it
+/// flies), ready for the next step.
+pub fn apply_inputs(
+    world: &mut World,
+    vehicle: Entity,
+    loaded: &LoadedScenario,
+    cursors: &mut Cursors,
+    t: f64,
+    change: impl FnOnce(&mut [f64]),
+) {
+    let (commands, tau) = loaded.schedule.at_cursor(t, &mut cursors.0);
+    if let Some(mut c) = world.get_mut::<Controls>(vehicle) {
+        c.values.clear();
+        c.values.extend_from_slice(commands);
+        change(&mut c.values);
+    }
+    if let Some(pilot) = &loaded.autopilot
+        && let Some(mut a) = world.get_mut::<Autopilot>(vehicle)
+    {
+        a.setpoints = pilot.schedule.at_cursor(t, &mut cursors.1);
+    }
+    if let Some(tau) = tau
+        && let Some(mut a) = world.get_mut::<Allocation>(vehicle)
+    {
+        a.tau = tau;
+        a.enabled = true;
+    }
+}
+
+/// A divergence of `vehicle` (its name) at `step` of `dt` [s].
+pub fn divergence_report(vehicle: &str, step: u64, dt: f64, reason: String) -> DivergenceReport {
+    DivergenceReport {
+        vehicle: vehicle.to_string(),
+        step,
+        t: step as f64 * dt,
+        reason,
+    }
 }
 
 impl Simulation {
@@ -46,31 +172,9 @@ impl Simulation {
             max_speed: s.divergence.max_speed,
             max_angular_speed: s.divergence.max_angular_speed,
         });
-        let vehicle = app
-            .world_mut()
-            .spawn(hydro_body_bundle(
-                loaded.vehicle.clone(),
-                &s.initial_state(),
-            ))
-            .insert(ActuatorStates(loaded.initial_actuators.clone()))
-            .id();
-        if loaded.vehicle.allocator.is_some() {
-            app.world_mut()
-                .entity_mut(vehicle)
-                .insert(Allocation::default());
-        }
-        if let Some(a) = &loaded.autopilot {
-            app.world_mut().entity_mut(vehicle).insert(Autopilot {
-                pilot: a.pilot.clone(),
-                mission: a.mission.clone(),
-                ..Autopilot::default()
-            });
-        }
+        let vehicle = spawn_vehicle(app.world_mut(), &loaded);
         if let Some(depth) = s.seabed {
             spawn_seabed(app.world_mut(), depth);
-        }
-        if let Some(sensors) = &s.sensors {
-            insert_sensors(&mut app.world_mut().commands().entity(vehicle), sensors);
         }
         app.update();
         Self {
@@ -89,69 +193,12 @@ impl Simulation {
 
     /// The current state and the inputs in force now.
     pub fn row(&self) -> Row {
-        let world = self.app.world();
-        let model = &self.loaded.vehicle;
-        let transform = world
-            .get::<Transform>(self.vehicle)
-            .copied()
-            .unwrap_or_default();
-        let velocity = world
-            .get::<Velocity>(self.vehicle)
-            .copied()
-            .unwrap_or_default();
-        let (_, eta, nu) = model_state(&model.r_g, &transform, &velocity);
-        let (mut commands, mut actuators) = (Vec::new(), Vec::new());
-        if let Some(a) = world.get::<ActuatorStates>(self.vehicle) {
-            commands.extend(&a.commands);
-            actuators.extend(&a.state);
-            actuators.extend(&a.outputs);
-        }
-        Row {
-            t: self.time(),
-            eta,
-            nu,
-            commands,
-            actuators,
-            autopilot: self.autopilot_row(),
-        }
-    }
-
-    /// The closed loop's telemetry ([`AUTOPILOT_COLUMNS`] with an autopilot, then
-    /// the sensors' readings ([`sensor_telemetry::columns`]) with sensors).
-    fn autopilot_row(&self) -> Vec<f64> {
-        let world = self.app.world();
-        let mut out = Vec::new();
-        if let Some(a) = world.get::<Autopilot>(self.vehicle) {
-            out.extend(Self::autopilot_values(a));
-        }
-        if let Some(suite) = &self.loaded.scenario.sensors {
-            out.extend(sensor_telemetry::values(suite, world, self.vehicle));
-        }
-        out
-    }
-
-    /// [`AUTOPILOT_COLUMNS`]' values.
-    fn autopilot_values(a: &Autopilot) -> Vec<f64> {
-        let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
-        let s = &a.setpoints;
-        vec![
-            or_nan(s.depth),
-            or_nan(s.heading),
-            or_nan(s.speed),
-            or_nan(a.pilot.pitch_command()),
-            or_nan(a.pilot.heading_reference()),
-            or_nan(a.guidance.map(|g| g.cross_track)),
-            or_nan(a.guidance.map(|g| g.target as f64)),
-        ]
+        vehicle_row(self.app.world(), self.vehicle, &self.loaded, self.time())
     }
 
     /// Channels whose command was clamped in the last step.
     pub fn clamped(&self) -> Vec<usize> {
-        self.app
-            .world()
-            .get::<ActuatorStates>(self.vehicle)
-            .map(|a| (0..a.clamped.len()).filter(|&i| a.clamped[i]).collect())
-            .unwrap_or_default()
+        clamped_channels(self.app.world(), self.vehicle)
     }
 
     /// Sets the scheduled inputs and runs one fixed step. Returns the divergence, if any.
@@ -164,24 +211,14 @@ impl Simulation {
     /// channels it flies).
     pub fn step_with(&mut self, change: impl FnOnce(&mut [f64])) -> Option<DivergenceReport> {
         let t = self.time();
-        let world = self.app.world_mut();
-        let (commands, tau) = self.loaded.schedule.at_cursor(t, &mut self.cursors.0);
-        if let Some(mut c) = world.get_mut::<Controls>(self.vehicle) {
-            c.values.clear();
-            c.values.extend_from_slice(commands);
-            change(&mut c.values);
-        }
-        if let Some(loaded) = &self.loaded.autopilot
-            && let Some(mut a) = world.get_mut::<Autopilot>(self.vehicle)
-        {
-            a.setpoints = loaded.schedule.at_cursor(t, &mut self.cursors.1);
-        }
-        if let Some(tau) = tau
-            && let Some(mut a) = world.get_mut::<Allocation>(self.vehicle)
-        {
-            a.tau = tau;
-            a.enabled = true;
-        }
+        apply_inputs(
+            self.app.world_mut(),
+            self.vehicle,
+            &self.loaded,
+            &mut self.cursors,
+            t,
+            change,
+        );
         step_fixed(&mut self.app);
         self.step += 1;
         self.app
@@ -192,12 +229,12 @@ impl Simulation {
 
     /// A divergence of this run's vehicle at `step`.
     pub fn report(&self, step: u64, reason: String) -> DivergenceReport {
-        DivergenceReport {
-            vehicle: self.loaded.vehicle.spec.name.clone(),
+        divergence_report(
+            &self.loaded.vehicle.spec.name,
             step,
-            t: step as f64 * self.loaded.scenario.dt,
+            self.loaded.scenario.dt,
             reason,
-        }
+        )
     }
 }
 
@@ -205,7 +242,7 @@ impl Simulation {
 const SEABED_HALF_SIZE: f32 = 20_000.0;
 
 /// A flat seabed at `depth` [m]: a fixed box 2 m thick, its top at that depth.
-fn spawn_seabed(world: &mut World, depth: f64) {
+pub fn spawn_seabed(world: &mut World, depth: f64) {
     let top = -(depth as f32);
     world.spawn((
         Name::new("seabed"),
@@ -241,6 +278,77 @@ pub fn run_with(
     run_until(loaded, on_row, &AtomicBool::new(false))
 }
 
+/// One vehicle's recording over a run: its summary so far and its last row, which rows are
+/// due (`record.every`, the first and the last).
+pub struct Track {
+    /// The summary so far.
+    pub summary: SummaryBuilder,
+    last: Row,
+    every: u64,
+    total: u64,
+}
+
+impl Track {
+    /// Starts with the state at t = 0 (`first`), which is recorded.
+    pub fn start(
+        loaded: &LoadedScenario,
+        first: Row,
+        on_row: &mut impl FnMut(&Row) -> std::io::Result<()>,
+    ) -> std::io::Result<Self> {
+        let mut summary = SummaryBuilder::default();
+        summary.setpoints = loaded.autopilot.as_ref().map(|a| a.schedule.clone());
+        summary.add(&first);
+        on_row(&first)?;
+        Ok(Self {
+            summary,
+            last: first,
+            every: loaded.scenario.record.every as u64,
+            total: loaded.scenario.steps(),
+        })
+    }
+
+    /// The state after `step`: why it counts as diverged (non-finite, past the limits), or
+    /// else it is counted into the summary (with the channels `clamped` in the step) and
+    /// recorded if due.
+    pub fn after_step(
+        &mut self,
+        step: u64,
+        row: Row,
+        clamped: &[usize],
+        loaded: &LoadedScenario,
+        on_row: &mut impl FnMut(&Row) -> std::io::Result<()>,
+    ) -> std::io::Result<Option<String>> {
+        if let Some(reason) = loaded.scenario.divergence.check(&row.eta, &row.nu) {
+            return Ok(Some(format!("after Rapier's step: {reason}")));
+        }
+        for &i in clamped {
+            let name = &loaded.vehicle.actuators.channels[i].name;
+            *self.summary.clamped.entry(name.clone()).or_default() += 1;
+        }
+        self.summary.add(&row);
+        if step.is_multiple_of(self.every) || step == self.total {
+            on_row(&row)?;
+        }
+        self.last = row;
+        Ok(None)
+    }
+
+    /// A signal stopped the run before `step` (at `t` [s]): the last state is recorded
+    /// whatever `record.every` says, and the summary says where it stopped.
+    pub fn interrupt(
+        &mut self,
+        step: u64,
+        t: f64,
+        on_row: &mut impl FnMut(&Row) -> std::io::Result<()>,
+    ) -> std::io::Result<()> {
+        if !step.is_multiple_of(self.every) {
+            on_row(&self.last)?;
+        }
+        self.summary.interrupted = Some(Interrupted { step, t });
+        Ok(())
+    }
+}
+
 /// [`run_with`] that also stops, before the next step, once `stop` is set (a signal): the
 /// summary then says the run was interrupted and after which step.
 pub fn run_until(
@@ -248,48 +356,28 @@ pub fn run_until(
     mut on_row: impl FnMut(&Row) -> std::io::Result<()>,
     stop: &AtomicBool,
 ) -> std::io::Result<Summary> {
-    let every = loaded.scenario.record.every as u64;
     let total = loaded.scenario.steps();
     let mut sim = Simulation::new(loaded);
-    let mut summary = SummaryBuilder::default();
-    summary.setpoints = sim.loaded.autopilot.as_ref().map(|a| a.schedule.clone());
-    let first = sim.row();
-    summary.add(&first);
-    on_row(&first)?;
+    let mut track = Track::start(&sim.loaded, sim.row(), &mut on_row)?;
     let mut diverged = None;
-    let mut last = first;
     while sim.step < total {
         if stop.load(Ordering::Relaxed) {
-            // the last state is recorded whatever `record.every` says
-            if !sim.step.is_multiple_of(every) {
-                on_row(&last)?;
-            }
-            summary.interrupted = Some(Interrupted {
-                step: sim.step,
-                t: sim.time(),
-            });
+            track.interrupt(sim.step, sim.time(), &mut on_row)?;
             break;
         }
         diverged = sim.step();
         if diverged.is_some() {
             break;
         }
-        let row = sim.row();
-        if let Some(reason) = sim.loaded.scenario.divergence.check(&row.eta, &row.nu) {
-            diverged = Some(sim.report(sim.step, format!("after Rapier's step: {reason}")));
+        let (row, clamped) = (sim.row(), sim.clamped());
+        if let Some(reason) = track.after_step(sim.step, row, &clamped, &sim.loaded, &mut on_row)? {
+            diverged = Some(sim.report(sim.step, reason));
             break;
         }
-        for i in sim.clamped() {
-            let name = &sim.loaded.vehicle.actuators.channels[i].name;
-            *summary.clamped.entry(name.clone()).or_default() += 1;
-        }
-        summary.add(&row);
-        if sim.step.is_multiple_of(every) || sim.step == total {
-            on_row(&row)?;
-        }
-        last = row;
     }
-    Ok(summary.finish(&sim.loaded.vehicle.spec.name, sim.step, diverged))
+    Ok(track
+        .summary
+        .finish(&sim.loaded.vehicle.spec.name, sim.step, diverged))
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder, synced and renamed
@@ -312,9 +400,70 @@ pub fn write_atomically(
     Ok(())
 }
 
+/// The telemetry's CSV header for a scenario's vehicle: [`csv_header`], then
+/// [`AUTOPILOT_COLUMNS`] with an autopilot, then the sensors' columns with sensors.
+pub fn telemetry_header(loaded: &LoadedScenario) -> String {
+    let mut header = csv_header(&loaded.vehicle);
+    if loaded.autopilot.is_some() {
+        header = format!("{header},{AUTOPILOT_COLUMNS}");
+    }
+    if let Some(suite) = &loaded.scenario.sensors {
+        header = format!("{header},{}", sensor_telemetry::columns(suite).join(","));
+    }
+    header
+}
+
 /// Runs the scenario and writes `out_dir/telemetry.csv` and `out_dir/summary.json`.
 pub fn run_to_dir(loaded: LoadedScenario, out_dir: &Path) -> Result<RunOutcome, OutputError> {
     run_to_dir_until(loaded, out_dir, &AtomicBool::new(false))
+}
+
+/// An [`OutputError`] about `path`.
+pub(crate) fn io_error(path: &Path) -> impl Fn(std::io::Error) -> OutputError + use<> {
+    let path = path.to_path_buf();
+    move |source| OutputError {
+        path: path.clone(),
+        source,
+    }
+}
+
+/// The telemetry of one vehicle being written to `dir/telemetry.csv`.
+pub(crate) struct TelemetryFile {
+    /// The CSV, its header written.
+    pub csv: CsvWriter<BufWriter<File>>,
+    /// `dir/telemetry.csv`.
+    pub csv_path: std::path::PathBuf,
+    /// `dir/summary.json`, removed (so that the folder never mixes two runs).
+    pub json_path: std::path::PathBuf,
+}
+
+impl TelemetryFile {
+    /// Creates `dir`, removes a previous `summary.json` and starts the CSV with its header.
+    pub fn create(dir: &Path, loaded: &LoadedScenario) -> Result<Self, OutputError> {
+        std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+        let json_path = dir.join("summary.json");
+        match std::fs::remove_file(&json_path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(io_error(&json_path)(e));
+            }
+            _ => {}
+        }
+        let csv_path = dir.join("telemetry.csv");
+        let file = File::create(&csv_path).map_err(io_error(&csv_path))?;
+        let csv = CsvWriter::new(BufWriter::new(file), &telemetry_header(loaded))
+            .map_err(io_error(&csv_path))?;
+        Ok(Self {
+            csv,
+            csv_path,
+            json_path,
+        })
+    }
+}
+
+/// Writes `value` as pretty JSON (and a newline) to `path`, whole ([`write_atomically`]).
+pub(crate) fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), OutputError> {
+    let json = serde_json::to_string_pretty(value).map_err(|e| io_error(path)(e.into()))?;
+    write_atomically(path, |f| f.write_all((json + "\n").as_bytes())).map_err(io_error(path))
 }
 
 /// [`run_to_dir`] that stops once `stop` is set ([`run_until`]). A folder never mixes two
@@ -325,36 +474,10 @@ pub fn run_to_dir_until(
     out_dir: &Path,
     stop: &AtomicBool,
 ) -> Result<RunOutcome, OutputError> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| OutputError {
-            path: path.clone(),
-            source,
-        }
-    };
-    std::fs::create_dir_all(out_dir).map_err(io(out_dir))?;
-    let json_path = out_dir.join("summary.json");
-    match std::fs::remove_file(&json_path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&json_path)(e)),
-        _ => {}
-    }
-    let csv_path = out_dir.join("telemetry.csv");
-    let file = File::create(&csv_path).map_err(io(&csv_path))?;
-    let mut header = csv_header(&loaded.vehicle);
-    if loaded.autopilot.is_some() {
-        header = format!("{header},{AUTOPILOT_COLUMNS}");
-    }
-    if let Some(suite) = &loaded.scenario.sensors {
-        header = format!("{header},{}", sensor_telemetry::columns(suite).join(","));
-    }
-    let mut csv = CsvWriter::new(BufWriter::new(file), &header).map_err(io(&csv_path))?;
-    let summary = run_until(loaded, |row| csv.write(row), stop).map_err(io(&csv_path))?;
-    csv.flush().map_err(io(&csv_path))?;
-    let json = serde_json::to_string_pretty(&summary).map_err(|e| OutputError {
-        path: json_path.clone(),
-        source: e.into(),
-    })?;
-    write_atomically(&json_path, |f| f.write_all((json + "\n").as_bytes()))
-        .map_err(io(&json_path))?;
+    let mut out = TelemetryFile::create(out_dir, &loaded)?;
+    let io = io_error(&out.csv_path);
+    let summary = run_until(loaded, |row| out.csv.write(row), stop).map_err(&io)?;
+    out.csv.flush().map_err(&io)?;
+    write_json(&out.json_path, &summary)?;
     Ok(RunOutcome { summary })
 }

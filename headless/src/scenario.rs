@@ -418,6 +418,11 @@ pub struct Scenario {
     /// Divergence limits.
     #[serde(default)]
     pub divergence: DivergenceSpec,
+    /// Many vehicles in one world ([`crate::fleet`]): each member starts from this scenario's
+    /// `vehicle`, `vehicle_overrides`, `initial`, `inputs` and `autopilot` and changes what
+    /// it gives; the scenario's own vehicle is then not spawned.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fleet: Option<crate::fleet::FleetSpec>,
 }
 
 /// A scenario with its vehicle loaded and checked.
@@ -452,7 +457,7 @@ pub const MAX_STEPS: u64 = 1_000_000_000;
 /// How far from the earth origin a vehicle may start [m]: ten thousand kilometres.
 pub const MAX_DISTANCE: f64 = 1e7;
 
-fn bad(field: &str, message: String) -> SpecError {
+pub(crate) fn bad(field: &str, message: String) -> SpecError {
     SpecError {
         field: field.to_string(),
         message,
@@ -785,7 +790,11 @@ impl Scenario {
 
 /// Parses a scenario and applies its overrides. Its input schedule (which may hold millions
 /// of steps) goes through the overrides' JSON copy only when an override writes it.
-fn parse_scenario(path: &Path, text: &str, overrides: &[String]) -> Result<Scenario, FileError> {
+pub(crate) fn parse_scenario(
+    path: &Path,
+    text: &str,
+    overrides: &[String],
+) -> Result<Scenario, FileError> {
     let mut scenario: Scenario = files::parse_with_overrides(path, text, &[])?;
     if overrides.is_empty() {
         return Ok(scenario);
@@ -805,44 +814,94 @@ fn parse_scenario(path: &Path, text: &str, overrides: &[String]) -> Result<Scena
     Ok(scenario)
 }
 
+/// Vehicles already loaded, by file and overrides (a fleet loads each distinct one once).
+pub(crate) type VehicleCache = std::collections::HashMap<(PathBuf, Vec<String>), Arc<VehicleModel>>;
+
 /// Loads a scenario and its vehicle. `overrides` are `PATH=VALUE`; a path starting with
-/// `vehicle.` goes to the vehicle file, any other to the scenario.
+/// `vehicle.` goes to the vehicle file, any other to the scenario. A scenario with a `fleet`
+/// is refused here: load it with [`crate::fleet::load_any`].
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileError> {
     let text = files::read_text(path)?;
-    let (for_vehicle, for_scenario): (Vec<String>, Vec<String>) = overrides
-        .iter()
-        .cloned()
-        .partition(|o| o.starts_with("vehicle."));
+    let (for_vehicle, for_scenario) = split_overrides(overrides);
     let scenario = parse_scenario(path, &text, &for_scenario)?;
     scenario
         .validate()
         .map_err(|e| FileError::invalid(path, &text, e))?;
+    if scenario.fleet.is_some() {
+        return Err(FileError::invalid(
+            path,
+            &text,
+            bad(
+                "fleet",
+                "this scenario holds a fleet of vehicles: run it with `hydro-headless run` (hydro_headless::fleet::load_any); sweeps and Python take one vehicle".into(),
+            ),
+        ));
+    }
+    resolve(
+        path,
+        &text,
+        scenario,
+        &for_vehicle,
+        &mut VehicleCache::new(),
+        &|e| e,
+    )
+}
+
+/// `overrides` split into those of the vehicle file (their `vehicle.` taken off) and those of
+/// the scenario.
+pub(crate) fn split_overrides(overrides: &[String]) -> (Vec<String>, Vec<String>) {
+    let (for_vehicle, for_scenario): (Vec<String>, Vec<String>) = overrides
+        .iter()
+        .cloned()
+        .partition(|o| o.starts_with("vehicle."));
+    let for_vehicle = for_vehicle
+        .iter()
+        .map(|o| o["vehicle.".len()..].to_string())
+        .collect();
+    (for_vehicle, for_scenario)
+}
+
+/// A validated scenario (from the file `path` holding `text`) resolved against its vehicle
+/// file (with its `vehicle_overrides`, then `extra` over them; loaded once per `cache`). The
+/// errors about the scenario go through `rename` (a fleet's member names itself in them).
+pub(crate) fn resolve(
+    path: &Path,
+    text: &str,
+    scenario: Scenario,
+    extra: &[String],
+    cache: &mut VehicleCache,
+    rename: &dyn Fn(SpecError) -> SpecError,
+) -> Result<LoadedScenario, FileError> {
+    let invalid = |e| FileError::invalid(path, text, rename(e));
     let vehicle_path = path
         .parent()
         .unwrap_or(Path::new("."))
         .join(&scenario.vehicle);
     let mut vehicle_overrides = scenario.vehicle_overrides.clone();
-    vehicle_overrides.extend(
-        for_vehicle
-            .iter()
-            .map(|o| o["vehicle.".len()..].to_string()),
-    );
-    let vehicle_text = files::read_text(&vehicle_path).map_err(|e| match e {
-        FileError::Io { source, .. } => FileError::invalid(
-            path,
-            &text,
-            bad(
-                "vehicle",
-                format!(
-                    "cannot read the vehicle file {}: {source}",
-                    vehicle_path.display()
-                ),
-            ),
-        ),
-        other => other,
-    })?;
-    let vehicle = files::vehicle_from_str(&vehicle_path, &vehicle_text, &vehicle_overrides)?;
-    let invalid = |e| FileError::invalid(path, &text, e);
+    vehicle_overrides.extend(extra.iter().cloned());
+    let key = (vehicle_path.clone(), vehicle_overrides);
+    let vehicle = match cache.get(&key) {
+        Some(v) => v.clone(),
+        None => {
+            let vehicle_text = files::read_text(&vehicle_path).map_err(|e| match e {
+                FileError::Io { source, .. } => invalid(bad(
+                    "vehicle",
+                    format!(
+                        "cannot read the vehicle file {}: {source}",
+                        vehicle_path.display()
+                    ),
+                )),
+                other => other,
+            })?;
+            let v = Arc::new(files::vehicle_from_str(
+                &vehicle_path,
+                &vehicle_text,
+                &key.1,
+            )?);
+            cache.insert(key, v.clone());
+            v
+        }
+    };
     scenario.check_step(&vehicle).map_err(invalid)?;
     let initial_actuators = scenario.initial_actuators(&vehicle).map_err(invalid)?;
     let schedule = InputSchedule::new(
@@ -856,7 +915,7 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
         path: path.to_path_buf(),
         scenario,
         vehicle_path,
-        vehicle: Arc::new(vehicle),
+        vehicle,
         initial_actuators,
         schedule,
         autopilot,

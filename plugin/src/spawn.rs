@@ -59,18 +59,13 @@ fn principal_inertia(model: &VehicleModel) -> (Vec3, Quat) {
     )
 }
 
-/// The components of a hydrodynamic rigid body: the model, a dynamic Rapier body with exactly
-/// the model's mass, centre of mass and inertia (colliders add none), no Rapier gravity (the
-/// model holds the weight), no Rapier damping (the model holds it), never sleeping, a capsule
-/// collider from the hull dimensions (centred on the hull: `hull.origin_from_nose`), and the
-/// initial pose and velocity, and the actuators at their initial state with their commands.
-pub fn hydro_body_bundle(model: Arc<VehicleModel>, initial: &InitialState) -> impl Bundle {
-    let (inertia, frame) = principal_inertia(&model);
-    let (v_com, omega) = world_velocity(&initial.attitude, &model.r_g, &initial.nu);
+/// The collider of a vehicle's hull, in its body's local (Bevy) axes: a capsule from the hull's
+/// length and diameter, or a box for an open frame, centred on the hull
+/// (`hull.origin_from_nose`), which need not be centred on the body origin.
+pub fn hull_collider(model: &VehicleModel) -> Collider {
     let hull = &model.spec.hull;
     let radius = (0.5 * hull.diameter) as f32;
     let half_height = (0.5 * (hull.length - hull.diameter)).max(0.0) as f32;
-    // the capsule is centred on the hull, which need not be centred on the body origin
     let hull_centre = Vector3::new(hull.origin() - 0.5 * hull.length, 0.0, 0.0);
     let shape = match hull.open_frame {
         // Bevy-local x = body y (width), y = −body z (height), z = −body x (length)
@@ -81,7 +76,18 @@ pub fn hydro_body_bundle(model: Arc<VehicleModel>, initial: &InitialState) -> im
         ),
         None => Collider::capsule_z(half_height, radius),
     };
-    let collider = Collider::compound(vec![(ned_to_bevy(&hull_centre), Quat::IDENTITY, shape)]);
+    Collider::compound(vec![(ned_to_bevy(&hull_centre), Quat::IDENTITY, shape)])
+}
+
+/// The components of a hydrodynamic rigid body: the model, a dynamic Rapier body with exactly
+/// the model's mass, centre of mass and inertia (colliders add none), no Rapier gravity (the
+/// model holds the weight), no Rapier damping (the model holds it), never sleeping, a capsule
+/// collider from the hull dimensions (centred on the hull: `hull.origin_from_nose`), and the
+/// initial pose and velocity, and the actuators at their initial state with their commands.
+pub fn hydro_body_bundle(model: Arc<VehicleModel>, initial: &InitialState) -> impl Bundle {
+    let (inertia, frame) = principal_inertia(&model);
+    let (v_com, omega) = world_velocity(&initial.attitude, &model.r_g, &initial.nu);
+    let collider = hull_collider(&model);
     let mass = MassProperties {
         local_center_of_mass: ned_to_bevy(&model.r_g),
         mass: model.mass() as f32,

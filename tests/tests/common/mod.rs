@@ -85,6 +85,7 @@ pub fn custom(
         dt,
         record: RecordSpec::default(),
         divergence: DivergenceSpec::default(),
+        fleet: None,
     };
     let initial_actuators = scenario
         .initial_actuators(&vehicle)

@@ -1,0 +1,668 @@
+//! Many vehicles in one world: a scenario's `fleet` (vehicles one by one, grids, random spreads
+//! from a seed) loaded and checked (names unique, no two hulls overlapping at the start),
+//! stepped together in one Bevy app, where they collide with each other and the seabed through
+//! Rapier, and recorded one folder per vehicle:
+//!
+//! ```text
+//! OUT/fleet.json                      every vehicle, its files, the divergences
+//! OUT/vehicles/<name>/telemetry.csv   the same columns as a one-vehicle run
+//! OUT/vehicles/<name>/summary.json    the same figures as a one-vehicle run
+//! ```
+//!
+//! A vehicle that diverges is stopped (its body taken out of the world, its telemetry ending
+//! with its last good row, its summary saying why); the others run on to the end, and the CLI
+//! then exits with 3.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use bevy::prelude::*;
+use bevy_hydrodynamics::files::{self, FileError};
+use bevy_hydrodynamics::frames::{attitude_to_bevy, ned_to_bevy};
+use bevy_hydrodynamics::model::SpecError;
+use bevy_hydrodynamics::model::sensors::noise::SplitMix64;
+use bevy_hydrodynamics::prelude::*;
+use bevy_hydrodynamics::spawn::hull_collider;
+use bevy_rapier3d::parry::bounding_volume::BoundingVolume;
+use bevy_rapier3d::parry::math::Pose;
+use serde::{Deserialize, Serialize};
+
+use crate::app::{after_removals, headless_app_with, step_fixed};
+use crate::record::{DivergenceReport, Interrupted, Row, Summary};
+use crate::run::{
+    Cursors, OutputError, TelemetryFile, Track, apply_inputs, clamped_channels, divergence_report,
+    io_error, spawn_seabed, spawn_vehicle, vehicle_row, write_json,
+};
+use crate::scenario::{
+    AutopilotScenario, InitialSpec, InputStep, LoadedScenario, Scenario, VehicleCache, bad,
+    parse_scenario, resolve, split_overrides,
+};
+
+/// The most vehicles a fleet may hold.
+pub const MAX_VEHICLES: usize = 100_000;
+
+/// Many vehicles in one world. Each one starts from the scenario's `vehicle`,
+/// `vehicle_overrides`, `initial`, `inputs` and `autopilot` and changes what it gives.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct FleetSpec {
+    /// Vehicles one by one.
+    #[serde(default)]
+    pub vehicles: Vec<MemberSpec>,
+    /// Rectangular grids of vehicles.
+    #[serde(default)]
+    pub grids: Vec<GridSpec>,
+    /// Vehicles spread at random over a box, from a seed.
+    #[serde(default)]
+    pub spreads: Vec<SpreadSpec>,
+}
+
+/// One vehicle of a fleet (or the template of a pattern's vehicles).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct MemberSpec {
+    /// Its name, unique in the fleet: letters, digits, `_`, `-`, `.` (not first); its
+    /// telemetry goes to `vehicles/<name>/`. A pattern's vehicles add their index to it.
+    pub name: String,
+    /// Vehicle file, relative to the scenario file's folder (default: the scenario's).
+    #[serde(default)]
+    pub vehicle: Option<String>,
+    /// `PATH=VALUE` overrides of its vehicle file, after the scenario's `vehicle_overrides`.
+    #[serde(default)]
+    pub vehicle_overrides: Vec<String>,
+    /// Initial state (default: the scenario's).
+    #[serde(default)]
+    pub initial: Option<InitialSpec>,
+    /// Input schedule (default: the scenario's).
+    #[serde(default)]
+    pub inputs: Option<Vec<InputStep>>,
+    /// Autopilot (default: the scenario's).
+    #[serde(default)]
+    pub autopilot: Option<AutopilotScenario>,
+}
+
+/// A rectangular grid of vehicles, rows along north and columns along east, all with the
+/// same heading: `{name}_{i}_{j}` for row i and column j, counted from 0.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// The grid's vehicles; `each.initial.position` is that of `{name}_0_0`.
+    pub each: MemberSpec,
+    /// Rows (along north) and columns (along east).
+    pub count: (u32, u32),
+    /// Distance between neighbours along north and along east [m].
+    pub spacing: (f64, f64),
+}
+
+/// Vehicles at positions drawn uniformly from a box (SplitMix64 from `seed`; the same seed,
+/// the same fleet): `{name}_{k}`, k counted from 0.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SpreadSpec {
+    /// The vehicles; `each.initial` gives all but the position (and the yaw, with `yaw`).
+    pub each: MemberSpec,
+    /// How many.
+    pub count: u32,
+    /// Seed of the draws.
+    pub seed: u64,
+    /// Corner of the box with the smallest (north, east, depth) [m].
+    pub min: [f64; 3],
+    /// Corner of the box with the largest (north, east, depth) [m].
+    pub max: [f64; 3],
+    /// A range the yaw ψ is drawn from, uniformly [rad] (default: `each.initial`'s yaw).
+    #[serde(default)]
+    pub yaw: Option<(f64, f64)>,
+}
+
+/// A member of a fleet before its vehicle is loaded.
+struct Planned {
+    name: String,
+    /// Where the file gives it (`fleet.vehicles[2]`, `fleet.grids[0].each`).
+    at: String,
+    /// The field that places it (`fleet.vehicles[2].initial.position`, `fleet.grids[0].spacing`).
+    placed_by: String,
+    spec: MemberSpec,
+}
+
+/// Checks that `values` are finite, naming `field`.
+fn finite(field: &str, values: &[f64]) -> Result<(), SpecError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(bad(
+            &format!("{field}[{i}]"),
+            format!("{} is not a finite number", values[i]),
+        )),
+        None => Ok(()),
+    }
+}
+
+impl FleetSpec {
+    /// Every vehicle of the fleet, patterns expanded, in file order: `vehicles`, then `grids`,
+    /// then `spreads`.
+    fn expand(&self, base: &Scenario) -> Result<Vec<Planned>, SpecError> {
+        let initial = |m: &MemberSpec| m.initial.clone().unwrap_or_else(|| base.initial.clone());
+        let mut total = self.vehicles.len() as u64;
+        for g in &self.grids {
+            total += g.count.0 as u64 * g.count.1 as u64;
+        }
+        for s in &self.spreads {
+            total += s.count as u64;
+        }
+        if total == 0 || total > MAX_VEHICLES as u64 {
+            return Err(bad(
+                "fleet",
+                format!(
+                    "{total} vehicles: a fleet holds from 1 to {MAX_VEHICLES} (in `vehicles`, `grids` and `spreads`)"
+                ),
+            ));
+        }
+        let mut out = Vec::new();
+        for (i, m) in self.vehicles.iter().enumerate() {
+            out.push(Planned {
+                name: m.name.clone(),
+                at: format!("fleet.vehicles[{i}]"),
+                placed_by: format!("fleet.vehicles[{i}].initial.position"),
+                spec: MemberSpec {
+                    initial: Some(initial(m)),
+                    ..m.clone()
+                },
+            });
+        }
+        for (k, g) in self.grids.iter().enumerate() {
+            let field = format!("fleet.grids[{k}]");
+            finite(&format!("{field}.spacing"), &[g.spacing.0, g.spacing.1])?;
+            let first = initial(&g.each);
+            for i in 0..g.count.0 {
+                for j in 0..g.count.1 {
+                    let mut init = first.clone();
+                    init.position[0] += i as f64 * g.spacing.0;
+                    init.position[1] += j as f64 * g.spacing.1;
+                    out.push(Planned {
+                        name: format!("{}_{i}_{j}", g.each.name),
+                        at: format!("{field}.each"),
+                        placed_by: format!("{field}.spacing"),
+                        spec: MemberSpec {
+                            initial: Some(init),
+                            ..g.each.clone()
+                        },
+                    });
+                }
+            }
+        }
+        for (k, s) in self.spreads.iter().enumerate() {
+            let field = format!("fleet.spreads[{k}]");
+            finite(&format!("{field}.min"), &s.min)?;
+            finite(&format!("{field}.max"), &s.max)?;
+            if let Some(i) = (0..3).find(|&i| s.min[i] > s.max[i]) {
+                return Err(bad(
+                    &format!("{field}.max[{i}]"),
+                    format!("{} m is below min[{i}] = {} m", s.max[i], s.min[i]),
+                ));
+            }
+            if let Some((lo, hi)) = s.yaw {
+                finite(&format!("{field}.yaw"), &[lo, hi])?;
+            }
+            let mut rng = SplitMix64::new(s.seed);
+            let first = initial(&s.each);
+            for n in 0..s.count {
+                let mut init = first.clone();
+                for i in 0..3 {
+                    init.position[i] = s.min[i] + rng.uniform() * (s.max[i] - s.min[i]);
+                }
+                if let Some((lo, hi)) = s.yaw {
+                    init.attitude[2] = lo + rng.uniform() * (hi - lo);
+                }
+                out.push(Planned {
+                    name: format!("{}_{n}", s.each.name),
+                    at: format!("{field}.each"),
+                    placed_by: format!("{field}.seed"),
+                    spec: MemberSpec {
+                        initial: Some(init),
+                        ..s.each.clone()
+                    },
+                });
+            }
+        }
+        check_names(&out)?;
+        Ok(out)
+    }
+}
+
+/// Names are valid folder names and unique.
+fn check_names(planned: &[Planned]) -> Result<(), SpecError> {
+    let mut seen: BTreeMap<&str, &str> = BTreeMap::new();
+    for p in planned {
+        let ok = !p.name.is_empty()
+            && p.name.len() <= 100
+            && !p.name.starts_with('.')
+            && p.name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+        if !ok {
+            return Err(bad(
+                &format!("{}.name", p.at),
+                format!(
+                    "`{}`: a vehicle's name is 1 to 100 letters, digits, `_`, `-` or `.` (not first); it names its output folder",
+                    p.name.escape_debug()
+                ),
+            ));
+        }
+        if let Some(first) = seen.insert(&p.name, &p.at) {
+            return Err(bad(
+                &format!("{}.name", p.at),
+                format!(
+                    "`{}` is already the name of a vehicle (at {first}): vehicle names must be unique",
+                    p.name
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A member's scenario: the fleet's scenario with what the member gives over it.
+fn member_scenario(base: &Scenario, m: &MemberSpec) -> Scenario {
+    let mut s = base.clone();
+    if let Some(v) = &m.vehicle {
+        s.vehicle = v.clone();
+    }
+    s.vehicle_overrides
+        .extend(m.vehicle_overrides.iter().cloned());
+    if let Some(i) = &m.initial {
+        s.initial = i.clone();
+    }
+    if let Some(i) = &m.inputs {
+        s.inputs = i.clone();
+    }
+    if let Some(a) = &m.autopilot {
+        s.autopilot = Some(a.clone());
+    }
+    s
+}
+
+/// One vehicle of a loaded fleet.
+#[derive(Clone, Debug)]
+pub struct LoadedMember {
+    /// Its name in the fleet.
+    pub name: String,
+    /// Its scenario, resolved (the fleet's with the member's changes; no `fleet`).
+    pub loaded: LoadedScenario,
+}
+
+/// A fleet scenario, loaded and checked.
+#[derive(Clone, Debug)]
+pub struct LoadedFleet {
+    /// The scenario file.
+    pub path: PathBuf,
+    /// What it says (after overrides), `fleet` taken out.
+    pub scenario: Scenario,
+    /// The vehicles, in file order.
+    pub members: Vec<LoadedMember>,
+}
+
+/// A scenario of one vehicle or of a fleet.
+#[derive(Clone, Debug)]
+pub enum Loaded {
+    /// No `fleet`: one vehicle.
+    One(Box<LoadedScenario>),
+    /// A `fleet`.
+    Fleet(Box<LoadedFleet>),
+}
+
+/// Loads a scenario of one vehicle ([`crate::scenario::load`]) or of a fleet. `overrides`
+/// as there: a path starting with `vehicle.` goes to every vehicle's file.
+pub fn load_any(path: &Path, overrides: &[String]) -> Result<Loaded, FileError> {
+    let text = files::read_text(path)?;
+    let (for_vehicle, for_scenario) = split_overrides(overrides);
+    let mut scenario = parse_scenario(path, &text, &for_scenario)?;
+    let invalid = |e| FileError::invalid(path, &text, e);
+    scenario.validate().map_err(invalid)?;
+    let mut cache = VehicleCache::new();
+    let Some(fleet) = scenario.fleet.take() else {
+        let one = resolve(path, &text, scenario, &for_vehicle, &mut cache, &|e| e)?;
+        return Ok(Loaded::One(Box::new(one)));
+    };
+    let planned = fleet.expand(&scenario).map_err(invalid)?;
+    let mut members = Vec::with_capacity(planned.len());
+    for p in &planned {
+        let own = |e: SpecError| {
+            let field = if ["initial", "inputs", "autopilot"]
+                .iter()
+                .any(|f| e.field.starts_with(f))
+            {
+                format!("{}.{}", p.at, e.field)
+            } else {
+                e.field
+            };
+            SpecError {
+                field,
+                message: format!("vehicle `{}`: {}", p.name, e.message),
+            }
+        };
+        let s = member_scenario(&scenario, &p.spec);
+        s.validate().map_err(|e| invalid(own(e)))?;
+        let loaded = resolve(path, &text, s, &for_vehicle, &mut cache, &own)?;
+        members.push(LoadedMember {
+            name: p.name.clone(),
+            loaded,
+        });
+    }
+    if let Some((a, b)) = first_overlap(&members) {
+        let at = |m: &LoadedMember| {
+            let [n, e, d] = m.loaded.scenario.initial.position;
+            format!("`{}` at ({n}, {e}, {d}) m", m.name)
+        };
+        return Err(invalid(bad(
+            &planned[b].placed_by,
+            format!(
+                "vehicle {} starts inside vehicle {}: their hulls overlap at t = 0; place them apart",
+                at(&members[b]),
+                at(&members[a])
+            ),
+        )));
+    }
+    Ok(Loaded::Fleet(Box::new(LoadedFleet {
+        path: path.to_path_buf(),
+        scenario,
+        members,
+    })))
+}
+
+/// The first two members (a before b in the fleet) whose hull colliders overlap at their
+/// initial poses, if any: a sweep along north over their bounding boxes, then Parry's exact
+/// test.
+fn first_overlap(members: &[LoadedMember]) -> Option<(usize, usize)> {
+    let placed: Vec<_> = members
+        .iter()
+        .map(|m| {
+            let init = m.loaded.scenario.initial_state();
+            let pose = Pose::from_parts(
+                ned_to_bevy(&init.position),
+                attitude_to_bevy(&init.attitude),
+            );
+            let collider = hull_collider(&m.loaded.vehicle);
+            let aabb = collider.raw.compute_aabb(&pose);
+            (collider, pose, aabb)
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..placed.len()).collect();
+    order.sort_by(|&a, &b| placed[a].2.mins.x.total_cmp(&placed[b].2.mins.x));
+    let mut active: Vec<usize> = Vec::new();
+    let mut found: Option<(usize, usize)> = None;
+    for &k in &order {
+        let (ck, pk, bk) = &placed[k];
+        active.retain(|&a| placed[a].2.maxs.x >= bk.mins.x);
+        for &a in &active {
+            let (ca, pa, ba) = &placed[a];
+            let touching = ba.intersects(bk)
+                && bevy_rapier3d::parry::query::intersection_test(pa, &*ca.raw, pk, &*ck.raw)
+                    .unwrap_or(true);
+            let pair = (a.min(k), a.max(k));
+            if touching && found.is_none_or(|f| (pair.1, pair.0) < (f.1, f.0)) {
+                found = Some(pair);
+            }
+        }
+        active.push(k);
+    }
+    found
+}
+
+/// One vehicle of a running fleet.
+pub struct FleetMember {
+    /// Its name.
+    pub name: String,
+    /// Its entity (despawned once it diverged).
+    pub entity: Entity,
+    /// Its scenario.
+    pub loaded: LoadedScenario,
+    /// Where its schedules stand.
+    cursors: Cursors,
+    /// Why it was stopped, if it was.
+    pub diverged: Option<DivergenceReport>,
+}
+
+/// A fleet's app, ready to step: every vehicle in one world.
+pub struct FleetSimulation {
+    /// The Bevy app.
+    pub app: App,
+    /// The vehicles, in the fleet's order.
+    pub members: Vec<FleetMember>,
+    /// Steps run so far.
+    pub step: u64,
+    /// The fleet's scenario.
+    pub scenario: Scenario,
+}
+
+impl FleetSimulation {
+    /// Builds the app, spawns every vehicle (in the fleet's order) and the seabed, and runs
+    /// start-up (no step yet).
+    pub fn new(fleet: LoadedFleet) -> Self {
+        let s = &fleet.scenario;
+        let mut app = headless_app_with(s.dt, s.environment, HydroPlugins::default().build());
+        app.insert_resource(HydroSettings {
+            max_speed: s.divergence.max_speed,
+            max_angular_speed: s.divergence.max_angular_speed,
+        });
+        let members = fleet
+            .members
+            .into_iter()
+            .map(|m| FleetMember {
+                entity: spawn_vehicle(app.world_mut(), &m.loaded),
+                name: m.name,
+                loaded: m.loaded,
+                cursors: Cursors::default(),
+                diverged: None,
+            })
+            .collect();
+        if let Some(depth) = s.seabed {
+            spawn_seabed(app.world_mut(), depth);
+        }
+        app.update();
+        Self {
+            app,
+            members,
+            step: 0,
+            scenario: fleet.scenario,
+        }
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.scenario.dt
+    }
+
+    /// Member `i`'s telemetry row now.
+    pub fn row(&self, i: usize) -> Row {
+        let m = &self.members[i];
+        vehicle_row(self.app.world(), m.entity, &m.loaded, self.time())
+    }
+
+    /// Sets every running vehicle's scheduled inputs and runs one fixed step for all.
+    pub fn step(&mut self) {
+        let t = self.time();
+        let world = self.app.world_mut();
+        for m in self.members.iter_mut().filter(|m| m.diverged.is_none()) {
+            apply_inputs(world, m.entity, &m.loaded, &mut m.cursors, t, |_| {});
+        }
+        step_fixed(&mut self.app);
+        self.step += 1;
+    }
+
+    /// Why member `i` counts as diverged after the last step, as the plugin found it (it
+    /// then no longer drives the vehicle), if it does.
+    pub fn plugin_divergence(&self, i: usize) -> Option<DivergenceReport> {
+        let m = &self.members[i];
+        let d = self.app.world().get::<Diverged>(m.entity)?;
+        Some(divergence_report(
+            &m.name,
+            d.step,
+            self.scenario.dt,
+            d.reason.clone(),
+        ))
+    }
+
+    /// Stops member `i`: its body leaves the world (call [`after_removals`] before the next
+    /// step), `report` says why.
+    pub fn stop(&mut self, i: usize, report: DivergenceReport) {
+        let m = &mut self.members[i];
+        self.app.world_mut().despawn(m.entity);
+        m.diverged = Some(report);
+    }
+}
+
+/// One vehicle's entry in `fleet.json`.
+#[derive(Serialize, Clone, Debug, PartialEq)]
+pub struct FleetEntry {
+    /// Its name in the fleet.
+    pub name: String,
+    /// The name its vehicle file gives.
+    pub vehicle: String,
+    /// Its telemetry, relative to the output folder.
+    pub telemetry: String,
+    /// Its summary, relative to the output folder.
+    pub summary: String,
+    /// Steps it ran (up to its divergence).
+    pub steps: u64,
+    /// Whether it diverged (its summary says where and why).
+    pub diverged: bool,
+}
+
+/// What a fleet run wrote to `fleet.json`.
+#[derive(Serialize, Clone, Debug, PartialEq)]
+pub struct FleetReport {
+    /// The scenario file.
+    pub scenario: String,
+    /// Steps run.
+    pub steps: u64,
+    /// Simulated time reached [s].
+    pub duration: f64,
+    /// Every vehicle, in the fleet's order.
+    pub vehicles: Vec<FleetEntry>,
+    /// The divergences, in the fleet's order.
+    pub diverged: Vec<DivergenceReport>,
+    /// Present when a signal stopped the run before its end.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interrupted: Option<Interrupted>,
+}
+
+/// What a fleet run produced.
+#[derive(Clone, Debug)]
+pub struct FleetOutcome {
+    /// `fleet.json`'s content.
+    pub report: FleetReport,
+    /// Each vehicle's summary, in the fleet's order.
+    pub summaries: Vec<Summary>,
+}
+
+/// Runs a fleet and writes `out_dir/fleet.json` and, for each vehicle,
+/// `out_dir/vehicles/<name>/telemetry.csv` and `summary.json` (its `vehicle` is the member's
+/// name). Stops before the next step once `stop` is set.
+pub fn run_fleet_to_dir(
+    fleet: LoadedFleet,
+    out_dir: &Path,
+    stop: &AtomicBool,
+) -> Result<FleetOutcome, OutputError> {
+    std::fs::create_dir_all(out_dir).map_err(io_error(out_dir))?;
+    let report_path = out_dir.join("fleet.json");
+    match std::fs::remove_file(&report_path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(io_error(&report_path)(e));
+        }
+        _ => {}
+    }
+    let scenario_file = fleet.path.display().to_string();
+    let total = fleet.scenario.steps();
+    let folder = |name: &str| format!("vehicles/{name}");
+    let mut out = Vec::with_capacity(fleet.members.len());
+    for m in &fleet.members {
+        out.push(TelemetryFile::create(
+            &out_dir.join(folder(&m.name)),
+            &m.loaded,
+        )?);
+    }
+    let mut sim = FleetSimulation::new(fleet);
+    let n = sim.members.len();
+    let mut tracks = Vec::with_capacity(n);
+    for (i, file) in out.iter_mut().enumerate() {
+        let mut write = |r: &Row| file.csv.write(r);
+        let track = Track::start(&sim.members[i].loaded, sim.row(i), &mut write);
+        tracks.push(track.map_err(io_error(&file.csv_path))?);
+    }
+    let mut steps = vec![0; n];
+    let mut interrupted = None;
+    while sim.step < total {
+        if stop.load(Ordering::Relaxed) {
+            let (step, t) = (sim.step, sim.time());
+            for i in (0..n).filter(|&i| sim.members[i].diverged.is_none()) {
+                let file = &mut out[i];
+                let mut write = |r: &Row| file.csv.write(r);
+                tracks[i]
+                    .interrupt(step, t, &mut write)
+                    .map_err(io_error(&file.csv_path))?;
+            }
+            interrupted = Some(Interrupted { step, t });
+            break;
+        }
+        sim.step();
+        let mut removed = false;
+        for i in 0..n {
+            if sim.members[i].diverged.is_some() {
+                continue;
+            }
+            steps[i] = sim.step;
+            let report = match sim.plugin_divergence(i) {
+                Some(r) => Some(r),
+                None => {
+                    let m = &sim.members[i];
+                    let clamped = clamped_channels(sim.app.world(), m.entity);
+                    let file = &mut out[i];
+                    let mut write = |r: &Row| file.csv.write(r);
+                    tracks[i]
+                        .after_step(sim.step, sim.row(i), &clamped, &m.loaded, &mut write)
+                        .map_err(io_error(&file.csv_path))?
+                        .map(|why| divergence_report(&m.name, sim.step, sim.scenario.dt, why))
+                }
+            };
+            if let Some(r) = report {
+                sim.stop(i, r);
+                removed = true;
+            }
+        }
+        if removed {
+            after_removals(&mut sim.app);
+        }
+    }
+    let mut summaries = Vec::with_capacity(n);
+    let mut entries = Vec::with_capacity(n);
+    for (i, file) in out.iter_mut().enumerate() {
+        file.csv.flush().map_err(io_error(&file.csv_path))?;
+        let m = &sim.members[i];
+        let summary = tracks[i]
+            .summary
+            .finish(&m.name, steps[i], m.diverged.clone());
+        write_json(&file.json_path, &summary)?;
+        entries.push(FleetEntry {
+            name: m.name.clone(),
+            vehicle: m.loaded.vehicle.spec.name.clone(),
+            telemetry: format!("{}/telemetry.csv", folder(&m.name)),
+            summary: format!("{}/summary.json", folder(&m.name)),
+            steps: steps[i],
+            diverged: m.diverged.is_some(),
+        });
+        summaries.push(summary);
+    }
+    let report = FleetReport {
+        scenario: scenario_file,
+        steps: sim.step,
+        duration: sim.time(),
+        vehicles: entries,
+        diverged: sim
+            .members
+            .iter()
+            .filter_map(|m| m.diverged.clone())
+            .collect(),
+        interrupted,
+    };
+    write_json(&report_path, &report)?;
+    Ok(FleetOutcome { report, summaries })
+}
