@@ -73,6 +73,22 @@ fn remus_step_bevy_rapier(bencher: Bencher) {
     bencher.bench_local(|| black_box(sim.step()));
 }
 
+/// The same step through a whole `app.update()` (every schedule of the frame), as the runner
+/// stepped before it ran the fixed schedule alone (`app::step_fixed`): the difference is the
+/// frame's cost.
+#[divan::bench]
+fn remus_step_whole_update(bencher: Bencher) {
+    let mut sim = Simulation::new(turn_scenario());
+    let mut cursors = hydro_headless::run::Cursors::default();
+    bencher.bench_local(|| {
+        let (t, vehicle) = (sim.time(), sim.vehicle);
+        let world = sim.app.world_mut();
+        hydro_headless::run::apply_inputs(world, vehicle, &sim.loaded, &mut cursors, t, |_| {});
+        sim.app.update();
+        sim.step += 1;
+    });
+}
+
 /// One evaluation of ν̇ for REMUS (two passes through every effect, the midpoint rule).
 #[divan::bench]
 fn remus_model_acceleration(bencher: Bencher) {

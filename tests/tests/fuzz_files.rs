@@ -11,7 +11,6 @@ use std::path::{Path, PathBuf};
 
 use bevy_hydrodynamics::files::{FileError, load_vehicle};
 use hydro_headless::run::Simulation;
-use hydro_headless::scenario;
 use proptest::prelude::*;
 use proptest::test_runner::Config;
 
@@ -220,19 +219,25 @@ fn try_vehicle(bytes: &[u8], overrides: &[String]) {
     }
 }
 
-/// Loads `bytes` as a scenario file (its vehicle the shipped one, by absolute path); one that
-/// loads runs three steps.
+/// Loads `bytes` as a scenario file (its vehicle the shipped one, by absolute path), of one
+/// vehicle or a fleet; one that loads runs three steps.
 fn try_scenario(bytes: &[u8], overrides: &[String]) {
     let path = scratch().join("scenario.ron");
     std::fs::write(&path, bytes).expect("write");
-    match scenario::load(&path, overrides) {
-        Ok(mut loaded) => {
+    match hydro_headless::fleet::load_any(&path, overrides) {
+        Ok(hydro_headless::fleet::Loaded::One(mut loaded)) => {
             loaded.scenario.duration = 3.0 * loaded.scenario.dt;
-            let mut sim = Simulation::new(loaded);
+            let mut sim = Simulation::new(*loaded);
             for _ in 0..3 {
                 if sim.step().is_some() {
                     break;
                 }
+            }
+        }
+        Ok(hydro_headless::fleet::Loaded::Fleet(fleet)) => {
+            let mut sim = hydro_headless::fleet::FleetSimulation::new(*fleet);
+            for _ in 0..3 {
+                sim.step();
             }
         }
         Err(e) => {
