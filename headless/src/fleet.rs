@@ -442,7 +442,6 @@ impl FleetSimulation {
         app.insert_resource(HydroSettings {
             max_speed: s.divergence.max_speed,
             max_angular_speed: s.divergence.max_angular_speed,
-            ..HydroSettings::default()
         });
         let members = fleet
             .members

@@ -170,7 +170,6 @@ impl Simulation {
         app.insert_resource(HydroSettings {
             max_speed: s.divergence.max_speed,
             max_angular_speed: s.divergence.max_angular_speed,
-            ..HydroSettings::default()
         });
         let vehicle = spawn_vehicle(app.world_mut(), &loaded);
         if let Some(depth) = s.seabed {

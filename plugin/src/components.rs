@@ -153,15 +153,13 @@ pub struct Diverged {
 #[derive(Resource, Clone, Copy, Debug, Default, Deref, DerefMut, PartialEq)]
 pub struct WaterEnvironment(pub Environment);
 
-/// Limits beyond which a body counts as diverged, and how contacts are resolved.
+/// Limits beyond which a body counts as diverged.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct HydroSettings {
     /// Largest linear speed |ν1| [m/s].
     pub max_speed: f64,
     /// Largest angular speed |ν2| [rad/s].
     pub max_angular_speed: f64,
-    /// Who resolves the contacts of hydrodynamic bodies.
-    pub contacts: ContactModel,
 }
 
 impl Default for HydroSettings {
@@ -169,25 +167,8 @@ impl Default for HydroSettings {
         Self {
             max_speed: 50.0,
             max_angular_speed: 50.0,
-            contacts: ContactModel::Rapier,
         }
     }
-}
-
-/// Who resolves the contacts of hydrodynamic bodies ([`crate::plugins::contacts`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum ContactModel {
-    /// Rapier, with the rigid mass only: in a step with contacts the body takes Rapier's end
-    /// pose and velocity (f32, near the floating origin). A vehicle on the seabed presses on
-    /// it with m/(m + m_a) of its net weight (46 of REMUS's 99 N) and its roll is not damped
-    /// by the contact. The default.
-    #[default]
-    Rapier,
-    /// The plugin, with the full mass matrix M = M_RB + M_A ([`crate::model::contact`]):
-    /// full net weight on the seabed, Coulomb friction with that normal force. Experimental:
-    /// Rapier 0.35 hands a resting body no solver contacts on some steps, and a REMUS left on
-    /// the seabed sinks through it after ≈ 9 s.
-    FullMass,
 }
 
 /// Number of hydrodynamic fixed steps run so far.
@@ -226,7 +207,7 @@ impl EarthPose {
     }
 }
 
-/// What the contacts did to the body in the last step (by [`HydroSettings::contacts`]); zero in
+/// What the contacts did to the body in the last step ([`crate::plugins::contacts`]); zero in
 /// free flight.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactForces {
@@ -234,9 +215,9 @@ pub struct ContactForces {
     pub force: Vector3<f64>,
     /// Mean contact moment about the centre of mass over the step, earth axes (NED) [N·m].
     pub torque: Vector3<f64>,
-    /// Sum of the normal forces [N] (NaN with [`ContactModel::Rapier`], which does not say).
+    /// The force along the mean contact normal, pushing the body off [N].
     pub normal: f64,
-    /// Contact points in the step.
+    /// Rapier's solver contact points in the step.
     pub points: usize,
 }
 

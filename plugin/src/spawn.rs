@@ -28,7 +28,7 @@ pub struct InitialState {
 fn principal_inertia(model: &VehicleModel) -> (Vec3, Quat) {
     // FRD → Bevy-local is (x, y, z) ↦ (y, −z, −x); P I Pᵀ in Bevy-local axes
     let p = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, -1.0, -1.0, 0.0, 0.0);
-    let i = p * model.inertia_cg() * p.transpose();
+    let i = p * model.contact_mass().1 * p.transpose();
     let off = i[(0, 1)].abs() + i[(0, 2)].abs() + i[(1, 2)].abs();
     if off == 0.0 {
         return (
@@ -79,8 +79,9 @@ pub fn hull_collider(model: &VehicleModel) -> Collider {
     Collider::compound(vec![(ned_to_bevy(&hull_centre), Quat::IDENTITY, shape)])
 }
 
-/// The components of a hydrodynamic rigid body: the model, a dynamic Rapier body with exactly
-/// the model's mass, centre of mass and inertia (colliders add none), no Rapier gravity (the
+/// The components of a hydrodynamic rigid body: the model, a dynamic Rapier body with the
+/// model's centre of mass and its contact mass and inertia ([`VehicleModel::contact_mass`];
+/// colliders add none), no Rapier gravity (the
 /// model holds the weight), no Rapier damping (the model holds it), never sleeping, a capsule
 /// collider from the hull dimensions ([`hull_collider`]), the initial pose and velocity (exact,
 /// in f64: [`EarthPose`]; the `Transform` is placed relative to the [`crate::FloatingOrigin`]
@@ -91,7 +92,7 @@ pub fn hydro_body_bundle(model: Arc<VehicleModel>, initial: &InitialState) -> im
     let collider = hull_collider(&model);
     let mass = MassProperties {
         local_center_of_mass: ned_to_bevy(&model.r_g),
-        mass: model.mass() as f32,
+        mass: model.contact_mass().0 as f32,
         principal_inertia_local_frame: frame,
         principal_inertia: inertia,
     };

@@ -1,4 +1,9 @@
-//! Contacts resolved with the full mass matrix M = M_RB + M_A.
+//! Contacts resolved with the full mass matrix M = M_RB + M_A: the solver, not yet wired into
+//! the plugin (which lets Rapier resolve contacts on the contact mass, see
+//! `plugins::contacts`). Wired in from Rapier's solver contacts, it held a REMUS on the seabed
+//! with its whole net weight to 10⁻⁶, but Rapier 0.35 hands a capsule lying on a box an empty
+//! manifold on ≈ 17 % of the steps, and the body, rocking, sank through the seabed after
+//! ≈ 9 s; the notes of issue 11 say what was tried.
 //!
 //! A body under water that touches the seabed or a wall pushes the water around it too: the
 //! contact stops the body *and* its entrained water, so the impulse it takes is the one that
@@ -8,8 +13,8 @@
 //! 99 · 30.5/66 = 46 N, and exchange energy between the rigid and the added mass on every
 //! contact (it rocked at 0.25 rad/s forever).
 //!
-//! So Rapier finds the contacts (points, normals, separations, friction) and the plugin solves
-//! them here, for each hydrodynamic body, with its 6×6 inverse mass about the centre of mass in
+//! The design: Rapier finds the contacts (points, normals, separations, friction) and the
+//! plugin solves them here, for each hydrodynamic body, with its 6×6 inverse mass about the centre of mass in
 //! earth axes, `Q H M⁻¹ Hᵀ Qᵀ` (H moves the origin to the centre of mass, Q turns body axes
 //! into earth axes). The solver is projected Gauss–Seidel on velocities (Catto 2005, "Iterative
 //! dynamics with temporal coherence"; Erleben 2007 for the PGS/LCP view):
@@ -36,7 +41,7 @@ const ITERATIONS: usize = 400;
 /// Relative change of the impulses below which the sweeps stop.
 const TOLERANCE: f64 = 1e-13;
 /// Penetration left alone [m] (Rapier's `allowed_linear_error` for a 1 m length unit).
-const SLOP: f64 = 1e-3;
+const SLOP: f64 = 1e-4;
 /// Share of the penetration beyond the slop removed per step.
 const ERP: f64 = 0.5;
 

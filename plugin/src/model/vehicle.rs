@@ -592,6 +592,22 @@ impl VehicleModel {
         self.inertia_origin + self.mass() * s * s
     }
 
+    /// The rigid body Rapier carries for contacts: the scalar mass of the heave direction,
+    /// `m + Z_ẇ` (M_A's (3, 3) entry, [kg]), and the inertia about the centre of gravity with
+    /// M_A's rotational block added, `I_G + M_A,22` (symmetrized, [kg·m²]). A contact stops the
+    /// body and its entrained water together, so Rapier, which knows one scalar mass, is given
+    /// the one in which vehicles rest on the seabed: a REMUS (66 kg here against 30.5 kg dry)
+    /// then presses on it with its whole net weight. Free flight does not depend on it (the
+    /// plugin integrates the state and hands Rapier the force that gives this body the step's
+    /// velocity change); see `plugins::contacts` for how its contact impulse is applied to the
+    /// full M.
+    pub fn contact_mass(&self) -> (f64, Matrix3<f64>) {
+        let m = self.mass() + self.m_a[(2, 2)].max(0.0);
+        let rot = self.m_a.fixed_view::<3, 3>(3, 3).into_owned();
+        let rot = 0.5 * (rot + rot.transpose());
+        (m, self.inertia_cg() + rot)
+    }
+
     /// Kinetic energy of body and entrained fluid, `½ νᵀ M ν` [J] (ν relative to the water).
     pub fn kinetic_energy(&self, nu: &Vector6<f64>) -> f64 {
         0.5 * (nu.transpose() * (self.m_rb + self.m_a) * nu)[(0, 0)]

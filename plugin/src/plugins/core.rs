@@ -27,8 +27,8 @@ pub enum HydroSystems {
     Solve,
     /// ν̇ → Rapier's `ExternalForce`.
     Apply,
-    /// After Rapier's step (`PhysicsSet::Writeback`): contacts solved with the full mass
-    /// matrix, the f64 state handed back to `Transform` and `Velocity`
+    /// After Rapier's step (`PhysicsSet::Writeback`): a body in contact takes Rapier's state,
+    /// and the f64 state is handed back to `Transform` and `Velocity`
     /// ([`crate::plugins::contacts`]).
     Contacts,
 }
@@ -87,7 +87,7 @@ impl Plugin for HydroCorePlugin {
                 systems::solve.in_set(HydroSystems::Solve),
                 systems::apply.in_set(HydroSystems::Apply),
                 contacts::follow.in_set(HydroSystems::Contacts),
-                (systems::disable_gyroscopic_forces, systems::fresh_contacts)
+                systems::disable_gyroscopic_forces
                     .after(PhysicsSet::SyncBackend)
                     .before(PhysicsSet::StepSimulation),
             ),

@@ -373,7 +373,8 @@ type ApplyQuery<'a> = (
 );
 
 /// Apply: the world force and torque about the centre of mass that make Rapier's rigid body
-/// (mass m, inertia I_G, gyroscopic term off), which starts the step at the plugin's state,
+/// (the contact mass and inertia of [`crate::model::VehicleModel::contact_mass`], gyroscopic
+/// term off), which starts the step at the plugin's state,
 /// reach the velocity of the step's free end: `F = m Δv_G/dt`, and
 /// the torque of [`rapier_torque`] (`T = I_G,world α` for one pipeline step; for several, the
 /// one whose angular accelerations over Rapier's pipeline steps, each with the world inertia
@@ -396,9 +397,10 @@ pub fn apply(
         let (v1, omega1) = world_velocity(&end.attitude, &model.r_g, &end.nu);
         let (a, alpha) = ((v1 - v0) / stepping.dt, (omega1 - omega) / stepping.dt);
         let attitude = start.attitude;
-        let torque = rapier_torque(&attitude, &omega, &alpha, &model.inertia_cg(), &stepping);
+        let (mass, inertia) = model.contact_mass();
+        let torque = rapier_torque(&attitude, &omega, &alpha, &inertia, &stepping);
         let new = ExternalForce {
-            force: ned_to_bevy(&(model.mass() * a)),
+            force: ned_to_bevy(&(mass * a)),
             torque: ned_to_bevy(&torque),
         };
         if !(new.force.is_finite() && new.torque.is_finite()) {
@@ -440,25 +442,6 @@ pub fn disable_gyroscopic_forces(
             .is_some_and(|rb| rb.gyroscopic_forces_enabled());
         if needs && let Some(rb) = set.bodies.get_mut(handle.0) {
             rb.enable_gyroscopic_forces(false);
-        }
-    }
-}
-
-/// Rapier 0.35 recycles a contact pair's solver contacts while the pair's relative pose moved
-/// less than `contact_recycle_distance` (5 cm by default) since its last full update: the points
-/// then ride rigidly with the bodies. The plugin reads the contacts of hydrodynamic bodies from
-/// those points at the pose it hands Rapier, and a vehicle rolling or rocking on the seabed
-/// needs them fresh every step, so recycling is switched off.
-pub fn fresh_contacts(mut contexts: Query<&mut RapierContextSimulation>) {
-    for mut context in &mut contexts {
-        if context
-            .integration_parameters
-            .normalized_contact_recycle_distance
-            != 0.0
-        {
-            context
-                .integration_parameters
-                .normalized_contact_recycle_distance = 0.0;
         }
     }
 }
