@@ -28,11 +28,11 @@ use bevy_rapier3d::parry::bounding_volume::BoundingVolume;
 use bevy_rapier3d::parry::math::Pose;
 use serde::{Deserialize, Serialize};
 
-use crate::app::{after_removals, headless_app_with, step_fixed};
+use crate::app::{after_removals, step_fixed};
 use crate::record::{DivergenceReport, Interrupted, Row, Summary};
 use crate::run::{
     Cursors, OutputError, TelemetryFile, Track, apply_inputs, clamped_channels, divergence_report,
-    io_error, spawn_seabed, spawn_vehicle, vehicle_row, write_json,
+    io_error, remove_old, scenario_app, spawn_vehicle, vehicle_row, write_json,
 };
 use crate::scenario::{
     AutopilotScenario, InitialSpec, InputStep, LoadedScenario, Scenario, VehicleCache, bad,
@@ -125,6 +125,28 @@ struct Planned {
     spec: MemberSpec,
 }
 
+impl Planned {
+    /// A vehicle of the pattern at `field` (`fleet.grids[0]`): `each` named `{name}_{index}`,
+    /// starting at `initial`, placed by the pattern's field `placed_by`.
+    fn of_pattern(
+        each: &MemberSpec,
+        field: &str,
+        index: String,
+        placed_by: &str,
+        initial: InitialSpec,
+    ) -> Self {
+        Self {
+            name: format!("{}_{index}", each.name),
+            at: format!("{field}.each"),
+            placed_by: format!("{field}.{placed_by}"),
+            spec: MemberSpec {
+                initial: Some(initial),
+                ..each.clone()
+            },
+        }
+    }
+}
+
 /// Checks that `values` are finite, naming `field`.
 fn finite(field: &str, values: &[f64]) -> Result<(), SpecError> {
     match values.iter().position(|v| !v.is_finite()) {
@@ -177,15 +199,13 @@ impl FleetSpec {
                     let mut init = first.clone();
                     init.position[0] += i as f64 * g.spacing.0;
                     init.position[1] += j as f64 * g.spacing.1;
-                    out.push(Planned {
-                        name: format!("{}_{i}_{j}", g.each.name),
-                        at: format!("{field}.each"),
-                        placed_by: format!("{field}.spacing"),
-                        spec: MemberSpec {
-                            initial: Some(init),
-                            ..g.each.clone()
-                        },
-                    });
+                    out.push(Planned::of_pattern(
+                        &g.each,
+                        &field,
+                        format!("{i}_{j}"),
+                        "spacing",
+                        init,
+                    ));
                 }
             }
         }
@@ -212,15 +232,13 @@ impl FleetSpec {
                 if let Some((lo, hi)) = s.yaw {
                     init.attitude[2] = lo + rng.uniform() * (hi - lo);
                 }
-                out.push(Planned {
-                    name: format!("{}_{n}", s.each.name),
-                    at: format!("{field}.each"),
-                    placed_by: format!("{field}.seed"),
-                    spec: MemberSpec {
-                        initial: Some(init),
-                        ..s.each.clone()
-                    },
-                });
+                out.push(Planned::of_pattern(
+                    &s.each,
+                    &field,
+                    n.to_string(),
+                    "seed",
+                    init,
+                ));
             }
         }
         check_names(&out)?;
@@ -437,27 +455,20 @@ impl FleetSimulation {
     /// Builds the app, spawns every vehicle (in the fleet's order) and the seabed, and runs
     /// start-up (no step yet).
     pub fn new(fleet: LoadedFleet) -> Self {
-        let s = &fleet.scenario;
-        let mut app = headless_app_with(s.dt, s.environment, HydroPlugins::default().build());
-        app.insert_resource(HydroSettings {
-            max_speed: s.divergence.max_speed,
-            max_angular_speed: s.divergence.max_angular_speed,
+        let plugins = HydroPlugins::default().build();
+        let (app, members) = scenario_app(&fleet.scenario, plugins, |world| {
+            fleet
+                .members
+                .into_iter()
+                .map(|m| FleetMember {
+                    entity: spawn_vehicle(world, &m.loaded),
+                    name: m.name,
+                    loaded: m.loaded,
+                    cursors: Cursors::default(),
+                    diverged: None,
+                })
+                .collect()
         });
-        let members = fleet
-            .members
-            .into_iter()
-            .map(|m| FleetMember {
-                entity: spawn_vehicle(app.world_mut(), &m.loaded),
-                name: m.name,
-                loaded: m.loaded,
-                cursors: Cursors::default(),
-                diverged: None,
-            })
-            .collect();
-        if let Some(depth) = s.seabed {
-            spawn_seabed(app.world_mut(), depth);
-        }
-        app.update();
         Self {
             app,
             members,
@@ -564,12 +575,7 @@ pub fn run_fleet_to_dir(
 ) -> Result<FleetOutcome, OutputError> {
     std::fs::create_dir_all(out_dir).map_err(io_error(out_dir))?;
     let report_path = out_dir.join("fleet.json");
-    match std::fs::remove_file(&report_path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-            return Err(io_error(&report_path)(e));
-        }
-        _ => {}
-    }
+    remove_old(&report_path)?;
     let scenario_file = fleet.path.display().to_string();
     let total = fleet.scenario.steps();
     let folder = |name: &str| format!("vehicles/{name}");

@@ -166,17 +166,9 @@ impl Simulation {
 
     /// [`Self::new`] with a chosen set of hydrodynamic plugins.
     pub fn with_plugins(loaded: LoadedScenario, plugins: bevy::app::PluginGroupBuilder) -> Self {
-        let s = &loaded.scenario;
-        let mut app = headless_app_with(s.dt, s.environment, plugins);
-        app.insert_resource(HydroSettings {
-            max_speed: s.divergence.max_speed,
-            max_angular_speed: s.divergence.max_angular_speed,
+        let (app, vehicle) = scenario_app(&loaded.scenario, plugins, |world| {
+            spawn_vehicle(world, &loaded)
         });
-        let vehicle = spawn_vehicle(app.world_mut(), &loaded);
-        if let Some(depth) = s.seabed {
-            spawn_seabed(app.world_mut(), depth);
-        }
-        app.update();
         Self {
             app,
             vehicle,
@@ -238,11 +230,31 @@ impl Simulation {
     }
 }
 
+/// The app of scenario `s` with `plugins`: its divergence limits, what `spawn` puts in the
+/// world (the vehicles), then its seabed, start-up run (no step yet).
+pub fn scenario_app<T>(
+    s: &crate::scenario::Scenario,
+    plugins: bevy::app::PluginGroupBuilder,
+    spawn: impl FnOnce(&mut World) -> T,
+) -> (App, T) {
+    let mut app = headless_app_with(s.dt, s.environment, plugins);
+    app.insert_resource(HydroSettings {
+        max_speed: s.divergence.max_speed,
+        max_angular_speed: s.divergence.max_angular_speed,
+    });
+    let spawned = spawn(app.world_mut());
+    if let Some(depth) = s.seabed {
+        spawn_seabed(app.world_mut(), depth);
+    }
+    app.update();
+    (app, spawned)
+}
+
 /// Half the side of the square seabed [m].
 const SEABED_HALF_SIZE: f32 = 20_000.0;
 
 /// A flat seabed at `depth` [m]: a fixed box 2 m thick, its top at that depth.
-pub fn spawn_seabed(world: &mut World, depth: f64) {
+fn spawn_seabed(world: &mut World, depth: f64) {
     let top = -(depth as f32);
     world.spawn((
         Name::new("seabed"),
@@ -427,6 +439,14 @@ pub(crate) fn io_error(path: &Path) -> impl Fn(std::io::Error) -> OutputError + 
     }
 }
 
+/// Removes the file `path` left by an earlier run, if there is one.
+pub(crate) fn remove_old(path: &Path) -> Result<(), OutputError> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io_error(path)(e)),
+        _ => Ok(()),
+    }
+}
+
 /// The telemetry of one vehicle being written to `dir/telemetry.csv`.
 pub(crate) struct TelemetryFile {
     /// The CSV, its header written.
@@ -442,12 +462,7 @@ impl TelemetryFile {
     pub fn create(dir: &Path, loaded: &LoadedScenario) -> Result<Self, OutputError> {
         std::fs::create_dir_all(dir).map_err(io_error(dir))?;
         let json_path = dir.join("summary.json");
-        match std::fs::remove_file(&json_path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(io_error(&json_path)(e));
-            }
-            _ => {}
-        }
+        remove_old(&json_path)?;
         let csv_path = dir.join("telemetry.csv");
         let file = File::create(&csv_path).map_err(io_error(&csv_path))?;
         let csv = CsvWriter::new(BufWriter::new(file), &telemetry_header(loaded))
