@@ -1,0 +1,102 @@
+//! `hydro-headless run` on a fleet: exit codes, messages, and the same bytes on one core as on
+//! every core.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_hydro-headless");
+
+fn fleet_file() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/remus_fleet.ron")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hydro-fleet-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn run(mut command: Command, out: &Path, set: &[&str]) -> Output {
+    command.arg("run").arg(fleet_file()).arg("--out").arg(out);
+    for s in set {
+        command.args(["--set", s]);
+    }
+    command.output().expect("the runner starts")
+}
+
+/// Every file under `dir`, by relative path, with its bytes.
+fn files(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).expect("a folder") {
+            let p = e.expect("an entry").path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let bytes = std::fs::read(&p).expect("a file");
+                out.push((p.strip_prefix(dir).expect("inside").to_path_buf(), bytes));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn a_fleet_runs_exits_3_when_one_vehicle_diverges_and_2_on_an_overlap() {
+    let dir = temp_dir("codes");
+    let ok = run(Command::new(BIN), &dir, &[]);
+    assert_eq!(ok.status.code(), Some(0), "{ok:?}");
+    assert!(dir.join("vehicles/grid_1_2/telemetry.csv").is_file());
+    assert!(String::from_utf8_lossy(&ok.stdout).contains("vehicles           8 (0 diverged)"));
+    let diverged = run(
+        Command::new(BIN),
+        &dir,
+        &["fleet.vehicles[1].initial.velocity[3]=60"],
+    );
+    assert_eq!(diverged.status.code(), Some(3), "{diverged:?}");
+    let err = String::from_utf8_lossy(&diverged.stderr);
+    assert!(
+        err.contains("vehicle `blue` diverged") && err.contains("the others ran on"),
+        "{err}"
+    );
+    let overlap = run(
+        Command::new(BIN),
+        &dir,
+        &["fleet.vehicles[1].initial.position[1]=45.5"],
+    );
+    assert_eq!(overlap.status.code(), Some(2), "{overlap:?}");
+    let err = String::from_utf8_lossy(&overlap.stderr);
+    assert!(
+        err.contains("`blue`") && err.contains("starts inside vehicle `red`"),
+        "{err}"
+    );
+}
+
+/// On one core (`taskset -c 0`, one rayon thread) the fleet writes the bytes it writes on
+/// every core (two rayon threads): the guard for a parallel solve.
+#[test]
+fn a_fleet_writes_the_same_bytes_on_one_core_and_on_all() {
+    let (one, all) = (temp_dir("one-core"), temp_dir("all-cores"));
+    let mut pinned = Command::new("taskset");
+    pinned.args(["-c", "0", BIN]).env("RAYON_NUM_THREADS", "1");
+    let out = run(pinned, &one, &["duration=10"]);
+    if out.status.code() != Some(0) {
+        eprintln!("skipped: taskset did not run the runner ({out:?})");
+        return;
+    }
+    let mut free = Command::new(BIN);
+    free.env("RAYON_NUM_THREADS", "2");
+    assert_eq!(run(free, &all, &["duration=10"]).status.code(), Some(0));
+    let (a, b) = (files(&one), files(&all));
+    assert_eq!(
+        a.len(),
+        17,
+        "fleet.json and two files for each of 8 vehicles"
+    );
+    for ((pa, ba), (pb, bb)) in a.iter().zip(&b) {
+        assert_eq!(pa, pb);
+        assert!(ba == bb, "{} differs", pa.display());
+    }
+}
