@@ -246,3 +246,29 @@ fn a_diverged_vehicle_stops_alone() {
     let summary = std::fs::read_to_string(dir.join(&blue.summary)).expect("summary");
     assert!(summary.contains("angular speed"), "{summary}");
 }
+
+/// A signal before the first step: every vehicle keeps its first row and says where it
+/// stopped, and so does `fleet.json`.
+#[test]
+fn an_interrupted_fleet_says_so_for_every_vehicle() {
+    let dir = temp_dir("stop");
+    let outcome = fleet::run_fleet_to_dir(load_fleet(&[]), &dir, &AtomicBool::new(true))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(outcome.report.steps, 0);
+    assert!(outcome.report.interrupted.is_some());
+    for (v, s) in outcome.report.vehicles.iter().zip(&outcome.summaries) {
+        assert_eq!(s.interrupted.map(|i| i.step), Some(0), "{}", v.name);
+        assert_eq!(track(&dir, &v.name).len(), 1, "{}: the first row", v.name);
+    }
+}
+
+/// Vehicles of a spread drawn on top of each other: the error names the spread's seed.
+#[test]
+fn an_overlapping_spread_names_its_seed() {
+    let spread = "fleet.spreads=[{\"each\":{\"name\":\"s\"},\"count\":40,\"seed\":1,\"min\":[200.0,0.0,10.0],\"max\":[201.0,1.0,11.0]}]";
+    let e = load(&[spread]).expect_err("overlap");
+    assert!(
+        e.contains("fleet.spreads[0].seed") && e.contains("`s_"),
+        "{e}"
+    );
+}
