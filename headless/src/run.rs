@@ -165,18 +165,9 @@ impl Simulation {
 
     /// [`Self::new`] with a chosen set of hydrodynamic plugins.
     pub fn with_plugins(loaded: LoadedScenario, plugins: bevy::app::PluginGroupBuilder) -> Self {
-        let s = &loaded.scenario;
-        let mut app = headless_app_with(s.dt, s.environment, plugins);
-        app.insert_resource(HydroSettings {
-            max_speed: s.divergence.max_speed,
-            max_angular_speed: s.divergence.max_angular_speed,
+        let (app, vehicle) = scenario_app(&loaded.scenario, plugins, |world| {
+            spawn_vehicle(world, &loaded)
         });
-        let vehicle = spawn_vehicle(app.world_mut(), &loaded);
-        if let Some(depth) = s.seabed {
-            let start = s.initial.position;
-            spawn_seabed(app.world_mut(), depth, (start[0], start[1]));
-        }
-        app.update();
         Self {
             app,
             vehicle,
@@ -252,6 +243,27 @@ fn vehicle_state(
     let velocity = world.get::<Velocity>(vehicle).copied().unwrap_or_default();
     let (_, eta, nu) = model_state(r_g, &transform, &velocity);
     (eta, nu)
+}
+
+/// The app of scenario `s` with `plugins`: its divergence limits, what `spawn` puts in the
+/// world (the vehicles), then its seabed, start-up run (no step yet).
+pub fn scenario_app<T>(
+    s: &crate::scenario::Scenario,
+    plugins: bevy::app::PluginGroupBuilder,
+    spawn: impl FnOnce(&mut World) -> T,
+) -> (App, T) {
+    let mut app = headless_app_with(s.dt, s.environment, plugins);
+    app.insert_resource(HydroSettings {
+        max_speed: s.divergence.max_speed,
+        max_angular_speed: s.divergence.max_angular_speed,
+    });
+    let spawned = spawn(app.world_mut());
+    if let Some(depth) = s.seabed {
+        let start = s.initial.position;
+        spawn_seabed(app.world_mut(), depth, (start[0], start[1]));
+    }
+    app.update();
+    (app, spawned)
 }
 
 /// Half the side of the square seabed [m].
@@ -444,6 +456,14 @@ pub(crate) fn io_error(path: &Path) -> impl Fn(std::io::Error) -> OutputError + 
     }
 }
 
+/// Removes the file `path` left by an earlier run, if there is one.
+pub(crate) fn remove_old(path: &Path) -> Result<(), OutputError> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io_error(path)(e)),
+        _ => Ok(()),
+    }
+}
+
 /// The telemetry of one vehicle being written to `dir/telemetry.csv`.
 pub(crate) struct TelemetryFile {
     /// The CSV, its header written.
@@ -459,12 +479,7 @@ impl TelemetryFile {
     pub fn create(dir: &Path, loaded: &LoadedScenario) -> Result<Self, OutputError> {
         std::fs::create_dir_all(dir).map_err(io_error(dir))?;
         let json_path = dir.join("summary.json");
-        match std::fs::remove_file(&json_path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(io_error(&json_path)(e));
-            }
-            _ => {}
-        }
+        remove_old(&json_path)?;
         let csv_path = dir.join("telemetry.csv");
         let file = File::create(&csv_path).map_err(io_error(&csv_path))?;
         let csv = CsvWriter::new(BufWriter::new(file), &telemetry_header(loaded))
