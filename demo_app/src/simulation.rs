@@ -155,6 +155,12 @@ impl Plugin for SimulationPlugin {
     fn build(&self, app: &mut App) {
         let plan = app.world().resource::<StartPlan>().clone();
         hydro_headless::app::add_physics(app, plan.dt, plan.environment);
+        // the scene (trail, mission marks, particles) is drawn in absolute Bevy coordinates:
+        // the world origin stays put (positions are f64 in the plugin whatever it does)
+        app.insert_resource(FloatingOrigin {
+            recentre_beyond: f64::INFINITY,
+            ..default()
+        });
         app.insert_resource(plan.settings)
             .insert_resource(Pilot {
                 mode: if plan.scenario.is_some() {
@@ -242,11 +248,16 @@ fn apply_commands(
 fn row_of(
     model: &VehicleModel,
     t: f64,
-    transform: &Transform,
-    velocity: &Velocity,
+    (pose, transform, velocity): (&EarthPose, &Transform, &Velocity),
     actuators: &ActuatorState,
 ) -> Row {
-    let (_, eta, nu) = model_state(&model.r_g, transform, velocity);
+    let (eta, nu) = match pose.state {
+        Some(s) => (s.eta(), s.nu),
+        None => {
+            let (_, eta, nu) = model_state(&model.r_g, transform, velocity);
+            (eta, nu)
+        }
+    };
     Row {
         t,
         eta,
@@ -260,6 +271,7 @@ fn row_of(
 /// The demo vehicle's state after a step.
 type RecordQuery<'a> = (
     &'a HydroBody,
+    &'a EarthPose,
     &'a Transform,
     &'a Velocity,
     &'a ActuatorStates,
@@ -271,11 +283,16 @@ fn record_step(
     mut telemetry: ResMut<Telemetry>,
     vehicles: Query<RecordQuery, With<DemoVehicle>>,
 ) {
-    let Ok((body, transform, velocity, actuators, autopilot)) = vehicles.single() else {
+    let Ok((body, pose, transform, velocity, actuators, autopilot)) = vehicles.single() else {
         return;
     };
     clock.steps += 1;
-    let mut row = row_of(&body.model, clock.time(), transform, velocity, actuators);
+    let mut row = row_of(
+        &body.model,
+        clock.time(),
+        (pose, transform, velocity),
+        actuators,
+    );
     if let Some(a) = autopilot {
         // the holds' set-points, as the runner's first two autopilot columns
         let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);

@@ -300,7 +300,7 @@ mod tests {
         let mass = Matrix6::from_diagonal(&Vector6::from_row_slice(&m));
         ContactBody {
             inverse_mass: earth_inverse_mass(&mass, &Vector3::zeros(), &UnitQuaternion::identity())
-                .unwrap(),
+                .expect("a diagonal mass is invertible"),
             velocity,
         }
     }
@@ -405,7 +405,7 @@ mod tests {
                     let q = UnitQuaternion::from_scaled_axis(Vector3::new(r(), r(), r()));
                     ContactBody {
                         inverse_mass: earth_inverse_mass(&m, &Vector3::new(r(), r(), r()), &q)
-                            .unwrap(),
+                            .expect("positive definite"),
                         velocity: Vector6::from_fn(|_, _| 2.0 * r()),
                     }
                 })
@@ -428,7 +428,7 @@ mod tests {
                     .iter()
                     .zip(&s.velocity_change)
                     .map(|(b, dv)| {
-                        let m = b.inverse_mass.try_inverse().unwrap();
+                        let m = b.inverse_mass.try_inverse().expect("positive definite");
                         let u = if add { b.velocity + dv } else { b.velocity };
                         0.5 * u.dot(&(m * u))
                     })

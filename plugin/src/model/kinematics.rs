@@ -3,7 +3,6 @@
 
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
 
-use super::dynamics::StepAcceleration;
 use super::math::{ang, lin, stack};
 
 /// Body velocity ν at the origin from the world velocity of the centre of mass and the world
@@ -49,19 +48,4 @@ pub fn com_acceleration(
         attitude.transform_vector(&a),
         attitude.transform_vector(&wd),
     )
-}
-
-/// The world accelerations to hold over a step of `dt` [s] so that the world velocities change
-/// by what the body acceleration gives at the step's midpoint: [`com_acceleration`] at ν_mid
-/// with the attitude turned by half a step. Second order, like the midpoint rule for ν̇ (a force
-/// fixed in body axes on a spinning body turns with it during the step).
-pub fn step_com_acceleration(
-    attitude: &UnitQuaternion<f64>,
-    r_g: &Vector3<f64>,
-    step: &StepAcceleration,
-    dt: f64,
-) -> (Vector3<f64>, Vector3<f64>) {
-    let omega = attitude.transform_vector(&ang(&step.nu_mid));
-    let mid = UnitQuaternion::from_scaled_axis(0.5 * dt * omega) * attitude;
-    com_acceleration(&mid, r_g, &step.nu_mid, &step.nu_dot)
 }

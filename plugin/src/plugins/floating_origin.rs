@@ -21,13 +21,15 @@ type RootQuery<'a> = (
     Option<&'a HydroBody>,
 );
 
+/// The hydrodynamic bodies still stepping.
+type BodiesQuery<'w, 's> = Query<'w, 's, &'static EarthPose, (With<HydroBody>, Without<Diverged>)>;
+/// Every root entity.
+type RootsQuery<'w, 's> = Query<'w, 's, RootQuery<'static>, Without<ChildOf>>;
+
 /// ReadState, first: moves the world origin to the bodies when they are far from it.
 pub fn recentre(
     mut origin: ResMut<FloatingOrigin>,
-    mut queries: ParamSet<(
-        Query<&EarthPose, (With<HydroBody>, Without<Diverged>)>,
-        Query<RootQuery, Without<ChildOf>>,
-    )>,
+    mut queries: ParamSet<(BodiesQuery, RootsQuery)>,
 ) {
     let (mut sum, mut n) = (Vector3::zeros(), 0.0);
     for pose in &queries.p0() {
