@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use bevy::prelude::*;
 use bevy_hydrodynamics::frames::model_state;
+use bevy_hydrodynamics::model::VehicleState;
 use bevy_hydrodynamics::model::math::euler_zyx;
 use bevy_hydrodynamics::nalgebra::Vector6;
 use bevy_hydrodynamics::prelude::*;
@@ -245,23 +246,11 @@ fn apply_commands(
 
 /// A telemetry row as the headless runner writes it: η, ν, then the commands that acted, each
 /// actuator's state and its reported figures.
-fn row_of(
-    model: &VehicleModel,
-    t: f64,
-    (pose, transform, velocity): (&EarthPose, &Transform, &Velocity),
-    actuators: &ActuatorState,
-) -> Row {
-    let (eta, nu) = match pose.state {
-        Some(s) => (s.eta(), s.nu),
-        None => {
-            let (_, eta, nu) = model_state(&model.r_g, transform, velocity);
-            (eta, nu)
-        }
-    };
+fn row_of(t: f64, state: &VehicleState, actuators: &ActuatorState) -> Row {
     Row {
         t,
-        eta,
-        nu,
+        eta: state.eta(),
+        nu: state.nu,
         commands: actuators.commands.clone(),
         actuators: [&actuators.state[..], &actuators.outputs[..]].concat(),
         autopilot: Vec::new(),
@@ -281,18 +270,15 @@ type RecordQuery<'a> = (
 fn record_step(
     mut clock: ResMut<SimClock>,
     mut telemetry: ResMut<Telemetry>,
+    origin: Res<FloatingOrigin>,
     vehicles: Query<RecordQuery, With<DemoVehicle>>,
 ) {
     let Ok((body, pose, transform, velocity, actuators, autopilot)) = vehicles.single() else {
         return;
     };
     clock.steps += 1;
-    let mut row = row_of(
-        &body.model,
-        clock.time(),
-        (pose, transform, velocity),
-        actuators,
-    );
+    let state = pose.state_or_read(transform, velocity, &body.model.r_g, &origin);
+    let mut row = row_of(clock.time(), &state, actuators);
     if let Some(a) = autopilot {
         // the holds' set-points, as the runner's first two autopilot columns
         let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);

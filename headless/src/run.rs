@@ -6,7 +6,6 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use bevy::prelude::*;
-use bevy_hydrodynamics::frames::model_state;
 use bevy_hydrodynamics::nalgebra::{Vector3, Vector6};
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::{Collider, RigidBody, Velocity};
@@ -229,20 +228,21 @@ impl Simulation {
     }
 }
 
-/// η and ν of a vehicle: its f64 state ([`EarthPose`]), or for a body without one (never the
-/// runner's) its `Transform` and `Velocity` from the world origin.
+/// η and ν of a vehicle ([`EarthPose::state_or_read`]).
 fn vehicle_state(
     world: &World,
     vehicle: Entity,
     r_g: &Vector3<f64>,
 ) -> (Vector6<f64>, Vector6<f64>) {
-    if let Some(s) = world.get::<EarthPose>(vehicle).and_then(|p| p.state) {
-        return (s.eta(), s.nu);
-    }
+    let pose = world.get::<EarthPose>(vehicle).copied().unwrap_or_default();
     let transform = world.get::<Transform>(vehicle).copied().unwrap_or_default();
     let velocity = world.get::<Velocity>(vehicle).copied().unwrap_or_default();
-    let (_, eta, nu) = model_state(r_g, &transform, &velocity);
-    (eta, nu)
+    let origin = world
+        .get_resource::<FloatingOrigin>()
+        .copied()
+        .unwrap_or_default();
+    let s = pose.state_or_read(&transform, &velocity, r_g, &origin);
+    (s.eta(), s.nu)
 }
 
 /// The app of scenario `s` with `plugins`: its divergence limits, what `spawn` puts in the

@@ -205,6 +205,21 @@ impl EarthPose {
             ..Self::default()
         }
     }
+
+    /// The state, or, for a body the plugin has not stepped yet and that came without one, the
+    /// state its `Transform` and `Velocity` give (f32) from the world origin `origin` [m, NED]
+    /// and the centre of mass `r_g` [m, body axes].
+    pub fn state_or_read(
+        &self,
+        transform: &Transform,
+        velocity: &bevy_rapier3d::prelude::Velocity,
+        r_g: &Vector3<f64>,
+        origin: &FloatingOrigin,
+    ) -> VehicleState {
+        self.state.unwrap_or_else(|| {
+            crate::frames::state_from_bevy(transform, velocity, r_g, &origin.ned())
+        })
+    }
 }
 
 /// What the contacts did to the body in the last step ([`crate::plugins::contacts`]); zero in
