@@ -92,7 +92,6 @@ fn a_heavy_vehicle_lands_and_stays_on_the_seabed() {
 }
 
 #[test]
-#[ignore = "known defect: a roll limit cycle of ≈ 0.27 rad/s on the seabed, with the contact mass as with the dry one; Rapier finds no contact on ≈ 10 % of a resting step (issue 11 §5)"]
 fn a_vehicle_on_the_seabed_comes_to_a_stop() {
     let (l, _) = land(6000);
     println!("{l:?}");

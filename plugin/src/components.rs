@@ -230,10 +230,17 @@ pub struct ContactForces {
     pub force: Vector3<f64>,
     /// Mean contact moment about the centre of mass over the step, earth axes (NED) [N·m].
     pub torque: Vector3<f64>,
-    /// The force along the mean contact normal, pushing the body off [N].
+    /// The force along the contact normals, pushing the body off [N] (for the plugin's own
+    /// solve the sum of the normal impulses over dt; for Rapier's, along the mean normal).
     pub normal: f64,
-    /// Rapier's solver contact points in the step.
+    /// Contact points that pushed (the plugin's solve) or Rapier's solver contacts.
     pub points: usize,
+    /// Kinetic energy of body and entrained water the contacts changed over the step [J]
+    /// (never positive for the plugin's solve; on Rapier's contact mass otherwise).
+    pub work: f64,
+    /// Whether Rapier resolved the step's contacts (the body touched a body that can move)
+    /// rather than the plugin's full-mass solve.
+    pub by_rapier: bool,
 }
 
 /// Where Rapier's (and Bevy's) world origin lies on the earth: north and east [m] of the NED

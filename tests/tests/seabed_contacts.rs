@@ -1,11 +1,29 @@
-//! Contacts and the plugin's own integration: a seabed the vehicle never reaches changes no bit
-//! of its flight, and a vehicle resting on the seabed presses on it with its whole net weight
-//! (Rapier carries the contact mass, `VehicleModel::contact_mass`, the heave mass with the
-//! entrained water, not the dry mass that pressed with 46 of REMUS's 99 N).
+//! Contacts with fixed geometry, solved by the plugin with the full mass matrix M = M_RB + M_A
+//! (`plugins::contacts`): a seabed or a wall the vehicle never reaches changes no bit of its
+//! flight; a vehicle resting on the seabed presses on it with its whole net weight (with
+//! Rapier's rigid mass it pressed with 46 of REMUS's 99 N) and comes to rest (it rocked at
+//! 0.25 rad/s); one driven into a wall stops with the impulse of its surge mass m − X_u̇ and does
+//! not bounce; friction holds below μN and slips above it with the full normal force; no
+//! contact adds kinetic energy.
 
 mod common;
 
+use bevy::prelude::*;
+use bevy_hydrodynamics::nalgebra::Vector6;
 use bevy_hydrodynamics::prelude::*;
+use bevy_rapier3d::prelude::{Collider, RigidBody};
+use hydro_headless::run::Simulation;
+
+/// Rapier's default friction coefficient, on the hull and on the seabed (combined: their mean).
+const MU: f64 = 0.5;
+
+/// The contacts of the last step.
+fn contacts(sim: &Simulation) -> ContactForces {
+    *sim.app
+        .world()
+        .get::<ContactForces>(sim.vehicle)
+        .expect("forces")
+}
 
 #[test]
 fn a_seabed_out_of_reach_changes_no_bit_of_the_flight() {
@@ -26,11 +44,9 @@ fn a_vehicle_on_the_seabed_presses_with_its_whole_net_weight() {
     let (mut impulse, mut free_steps, mut seconds) = (0.0, 0, 0.0);
     while sim.step < 3000 {
         assert!(sim.step().is_none(), "diverged");
-        let forces = *sim
-            .app
-            .world()
-            .get::<ContactForces>(sim.vehicle)
-            .expect("forces");
+        let forces = contacts(&sim);
+        assert!(forces.work <= 1e-12, "step {}: {forces:?}", sim.step);
+        assert!(!forces.by_rapier, "step {}", sim.step);
         if sim.step <= 50 {
             // released 0.4 m above the seabed: no contact before it lands
             assert_eq!(forces, ContactForces::default(), "step {}", sim.step);
@@ -46,9 +62,203 @@ fn a_vehicle_on_the_seabed_presses_with_its_whole_net_weight() {
         "net weight {net:.2} N; mean upward contact force over 20 s {mean:.2} N; steps without contact {free_steps}"
     );
     assert!(
-        (mean - net).abs() < 0.05 * net,
+        (mean - net).abs() < 1e-3 * net,
         "presses with {mean} N, weighs {net} N"
     );
+    assert_eq!(free_steps, 0, "the seabed holds the vehicle in every step");
     let depth = sim.row().eta[2];
     assert!((depth - (60.0 - 0.095)).abs() < 5e-3, "rests at {depth} m");
+}
+
+#[test]
+fn a_vehicle_on_the_seabed_comes_to_rest() {
+    let loaded = common::scenario("remus_on_seabed.ron", &[]);
+    let mut sim = Simulation::new(loaded);
+    let mut largest = Vector6::<f64>::zeros();
+    while sim.step < 3000 {
+        assert!(sim.step().is_none(), "diverged");
+        if sim.step > 2000 {
+            largest = largest.sup(&sim.row().nu.abs());
+        }
+    }
+    println!("largest |ν| over the last 10 s: {largest:?}");
+    assert!(
+        largest.fixed_rows::<3>(0).max() < 1e-4,
+        "still moving: {largest:?}"
+    );
+    assert!(largest[3] < 1e-3, "still rolling: {largest:?}");
+    assert!(
+        largest.fixed_rows::<3>(3).max() < 1e-3,
+        "still turning: {largest:?}"
+    );
+}
+
+#[test]
+fn friction_holds_below_mu_n_and_slips_above_it() {
+    let slide = |push: f64| {
+        let loaded = common::scenario("remus_on_seabed.ron", &[]);
+        let net = loaded.vehicle.mass() * 9.81 - loaded.vehicle.spec.buoyancy.force;
+        let mut sim = Simulation::new(loaded);
+        while sim.step < 1000 {
+            assert!(sim.step().is_none(), "diverged");
+        }
+        let before = sim.row().eta;
+        sim.app
+            .world_mut()
+            .entity_mut(sim.vehicle)
+            .insert(ExternalGeneralizedForce(Vector6::new(
+                push * MU * net,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+            )));
+        while sim.step < 1300 {
+            assert!(sim.step().is_none(), "diverged");
+            assert!(contacts(&sim).work <= 1e-12, "step {}", sim.step);
+        }
+        sim.row().eta[0] - before[0]
+    };
+    let (held, slipped) = (slide(0.9), slide(1.1));
+    println!("pushed with 0.9 μN: moved {held} m; with 1.1 μN: {slipped} m in 3 s");
+    assert!(held.abs() < 1e-4, "0.9 μN: moved {held} m");
+    // 0.1 μN = 4.95 N on m − X_u̇ = 31.4 kg: 0.158 m/s², 0.71 m in 3 s less the drag
+    assert!(slipped > 0.3, "1.1 μN: moved {slipped} m");
+}
+
+/// REMUS under way at 1.5 m/s (`remus_straight_neutral.ron`) with a wall `gap` [m] ahead of its
+/// nose, or none; every step's row and contacts over `steps` steps.
+fn towards_a_wall(
+    gap: Option<f64>,
+    steps: u64,
+) -> Vec<(hydro_headless::record::Row, ContactForces)> {
+    let loaded = common::scenario("remus_straight_neutral.ron", &[]);
+    let nose = loaded.scenario.initial.position[0] + loaded.vehicle.spec.hull.origin();
+    let depth = loaded.scenario.initial.position[2] as f32;
+    let mut sim = Simulation::new(loaded);
+    if let Some(gap) = gap {
+        // a 10 m × 10 m × 1 m slab across the track (Bevy: north is −Z, down is −Y)
+        sim.app.world_mut().spawn((
+            RigidBody::Fixed,
+            Collider::cuboid(5.0, 5.0, 0.5),
+            Transform::from_xyz(0.0, -depth, -(nose + gap + 0.5) as f32),
+        ));
+    }
+    let mut out = Vec::new();
+    while sim.step < steps {
+        assert!(sim.step().is_none(), "diverged");
+        out.push((sim.row(), contacts(&sim)));
+    }
+    out
+}
+
+#[test]
+fn a_vehicle_driven_into_a_wall_stops_without_a_bounce() {
+    let free = towards_a_wall(None, 500);
+    let walled = towards_a_wall(Some(2.0), 500);
+    let first = walled
+        .iter()
+        .position(|(_, c)| c.points > 0)
+        .expect("it reaches the wall");
+    // until the contact, the flight is the free one to the bit
+    for ((a, _), (b, _)) in free.iter().zip(&walled).take(first) {
+        assert_eq!((a.eta, a.nu), (b.eta, b.nu), "t = {}", a.t);
+    }
+    let loaded = common::scenario("remus_straight_neutral.ron", &[]);
+    let surge_mass = loaded.vehicle.m_rb[(0, 0)] + loaded.vehicle.m_a[(0, 0)].abs();
+    let u_before = walled[first - 1].0.nu[0];
+    // the speculative contact lets the nose close the gap in the first step, the next stops it
+    let stopped = first
+        + walled[first..]
+            .iter()
+            .position(|(r, _)| r.nu[0].abs() < 1e-2)
+            .expect("it stops");
+    let impulse: f64 = walled[first..=stopped]
+        .iter()
+        .map(|(_, c)| -c.force.x * 0.01)
+        .sum();
+    let work: f64 = walled[first..=stopped].iter().map(|(_, c)| c.work).sum();
+    let energy = 0.5 * surge_mass * u_before * u_before;
+    println!(
+        "t = {}–{} s: impulse {impulse} N s against (m − X_u̇) u = {} N s; work {work} J against ½(m − X_u̇)u² = {energy} J",
+        walled[first].0.t,
+        walled[stopped].0.t,
+        surge_mass * u_before,
+    );
+    assert!(stopped - first <= 2, "stops within two steps of touching");
+    assert!(
+        (impulse - surge_mass * u_before).abs() < 0.01 * surge_mass * u_before,
+        "impulse {impulse} N s for (m − X_u̇) u = {}",
+        surge_mass * u_before
+    );
+    assert!(
+        (work + energy).abs() < 0.01 * energy,
+        "the contact takes {work} J of {energy} J"
+    );
+    for (row, c) in &walled[first..] {
+        assert!(
+            row.nu[0] > -1e-3,
+            "bounces back: u = {} at {}",
+            row.nu[0],
+            row.t
+        );
+        assert!(
+            c.work <= 1e-12,
+            "the contact adds {} J at {}",
+            c.work,
+            row.t
+        );
+        assert!(!c.by_rapier);
+    }
+    let (last, _) = walled.last().expect("rows");
+    assert!(
+        last.nu[0].abs() < 1e-3,
+        "pressed on the wall: u = {}",
+        last.nu[0]
+    );
+    let nose = last.eta[0] + loaded.vehicle.spec.hull.origin();
+    let face = loaded.scenario.initial.position[0] + loaded.vehicle.spec.hull.origin() + 2.0;
+    assert!(
+        nose < face + 1e-3 && nose > face - 1e-2,
+        "nose at {nose} m, wall at {face} m"
+    );
+}
+
+#[test]
+fn an_open_frame_rov_rests_on_its_corners_with_its_whole_net_weight() {
+    // the RRC ROV, 100 N heavy, released at rest 0.3 m above the seabed; its collider is a box
+    let loaded = common::scenario(
+        "rov_heave.ron",
+        &[
+            "vehicle.buoyancy.force=1028.15",
+            "vehicle.buoyancy.neutral=false",
+            "inputs=[]",
+            "seabed=20.75",
+        ],
+    );
+    let net = loaded.vehicle.mass() * 9.81 - loaded.vehicle.spec.buoyancy.force;
+    let mut sim = Simulation::new(loaded);
+    let (mut push, mut largest) = (0.0, Vector6::<f64>::zeros());
+    while sim.step < 3000 {
+        assert!(sim.step().is_none(), "diverged");
+        let c = contacts(&sim);
+        assert!(c.work <= 1e-12, "step {}: {c:?}", sim.step);
+        if sim.step > 2000 {
+            push -= c.force.z / 1000.0;
+            largest = largest.sup(&sim.row().nu.abs());
+            assert!(c.points >= 3, "step {}: {} points", sim.step, c.points);
+        }
+    }
+    let depth = sim.row().eta[2];
+    println!(
+        "net weight {net} N, mean contact force {push} N, depth {depth} m, largest |ν| {largest:?}"
+    );
+    assert!(
+        (push - net).abs() < 1e-3 * net,
+        "presses with {push} N of {net} N"
+    );
+    assert!(largest.max() < 1e-4, "still moving: {largest:?}");
+    // the box's bottom (0.45 m below its centre) on the seabed, within the slop
+    assert!((depth + 0.45 - 20.75).abs() < 1e-3, "rests at {depth} m");
 }

@@ -1,9 +1,4 @@
-//! Contacts resolved with the full mass matrix M = M_RB + M_A: the solver, not yet wired into
-//! the plugin (which lets Rapier resolve contacts on the contact mass, see
-//! `plugins::contacts`). Wired in from Rapier's solver contacts, it held a REMUS on the seabed
-//! with its whole net weight to 10⁻⁶, but Rapier 0.35 hands a capsule lying on a box an empty
-//! manifold on ≈ 17 % of the steps, and the body, rocking, sank through the seabed after
-//! ≈ 9 s; the notes of issue 11 say what was tried.
+//! Contacts resolved with the full mass matrix M = M_RB + M_A.
 //!
 //! A body under water that touches the seabed or a wall pushes the water around it too: the
 //! contact stops the body *and* its entrained water, so the impulse it takes is the one that
@@ -13,8 +8,9 @@
 //! 99 · 30.5/66 = 46 N, and exchange energy between the rigid and the added mass on every
 //! contact (it rocked at 0.25 rad/s forever).
 //!
-//! The design: Rapier finds the contacts (points, normals, separations, friction) and the
-//! plugin solves them here, for each hydrodynamic body, with its 6×6 inverse mass about the centre of mass in
+//! The design: the plugin finds the contacts of each hydrodynamic body against fixed geometry
+//! itself, at its own start pose (`plugins::fixed_contacts`: points, normals, separations,
+//! friction), and solves them here with the body's 6×6 inverse mass about the centre of mass in
 //! earth axes, `Q H M⁻¹ Hᵀ Qᵀ` (H moves the origin to the centre of mass, Q turns body axes
 //! into earth axes). The solver is projected Gauss–Seidel on velocities (Catto 2005, "Iterative
 //! dynamics with temporal coherence"; Erleben 2007 for the PGS/LCP view):
@@ -30,10 +26,15 @@
 //! An impulse `P` changes the velocity by `M⁻¹ P` and the kinetic energy `½ uᵀ M u` by
 //! `Pᵀ(u + ½ M⁻¹ P)`; every projection above stops at the velocity its row allows, so the
 //! energy never grows (tested with random bodies and contacts).
+//!
+//! A step with contacts ends at [`end_state`]: the solved centre-of-mass velocity, and the pose
+//! moved from the start by it (symplectic Euler, as the speculative rows assume).
 
 use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
 
-use super::math::{smtrx, stack};
+use super::dynamics::VehicleState;
+use super::kinematics::{body_velocity, world_velocity};
+use super::math::{ang, lin, smtrx, stack};
 
 /// Most sweeps of the velocity and of the position pass; they stop earlier once no impulse
 /// changes by more than [`TOLERANCE`] of the largest.
@@ -241,6 +242,50 @@ pub fn solve(bodies: &[ContactBody], points: &[ContactPoint], dt: f64) -> Contac
         correction,
         impulse,
         normal_impulse: lambda.iter().map(|l| l.0).collect(),
+    }
+}
+
+impl ContactSolution {
+    /// Whether the contacts did nothing: every impulse and pose correction exactly zero (a
+    /// speculative point that the body does not reach within the step). The body then keeps
+    /// its free end to the bit.
+    pub fn is_idle(&self) -> bool {
+        self.impulse.iter().all(|p| *p == Vector6::zeros())
+            && self.correction.iter().all(|c| *c == Vector6::zeros())
+    }
+
+    /// The kinetic energy the contacts gave body `i` over the step [J]:
+    /// `Pᵀ(u + ½ Δu)` with `Δu = M⁻¹ P` (never positive).
+    pub fn work(&self, bodies: &[ContactBody], i: usize) -> f64 {
+        self.impulse[i].dot(&(bodies[i].velocity + 0.5 * self.velocity_change[i]))
+    }
+}
+
+/// The state at the end of a step with contacts, from its start `start`, its free end `free`
+/// (the plugin's step without contacts), the contacts' change of the centre-of-mass velocity
+/// `dv` = (Δv_G [m/s], Δω [rad/s], earth axes) and the pose correction `correction`
+/// (displacement [m], rotation vector [rad], earth axes), for a centre of mass at `r_g` [m,
+/// body axes]. The end velocity is the free one plus `dv`; the pose moves from the start by that
+/// end velocity over `dt` [s] (symplectic Euler, as a rigid-body engine integrates contacts
+/// and as the speculative rows assume: a gap d closed by v_n dt ≤ d), plus the correction. (The
+/// free step's midpoint displacement, dt v_mid, would leave a body at rest on the seabed with a
+/// velocity of ½ g′ dt into it, where g′ is its free acceleration.)
+pub fn end_state(
+    start: &VehicleState,
+    free: &VehicleState,
+    r_g: &Vector3<f64>,
+    dv: &Vector6<f64>,
+    correction: &Vector6<f64>,
+    dt: f64,
+) -> VehicleState {
+    let (v, w) = world_velocity(&free.attitude, r_g, &free.nu);
+    let (v, w) = (v + lin(dv), w + ang(dv));
+    let com = start.position + start.attitude.transform_vector(r_g) + dt * v + lin(correction);
+    let attitude = UnitQuaternion::from_scaled_axis(dt * w + ang(correction)) * start.attitude;
+    VehicleState {
+        position: com - attitude.transform_vector(r_g),
+        attitude,
+        nu: body_velocity(&attitude, r_g, &v, &w),
     }
 }
 

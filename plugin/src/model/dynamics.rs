@@ -1,6 +1,6 @@
 //! The Solve step: `ν̇ = M⁻¹ (Σ τ − C_RB(ν) ν + M_A ν̇_c)`.
 
-use nalgebra::{UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Matrix6, UnitQuaternion, Vector3, Vector6};
 
 use super::actuators::FinDeflections;
 use super::coriolis::c_rb;
@@ -181,6 +181,23 @@ impl Dynamics<'_> {
             let m = m_rb + s * vehicle.m_a;
             m.lu().solve(&rhs).unwrap_or_else(|| m_inv * rhs)
         }
+    }
+
+    /// The mass matrix M = M_RB + s M_A at `state` [kg, kg·m, kg·m²], body axes about the
+    /// origin, with s the wetted factor and the actuators' masses, as [`Self::acceleration`]
+    /// solves with it (the contacts are solved with it too, `plugins::contacts`).
+    pub fn mass_matrix(&self, state: &BodyState) -> Matrix6<f64> {
+        let (vehicle, env) = (self.vehicle, self.environment);
+        let submersion = vehicle
+            .slices
+            .submersion(&state.attitude, state.depth, env.surface);
+        let s = submersion.fraction * vehicle.density_ratio(env);
+        let m_rb = self
+            .actuation
+            .mass
+            .as_ref()
+            .map_or(&vehicle.m_rb, |m| &m.m_rb);
+        m_rb + s * vehicle.m_a
     }
 
     /// One step of `dt` [s] of the explicit midpoint rule (RK2) on the whole state, η and ν

@@ -29,6 +29,7 @@ pub mod contacts;
 pub mod control;
 pub mod core;
 pub mod effect_plugins;
+pub mod fixed_contacts;
 pub mod floating_origin;
 pub mod sensors;
 pub mod systems;
