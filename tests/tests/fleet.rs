@@ -1,4 +1,4 @@
-//! Many vehicles in one world (`fleet` in a scenario): they collide through Rapier, each is
+//! Many vehicles in one world (`fleet` in a scenario): they collide with each other, each is
 //! recorded on its own, bad fleets are load errors, reruns give the same bytes.
 
 mod common;
@@ -51,7 +51,7 @@ fn track(dir: &Path, name: &str) -> Vec<[f64; 4]> {
         .collect()
 }
 
-/// `red` and `blue` meet nose to nose after about 3 s: Rapier's contact stops them (a lone
+/// `red` and `blue` meet nose to nose after about 3 s: the contact stops them (a lone
 /// vehicle of the grid still runs at over 1.2 m/s then), they never pass through each other,
 /// slide off and end up metres apart.
 #[test]

@@ -246,12 +246,11 @@ pub fn solve(bodies: &[ContactBody], points: &[ContactPoint], dt: f64) -> Contac
 }
 
 impl ContactSolution {
-    /// Whether the contacts did nothing: every impulse and pose correction exactly zero (a
-    /// speculative point that the body does not reach within the step). The body then keeps
-    /// its free end to the bit.
-    pub fn is_idle(&self) -> bool {
-        self.impulse.iter().all(|p| *p == Vector6::zeros())
-            && self.correction.iter().all(|c| *c == Vector6::zeros())
+    /// Whether the contacts did nothing to body `i`: its impulse and pose correction exactly
+    /// zero (no point, or speculative points it does not reach within the step). The body then
+    /// keeps its free end to the bit.
+    pub fn is_idle(&self, i: usize) -> bool {
+        self.impulse[i] == Vector6::zeros() && self.correction[i] == Vector6::zeros()
     }
 
     /// The kinetic energy the contacts gave body `i` over the step [J]:

@@ -2,37 +2,41 @@
 //! f64 state to Rapier.
 //!
 //! The plugin integrates every body's state itself ([`EarthPose`], the explicit midpoint rule).
-//! Its contacts with fixed geometry (the seabed, walls, rocks) it resolves itself too, with the
-//! full mass matrix M = M_RB + M_A ([`crate::model::contact`]): the points come from parry at
-//! the body's start pose ([`super::fixed_contacts`]), the impulses from a projected
-//! Gauss–Seidel solve with the body's 6×6 inverse mass, and the step then ends at the solved
-//! velocity ([`contact::end_state`]). A contact that stops the body stops its entrained water
-//! too, so a vehicle resting on the seabed presses with its whole net weight, a surge impact
-//! takes the impulse of m − X_u̇ (not of the heave mass), friction acts with the full normal
-//! force, and no contact adds kinetic energy. A body with no fixed contact in reach, or whose
-//! speculative points it does not reach within the step, keeps the free end exactly: free
-//! flight does not depend on contacts at all.
+//! Its contacts with fixed geometry (the seabed, walls, rocks) and with other hydrodynamic
+//! bodies it resolves itself too, with the full mass matrix M = M_RB + M_A
+//! ([`crate::model::contact`]): the points come from parry at the bodies' start poses
+//! ([`super::contact_points`]), the impulses from one projected Gauss–Seidel solve with each
+//! body's 6×6 inverse mass, and a body's step then ends at its solved velocity
+//! ([`contact::end_state`]). A contact that stops the body stops its entrained water too, so a
+//! vehicle resting on the seabed presses with its whole net weight, a surge impact takes the
+//! impulse of m − X_u̇ (not of the heave mass), friction acts with the full normal force, and
+//! no contact adds kinetic energy. A body with no contact in reach, or whose speculative
+//! points it does not reach within the step, keeps the free end exactly: free flight does not
+//! depend on contacts at all.
 //!
-//! A body that touches a body that can move (another vehicle, a dynamic or kinematic body)
-//! takes Rapier's end pose and velocity for that step instead (f32, near the
-//! [`FloatingOrigin`]): Rapier resolves that step's contacts, fixed ones included, on the
-//! contact mass of [`crate::model::VehicleModel::contact_mass`] (the heave mass with the
-//! entrained water and the inertia with the added rotational inertia); along the body's x axis
-//! that scalar mass overstates the surge mass (REMUS: 66 kg against m − X_u̇ = 31.4 kg).
+//! A body that touches a Rapier body without hydrodynamics that can move (dynamic or
+//! kinematic) takes Rapier's end pose and velocity for that step instead, with every
+//! hydrodynamic body Rapier moved with it (f32, near the [`FloatingOrigin`]): Rapier resolves
+//! that step's contacts on the contact mass of [`crate::model::VehicleModel::contact_mass`] (the
+//! heave mass with the entrained water and the inertia with the added rotational inertia);
+//! along the body's x axis that scalar mass overstates the surge mass (REMUS: 66 kg against
+//! m − X_u̇ = 31.4 kg).
 //!
 //! The impulse of either path is reported in [`ContactForces`]. Then every body's `Transform`
 //! and `Velocity` are set from the f64 state, and Rapier starts the next step from there.
 
+use bevy::ecs::entity::EntityHashMap;
 use bevy::prelude::*;
 use bevy_rapier3d::prelude::*;
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{Matrix6, Vector3, Vector6};
+use std::sync::Arc;
 
-use super::fixed_contacts::{self, Obstacle};
+use super::contact_points::{self, BodyShape};
 use super::systems::write_bevy;
 use crate::components::*;
 use crate::frames::{bevy_to_ned, state_from_bevy};
 use crate::model::VehicleModel;
-use crate::model::contact::{self, ContactBody};
+use crate::model::contact::{self, ContactBody, ContactPoint, ContactSolution};
 use crate::model::dynamics::{Actuation, Dynamics, VehicleState};
 use crate::model::kinematics::world_velocity;
 use crate::model::math::{ang, lin, stack};
@@ -49,17 +53,18 @@ type FollowQuery<'a> = (
     &'a mut ContactForces,
 );
 
-/// One step of a body: where it started, where it ends without contacts, how long it is [s].
-#[derive(Clone, Copy)]
-struct Step {
+/// One body stepped: where it started, where it ends without contacts.
+struct Member {
+    entity: Entity,
+    model: Arc<VehicleModel>,
     start: VehicleState,
     free: VehicleState,
-    dt: f64,
 }
 
-/// After Rapier's step: a body touching a movable body takes Rapier's state, one touching
-/// fixed geometry the plugin's full-mass contact solve, the others the free end of the
-/// plugin's step; every body's state is handed back to `Transform` and `Velocity`.
+/// After Rapier's step: a body touching a movable body that is not hydrodynamic takes Rapier's
+/// state; the others the plugin's full-mass contact solve against fixed geometry and each
+/// other, or the free end of the plugin's step; every body's state is handed back to
+/// `Transform` and `Velocity`.
 pub fn follow(
     env: Res<WaterEnvironment>,
     origin: Res<FloatingOrigin>,
@@ -70,48 +75,62 @@ pub fn follow(
 ) {
     let origin = origin.ned();
     let dt = super::systems::step_length(mode.as_deref(), &time);
+    let members: Vec<Member> = bodies
+        .iter()
+        .filter_map(|(entity, body, _, pose, ..)| {
+            Some(Member {
+                entity,
+                model: body.model.clone(),
+                start: pose.state?,
+                free: pose.free_end?,
+            })
+        })
+        .collect();
+    let index: EntityHashMap<usize> = members
+        .iter()
+        .enumerate()
+        .map(|(i, m)| (m.entity, i))
+        .collect();
     let context = context.single().ok();
-    let obstacles = context
-        .as_ref()
-        .map_or_else(Vec::new, |c| fixed_contacts::obstacles(c));
-    for (entity, body, actuators, mut pose, mut transform, mut velocity, mut forces) in &mut bodies
-    {
-        let (Some(start), Some(free)) = (pose.state, pose.free_end) else {
+    let (rapier, solved) = match &context {
+        Some(ctx) => {
+            let rapier = rapier_stepped(ctx, &members, &index);
+            let points = contact_points_of(ctx, &members, &rapier, &origin, dt);
+            let solve_bodies: Vec<ContactBody> = members
+                .iter()
+                .enumerate()
+                .map(|(i, m)| {
+                    let involved = points.iter().any(|c| c.a == i || c.b == Some(i));
+                    let acting = bodies.get(m.entity).ok().map(|b| &b.2.acting[..]);
+                    contact_body(m, acting.filter(|_| involved), &env)
+                })
+                .collect();
+            let solution = (!points.is_empty()).then(|| contact::solve(&solve_bodies, &points, dt));
+            (rapier, solution.map(|s| (s, points, solve_bodies)))
+        }
+        None => (vec![None; members.len()], None),
+    };
+    for (entity, body, _, mut pose, mut transform, mut velocity, mut forces) in &mut bodies {
+        let Some(&i) = index.get(&entity) else {
             continue;
         };
-        let model = &body.model;
-        let step = Step { start, free, dt };
-        let touch = context
-            .as_ref()
-            .map_or(Touch::default(), |c| touch(c, entity));
-        let (state, report) = match &context {
-            Some(_) if touch.points > 0 => {
-                rapier_contact(model, &step, &transform, &velocity, &origin, &touch)
+        let m = &members[i];
+        let (state, report) = match (&rapier[i], &solved) {
+            (Some(touch), _) => rapier_contact(m, dt, &transform, &velocity, &origin, touch),
+            (None, Some((s, points, solve_bodies))) if !s.is_idle(i) => {
+                let r_g = &m.model.r_g;
+                let dv = &s.velocity_change[i];
+                let state = contact::end_state(&m.start, &m.free, r_g, dv, &s.correction[i], dt);
+                (state, report(s, points, solve_bodies, i, dt))
             }
-            Some(ctx) => {
-                let dynamics = Dynamics {
-                    vehicle: model,
-                    effects: &[],
-                    actuation: Actuation::new(model, &actuators.acting, &env),
-                    environment: &env,
-                    tau_external: Vector6::zeros(),
-                };
-                let found = Found {
-                    ctx,
-                    entity,
-                    origin: &origin,
-                    obstacles: &obstacles,
-                };
-                fixed_contact(&dynamics, &step, &found)
-            }
-            None => (free, ContactForces::default()),
+            _ => (m.free, ContactForces::default()),
         };
         forces.set_if_neq(report);
         pose.state = Some(state);
         pose.free_end = None;
         pose.written = Some(write_bevy(
             &state,
-            &model.r_g,
+            &body.model.r_g,
             &origin,
             &mut transform,
             &mut velocity,
@@ -119,61 +138,118 @@ pub fn follow(
     }
 }
 
-/// Where a body's fixed contacts are looked for.
-struct Found<'a, 'b> {
-    ctx: &'a RapierContext<'b>,
-    entity: Entity,
-    origin: &'a Vector3<f64>,
-    obstacles: &'a [Obstacle<'b>],
+/// The contact points of the bodies the plugin solves (those `rapier` leaves to the plugin)
+/// with fixed geometry and with each other, at their start poses.
+fn contact_points_of(
+    ctx: &RapierContext,
+    members: &[Member],
+    rapier: &[Option<Touch>],
+    origin: &Vector3<f64>,
+    dt: f64,
+) -> Vec<ContactPoint> {
+    let shapes: Vec<Option<BodyShape>> = members
+        .iter()
+        .zip(rapier)
+        .map(|(m, r)| {
+            let ends = (&m.start, &m.free);
+            r.is_none()
+                .then(|| contact_points::body_shape(ctx, m.entity, ends, &m.model.r_g, origin, dt))
+                .flatten()
+        })
+        .collect();
+    let obstacles = contact_points::obstacles(ctx);
+    let mut points = Vec::new();
+    for (i, shape) in shapes.iter().enumerate() {
+        if let Some(shape) = shape {
+            points.extend(contact_points::fixed_points(shape, i, &obstacles));
+        }
+    }
+    for (i, j) in contact_points::overlapping_pairs(&shapes) {
+        if let (Some(a), Some(b)) = (&shapes[i], &shapes[j]) {
+            points.extend(contact_points::pair_points((a, i), (b, j)));
+        }
+    }
+    points
 }
 
-/// A step against fixed geometry, solved with the full mass matrix at the start pose: the end
-/// state and what the contacts did. No point, or none the body reaches: the free end, exactly.
-fn fixed_contact(dynamics: &Dynamics, step: &Step, found: &Found) -> (VehicleState, ContactForces) {
-    let model = dynamics.vehicle;
-    let Step { start, free, dt } = *step;
-    let points = fixed_contacts::contact_points(
-        found.ctx,
-        found.entity,
-        (&start, &free),
-        &model.r_g,
-        found.origin,
-        found.obstacles,
-        dt,
-    );
-    if points.is_empty() {
-        return (free, ContactForces::default());
-    }
-    let m = dynamics.mass_matrix(&start.body());
-    let Some(inverse_mass) = contact::earth_inverse_mass(&m, &model.r_g, &start.attitude) else {
-        return (free, ContactForces::default());
-    };
-    let (v, w) = world_velocity(&free.attitude, &model.r_g, &free.nu);
-    let bodies = [ContactBody {
+/// A body of the contact solve: its inverse mass in earth axes about the centre of mass at the
+/// start pose (with the actuators' acting states `acting`, where it takes part; none: a body
+/// without contacts, left out) and its free end velocity.
+fn contact_body(m: &Member, acting: Option<&[f64]>, env: &WaterEnvironment) -> ContactBody {
+    let model = &m.model;
+    let (v, w) = world_velocity(&m.free.attitude, &model.r_g, &m.free.nu);
+    let inverse_mass = acting
+        .and_then(|acting| {
+            let dynamics = Dynamics {
+                vehicle: model,
+                effects: &[],
+                actuation: Actuation::new(model, acting, env),
+                environment: env,
+                tau_external: Vector6::zeros(),
+            };
+            let mass = dynamics.mass_matrix(&m.start.body());
+            contact::earth_inverse_mass(&mass, &model.r_g, &m.start.attitude)
+        })
+        .unwrap_or_else(Matrix6::zeros);
+    ContactBody {
         inverse_mass,
         velocity: stack(&v, &w),
-    }];
-    let s = contact::solve(&bodies, &points, dt);
-    if s.is_idle() {
-        return (free, ContactForces::default());
     }
-    let state = contact::end_state(
-        &start,
-        &free,
-        &model.r_g,
-        &s.velocity_change[0],
-        &s.correction[0],
-        dt,
-    );
-    let report = ContactForces {
-        force: lin(&s.impulse[0]) / dt,
-        torque: ang(&s.impulse[0]) / dt,
-        normal: s.normal_impulse.iter().sum::<f64>() / dt,
-        points: s.normal_impulse.iter().filter(|l| **l > 0.0).count(),
-        work: s.work(&bodies, 0),
+}
+
+/// What the contacts did to body `i` over the step.
+fn report(
+    s: &ContactSolution,
+    points: &[ContactPoint],
+    bodies: &[ContactBody],
+    i: usize,
+    dt: f64,
+) -> ContactForces {
+    let (mut normal, mut pushing) = (0.0, 0);
+    for (c, l) in points.iter().zip(&s.normal_impulse) {
+        if c.a == i || c.b == Some(i) {
+            normal += l;
+            pushing += usize::from(*l > 0.0);
+        }
+    }
+    ContactForces {
+        force: lin(&s.impulse[i]) / dt,
+        torque: ang(&s.impulse[i]) / dt,
+        normal: normal / dt,
+        points: pushing,
+        work: s.work(bodies, i),
         by_rapier: false,
-    };
-    (state, report)
+    }
+}
+
+/// Which bodies take Rapier's step: those with Rapier solver contacts with a movable body that
+/// is not one of `members` (a dynamic or kinematic body without hydrodynamics), and, through
+/// Rapier's contacts, every member touching one of those (Rapier moved them together).
+fn rapier_stepped(
+    ctx: &RapierContext,
+    members: &[Member],
+    index: &EntityHashMap<usize>,
+) -> Vec<Option<Touch>> {
+    let touches: Vec<(Touch, Vec<usize>)> = members
+        .iter()
+        .map(|m| touch(ctx, m.entity, index))
+        .collect();
+    let mut rapier: Vec<Option<Touch>> = touches
+        .iter()
+        .map(|(t, _)| (t.points > 0).then_some(*t))
+        .collect();
+    let mut queue: Vec<usize> = (0..members.len())
+        .filter(|i| rapier[*i].is_some())
+        .collect();
+    while let Some(i) = queue.pop() {
+        for &j in &touches[i].1 {
+            if rapier[j].is_none() {
+                rapier[j] = Some(touches[j].0);
+                queue.push(j);
+            }
+        }
+    }
+    rapier
 }
 
 /// Rapier's contacts of one body with bodies that can move, in the step.
@@ -185,10 +261,11 @@ struct Touch {
     normal: Vector3<f64>,
 }
 
-/// The solver contacts Rapier found this step between `entity` and bodies that can move
-/// (dynamic or kinematic; fixed geometry is the plugin's, [`fixed_contact`]).
-fn touch(ctx: &RapierContext, entity: Entity) -> Touch {
-    let mut t = Touch::default();
+/// The solver contacts Rapier found this step between `entity` and movable bodies that are
+/// not hydrodynamic (dynamic or kinematic; fixed geometry and the hydrodynamic bodies in `index`
+/// are the plugin's), and the hydrodynamic bodies it had solver contacts with.
+fn touch(ctx: &RapierContext, entity: Entity, index: &EntityHashMap<usize>) -> (Touch, Vec<usize>) {
+    let (mut t, mut neighbours) = (Touch::default(), Vec::new());
     let set = &ctx.rigidbody_set.bodies;
     for pair in ctx.contact_pairs_with(entity) {
         for manifold in pair.manifolds() {
@@ -197,13 +274,16 @@ fn touch(ctx: &RapierContext, entity: Entity) -> Touch {
                 continue;
             }
             let first = manifold.rigid_body1() == Some(entity);
-            let data = &manifold.raw.data;
-            let other = if first {
-                data.rigid_body2
+            let (other, handle) = if first {
+                (manifold.rigid_body2(), manifold.raw.data.rigid_body2)
             } else {
-                data.rigid_body1
+                (manifold.rigid_body1(), manifold.raw.data.rigid_body1)
             };
-            if other.and_then(|h| set.get(h)).is_none_or(|b| b.is_fixed()) {
+            if let Some(j) = other.and_then(|e| index.get(&e)) {
+                neighbours.push(*j);
+                continue;
+            }
+            if handle.and_then(|h| set.get(h)).is_none_or(|b| b.is_fixed()) {
                 continue;
             }
             let sign = if first { 1.0 } else { -1.0 };
@@ -212,7 +292,7 @@ fn touch(ctx: &RapierContext, entity: Entity) -> Touch {
         }
     }
     t.normal = t.normal.try_normalize(0.0).unwrap_or_default();
-    t
+    (t, neighbours)
 }
 
 /// A body's state after a step in contact with a movable body: Rapier's end pose and velocity
@@ -220,27 +300,28 @@ fn touch(ctx: &RapierContext, entity: Entity) -> Touch {
 /// about the centre of mass, `P = (m_c Δv_G, I_c,world Δω)` against the free end of the step
 /// [N s, N m s] (earth axes), with the kinetic energy it changed on the contact mass.
 fn rapier_contact(
-    model: &VehicleModel,
-    step: &Step,
+    member: &Member,
+    dt: f64,
     transform: &Transform,
     velocity: &Velocity,
     origin: &Vector3<f64>,
     touch: &Touch,
 ) -> (VehicleState, ContactForces) {
+    let model = &member.model;
     let r_g = &model.r_g;
     let rigid = state_from_bevy(transform, velocity, r_g, origin);
     let (v, w) = world_velocity(&rigid.attitude, r_g, &rigid.nu);
-    let (v_free, w_free) = world_velocity(&step.free.attitude, r_g, &step.free.nu);
+    let (v_free, w_free) = world_velocity(&member.free.attitude, r_g, &member.free.nu);
     let (mass, inertia) = model.contact_mass();
-    let inertia = world_inertia(&step.start.attitude, &inertia);
+    let inertia = world_inertia(&member.start.attitude, &inertia);
     let impulse: Vector6<f64> = stack(&(mass * (v - v_free)), &(inertia * (w - w_free)));
     let energy = |v: &Vector3<f64>, w: &Vector3<f64>| {
         0.5 * (mass * v.norm_squared() + w.dot(&(inertia * w)))
     };
     let report = ContactForces {
-        force: lin(&impulse) / step.dt,
-        torque: ang(&impulse) / step.dt,
-        normal: -lin(&impulse).dot(&touch.normal) / step.dt,
+        force: lin(&impulse) / dt,
+        torque: ang(&impulse) / dt,
+        normal: -lin(&impulse).dot(&touch.normal) / dt,
         points: touch.points,
         work: energy(&v, &w) - energy(&v_free, &w_free),
         by_rapier: true,

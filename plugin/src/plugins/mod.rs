@@ -25,11 +25,11 @@ macro_rules! effect_plugin {
 }
 
 pub mod actuator_plugins;
+pub mod contact_points;
 pub mod contacts;
 pub mod control;
 pub mod core;
 pub mod effect_plugins;
-pub mod fixed_contacts;
 pub mod floating_origin;
 pub mod sensors;
 pub mod systems;

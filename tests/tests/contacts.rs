@@ -95,6 +95,9 @@ fn a_vehicle_on_the_seabed_comes_to_rest() {
 
 #[test]
 fn friction_holds_below_mu_n_and_slips_above_it() {
+    // settled on the seabed for 10 s, then pushed ahead for 3 s with `push` μN at the origin;
+    // returns the distance moved and, over the last 2 s, the mean friction force against the
+    // mean normal force
     let slide = |push: f64| {
         let loaded = common::scenario("remus_on_seabed.ron", &[]);
         let net = loaded.vehicle.mass() * 9.81 - loaded.vehicle.spec.buoyancy.force;
@@ -103,28 +106,42 @@ fn friction_holds_below_mu_n_and_slips_above_it() {
             assert!(sim.step().is_none(), "diverged");
         }
         let before = sim.row().eta;
+        let force = Vector6::new(push * MU * net, 0.0, 0.0, 0.0, 0.0, 0.0);
         sim.app
             .world_mut()
             .entity_mut(sim.vehicle)
-            .insert(ExternalGeneralizedForce(Vector6::new(
-                push * MU * net,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-            )));
+            .insert(ExternalGeneralizedForce(force));
+        let (mut friction, mut normal) = (0.0, 0.0);
         while sim.step < 1300 {
             assert!(sim.step().is_none(), "diverged");
-            assert!(contacts(&sim).work <= 1e-12, "step {}", sim.step);
+            let c = contacts(&sim);
+            assert!(c.work <= 1e-12, "step {}", sim.step);
+            if sim.step > 1100 {
+                friction -= c.force.x;
+                normal += c.normal;
+            }
         }
-        sim.row().eta[0] - before[0]
+        (sim.row().eta[0] - before[0], friction / normal)
     };
     let (held, slipped) = (slide(0.9), slide(1.1));
-    println!("pushed with 0.9 μN: moved {held} m; with 1.1 μN: {slipped} m in 3 s");
-    assert!(held.abs() < 1e-4, "0.9 μN: moved {held} m");
-    // 0.1 μN = 4.95 N on m − X_u̇ = 31.4 kg: 0.158 m/s², 0.71 m in 3 s less the drag
-    assert!(slipped > 0.3, "1.1 μN: moved {slipped} m");
+    println!("pushed with 0.9 μN: {held:?}; with 1.1 μN: {slipped:?} (moved [m], friction/normal)");
+    assert!(held.0.abs() < 1e-4, "0.9 μN: moved {} m", held.0);
+    assert!(
+        (held.1 - 0.9 * MU).abs() < 1e-3,
+        "holds with the push: {}",
+        held.1
+    );
+    assert!(
+        (slipped.1 - MU).abs() < 1e-3,
+        "slides with μN: {}",
+        slipped.1
+    );
+    // 0.1 μN = 4.95 N on m − X_u̇ = 31.4 kg: 0.158 m/s², 0.71 m in 3 s, less the drag
+    assert!(
+        slipped.0 > 0.6 && slipped.0 < 0.71,
+        "1.1 μN: moved {} m",
+        slipped.0
+    );
 }
 
 /// REMUS under way at 1.5 m/s (`remus_straight_neutral.ron`) with a wall `gap` [m] ahead of its
@@ -261,4 +278,41 @@ fn an_open_frame_rov_rests_on_its_corners_with_its_whole_net_weight() {
     assert!(largest.max() < 1e-4, "still moving: {largest:?}");
     // the box's bottom (0.45 m below its centre) on the seabed, within the slop
     assert!((depth + 0.45 - 20.75).abs() < 1e-3, "rests at {depth} m");
+}
+
+#[test]
+fn two_vehicles_meeting_head_on_push_each_other_equally_and_add_no_energy() {
+    // `red` and `blue` of remus_fleet.ron, without the grid: nose to nose after about 3 s
+    let path = common::assets().join("scenarios/remus_fleet.ron");
+    let overrides = ["fleet.grids=[]".to_string()];
+    let Ok(hydro_headless::fleet::Loaded::Fleet(fleet)) =
+        hydro_headless::fleet::load_any(&path, &overrides)
+    else {
+        panic!("remus_fleet.ron holds a fleet");
+    };
+    let mut sim = hydro_headless::fleet::FleetSimulation::new(*fleet);
+    let (red, blue) = (sim.members[0].entity, sim.members[1].entity);
+    let mut touching = 0;
+    while sim.step < 600 {
+        sim.step();
+        let world = sim.app.world();
+        let get = |e| *world.get::<ContactForces>(e).expect("forces");
+        let (a, b) = (get(red), get(blue));
+        assert!(!a.by_rapier && !b.by_rapier, "step {}", sim.step);
+        assert!(
+            a.work <= 1e-12 && b.work <= 1e-12,
+            "step {}: {a:?} {b:?}",
+            sim.step
+        );
+        // Newton's third law: the contact force on one is the other's, reversed
+        let sum = (a.force + b.force).norm();
+        assert!(
+            sum <= 1e-9 * a.force.norm().max(1.0),
+            "step {}: {a:?} {b:?}",
+            sim.step
+        );
+        touching += usize::from(a.points > 0);
+    }
+    println!("{touching} steps in contact");
+    assert!(touching > 0, "they meet");
 }
