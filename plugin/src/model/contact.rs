@@ -288,6 +288,78 @@ pub fn end_state(
     }
 }
 
+/// [`solve`] island by island: the bodies joined by contact points (union–find over the
+/// points) are solved together, each island on its own, so that a fleet resting on the
+/// seabed costs in proportion to its vehicles and each island stops iterating when it has
+/// converged. Bodies without points get zero changes. Islands are solved in the order of their
+/// first point, each from its own data only: the result does not depend on the other islands.
+pub fn solve_islands(bodies: &[ContactBody], points: &[ContactPoint], dt: f64) -> ContactSolution {
+    let mut parent: Vec<usize> = (0..bodies.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for c in points {
+        if let Some(b) = c.b {
+            let (ra, rb) = (root(&mut parent, c.a), root(&mut parent, b));
+            parent[ra.max(rb)] = ra.min(rb);
+        }
+    }
+    // the points of each island, islands in the order of their first point
+    let mut island_of_root: Vec<Option<usize>> = vec![None; bodies.len()];
+    let mut islands: Vec<Vec<usize>> = Vec::new();
+    for (k, c) in points.iter().enumerate() {
+        let r = root(&mut parent, c.a);
+        let island = *island_of_root[r].get_or_insert_with(|| {
+            islands.push(Vec::new());
+            islands.len() - 1
+        });
+        islands[island].push(k);
+    }
+    let mut out = ContactSolution {
+        velocity_change: vec![Vector6::zeros(); bodies.len()],
+        correction: vec![Vector6::zeros(); bodies.len()],
+        impulse: vec![Vector6::zeros(); bodies.len()],
+        normal_impulse: vec![0.0; points.len()],
+    };
+    let mut local_of: Vec<Option<usize>> = vec![None; bodies.len()];
+    for list in &islands {
+        let mut local: Vec<usize> = Vec::new();
+        let mut at = |i: usize| {
+            *local_of[i].get_or_insert_with(|| {
+                local.push(i);
+                local.len() - 1
+            })
+        };
+        let island_points: Vec<ContactPoint> = list
+            .iter()
+            .map(|&k| {
+                let c = points[k];
+                ContactPoint {
+                    a: at(c.a),
+                    b: c.b.map(&mut at),
+                    ..c
+                }
+            })
+            .collect();
+        let island_bodies: Vec<ContactBody> = local.iter().map(|&i| bodies[i]).collect();
+        let s = solve(&island_bodies, &island_points, dt);
+        for (l, &i) in local.iter().enumerate() {
+            local_of[i] = None;
+            out.velocity_change[i] = s.velocity_change[l];
+            out.correction[i] = s.correction[l];
+            out.impulse[i] = s.impulse[l];
+        }
+        for (l, &k) in list.iter().enumerate() {
+            out.normal_impulse[k] = s.normal_impulse[l];
+        }
+    }
+    out
+}
+
 /// Whether a sweep that changed no impulse by more than `change` has converged.
 fn converged(change: f64, impulses: impl Iterator<Item = f64>) -> bool {
     let largest = impulses.fold(0.0f64, |m, l| m.max(l.abs()));
@@ -484,5 +556,28 @@ mod tests {
                 "case {case}: energy {before} → {after}"
             );
         }
+    }
+
+    #[test]
+    fn islands_are_solved_each_on_its_own() {
+        // two bodies on the floor apart, and a third touching nothing
+        let dt = 0.01;
+        let m = [31.4, 66.0, 66.0, 0.25, 8.3, 8.3];
+        let v = Vector6::new(0.3, 0.0, 99.0 / 66.0 * dt, 0.0, 0.0, 0.0);
+        let bodies = [block(m, v), block(m, 0.5 * v), block(m, v)];
+        let mut points = floor_points(0.5, 0.0);
+        points.extend(
+            floor_points(0.5, 0.0)
+                .into_iter()
+                .map(|c| ContactPoint { a: 2, ..c }),
+        );
+        let both = solve_islands(&bodies, &points, dt);
+        let alone = solve(&[bodies[2]], &floor_points(0.5, 0.0), dt);
+        assert_eq!(both.velocity_change[2], alone.velocity_change[0]);
+        assert_eq!(both.impulse[2], alone.impulse[0]);
+        assert_eq!(both.normal_impulse[4..], alone.normal_impulse[..]);
+        assert_eq!(both.velocity_change[1], Vector6::zeros(), "touches nothing");
+        let first = solve(&[bodies[0]], &floor_points(0.5, 0.0), dt);
+        assert_eq!(both.velocity_change[0], first.velocity_change[0]);
     }
 }

@@ -96,17 +96,27 @@ pub fn follow(
         Some(ctx) => {
             let rapier = rapier_stepped(ctx, &members, &index);
             let points = contact_points_of(ctx, &members, &rapier, &origin, dt);
+            let mut involved = vec![false; members.len()];
+            for c in &points {
+                involved[c.a] = true;
+                if let Some(b) = c.b {
+                    involved[b] = true;
+                }
+            }
             let solve_bodies: Vec<ContactBody> = members
                 .iter()
-                .enumerate()
-                .map(|(i, m)| {
-                    let involved = points.iter().any(|c| c.a == i || c.b == Some(i));
-                    let acting = bodies.get(m.entity).ok().map(|b| &b.2.acting[..]);
-                    contact_body(m, acting.filter(|_| involved), &env)
+                .zip(&involved)
+                .map(|(m, involved)| {
+                    let acting = involved
+                        .then(|| bodies.get(m.entity).ok().map(|b| &b.2.acting[..]))
+                        .flatten();
+                    contact_body(m, acting, &env)
                 })
                 .collect();
-            let solution = (!points.is_empty()).then(|| contact::solve(&solve_bodies, &points, dt));
-            (rapier, solution.map(|s| (s, points, solve_bodies)))
+            let solution = (!points.is_empty())
+                .then(|| contact::solve_islands(&solve_bodies, &points, dt))
+                .map(|s| Solved::new(s, &points, solve_bodies));
+            (rapier, solution)
         }
         None => (vec![None; members.len()], None),
     };
@@ -117,11 +127,12 @@ pub fn follow(
         let m = &members[i];
         let (state, report) = match (&rapier[i], &solved) {
             (Some(touch), _) => rapier_contact(m, dt, &transform, &velocity, &origin, touch),
-            (None, Some((s, points, solve_bodies))) if !s.is_idle(i) => {
+            (None, Some(solved)) if !solved.solution.is_idle(i) => {
+                let s = &solved.solution;
                 let r_g = &m.model.r_g;
                 let dv = &s.velocity_change[i];
                 let state = contact::end_state(&m.start, &m.free, r_g, dv, &s.correction[i], dt);
-                (state, report(s, points, solve_bodies, i, dt))
+                (state, solved.report(i, dt))
             }
             _ => (m.free, ContactForces::default()),
         };
@@ -197,28 +208,40 @@ fn contact_body(m: &Member, acting: Option<&[f64]>, env: &WaterEnvironment) -> C
     }
 }
 
-/// What the contacts did to body `i` over the step.
-fn report(
-    s: &ContactSolution,
-    points: &[ContactPoint],
-    bodies: &[ContactBody],
-    i: usize,
-    dt: f64,
-) -> ContactForces {
-    let (mut normal, mut pushing) = (0.0, 0);
-    for (c, l) in points.iter().zip(&s.normal_impulse) {
-        if c.a == i || c.b == Some(i) {
-            normal += l;
-            pushing += usize::from(*l > 0.0);
+/// The contact solve of a step, with each body's normal impulse [N s] and pushing points.
+struct Solved {
+    solution: ContactSolution,
+    bodies: Vec<ContactBody>,
+    normal: Vec<(f64, usize)>,
+}
+
+impl Solved {
+    fn new(solution: ContactSolution, points: &[ContactPoint], bodies: Vec<ContactBody>) -> Self {
+        let mut normal = vec![(0.0, 0); bodies.len()];
+        for (c, l) in points.iter().zip(&solution.normal_impulse) {
+            for i in std::iter::once(c.a).chain(c.b) {
+                normal[i].0 += l;
+                normal[i].1 += usize::from(*l > 0.0);
+            }
+        }
+        Self {
+            solution,
+            bodies,
+            normal,
         }
     }
-    ContactForces {
-        force: lin(&s.impulse[i]) / dt,
-        torque: ang(&s.impulse[i]) / dt,
-        normal: normal / dt,
-        points: pushing,
-        work: s.work(bodies, i),
-        by_rapier: false,
+
+    /// What the contacts did to body `i` over the step of `dt` [s].
+    fn report(&self, i: usize, dt: f64) -> ContactForces {
+        let s = &self.solution;
+        ContactForces {
+            force: lin(&s.impulse[i]) / dt,
+            torque: ang(&s.impulse[i]) / dt,
+            normal: self.normal[i].0 / dt,
+            points: self.normal[i].1,
+            work: s.work(&self.bodies, i),
+            by_rapier: false,
+        }
     }
 }
 
