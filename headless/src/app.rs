@@ -1,5 +1,7 @@
 //! A windowless Bevy app in which one `app.update()` is exactly one fixed physics step.
 
+use bevy::app::{TaskPoolOptions, TaskPoolThreadAssignmentPolicy};
+use bevy::ecs::schedule::SingleThreadedExecutor;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_hydrodynamics::prelude::*;
@@ -64,7 +66,8 @@ pub fn after_removals(app: &mut App) {
 
 /// A headless app: `MinimalPlugins`, transforms, Rapier and the hydrodynamics, with time
 /// advanced by exactly one fixed step per `update()`. The first `update()` runs start-up and
-/// no fixed step.
+/// no fixed step. The per-body steps of many bodies run on every core ([`task_pools`]); the
+/// systems themselves run one after another in one fixed order ([`serial_schedules`]).
 pub fn headless_app(dt: f64, environment: Environment) -> App {
     headless_app_with(dt, environment, HydroPlugins::default().build())
 }
@@ -76,8 +79,47 @@ pub fn headless_app_with(
     plugins: bevy::app::PluginGroupBuilder,
 ) -> App {
     let mut app = App::new();
-    app.add_plugins((MinimalPlugins, bevy::transform::TransformPlugin));
+    app.add_plugins((
+        MinimalPlugins.set(TaskPoolPlugin {
+            task_pool_options: task_pools(),
+        }),
+        bevy::transform::TransformPlugin,
+    ));
     add_physics_with(&mut app, dt, environment, plugins);
     app.insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
+    serial_schedules(&mut app);
     app
+}
+
+/// Bevy's task pools with a compute pool of one thread per core the process may use
+/// (`available_parallelism`, which honours `taskset`), besides one I/O and one async thread.
+/// Bevy's default gives the compute pool what the other two leave: on two cores none, so one
+/// thread, and `par_iter_mut` then runs serially. The hydrodynamics' per-body steps
+/// (`bevy_hydrodynamics::plugins::systems::PARALLEL_FROM`) run on this pool; their results do
+/// not depend on its size. The pools are global: the first app of a process sets them.
+pub fn task_pools() -> TaskPoolOptions {
+    let cores = bevy::tasks::available_parallelism();
+    TaskPoolOptions {
+        compute: TaskPoolThreadAssignmentPolicy {
+            min_threads: cores,
+            max_threads: cores,
+            percent: 1.0,
+            on_thread_spawn: None,
+            on_thread_destroy: None,
+        },
+        ..TaskPoolOptions::default()
+    }
+}
+
+/// Every schedule of `app` run by Bevy's single-threaded executor: with bevy_ecs's
+/// `multi_threaded` feature (on for `par_iter_mut`), the default executor would run systems
+/// side by side, and two systems that touch the same data with no order between them could then
+/// run in either order, step by step; and for one vehicle it costs more than the systems do.
+/// The single-threaded executor runs them in the schedule's one topological order, as before
+/// the feature was on.
+pub fn serial_schedules(app: &mut App) {
+    let mut schedules = app.world_mut().resource_mut::<Schedules>();
+    for (_, schedule) in schedules.iter_mut() {
+        schedule.set_executor(SingleThreadedExecutor::new());
+    }
 }

@@ -1,6 +1,9 @@
 //! The systems of the chained steps: read state, (sense, control), actuate, (effects), solve,
 //! apply; the contacts and the hand-back to Rapier after its step are in [`super::contacts`].
 
+use std::sync::{Mutex, PoisonError};
+
+use bevy::ecs::query::{IterQueryData, QueryFilter, QueryItem};
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy_rapier3d::prelude::*;
@@ -15,6 +18,60 @@ use crate::model::kinematics::world_velocity;
 use crate::model::math::{ang, lin};
 use crate::model::stepping::{RapierStepping, rapier_torque};
 use crate::model::{diagnosis, integrator};
+
+/// From how many bodies a per-body step runs on Bevy's compute task pool
+/// ([`Query::par_iter_mut`]) rather than in one loop on the schedule's thread: below it, waking
+/// the pool's threads costs more than the bodies' work (≈ 0.1–0.6 µs each per step).
+pub const PARALLEL_FROM: usize = 32;
+
+/// Runs `f` on every body of `bodies`: in parallel on the compute task pool from
+/// [`PARALLEL_FROM`] bodies (with bevy_ecs's `multi_threaded` feature and more than one
+/// thread in the pool; else in turn). `f` reads and writes only its own body's components and
+/// shared read-only data, so each body's result, bit for bit, is the same whatever the thread
+/// count or the order the bodies are taken in; what needs an order (divergences) goes through
+/// [`Found`].
+fn each_body<'a, 's, D: IterQueryData, F: QueryFilter>(
+    bodies: &'a mut Query<'_, 's, D, F>,
+    f: impl Fn(QueryItem<'a, 's, D>) + Send + Sync + Clone,
+) {
+    let n = bodies.iter().size_hint().1.unwrap_or(usize::MAX);
+    if n < PARALLEL_FROM {
+        bodies.iter_mut().for_each(f);
+    } else {
+        bodies.par_iter_mut().for_each(f);
+    }
+}
+
+/// The divergences a per-body loop found (entity, name, reason), which may come from several
+/// threads in any order; [`Found::mark`] marks them in the query's own order, the order a
+/// serial loop finds them in, so that the commands, the log and so the world are the same
+/// whatever the thread count.
+#[derive(Default)]
+struct Found(Mutex<Vec<(Entity, String, String)>>);
+
+impl Found {
+    fn push(&self, entity: Entity, who: String, reason: String) {
+        self.0
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .push((entity, who, reason));
+    }
+
+    /// Marks the bodies found ([`mark_diverged`]) in the order of `order` (the query's
+    /// entities).
+    fn mark(self, commands: &mut Commands, order: impl Iterator<Item = Entity>, step: u64) {
+        let mut found = self.0.into_inner().unwrap_or_else(PoisonError::into_inner);
+        if found.is_empty() {
+            return;
+        }
+        for entity in order {
+            if let Some(k) = found.iter().position(|d| d.0 == entity) {
+                let (_, who, reason) = found.swap_remove(k);
+                mark_diverged(commands, entity, &who, step, reason);
+            }
+        }
+    }
+}
 
 /// Counts fixed steps (first system of [`crate::HydroSystems::ReadState`]).
 pub fn count_step(mut count: ResMut<HydroStepCount>) {
@@ -31,30 +88,34 @@ pub fn read_state(
     mut bodies: Query<ReadQuery, Without<Diverged>>,
 ) {
     let origin = origin.ned();
-    for (body, mut pose, mut transform, mut velocity, mut state) in &mut bodies {
-        let r_g = &body.model.r_g;
-        let now = (
-            transform.translation,
-            transform.rotation,
-            velocity.linear,
-            velocity.angular,
-        );
-        let s = match (pose.state, pose.written) {
-            (Some(s), Some(w)) if w == now => s,
-            (Some(s), None) => {
-                pose.written = Some(write_bevy(&s, r_g, &origin, &mut transform, &mut velocity));
-                s
-            }
-            _ => {
-                pose.written = Some(now);
-                state_from_bevy(&transform, &velocity, r_g, &origin)
-            }
-        };
-        pose.state = Some(s);
-        state.eta = s.eta();
-        state.nu = s.nu;
-        state.nu_r = s.nu - current_body(&s.attitude, &env);
-    }
+    each_body(
+        &mut bodies,
+        |(body, mut pose, mut transform, mut velocity, mut state)| {
+            let r_g = &body.model.r_g;
+            let now = (
+                transform.translation,
+                transform.rotation,
+                velocity.linear,
+                velocity.angular,
+            );
+            let s = match (pose.state, pose.written) {
+                (Some(s), Some(w)) if w == now => s,
+                (Some(s), None) => {
+                    pose.written =
+                        Some(write_bevy(&s, r_g, &origin, &mut transform, &mut velocity));
+                    s
+                }
+                _ => {
+                    pose.written = Some(now);
+                    state_from_bevy(&transform, &velocity, r_g, &origin)
+                }
+            };
+            pose.state = Some(s);
+            state.eta = s.eta();
+            state.nu = s.nu;
+            state.nu_r = s.nu - current_body(&s.attitude, &env);
+        },
+    );
 }
 
 /// What ReadState reads and writes of each body.
@@ -253,44 +314,47 @@ pub fn actuate(
 ) {
     let (dt, _) = rapier_step(mode.as_deref(), &time);
     let list = effect_list(&effects);
-    for (body, pose, mut controls, mut actuators, allocation) in &mut bodies {
-        let model = &body.model;
-        let Some(pose) = pose.state else { continue };
-        if model.actuators.actuators.is_empty() {
-            continue;
-        }
-        if let Some((max, why)) = model.actuators.step_too_long(dt) {
-            bevy::log::warn_once!(
-                "the fixed step of {dt} s is too long for `{}`: {why}, so it should be at most {max:.6} s",
-                model.spec.name
-            );
-        }
-        if let (Some(mut wanted), Some(allocator)) = (allocation, &model.allocator)
-            && wanted.enabled
-        {
-            if controls.values.len() < model.actuators.channels.len() {
-                *controls = Controls::for_model(model);
+    each_body(
+        &mut bodies,
+        |(body, pose, mut controls, mut actuators, allocation)| {
+            let model = &body.model;
+            let Some(pose) = pose.state else { return };
+            if model.actuators.actuators.is_empty() {
+                return;
             }
-            let result = allocator.command(
-                &model.actuators,
-                &wanted.tau,
-                env.density,
-                &mut controls.values,
+            if let Some((max, why)) = model.actuators.step_too_long(dt) {
+                bevy::log::warn_once!(
+                    "the fixed step of {dt} s is too long for `{}`: {why}, so it should be at most {max:.6} s",
+                    model.spec.name
+                );
+            }
+            if let (Some(mut wanted), Some(allocator)) = (allocation, &model.allocator)
+                && wanted.enabled
+            {
+                if controls.values.len() < model.actuators.channels.len() {
+                    *controls = Controls::for_model(model);
+                }
+                let result = allocator.command(
+                    &model.actuators,
+                    &wanted.tau,
+                    env.density,
+                    &mut controls.values,
+                );
+                wanted.unmet = result.unmet;
+                wanted.saturated = result.saturated;
+            }
+            let input = pose.body();
+            integrator::actuate(
+                model,
+                &list,
+                &mut actuators.0,
+                &controls.values,
+                &input,
+                &env,
+                dt,
             );
-            wanted.unmet = result.unmet;
-            wanted.saturated = result.saturated;
-        }
-        let input = pose.body();
-        integrator::actuate(
-            model,
-            &list,
-            &mut actuators.0,
-            &controls.values,
-            &input,
-            &env,
-            dt,
-        );
-    }
+        },
+    );
 }
 
 /// What the Solve step reads and writes of each body.
@@ -326,37 +390,37 @@ pub fn solve(
     mut bodies: Query<SolveQuery, Without<Diverged>>,
 ) {
     let list = effect_list(&effects);
-    for (entity, body, (mut pose, actuators, tau_ext), mut state, name, (link, extra)) in
-        &mut bodies
-    {
-        let stepping = body_stepping(mode.as_deref(), &time, contexts.of(link), extra);
-        let model = &body.model;
-        let Some(start) = pose.state else { continue };
-        let input = start.body();
-        let dynamics = Dynamics {
-            vehicle: model,
-            effects: &list,
-            actuation: Actuation::new(model, &actuators.acting, &env),
-            environment: &env,
-            tau_external: tau_ext.0,
-        };
-        let (end, step) = dynamics.midpoint_step(&start, stepping.dt);
-        if let Some(reason) = divergence(&start, &end, &step, &settings) {
-            let culprit = diagnosis::culprit(&dynamics, &input, &step.nu_mid);
-            let who = body_name(name, body);
-            mark_diverged(
-                &mut commands,
-                entity,
-                &who,
-                count.0,
-                format!("{reason}; {culprit}"),
-            );
-            continue;
-        }
-        state.nu_dot = step.nu_dot;
-        state.nu_mid = step.nu_mid;
-        pose.free_end = Some(end);
-    }
+    let found = Found::default();
+    each_body(
+        &mut bodies,
+        |(entity, body, (mut pose, actuators, tau_ext), mut state, name, (link, extra))| {
+            let stepping = body_stepping(mode.as_deref(), &time, contexts.of(link), extra);
+            let model = &body.model;
+            let Some(start) = pose.state else { return };
+            let input = start.body();
+            let dynamics = Dynamics {
+                vehicle: model,
+                effects: &list,
+                actuation: Actuation::new(model, &actuators.acting, &env),
+                environment: &env,
+                tau_external: tau_ext.0,
+            };
+            let (end, step) = dynamics.midpoint_step(&start, stepping.dt);
+            if let Some(reason) = divergence(&start, &end, &step, &settings) {
+                let culprit = diagnosis::culprit(&dynamics, &input, &step.nu_mid);
+                found.push(
+                    entity,
+                    body_name(name, body),
+                    format!("{reason}; {culprit}"),
+                );
+                return;
+            }
+            state.nu_dot = step.nu_dot;
+            state.nu_mid = step.nu_mid;
+            pose.free_end = Some(end);
+        },
+    );
+    found.mark(&mut commands, bodies.iter().map(|b| b.0), count.0);
 }
 
 /// What the Apply step reads and writes of each body.
@@ -387,42 +451,41 @@ pub fn apply(
     contexts: Contexts,
     mut bodies: Query<ApplyQuery, Without<Diverged>>,
 ) {
-    for ((entity, name), body, pose, state, mut force, (link, extra)) in &mut bodies {
-        let stepping = body_stepping(mode.as_deref(), &time, contexts.of(link), extra);
-        let model = &body.model;
-        let (Some(start), Some(end)) = (pose.state, pose.free_end) else {
-            continue;
-        };
-        let (v0, omega) = world_velocity(&start.attitude, &model.r_g, &start.nu);
-        let (v1, omega1) = world_velocity(&end.attitude, &model.r_g, &end.nu);
-        let (a, alpha) = ((v1 - v0) / stepping.dt, (omega1 - omega) / stepping.dt);
-        let attitude = start.attitude;
-        let (mass, inertia) = model.contact_mass();
-        let torque = rapier_torque(&attitude, &omega, &alpha, &inertia, &stepping);
-        let new = ExternalForce {
-            force: ned_to_bevy(&(mass * a)),
-            torque: ned_to_bevy(&torque),
-        };
-        if !(new.force.is_finite() && new.torque.is_finite()) {
-            let reason = format!(
-                "the wrench handed to Rapier is not finite in f32: force {}, torque {} (ν̇ = {:?})",
-                new.force,
-                new.torque,
-                state.nu_dot.as_slice()
-            );
-            mark_diverged(
-                &mut commands,
-                entity,
-                &body_name(name, body),
-                count.0,
-                reason,
-            );
-            continue;
-        }
-        if *force != new {
-            *force = new;
-        }
-    }
+    let found = Found::default();
+    each_body(
+        &mut bodies,
+        |((entity, name), body, pose, state, mut force, (link, extra))| {
+            let stepping = body_stepping(mode.as_deref(), &time, contexts.of(link), extra);
+            let model = &body.model;
+            let (Some(start), Some(end)) = (pose.state, pose.free_end) else {
+                return;
+            };
+            let (v0, omega) = world_velocity(&start.attitude, &model.r_g, &start.nu);
+            let (v1, omega1) = world_velocity(&end.attitude, &model.r_g, &end.nu);
+            let (a, alpha) = ((v1 - v0) / stepping.dt, (omega1 - omega) / stepping.dt);
+            let attitude = start.attitude;
+            let (mass, inertia) = model.contact_mass();
+            let torque = rapier_torque(&attitude, &omega, &alpha, &inertia, &stepping);
+            let new = ExternalForce {
+                force: ned_to_bevy(&(mass * a)),
+                torque: ned_to_bevy(&torque),
+            };
+            if !(new.force.is_finite() && new.torque.is_finite()) {
+                let reason = format!(
+                    "the wrench handed to Rapier is not finite in f32: force {}, torque {} (ν̇ = {:?})",
+                    new.force,
+                    new.torque,
+                    state.nu_dot.as_slice()
+                );
+                found.push(entity, body_name(name, body), reason);
+                return;
+            }
+            if *force != new {
+                *force = new;
+            }
+        },
+    );
+    found.mark(&mut commands, bodies.iter().map(|b| b.0.0), count.0);
 }
 
 /// Rapier applies an explicit ω × Iω step of its own to every dynamic body; the model's C_RB
