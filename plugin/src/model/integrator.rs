@@ -29,8 +29,22 @@ pub fn actuate(
     env: &Environment,
     dt: f64,
 ) {
-    let set = &vehicle.actuators;
     let kinds = enabled_kinds(effects);
+    actuate_kinds(vehicle, &kinds, actuators, commands, body, env, dt);
+}
+
+/// [`actuate`] with the kinds that move given ([`enabled_kinds`] of the effects), so that a
+/// loop over many bodies finds them once per step rather than once per body (a `Vec` each).
+pub fn actuate_kinds(
+    vehicle: &VehicleModel,
+    kinds: &[&'static str],
+    actuators: &mut ActuatorState,
+    commands: &[f64],
+    body: &BodyState,
+    env: &Environment,
+    dt: f64,
+) {
+    let set = &vehicle.actuators;
     set.actuate(commands, actuators, dt, |k| kinds.contains(&k));
     if set.output_names().is_empty() {
         return;

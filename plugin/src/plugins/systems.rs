@@ -304,7 +304,8 @@ type ActuateQuery<'a> = (
 
 /// Actuate: an enabled [`Allocation`] writes the thrusters' commands; then every actuator of
 /// an enabled kind moves over the step towards its (clamped) command
-/// ([`integrator::actuate`], exactly as the model alone does).
+/// ([`integrator::actuate`], exactly as the model alone does; the enabled kinds found once,
+/// [`integrator::actuate_kinds`]).
 pub fn actuate(
     env: Res<WaterEnvironment>,
     effects: Res<HydroEffects>,
@@ -313,7 +314,7 @@ pub fn actuate(
     mut bodies: Query<ActuateQuery, Without<Diverged>>,
 ) {
     let (dt, _) = rapier_step(mode.as_deref(), &time);
-    let list = effect_list(&effects);
+    let kinds = integrator::enabled_kinds(&effect_list(&effects));
     each_body(
         &mut bodies,
         |(body, pose, mut controls, mut actuators, allocation)| {
@@ -344,9 +345,9 @@ pub fn actuate(
                 wanted.saturated = result.saturated;
             }
             let input = pose.body();
-            integrator::actuate(
+            integrator::actuate_kinds(
                 model,
-                &list,
+                &kinds,
                 &mut actuators.0,
                 &controls.values,
                 &input,

@@ -171,9 +171,9 @@ impl Actuator for Ballast {
     fn output_names(&self) -> &'static [&'static str] {
         &["net_buoyancy"]
     }
-    fn outputs(&self, x: &[f64], ctx: &ActuatorContext) -> Vec<f64> {
+    fn outputs(&self, x: &[f64], ctx: &ActuatorContext, out: &mut Vec<f64>) {
         let env = ctx.environment;
-        vec![self.net_buoyancy(x[0], env.density, env.gravity)]
+        out.push(self.net_buoyancy(x[0], env.density, env.gravity));
     }
     fn changes_mass(&self) -> bool {
         self.spec.design == BallastDesign::InternalTank

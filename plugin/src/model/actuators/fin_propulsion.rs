@@ -391,7 +391,7 @@ impl Actuator for OscillatingFin {
     fn output_names(&self) -> &'static [&'static str] {
         &["thrust"]
     }
-    fn outputs(&self, x: &[f64], ctx: &ActuatorContext) -> Vec<f64> {
-        vec![ctx.submerged * self.thrust(x)]
+    fn outputs(&self, x: &[f64], ctx: &ActuatorContext, out: &mut Vec<f64>) {
+        out.push(ctx.submerged * self.thrust(x));
     }
 }

@@ -170,10 +170,9 @@ pub trait Actuator: std::any::Any + Send + Sync + std::fmt::Debug {
     fn output_names(&self) -> &'static [&'static str] {
         &[]
     }
-    /// Those figures at state `x`.
-    fn outputs(&self, _x: &[f64], _ctx: &ActuatorContext) -> Vec<f64> {
-        Vec::new()
-    }
+    /// Those figures at state `x`, appended to `out` (a buffer kept from step to step, so that
+    /// reporting them allocates nothing).
+    fn outputs(&self, _x: &[f64], _ctx: &ActuatorContext, _out: &mut Vec<f64>) {}
     /// The fin deflection it sets, if it is a control surface.
     fn deflection(&self, _x: &[f64]) -> Option<(SurfaceInput, f64)> {
         None
@@ -561,7 +560,7 @@ impl ActuatorSet {
     pub fn outputs(&self, acting: &[f64], ctx: &ActuatorContext, out: &mut Vec<f64>) {
         out.clear();
         for (a, slots) in self.actuators.iter().zip(&self.slots) {
-            out.extend(a.outputs(&acting[slots.states.clone()], ctx));
+            a.outputs(&acting[slots.states.clone()], ctx, out);
         }
     }
 

@@ -258,13 +258,13 @@ impl Actuator for Thruster {
     fn output_names(&self) -> &'static [&'static str] {
         &["thrust", "torque"]
     }
-    fn outputs(&self, x: &[f64], ctx: &ActuatorContext) -> Vec<f64> {
+    fn outputs(&self, x: &[f64], ctx: &ActuatorContext, out: &mut Vec<f64>) {
         let n = x[0];
         let rho = ctx.environment.density;
-        vec![
+        out.extend([
             ctx.submerged * self.thrust(n, self.advance_speed(ctx.nu_r), rho),
             ctx.submerged * self.torque(n, rho),
-        ]
+        ]);
     }
     fn as_thruster(&self) -> Option<&Thruster> {
         Some(self)
