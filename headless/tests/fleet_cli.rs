@@ -103,42 +103,48 @@ fn a_fleet_writes_the_same_bytes_on_one_core_and_on_all() {
 
 /// The same with the per-body steps on every core: 38 vehicles (a 6 × 6 grid and the pair),
 /// past `PARALLEL_FROM` (32), so that on two cores `solve`, `actuate`, `apply` and
-/// `read_state` run on the compute pool's threads (on one core the pool has one and they run in
-/// turn), and with `red` and `blue` diverging at the same step, so that their marking, which
-/// comes from the threads in any order, is seen too. Same bytes, same exit code (3).
+/// `read_state` run on the compute pool's threads (on one core the pool has one thread and they
+/// run in turn). Once with `red` and `blue` colliding (contacts), once with both diverging at
+/// the same step (their marking comes from the threads in any order). Same bytes, same exit
+/// code.
 #[test]
 fn a_fleet_past_the_parallel_threshold_writes_the_same_bytes_on_one_core_and_on_all() {
-    let (one, all) = (temp_dir("one-core-38"), temp_dir("all-cores-38"));
-    let set = [
-        "duration=3",
-        "fleet.grids[0].count=[6,6]",
+    let spin = [
         "fleet.vehicles[0].initial.velocity[3]=60",
         "fleet.vehicles[1].initial.velocity[3]=60",
     ];
-    let mut pinned = Command::new("taskset");
-    pinned.args(["-c", "0", BIN]).env("RAYON_NUM_THREADS", "1");
-    let out = run(pinned, &one, &set);
-    if out.status.code() != Some(3) {
-        eprintln!("skipped: taskset did not run the runner ({out:?})");
-        return;
-    }
-    let mut free = Command::new(BIN);
-    free.env("RAYON_NUM_THREADS", "2");
-    let out = run(free, &all, &set);
-    assert_eq!(out.status.code(), Some(3), "{out:?}");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains("vehicle `red` diverged") && err.contains("vehicle `blue` diverged"),
-        "{err}"
-    );
-    let (a, b) = (files(&one), files(&all));
-    assert_eq!(
-        a.len(),
-        77,
-        "fleet.json and two files for each of 38 vehicles"
-    );
-    for ((pa, ba), (pb, bb)) in a.iter().zip(&b) {
-        assert_eq!(pa, pb);
-        assert!(ba == bb, "{} differs", pa.display());
+    for (case, extra, code) in [("meet", &[][..], 0), ("diverge", &spin[..], 3)] {
+        let one = temp_dir(&format!("one-core-38-{case}"));
+        let all = temp_dir(&format!("all-cores-38-{case}"));
+        let mut set = vec!["duration=5", "fleet.grids[0].count=[6,6]"];
+        set.extend(extra);
+        let mut pinned = Command::new("taskset");
+        pinned.args(["-c", "0", BIN]).env("RAYON_NUM_THREADS", "1");
+        let out = run(pinned, &one, &set);
+        if out.status.code() != Some(code) {
+            eprintln!("skipped: taskset did not run the runner ({out:?})");
+            return;
+        }
+        let mut free = Command::new(BIN);
+        free.env("RAYON_NUM_THREADS", "2");
+        let out = run(free, &all, &set);
+        assert_eq!(out.status.code(), Some(code), "{case}: {out:?}");
+        if code == 3 {
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(
+                err.contains("vehicle `red` diverged") && err.contains("vehicle `blue` diverged"),
+                "{err}"
+            );
+        }
+        let (a, b) = (files(&one), files(&all));
+        assert_eq!(
+            a.len(),
+            77,
+            "{case}: fleet.json and two files for each of 38 vehicles"
+        );
+        for ((pa, ba), (pb, bb)) in a.iter().zip(&b) {
+            assert_eq!(pa, pb);
+            assert!(ba == bb, "{case}: {} differs", pa.display());
+        }
     }
 }
