@@ -101,8 +101,8 @@ fn a_fleet_writes_the_same_bytes_on_one_core_and_on_all() {
     }
 }
 
-/// The same with the per-body steps on every core: 38 vehicles (a 6 × 6 grid and the pair),
-/// past `PARALLEL_FROM` (32), so that on two cores `solve`, `actuate`, `apply` and
+/// The same with the per-body steps on every core: 258 vehicles (a 16 × 16 grid and the
+/// pair), past `PARALLEL_FROM` (256), so that on two cores `solve`, `actuate`, `apply` and
 /// `read_state` run on the compute pool's threads (on one core the pool has one thread and they
 /// run in turn). Once with `red` and `blue` colliding (contacts), once with both diverging at
 /// the same step (their marking comes from the threads in any order). Same bytes, same exit
@@ -113,10 +113,14 @@ fn a_fleet_past_the_parallel_threshold_writes_the_same_bytes_on_one_core_and_on_
         "fleet.vehicles[0].initial.velocity[3]=60",
         "fleet.vehicles[1].initial.velocity[3]=60",
     ];
-    for (case, extra, code) in [("meet", &[][..], 0), ("diverge", &spin[..], 3)] {
-        let one = temp_dir(&format!("one-core-38-{case}"));
-        let all = temp_dir(&format!("all-cores-38-{case}"));
-        let mut set = vec!["duration=5", "fleet.grids[0].count=[6,6]"];
+    let cases = [
+        ("meet", "duration=4", &[][..], 0),
+        ("diverge", "duration=0.5", &spin[..], 3),
+    ];
+    for (case, duration, extra, code) in cases {
+        let one = temp_dir(&format!("one-core-258-{case}"));
+        let all = temp_dir(&format!("all-cores-258-{case}"));
+        let mut set = vec![duration, "fleet.grids[0].count=[16,16]"];
         set.extend(extra);
         let mut pinned = Command::new("taskset");
         pinned.args(["-c", "0", BIN]).env("RAYON_NUM_THREADS", "1");
@@ -139,8 +143,8 @@ fn a_fleet_past_the_parallel_threshold_writes_the_same_bytes_on_one_core_and_on_
         let (a, b) = (files(&one), files(&all));
         assert_eq!(
             a.len(),
-            77,
-            "{case}: fleet.json and two files for each of 38 vehicles"
+            517,
+            "{case}: fleet.json and two files for each of 258 vehicles"
         );
         for ((pa, ba), (pb, bb)) in a.iter().zip(&b) {
             assert_eq!(pa, pb);

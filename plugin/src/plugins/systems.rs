@@ -3,6 +3,7 @@
 
 use std::sync::{Mutex, PoisonError};
 
+use bevy::ecs::batching::BatchingStrategy;
 use bevy::ecs::query::{IterQueryData, QueryFilter, QueryItem};
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
@@ -20,9 +21,16 @@ use crate::model::stepping::{RapierStepping, rapier_torque};
 use crate::model::{diagnosis, integrator};
 
 /// From how many bodies a per-body step runs on Bevy's compute task pool
-/// ([`Query::par_iter_mut`]) rather than in one loop on the schedule's thread: below it, waking
-/// the pool's threads costs more than the bodies' work (≈ 0.1–0.6 µs each per step).
-pub const PARALLEL_FROM: usize = 32;
+/// ([`Query::par_iter_mut`]) rather than in one loop on the schedule's thread. Measured on two
+/// cores (`benches/fleet.rs`, README "Performance"): each parallel step costs ≈ 15–20 µs of
+/// task hand-off, and the two cores together do the work only ≈ 1.5 times as fast as one, so
+/// 100 REMUS ran 18 % slower in parallel and 1000 11 % faster; the break-even is near 230.
+pub const PARALLEL_FROM: usize = 256;
+
+/// Batches of bodies per thread of the pool in a parallel step: several, so that a thread that
+/// wakes late, or whose core is busy with another process, holds up the step by one small batch
+/// while the others take the rest, not by half the bodies.
+const BATCHES_PER_THREAD: usize = 8;
 
 /// Runs `f` on every body of `bodies`: in parallel on the compute task pool from
 /// [`PARALLEL_FROM`] bodies (with bevy_ecs's `multi_threaded` feature and more than one
@@ -38,7 +46,10 @@ fn each_body<'a, 's, D: IterQueryData, F: QueryFilter>(
     if n < PARALLEL_FROM {
         bodies.iter_mut().for_each(f);
     } else {
-        bodies.par_iter_mut().for_each(f);
+        bodies
+            .par_iter_mut()
+            .batching_strategy(BatchingStrategy::new().batches_per_thread(BATCHES_PER_THREAD))
+            .for_each(f);
     }
 }
 
