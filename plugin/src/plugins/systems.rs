@@ -24,7 +24,7 @@ use crate::model::{diagnosis, integrator};
 /// ([`Query::par_iter_mut`]) rather than in one loop on the schedule's thread. Measured on two
 /// cores (`benches/fleet.rs`, README "Performance"): each parallel step costs ≈ 15–20 µs of
 /// task hand-off, and the two cores together do the work only ≈ 1.5 times as fast as one, so
-/// 100 REMUS ran 18 % slower in parallel and 1000 11 % faster; the break-even is near 230.
+/// 100 REMUS ran 18 % slower in parallel and 1000 7–10 % faster; the break-even is near 250.
 pub const PARALLEL_FROM: usize = 256;
 
 /// Batches of bodies per thread of the pool in a parallel step: several, so that a thread that
