@@ -69,10 +69,12 @@ struct Piece<'a> {
     collider: &'a RapierCollider,
 }
 
-/// A hydrodynamic body's pieces at the start of a step and how far they may move in it.
+/// A hydrodynamic body at the start of a step: a box around it that holds wherever it may go
+/// within the step, and its convex pieces once [`BodyShape::with_pieces`] found them (only
+/// for a body whose box meets an obstacle's or another body's).
 pub struct BodyShape<'a> {
     pieces: Vec<Piece<'a>>,
-    /// The box around the pieces, loosened by `prediction`.
+    /// The box around the body's bounding sphere, loosened by `prediction`.
     aabb: Aabb,
     /// Centre of mass at the start [m, NED, relative to the world origin].
     com: Vector3<f64>,
@@ -80,33 +82,75 @@ pub struct BodyShape<'a> {
     prediction: f64,
 }
 
-/// The pieces of the hydrodynamic body `entity` at its start state `start`, for a step of `dt`
-/// [s] that ends freely at `free`, with its centre of mass at `r_g` [m, body axes]; `origin` is
-/// Rapier's world origin [m, NED]. `None` if Rapier does not know the body.
+/// A body's bounding sphere in its own frame: centre from the body origin (Bevy axes) [m] and
+/// radius [m].
+#[derive(Clone, Copy, Debug)]
+pub struct Bound {
+    centre: Vec3,
+    radius: f32,
+}
+
+/// The bounding sphere of the hydrodynamic body `entity`'s colliders; `None` if Rapier knows
+/// no collider of it.
+pub fn bound(ctx: &RapierContext, entity: Entity) -> Option<Bound> {
+    let mut sphere: Option<(Vec3, f32)> = None;
+    for collider in colliders(ctx, entity) {
+        let local = collider.shape().compute_local_bounding_sphere();
+        let at = collider.position_wrt_parent().copied().unwrap_or_default();
+        let (c, r) = (at.transform_point(local.center), local.radius);
+        sphere = Some(match sphere {
+            None => (c, r),
+            // the smallest sphere about the first centre holding both
+            Some((c0, r0)) => (c0, r0.max(c0.distance(c) + r)),
+        });
+    }
+    sphere.map(|(centre, radius)| Bound { centre, radius })
+}
+
+/// A hydrodynamic body bounded by `bound` at its start state `start`, for a step of `dt` [s]
+/// that ends freely at `free`, with its centre of mass at `r_g` [m, body axes]; `origin` is
+/// Rapier's world origin [m, NED]. Cheap: no contact geometry (the pieces come with
+/// [`BodyShape::with_pieces`]).
 pub fn body_shape<'a>(
-    ctx: &'a RapierContext,
-    entity: Entity,
+    bound: &Bound,
     (start, free): (&VehicleState, &VehicleState),
     r_g: &Vector3<f64>,
     origin: &Vector3<f64>,
     dt: f64,
-) -> Option<BodyShape<'a>> {
-    let pieces = pieces(ctx, entity, start, origin);
-    let first = pieces.first()?;
+) -> BodyShape<'a> {
+    let centre = start_pose(start, origin).transform_point(bound.centre);
     let com = start.position - origin + start.attitude.transform_vector(r_g);
-    let prediction = prediction(start, free, r_g, &pieces, &com, dt);
-    let aabb = pieces
-        .iter()
-        .fold(first.shape.compute_aabb(&first.pose), |b, p| {
-            b.merged(&p.shape.compute_aabb(&p.pose))
-        })
-        .loosened(prediction as f32);
-    Some(BodyShape {
-        pieces,
-        aabb,
+    let reach = bevy_to_ned(centre).metric_distance(&com) + f64::from(bound.radius);
+    let speed = |s: &VehicleState| {
+        let (v, w) = world_velocity(&s.attitude, r_g, &s.nu);
+        v.norm() + w.norm() * reach
+    };
+    let prediction = dt * speed(start).max(speed(free)) + PREDICTION_MARGIN;
+    let half = Vec3::splat(bound.radius + prediction as f32);
+    BodyShape {
+        pieces: Vec::new(),
+        aabb: Aabb::new(centre - half, centre + half),
         com,
         prediction,
-    })
+    }
+}
+
+impl<'a> BodyShape<'a> {
+    /// Whether its box meets any of `obstacles`'.
+    pub fn near_any(&self, obstacles: &[Obstacle]) -> bool {
+        obstacles.iter().any(|o| self.aabb.intersects(&o.aabb))
+    }
+
+    /// Finds the body's convex pieces (needed before [`fixed_points`] and [`pair_points`]).
+    pub fn with_pieces(
+        &mut self,
+        ctx: &'a RapierContext,
+        entity: Entity,
+        start: &VehicleState,
+        origin: &Vector3<f64>,
+    ) {
+        self.pieces = pieces(ctx, entity, start, origin);
+    }
 }
 
 /// The contact points of body `a` (index `ia` in the solve) against `obstacles`.
@@ -356,6 +400,30 @@ fn probes(shape: &dyn Shape) -> Vec<(Vec3, f32)> {
     }
 }
 
+/// The enabled, non-sensor Rapier colliders of the body `entity`.
+fn colliders<'a>(
+    ctx: &'a RapierContext,
+    entity: Entity,
+) -> impl Iterator<Item = &'a RapierCollider> + 'a {
+    let body = ctx
+        .rigidbody_set
+        .entity2body()
+        .get(&entity)
+        .and_then(|h| ctx.rigidbody_set.bodies.get(*h));
+    body.into_iter()
+        .flat_map(|b| b.colliders().iter())
+        .filter_map(|h| ctx.colliders.colliders.get(*h))
+        .filter(|c| c.is_enabled() && !c.is_sensor())
+}
+
+/// The pose of the body origin at the start of the step in Rapier's world.
+fn start_pose(start: &VehicleState, origin: &Vector3<f64>) -> Pose {
+    Pose::from_parts(
+        ned_to_bevy(&(start.position - origin)),
+        crate::frames::attitude_to_bevy(&start.attitude),
+    )
+}
+
 /// The body's convex pieces at its start pose: each of its Rapier colliders, a compound cut
 /// into its children.
 fn pieces<'a>(
@@ -364,26 +432,9 @@ fn pieces<'a>(
     start: &VehicleState,
     origin: &Vector3<f64>,
 ) -> Vec<Piece<'a>> {
-    let Some(body) = ctx
-        .rigidbody_set
-        .entity2body()
-        .get(&entity)
-        .and_then(|h| ctx.rigidbody_set.bodies.get(*h))
-    else {
-        return Vec::new();
-    };
-    let at = Pose::from_parts(
-        ned_to_bevy(&(start.position - origin)),
-        crate::frames::attitude_to_bevy(&start.attitude),
-    );
+    let at = start_pose(start, origin);
     let mut out = Vec::new();
-    for handle in body.colliders() {
-        let Some(collider) = ctx.colliders.colliders.get(*handle) else {
-            continue;
-        };
-        if !collider.is_enabled() || collider.is_sensor() {
-            continue;
-        }
+    for collider in colliders(ctx, entity) {
         let pose = at * collider.position_wrt_parent().copied().unwrap_or_default();
         match collider.shape().as_compound() {
             Some(compound) => out.extend(compound.shapes().iter().map(|(p, s)| Piece {
@@ -399,32 +450,6 @@ fn pieces<'a>(
         }
     }
     out
-}
-
-/// How far a point of the body can move within the step [m], with a margin: `dt (|v_G| +
-/// |ω| r)` for the larger of the start and free-end velocities, r the farthest corner of the
-/// pieces' boxes from the centre of mass `com` [m, NED, world].
-fn prediction(
-    start: &VehicleState,
-    free: &VehicleState,
-    r_g: &Vector3<f64>,
-    pieces: &[Piece],
-    com: &Vector3<f64>,
-    dt: f64,
-) -> f64 {
-    let reach = pieces
-        .iter()
-        .map(|p| {
-            let aabb = p.shape.compute_aabb(&p.pose);
-            let (lo, hi) = (bevy_to_ned(aabb.mins), bevy_to_ned(aabb.maxs));
-            (lo - com).abs().sup(&(hi - com).abs()).norm()
-        })
-        .fold(0.0, f64::max);
-    let speed = |s: &VehicleState| {
-        let (v, w) = world_velocity(&s.attitude, r_g, &s.nu);
-        v.norm() + w.norm() * reach
-    };
-    dt * speed(start).max(speed(free)) + PREDICTION_MARGIN
 }
 
 /// Whether Rapier would let the two colliders touch and push each other.

@@ -51,7 +51,12 @@ type FollowQuery<'a> = (
     &'a mut Transform,
     &'a mut Velocity,
     &'a mut ContactForces,
+    Option<Ref<'a, Collider>>,
 );
+
+/// The bounding spheres of the bodies' colliders, measured when Rapier first knows a body's
+/// colliders and again whenever its `Collider` changes.
+type Bounds = EntityHashMap<contact_points::Bound>;
 
 /// One body stepped: where it started, where it ends without contacts.
 struct Member {
@@ -71,6 +76,7 @@ pub fn follow(
     context: ReadRapierContext,
     time: Res<Time>,
     mode: Option<Res<TimestepMode>>,
+    mut bounds: Local<Bounds>,
     mut bodies: Query<FollowQuery, Without<Diverged>>,
 ) {
     let origin = origin.ned();
@@ -95,32 +101,34 @@ pub fn follow(
     let (rapier, solved) = match &context {
         Some(ctx) => {
             let rapier = rapier_stepped(ctx, &members, &index);
-            let points = contact_points_of(ctx, &members, &rapier, &origin, dt);
-            let mut involved = vec![false; members.len()];
-            for c in &points {
-                involved[c.a] = true;
-                if let Some(b) = c.b {
-                    involved[b] = true;
+            refresh(&mut bounds, ctx, &bodies, &index);
+            let points = contact_points_of(ctx, (&members, &bounds), &rapier, &origin, dt);
+            let solution = (!points.is_empty()).then(|| {
+                let mut involved = vec![false; members.len()];
+                for c in &points {
+                    involved[c.a] = true;
+                    if let Some(b) = c.b {
+                        involved[b] = true;
+                    }
                 }
-            }
-            let solve_bodies: Vec<ContactBody> = members
-                .iter()
-                .zip(&involved)
-                .map(|(m, involved)| {
-                    let acting = involved
-                        .then(|| bodies.get(m.entity).ok().map(|b| &b.2.acting[..]))
-                        .flatten();
-                    contact_body(m, acting, &env)
-                })
-                .collect();
-            let solution = (!points.is_empty())
-                .then(|| contact::solve_islands(&solve_bodies, &points, dt))
-                .map(|s| Solved::new(s, &points, solve_bodies));
+                let solve_bodies: Vec<ContactBody> = members
+                    .iter()
+                    .zip(&involved)
+                    .map(|(m, involved)| {
+                        let acting = involved
+                            .then(|| bodies.get(m.entity).ok().map(|b| &b.2.acting[..]))
+                            .flatten();
+                        contact_body(m, acting, &env)
+                    })
+                    .collect();
+                let s = contact::solve_islands(&solve_bodies, &points, dt);
+                Solved::new(s, &points, solve_bodies)
+            });
             (rapier, solution)
         }
         None => (vec![None; members.len()], None),
     };
-    for (entity, body, _, mut pose, mut transform, mut velocity, mut forces) in &mut bodies {
+    for (entity, body, _, mut pose, mut transform, mut velocity, mut forces, _) in &mut bodies {
         let Some(&i) = index.get(&entity) else {
             continue;
         };
@@ -153,34 +161,69 @@ pub fn follow(
 /// with fixed geometry and with each other, at their start poses.
 fn contact_points_of(
     ctx: &RapierContext,
-    members: &[Member],
+    (members, bounds): (&[Member], &Bounds),
     rapier: &[Option<Touch>],
     origin: &Vector3<f64>,
     dt: f64,
 ) -> Vec<ContactPoint> {
-    let shapes: Vec<Option<BodyShape>> = members
+    let mut shapes: Vec<Option<BodyShape>> = members
         .iter()
         .zip(rapier)
         .map(|(m, r)| {
+            let bound = bounds.get(&m.entity).copied();
             let ends = (&m.start, &m.free);
-            r.is_none()
-                .then(|| contact_points::body_shape(ctx, m.entity, ends, &m.model.r_g, origin, dt))
-                .flatten()
+            bound
+                .filter(|_| r.is_none())
+                .map(|b| contact_points::body_shape(&b, ends, &m.model.r_g, origin, dt))
         })
         .collect();
     let obstacles = contact_points::obstacles(ctx);
+    let pairs = contact_points::overlapping_pairs(&shapes);
+    let mut near: Vec<bool> = shapes
+        .iter()
+        .map(|s| s.as_ref().is_some_and(|s| s.near_any(&obstacles)))
+        .collect();
+    for &(i, j) in &pairs {
+        near[i] = true;
+        near[j] = true;
+    }
+    for ((shape, m), near) in shapes.iter_mut().zip(members).zip(&near) {
+        if let (Some(shape), true) = (shape, near) {
+            shape.with_pieces(ctx, m.entity, &m.start, origin);
+        }
+    }
     let mut points = Vec::new();
     for (i, shape) in shapes.iter().enumerate() {
-        if let Some(shape) = shape {
+        if let (Some(shape), true) = (shape, near[i]) {
             points.extend(contact_points::fixed_points(shape, i, &obstacles));
         }
     }
-    for (i, j) in contact_points::overlapping_pairs(&shapes) {
+    for (i, j) in pairs {
         if let (Some(a), Some(b)) = (&shapes[i], &shapes[j]) {
             points.extend(contact_points::pair_points((a, i), (b, j)));
         }
     }
     points
+}
+
+/// Measures the bounds of the bodies not seen before or whose `Collider` changed, and forgets
+/// those of bodies gone (once they are as many as the bodies).
+fn refresh(
+    bounds: &mut Bounds,
+    ctx: &RapierContext,
+    bodies: &Query<FollowQuery, Without<Diverged>>,
+    index: &EntityHashMap<usize>,
+) {
+    for (entity, .., collider) in bodies.iter() {
+        if (!bounds.contains_key(&entity) || collider.is_some_and(|c| c.is_changed()))
+            && let Some(bound) = contact_points::bound(ctx, entity)
+        {
+            bounds.insert(entity, bound);
+        }
+    }
+    if bounds.len() > 2 * index.len() {
+        bounds.retain(|e, _| index.contains_key(e));
+    }
 }
 
 /// A body of the contact solve: its inverse mass in earth axes about the centre of mass at the
