@@ -24,8 +24,11 @@ fn run(mut command: Command, out: &Path, set: &[&str]) -> Output {
     command.output().expect("the runner starts")
 }
 
+/// Files by relative path, with their bytes.
+type Files = Vec<(PathBuf, Vec<u8>)>;
+
 /// Every file under `dir`, by relative path, with its bytes.
-fn files(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+fn files(dir: &Path) -> Files {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
@@ -78,27 +81,41 @@ fn a_fleet_runs_exits_3_when_one_vehicle_diverges_and_2_on_an_overlap() {
 /// every core (two rayon threads): the guard for a parallel solve.
 #[test]
 fn a_fleet_writes_the_same_bytes_on_one_core_and_on_all() {
-    let (one, all) = (temp_dir("one-core"), temp_dir("all-cores"));
-    let mut pinned = Command::new("taskset");
-    pinned.args(["-c", "0", BIN]).env("RAYON_NUM_THREADS", "1");
-    let out = run(pinned, &one, &["duration=10"]);
-    if out.status.code() != Some(0) {
-        eprintln!("skipped: taskset did not run the runner ({out:?})");
+    let Some((_, files)) = on_one_core_and_all("8", &["duration=10"], 0) else {
         return;
-    }
-    let mut free = Command::new(BIN);
-    free.env("RAYON_NUM_THREADS", "2");
-    assert_eq!(run(free, &all, &["duration=10"]).status.code(), Some(0));
-    let (a, b) = (files(&one), files(&all));
+    };
     assert_eq!(
-        a.len(),
+        files.len(),
         17,
         "fleet.json and two files for each of 8 vehicles"
     );
+}
+
+/// Runs the fleet with `set` pinned to one core (`taskset -c 0`, one thread) and free on all,
+/// into folders of their own named after `case`, and checks that both wrote the same files with
+/// the same bytes, the free run ending with `code` too. Returns the free run's output and the files; `None` (a skip) if `taskset`
+/// did not run the runner to the exit code `code`.
+fn on_one_core_and_all(case: &str, set: &[&str], code: i32) -> Option<(Output, Files)> {
+    let one = temp_dir(&format!("one-core-{case}"));
+    let all = temp_dir(&format!("all-cores-{case}"));
+    let mut pinned = Command::new("taskset");
+    pinned.args(["-c", "0", BIN]).env("RAYON_NUM_THREADS", "1");
+    let out = run(pinned, &one, set);
+    if out.status.code() != Some(code) {
+        eprintln!("skipped: taskset did not run the runner ({out:?})");
+        return None;
+    }
+    let mut free = Command::new(BIN);
+    free.env("RAYON_NUM_THREADS", "2");
+    let out = run(free, &all, set);
+    assert_eq!(out.status.code(), Some(code), "{case}: {out:?}");
+    let (a, b) = (files(&one), files(&all));
+    assert_eq!(a.len(), b.len(), "{case}: {out:?}");
     for ((pa, ba), (pb, bb)) in a.iter().zip(&b) {
         assert_eq!(pa, pb);
-        assert!(ba == bb, "{} differs", pa.display());
+        assert!(ba == bb, "{case}: {} differs", pa.display());
     }
+    Some((out, b))
 }
 
 /// The same with the per-body steps on every core: 258 vehicles (a 16 × 16 grid and the
@@ -118,21 +135,11 @@ fn a_fleet_past_the_parallel_threshold_writes_the_same_bytes_on_one_core_and_on_
         ("diverge", "duration=0.5", &spin[..], 3),
     ];
     for (case, duration, extra, code) in cases {
-        let one = temp_dir(&format!("one-core-258-{case}"));
-        let all = temp_dir(&format!("all-cores-258-{case}"));
         let mut set = vec![duration, "fleet.grids[0].count=[16,16]"];
         set.extend(extra);
-        let mut pinned = Command::new("taskset");
-        pinned.args(["-c", "0", BIN]).env("RAYON_NUM_THREADS", "1");
-        let out = run(pinned, &one, &set);
-        if out.status.code() != Some(code) {
-            eprintln!("skipped: taskset did not run the runner ({out:?})");
+        let Some((out, files)) = on_one_core_and_all(&format!("258-{case}"), &set, code) else {
             return;
-        }
-        let mut free = Command::new(BIN);
-        free.env("RAYON_NUM_THREADS", "2");
-        let out = run(free, &all, &set);
-        assert_eq!(out.status.code(), Some(code), "{case}: {out:?}");
+        };
         if code == 3 {
             let err = String::from_utf8_lossy(&out.stderr);
             assert!(
@@ -140,15 +147,10 @@ fn a_fleet_past_the_parallel_threshold_writes_the_same_bytes_on_one_core_and_on_
                 "{err}"
             );
         }
-        let (a, b) = (files(&one), files(&all));
         assert_eq!(
-            a.len(),
+            files.len(),
             517,
             "{case}: fleet.json and two files for each of 258 vehicles"
         );
-        for ((pa, ba), (pb, bb)) in a.iter().zip(&b) {
-            assert_eq!(pa, pb);
-            assert!(ba == bb, "{case}: {} differs", pa.display());
-        }
     }
 }
