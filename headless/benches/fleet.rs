@@ -1,11 +1,14 @@
 //! Benchmarks of many vehicles in one world: N REMUS 100 in a grid 20 m apart (the fleet of
 //! `remus_fleet.ron`, its grid resized and its pair left out: they all turn the same circle,
 //! 16.7 m across, so they never touch), one fixed step of all of them through Bevy + Rapier.
-//! divan's `items/s` is vehicle-steps per second. Run with
-//! `cargo bench -p hydro_headless --bench fleet`.
+//! divan's `items/s` is vehicle-steps per second. Beside it, the floor Rapier and the schedule
+//! set on their own: the same bodies, stepped the same way, with their hydrodynamics taken off.
+//! Run with `cargo bench -p hydro_headless --bench fleet`.
 
 use std::path::Path;
 
+use bevy::prelude::*;
+use bevy_hydrodynamics::prelude::HydroBody;
 use divan::Bencher;
 use divan::counter::ItemsCount;
 use hydro_headless::fleet::{self, FleetSimulation, Loaded};
@@ -30,17 +33,40 @@ pub fn grid(rows: u32, columns: u32) -> FleetSimulation {
     }
 }
 
-/// One fixed step of N REMUS in one world (inputs set, hydrodynamics, Rapier).
-#[divan::bench(args = [1, 100, 1000])]
-fn remus_fleet_step(bencher: Bencher, n: usize) {
+/// N REMUS in the grid of [`grid`]: 1, 100 (10 × 10) or 1000 (25 × 40).
+fn fleet_of(n: usize) -> FleetSimulation {
     let (rows, columns) = match n {
         1 => (1, 1),
         100 => (10, 10),
         _ => (25, 40),
     };
-    let mut sim = grid(rows, columns);
+    let sim = grid(rows, columns);
     assert_eq!(sim.members.len(), n);
+    sim
+}
+
+/// One fixed step of N REMUS in one world (inputs set, hydrodynamics, Rapier).
+#[divan::bench(args = [1, 100, 1000])]
+fn remus_fleet_step(bencher: Bencher, n: usize) {
+    let mut sim = fleet_of(n);
     bencher
         .counter(ItemsCount::new(n))
         .bench_local(|| sim.step());
+}
+
+/// The floor under [`remus_fleet_step`]: the same N bodies (collider, contact mass, velocity)
+/// in the same app, stepped the same way, with `HydroBody` removed, so that Rapier's step and
+/// sync and the schedule run while the hydrodynamic systems find no body. No hydrodynamic
+/// work can make a fleet step cheaper than this.
+#[divan::bench(args = [1, 100, 1000])]
+fn rapier_floor_step(bencher: Bencher, n: usize) {
+    let mut sim = fleet_of(n);
+    let world = sim.app.world_mut();
+    for m in &sim.members {
+        world.entity_mut(m.entity).remove::<HydroBody>();
+    }
+    sim.app.update();
+    bencher
+        .counter(ItemsCount::new(n))
+        .bench_local(|| hydro_headless::app::step_fixed(&mut sim.app));
 }

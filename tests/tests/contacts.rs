@@ -4,14 +4,15 @@
 //! Rapier's rigid mass it pressed with 46 of REMUS's 99 N) and comes to rest (it rocked at
 //! 0.25 rad/s); one driven into a wall stops with the impulse of its surge mass m − X_u̇ and does
 //! not bounce; friction holds below μN and slips above it with the full normal force; no
-//! contact adds kinetic energy.
+//! contact adds kinetic energy. A vehicle pushing a movable body without hydrodynamics takes
+//! Rapier's step, on the contact mass, and the two exchange equal and opposite impulses.
 
 mod common;
 
 use bevy::prelude::*;
 use bevy_hydrodynamics::nalgebra::Vector6;
 use bevy_hydrodynamics::prelude::*;
-use bevy_rapier3d::prelude::{Collider, RigidBody};
+use bevy_rapier3d::prelude::{Collider, ColliderMassProperties, GravityScale, RigidBody, Velocity};
 use hydro_headless::run::Simulation;
 
 /// Rapier's default friction coefficient, on the hull and on the seabed (combined: their mean).
@@ -239,6 +240,57 @@ fn a_vehicle_driven_into_a_wall_stops_without_a_bounce() {
     assert!(
         nose < face + 1e-3 && nose > face - 1e-2,
         "nose at {nose} m, wall at {face} m"
+    );
+}
+
+/// Mass of the free block of [`a_vehicle_pushing_a_free_block_takes_rapiers_step`] [kg].
+const BLOCK_MASS: f32 = 100.0;
+
+#[test]
+fn a_vehicle_pushing_a_free_block_takes_rapiers_step() {
+    // a 1 m cube without hydrodynamics, free to move (no gravity), 1 m ahead of the nose:
+    // Rapier resolves the vehicle's contacts with it, on the contact mass
+    let loaded = common::scenario("remus_straight_neutral.ron", &[]);
+    let nose = loaded.scenario.initial.position[0] + loaded.vehicle.spec.hull.origin();
+    let depth = loaded.scenario.initial.position[2] as f32;
+    let mut sim = Simulation::new(loaded);
+    let block = sim
+        .app
+        .world_mut()
+        .spawn((
+            RigidBody::Dynamic,
+            Collider::cuboid(0.5, 0.5, 0.5),
+            ColliderMassProperties::Mass(BLOCK_MASS),
+            GravityScale(0.0),
+            Velocity::zero(),
+            Transform::from_xyz(0.0, -depth, -(nose + 1.5) as f32),
+        ))
+        .id();
+    let (mut impulse, mut rapier_steps) = (0.0, 0);
+    while sim.step < 300 {
+        assert!(sim.step().is_none(), "diverged");
+        let c = contacts(&sim);
+        assert_eq!(c.by_rapier, c.points > 0, "step {}: {c:?}", sim.step);
+        if c.by_rapier {
+            rapier_steps += 1;
+            impulse -= c.force.x * 0.01;
+        }
+    }
+    let world = sim.app.world();
+    let block_north = -f64::from(world.get::<Velocity>(block).expect("block").linear.z);
+    let momentum = f64::from(BLOCK_MASS) * block_north;
+    println!(
+        "{rapier_steps} steps in Rapier's contact; impulse on the vehicle {impulse} N s, block's momentum {momentum} kg m/s"
+    );
+    assert!(rapier_steps > 0, "the vehicle reaches the block");
+    assert!(
+        block_north > 0.05,
+        "the block is pushed north: {block_north} m/s"
+    );
+    // equal and opposite: what the vehicle lost to the contacts, the block gained
+    assert!(
+        (impulse - momentum).abs() < 1e-3 * momentum,
+        "impulse {impulse} N s against the block's {momentum} kg m/s"
     );
 }
 

@@ -32,7 +32,7 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 use std::sync::Arc;
 
 use super::contact_points::{self, BodyShape};
-use super::systems::write_bevy;
+use super::systems::{each_body, write_bevy};
 use crate::components::*;
 use crate::frames::{bevy_to_ned, state_from_bevy};
 use crate::model::VehicleModel;
@@ -128,33 +128,37 @@ pub fn follow(
         }
         None => (vec![None; members.len()], None),
     };
-    for (entity, body, _, mut pose, mut transform, mut velocity, mut forces, _) in &mut bodies {
-        let Some(&i) = index.get(&entity) else {
-            continue;
-        };
-        let m = &members[i];
-        let (state, report) = match (&rapier[i], &solved) {
-            (Some(touch), _) => rapier_contact(m, dt, &transform, &velocity, &origin, touch),
-            (None, Some(solved)) if !solved.solution.is_idle(i) => {
-                let s = &solved.solution;
-                let r_g = &m.model.r_g;
-                let dv = &s.velocity_change[i];
-                let state = contact::end_state(&m.start, &m.free, r_g, dv, &s.correction[i], dt);
-                (state, solved.report(i, dt))
-            }
-            _ => (m.free, ContactForces::default()),
-        };
-        forces.set_if_neq(report);
-        pose.state = Some(state);
-        pose.free_end = None;
-        pose.written = Some(write_bevy(
-            &state,
-            &body.model.r_g,
-            &origin,
-            &mut transform,
-            &mut velocity,
-        ));
-    }
+    each_body(
+        &mut bodies,
+        |(entity, body, _, mut pose, mut transform, mut velocity, mut forces, _)| {
+            let Some(&i) = index.get(&entity) else {
+                return;
+            };
+            let m = &members[i];
+            let (state, report) = match (&rapier[i], &solved) {
+                (Some(touch), _) => rapier_contact(m, dt, &transform, &velocity, &origin, touch),
+                (None, Some(solved)) if !solved.solution.is_idle(i) => {
+                    let s = &solved.solution;
+                    let r_g = &m.model.r_g;
+                    let dv = &s.velocity_change[i];
+                    let state =
+                        contact::end_state(&m.start, &m.free, r_g, dv, &s.correction[i], dt);
+                    (state, solved.report(i, dt))
+                }
+                _ => (m.free, ContactForces::default()),
+            };
+            forces.set_if_neq(report);
+            pose.state = Some(state);
+            pose.free_end = None;
+            pose.written = Some(write_bevy(
+                &state,
+                &body.model.r_g,
+                &origin,
+                &mut transform,
+                &mut velocity,
+            ));
+        },
+    );
 }
 
 /// The contact points of the bodies the plugin solves (those `rapier` leaves to the plugin)
@@ -296,6 +300,9 @@ fn rapier_stepped(
     members: &[Member],
     index: &EntityHashMap<usize>,
 ) -> Vec<Option<Touch>> {
+    if !any_other_movable(ctx, index) {
+        return vec![None; members.len()];
+    }
     let touches: Vec<(Touch, Vec<usize>)> = members
         .iter()
         .map(|m| touch(ctx, m.entity, index))
@@ -316,6 +323,16 @@ fn rapier_stepped(
         }
     }
     rapier
+}
+
+/// Whether Rapier's world holds a body that can move (dynamic or kinematic) and is not one of
+/// the hydrodynamic bodies in `index`: without one, no body takes Rapier's step, and the
+/// per-body search of [`touch`] is skipped.
+fn any_other_movable(ctx: &RapierContext, index: &EntityHashMap<usize>) -> bool {
+    ctx.rigidbody_set
+        .bodies
+        .iter()
+        .any(|(_, b)| !b.is_fixed() && !index.contains_key(&Entity::from_bits(b.user_data as u64)))
 }
 
 /// Rapier's contacts of one body with bodies that can move, in the step.

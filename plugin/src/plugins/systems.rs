@@ -38,7 +38,7 @@ const BATCHES_PER_THREAD: usize = 8;
 /// shared read-only data, so each body's result, bit for bit, is the same whatever the thread
 /// count or the order the bodies are taken in; what needs an order (divergences) goes through
 /// [`Found`].
-fn each_body<'a, 's, D: IterQueryData, F: QueryFilter>(
+pub(crate) fn each_body<'a, 's, D: IterQueryData, F: QueryFilter>(
     bodies: &'a mut Query<'_, 's, D, F>,
     f: impl Fn(QueryItem<'a, 's, D>) + Send + Sync + Clone,
 ) {
