@@ -439,6 +439,15 @@ pub struct FleetMember {
     pub diverged: Option<DivergenceReport>,
 }
 
+impl FleetMember {
+    /// Why this vehicle counts as diverged after the last step (steps of `dt` [s]) in
+    /// `world`, as the plugin found it, if it does.
+    fn plugin_divergence(&self, world: &World, dt: f64) -> Option<DivergenceReport> {
+        let d = world.get::<Diverged>(self.entity)?;
+        Some(divergence_report(&self.name, d.step, dt, d.reason.clone()))
+    }
+}
+
 /// A fleet's app, ready to step: every vehicle in one world.
 pub struct FleetSimulation {
     /// The Bevy app.
@@ -502,14 +511,7 @@ impl FleetSimulation {
     /// Why member `i` counts as diverged after the last step, as the plugin found it (it
     /// then no longer drives the vehicle), if it does.
     pub fn plugin_divergence(&self, i: usize) -> Option<DivergenceReport> {
-        let m = &self.members[i];
-        let d = self.app.world().get::<Diverged>(m.entity)?;
-        Some(divergence_report(
-            &m.name,
-            d.step,
-            self.scenario.dt,
-            d.reason.clone(),
-        ))
+        self.members[i].plugin_divergence(self.app.world(), self.scenario.dt)
     }
 
     /// Stops member `i`: its body leaves the world (call [`after_removals`] before the next
@@ -565,6 +567,40 @@ pub struct FleetOutcome {
     pub summaries: Vec<Summary>,
 }
 
+/// After a fleet step: each running vehicle's divergence (as the plugin found it, or past the
+/// scenario's limits), or else its state counted into its summary and recorded if due.
+/// Returns the vehicles to stop, in the fleet's order. (Taking the vehicles on both cores,
+/// with rayon or Bevy's compute pool, made a run of 1000 no faster.)
+fn record_step(
+    sim: &FleetSimulation,
+    tracks: &mut [Track],
+    out: &mut [TelemetryFile],
+    steps: &mut [u64],
+) -> Result<Vec<Option<DivergenceReport>>, OutputError> {
+    let (step, dt, t) = (sim.step, sim.scenario.dt, sim.time());
+    let (world, members) = (sim.app.world(), &sim.members);
+    let one =
+        |(i, ((track, file), steps)): (usize, ((&mut Track, &mut TelemetryFile), &mut u64))| {
+            let m = &members[i];
+            if m.diverged.is_some() {
+                return Ok(None);
+            }
+            *steps = step;
+            if let Some(r) = m.plugin_divergence(world, dt) {
+                return Ok(Some(r));
+            }
+            let clamped = clamped_channels(world, m.entity);
+            let row = vehicle_row(world, m.entity, &m.loaded, t);
+            let mut write = |r: &Row| file.csv.write(r);
+            Ok(track
+                .after_step(step, row, &clamped, &m.loaded, &mut write)
+                .map_err(io_error(&file.csv_path))?
+                .map(|why| divergence_report(&m.name, step, dt, why)))
+        };
+    let each = tracks.iter_mut().zip(out.iter_mut()).zip(steps.iter_mut());
+    each.enumerate().map(one).collect()
+}
+
 /// Runs a fleet and writes `out_dir/fleet.json` and, for each vehicle,
 /// `out_dir/vehicles/<name>/telemetry.csv` and `summary.json` (its `vehicle` is the member's
 /// name). Stops before the next step once `stop` is set.
@@ -610,25 +646,9 @@ pub fn run_fleet_to_dir(
             break;
         }
         sim.step();
+        let reports = record_step(&sim, &mut tracks, &mut out, &mut steps)?;
         let mut removed = false;
-        for i in 0..n {
-            if sim.members[i].diverged.is_some() {
-                continue;
-            }
-            steps[i] = sim.step;
-            let report = match sim.plugin_divergence(i) {
-                Some(r) => Some(r),
-                None => {
-                    let m = &sim.members[i];
-                    let clamped = clamped_channels(sim.app.world(), m.entity);
-                    let file = &mut out[i];
-                    let mut write = |r: &Row| file.csv.write(r);
-                    tracks[i]
-                        .after_step(sim.step, sim.row(i), &clamped, &m.loaded, &mut write)
-                        .map_err(io_error(&file.csv_path))?
-                        .map(|why| divergence_report(&m.name, sim.step, sim.scenario.dt, why))
-                }
-            };
+        for (i, report) in reports.into_iter().enumerate() {
             if let Some(r) = report {
                 sim.stop(i, r);
                 removed = true;

@@ -255,7 +255,7 @@ pub fn fit_circle(points: &[(f64, f64)]) -> Option<(Vector3<f64>, f64)> {
 type Signal = (
     &'static str,
     fn(&bevy_hydrodynamics::model::control::Setpoints) -> Option<f64>,
-    fn(&Row) -> f64,
+    fn(&Sample) -> f64,
     bool,
 );
 
@@ -282,10 +282,21 @@ fn unwrapped(samples: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
     out
 }
 
+/// One step's state as the summary keeps it (of a [`Row`], what its figures need).
+#[derive(Clone, Copy, Debug)]
+struct Sample {
+    /// Time [s].
+    t: f64,
+    /// η, as in [`Row::eta`].
+    eta: Vector6<f64>,
+    /// ν, as in [`Row::nu`].
+    nu: Vector6<f64>,
+}
+
 /// Accumulates the summary's figures from every step (recorded or not).
 #[derive(Default, Clone, Debug)]
 pub struct SummaryBuilder {
-    rows: Vec<Row>,
+    rows: Vec<Sample>,
     /// Steps each channel's command was clamped, by channel.
     pub clamped: BTreeMap<String, u64>,
     /// The autopilot's set-point schedule, for the figures of its changes.
@@ -303,13 +314,10 @@ impl SummaryBuilder {
         {
             self.cross_track.push(e);
         }
-        self.rows.push(Row {
+        self.rows.push(Sample {
             t: row.t,
             eta: row.eta,
             nu: row.nu,
-            commands: Vec::new(),
-            actuators: Vec::new(),
-            autopilot: Vec::new(),
         });
     }
 
@@ -369,7 +377,7 @@ impl SummaryBuilder {
         let schedule = self.setpoints.as_ref()?;
         let last = self.rows.last()?;
         let g = schedule.at(last.t).goto?;
-        let distance = |r: &Row| (r.eta[0] - g.north).hypot(r.eta[1] - g.east);
+        let distance = |r: &Sample| (r.eta[0] - g.north).hypot(r.eta[1] - g.east);
         let out = self.rows.iter().rposition(|r| distance(r) >= 0.5);
         let within = match out {
             Some(k) => self.rows.get(k + 1).map(|r| r.t),
@@ -436,7 +444,8 @@ impl SummaryBuilder {
     /// The summary of what was added.
     pub fn finish(&self, vehicle: &str, steps: u64, diverged: Option<DivergenceReport>) -> Summary {
         let half = &self.rows[self.rows.len() / 2..];
-        let mean = |f: fn(&Row) -> f64| half.iter().map(f).sum::<f64>() / half.len().max(1) as f64;
+        let mean =
+            |f: fn(&Sample) -> f64| half.iter().map(f).sum::<f64>() / half.len().max(1) as f64;
         let steady_yaw_rate = mean(|r| r.nu[5]);
         let span_t = half.last().map_or(0.0, |l| l.t) - half.first().map_or(0.0, |f| f.t);
         let turned = (steady_yaw_rate * span_t).abs();
@@ -454,7 +463,7 @@ impl SummaryBuilder {
         } else {
             None
         };
-        let depth = |r: Option<&Row>| r.map_or(0.0, |r| r.eta[2]);
+        let depth = |r: Option<&Sample>| r.map_or(0.0, |r| r.eta[2]);
         let glide = glide_angle(half);
         let max_abs_pitch = self.rows.iter().map(|r| r.eta[4].abs()).fold(0.0, f64::max);
         Summary {
@@ -490,7 +499,7 @@ impl SummaryBuilder {
 }
 
 /// atan2(depth gained, horizontal path length) over `rows` [rad]; `None` under 1 mm of motion.
-fn glide_angle(rows: &[Row]) -> Option<f64> {
+fn glide_angle(rows: &[Sample]) -> Option<f64> {
     let (first, last) = (rows.first()?, rows.last()?);
     let dz = last.eta[2] - first.eta[2];
     let path: f64 = rows
@@ -508,22 +517,19 @@ mod tests {
     /// length, not the displacement, is the horizontal run), and no motion.
     #[test]
     fn the_glide_angle_is_the_flight_path_angle_over_the_last_half() {
-        let row = |x: f64, y: f64, z: f64| Row {
+        let row = |x: f64, y: f64, z: f64| Sample {
             t: 0.0,
             eta: Vector6::new(x, y, z, 0.0, 0.0, 0.0),
             nu: Vector6::zeros(),
-            commands: vec![],
-            actuators: vec![],
-            autopilot: vec![],
         };
         let tan30 = 30f64.to_radians().tan();
-        let line: Vec<Row> = (0..=100)
+        let line: Vec<Sample> = (0..=100)
             .map(|k| row(k as f64, 0.0, 10.0 + tan30 * k as f64))
             .collect();
         let g = glide_angle(&line).expect("moving");
         assert!((g - 30f64.to_radians()).abs() < 1e-12, "{g}");
         let tan10 = 10f64.to_radians().tan();
-        let helix: Vec<Row> = (0..=2000)
+        let helix: Vec<Sample> = (0..=2000)
             .map(|k| {
                 let a = k as f64 * 0.01;
                 row(5.0 * a.cos(), 5.0 * a.sin(), 50.0 - tan10 * 5.0 * a)
