@@ -329,10 +329,11 @@ fn rapier_stepped(
 /// the hydrodynamic bodies in `index`: without one, no body takes Rapier's step, and the
 /// per-body search of [`touch`] is skipped.
 fn any_other_movable(ctx: &RapierContext, index: &EntityHashMap<usize>) -> bool {
-    ctx.rigidbody_set
-        .bodies
-        .iter()
-        .any(|(_, b)| !b.is_fixed() && !index.contains_key(&Entity::from_bits(b.user_data as u64)))
+    ctx.rigidbody_set.bodies.iter().any(|(_, b)| {
+        // a body Rapier holds for no entity (its user data not one) counts as another
+        let entity = Entity::try_from_bits(b.user_data as u64);
+        !b.is_fixed() && entity.is_none_or(|e| !index.contains_key(&e))
+    })
 }
 
 /// Rapier's contacts of one body with bodies that can move, in the step.
