@@ -1,8 +1,9 @@
 //! Benchmarks of many vehicles in one world: N REMUS 100 in a grid 20 m apart (the fleet of
 //! `remus_fleet.ron`, its grid resized and its pair left out: they all turn the same circle,
 //! 16.7 m across, so they never touch), one fixed step of all of them through Bevy + Rapier.
-//! divan's `items/s` is vehicle-steps per second. Beside it, the floor Rapier and the schedule
-//! set on their own: the same bodies, stepped the same way, with their hydrodynamics taken off.
+//! divan's `items/s` is vehicle-steps per second. Beside it, what Rapier's part costs: the same
+//! bodies, stepped the same way, with their hydrodynamics taken off, so that Rapier integrates
+//! them (the vehicles themselves are left out of Rapier's step, `ParkInRapier`).
 //! Run with `cargo bench -p hydro_headless --bench fleet`.
 
 use std::path::Path;
@@ -54,10 +55,11 @@ fn remus_fleet_step(bencher: Bencher, n: usize) {
         .bench_local(|| sim.step());
 }
 
-/// The floor under [`remus_fleet_step`]: the same N bodies (collider, contact mass, velocity)
-/// in the same app, stepped the same way, with `HydroBody` removed, so that Rapier's step and
-/// sync and the schedule run while the hydrodynamic systems find no body. No hydrodynamic
-/// work can make a fleet step cheaper than this.
+/// Rapier stepping the bodies of [`remus_fleet_step`]: the same N bodies (collider, contact
+/// mass, velocity) in the same app, stepped the same way, with `HydroBody` removed, so that
+/// Rapier integrates them, its broad phase and solver take them, and the hydrodynamic systems
+/// find no body. The vehicles of `remus_fleet_step` skip that (`ParkInRapier`); this also says
+/// how fast the machine runs at the moment.
 #[divan::bench(args = [1, 100, 1000])]
 fn rapier_floor_step(bencher: Bencher, n: usize) {
     let mut sim = fleet_of(n);

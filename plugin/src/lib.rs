@@ -21,7 +21,7 @@ pub mod prelude {
     pub use crate::components::{
         ActuatorStates, Allocation, ContactForces, Controls, Diverged, EarthPose,
         ExternalGeneralizedForce, FloatingOrigin, HydroBody, HydroSettings, HydroState,
-        UnknownChannel, WaterEnvironment,
+        ParkInRapier, RapierParked, UnknownChannel, WaterEnvironment,
     };
     pub use crate::files::{FileError, load_vehicle};
     pub use crate::model::control::{AutopilotSpec, Setpoints};

@@ -243,8 +243,24 @@ fn a_vehicle_driven_into_a_wall_stops_without_a_bounce() {
     );
 }
 
-/// Mass of the free block of [`a_vehicle_pushing_a_free_block_takes_rapiers_step`] [kg].
+/// Mass of the free blocks of [`spawn_block`] [kg].
 const BLOCK_MASS: f32 = 100.0;
+
+/// A free 1 m cube without hydrodynamics (no gravity), its south face `face` [m] north of the
+/// origin at `depth` [m] on the track of a vehicle heading north along east = 0.
+fn spawn_block(sim: &mut Simulation, face: f64, depth: f32) -> Entity {
+    sim.app
+        .world_mut()
+        .spawn((
+            RigidBody::Dynamic,
+            Collider::cuboid(0.5, 0.5, 0.5),
+            ColliderMassProperties::Mass(BLOCK_MASS),
+            GravityScale(0.0),
+            Velocity::zero(),
+            Transform::from_xyz(0.0, -depth, -(face + 0.5) as f32),
+        ))
+        .id()
+}
 
 #[test]
 fn a_vehicle_pushing_a_free_block_takes_rapiers_step() {
@@ -254,18 +270,7 @@ fn a_vehicle_pushing_a_free_block_takes_rapiers_step() {
     let nose = loaded.scenario.initial.position[0] + loaded.vehicle.spec.hull.origin();
     let depth = loaded.scenario.initial.position[2] as f32;
     let mut sim = Simulation::new(loaded);
-    let block = sim
-        .app
-        .world_mut()
-        .spawn((
-            RigidBody::Dynamic,
-            Collider::cuboid(0.5, 0.5, 0.5),
-            ColliderMassProperties::Mass(BLOCK_MASS),
-            GravityScale(0.0),
-            Velocity::zero(),
-            Transform::from_xyz(0.0, -depth, -(nose + 1.5) as f32),
-        ))
-        .id();
+    let block = spawn_block(&mut sim, nose + 1.0, depth);
     let (mut impulse, mut rapier_steps) = (0.0, 0);
     while sim.step < 300 {
         assert!(sim.step().is_none(), "diverged");
@@ -292,6 +297,54 @@ fn a_vehicle_pushing_a_free_block_takes_rapiers_step() {
         (impulse - momentum).abs() < 1e-3 * momentum,
         "impulse {impulse} N s against the block's {momentum} kg m/s"
     );
+}
+
+#[test]
+fn rapier_leaves_the_vehicles_out_until_a_movable_body_appears_and_no_bit_changes() {
+    // the fleet (two vehicles meeting nose to nose among six) with and without the vehicles
+    // parked in Rapier: the same bits
+    let run = |park: bool| {
+        let path = common::assets().join("scenarios/remus_fleet.ron");
+        let fleet = match hydro_headless::fleet::load_any(&path, &["duration=6".to_string()]) {
+            Ok(hydro_headless::fleet::Loaded::Fleet(f)) => *f,
+            _ => panic!("remus_fleet.ron holds a fleet"),
+        };
+        let mut sim = hydro_headless::fleet::FleetSimulation::new(fleet);
+        sim.app.insert_resource(ParkInRapier(park));
+        let mut rows = Vec::new();
+        while sim.step < 600 {
+            sim.step();
+            assert_eq!(sim.app.world().resource::<RapierParked>().0, park);
+            rows.extend((0..sim.members.len()).map(|i| sim.row(i)));
+        }
+        rows
+    };
+    let (parked, stepped) = (run(true), run(false));
+    assert_eq!(parked.len(), stepped.len());
+    for (a, b) in parked.iter().zip(&stepped) {
+        assert_eq!((a.eta, a.nu), (b.eta, b.nu), "t = {}", a.t);
+    }
+    // a free block appearing ahead of a vehicle under way: Rapier takes the vehicles back in the
+    // step it appears, and resolves their contacts with it
+    let loaded = common::scenario("remus_straight_neutral.ron", &[]);
+    let nose = loaded.scenario.initial.position[0] + loaded.vehicle.spec.hull.origin();
+    let depth = loaded.scenario.initial.position[2] as f32;
+    let mut sim = Simulation::new(loaded);
+    for _ in 0..50 {
+        assert!(sim.step().is_none(), "diverged");
+        assert!(sim.app.world().resource::<RapierParked>().0);
+    }
+    let ahead = nose + 50.0 * 0.01 * 1.5 + 0.3;
+    spawn_block(&mut sim, ahead, depth);
+    let mut touched = false;
+    while sim.step < 200 {
+        assert!(sim.step().is_none(), "diverged");
+        assert!(!sim.app.world().resource::<RapierParked>().0);
+        let c = contacts(&sim);
+        assert_eq!(c.by_rapier, c.points > 0, "step {}: {c:?}", sim.step);
+        touched |= c.by_rapier;
+    }
+    assert!(touched, "the vehicle reaches the block through Rapier");
 }
 
 #[test]

@@ -41,6 +41,9 @@ fn spinning_body(stepping: &RapierStepping) -> (App, Entity, VehicleState) {
     let (attitude, origin) = (rzyx(0.3, -0.2, 0.8), Vector3::new(1.0, 2.0, 30.0));
     let nu = Vector6::new(1.2, -0.3, 0.25, 0.4, -0.35, 0.5);
     let mut app = headless_app(DT, Environment::default());
+    // Rapier integrates the body every step (else, with nothing for it to resolve, the plugin
+    // leaves the body out of Rapier's step and there is no end of Rapier's to compare)
+    app.insert_resource(ParkInRapier(false));
     app.insert_resource(TimestepMode::Fixed {
         dt: DT as f32,
         substeps: stepping.pipeline_steps,

@@ -90,11 +90,12 @@ pub struct Bound {
     radius: f32,
 }
 
-/// The bounding sphere of the hydrodynamic body `entity`'s colliders; `None` if Rapier knows
-/// no collider of it.
-pub fn bound(ctx: &RapierContext, entity: Entity) -> Option<Bound> {
+/// The bounding sphere of the hydrodynamic body `entity`'s colliders (`parked`: Rapier left the
+/// hydrodynamic bodies out of its step, [`crate::components::RapierParked`]); `None` if Rapier knows no
+/// collider of it.
+pub fn bound(ctx: &RapierContext, entity: Entity, parked: bool) -> Option<Bound> {
     let mut sphere: Option<(Vec3, f32)> = None;
-    for collider in colliders(ctx, entity) {
+    for collider in colliders(ctx, entity, parked) {
         let local = collider.shape().compute_local_bounding_sphere();
         let at = collider.position_wrt_parent().copied().unwrap_or_default();
         let (c, r) = (at.transform_point(local.center), local.radius);
@@ -141,15 +142,17 @@ impl<'a> BodyShape<'a> {
         obstacles.iter().any(|o| self.aabb.intersects(&o.aabb))
     }
 
-    /// Finds the body's convex pieces (needed before [`fixed_points`] and [`pair_points`]).
+    /// Finds the body's convex pieces (needed before [`fixed_points`] and [`pair_points`]);
+    /// `parked` as for [`bound`].
     pub fn with_pieces(
         &mut self,
         ctx: &'a RapierContext,
         entity: Entity,
         start: &VehicleState,
         origin: &Vector3<f64>,
+        parked: bool,
     ) {
-        self.pieces = pieces(ctx, entity, start, origin);
+        self.pieces = pieces(ctx, entity, start, origin, parked);
     }
 }
 
@@ -400,10 +403,13 @@ fn probes(shape: &dyn Shape) -> Vec<(Vec3, f32)> {
     }
 }
 
-/// The enabled, non-sensor Rapier colliders of the body `entity`.
+/// The enabled, non-sensor Rapier colliders of the body `entity`. While the hydrodynamic
+/// bodies are `parked` (their Rapier bodies disabled, and so their colliders; no collider is
+/// disabled in the world then), every collider of theirs counts as enabled.
 fn colliders<'a>(
     ctx: &'a RapierContext,
     entity: Entity,
+    parked: bool,
 ) -> impl Iterator<Item = &'a RapierCollider> + 'a {
     let body = ctx
         .rigidbody_set
@@ -413,7 +419,7 @@ fn colliders<'a>(
     body.into_iter()
         .flat_map(|b| b.colliders().iter())
         .filter_map(|h| ctx.colliders.colliders.get(*h))
-        .filter(|c| c.is_enabled() && !c.is_sensor())
+        .filter(move |c| (parked || c.is_enabled()) && !c.is_sensor())
 }
 
 /// The pose of the body origin at the start of the step in Rapier's world.
@@ -431,10 +437,11 @@ fn pieces<'a>(
     entity: Entity,
     start: &VehicleState,
     origin: &Vector3<f64>,
+    parked: bool,
 ) -> Vec<Piece<'a>> {
     let at = start_pose(start, origin);
     let mut out = Vec::new();
-    for collider in colliders(ctx, entity) {
+    for collider in colliders(ctx, entity, parked) {
         let pose = at * collider.position_wrt_parent().copied().unwrap_or_default();
         match collider.shape().as_compound() {
             Some(compound) => out.extend(compound.shapes().iter().map(|(p, s)| Piece {

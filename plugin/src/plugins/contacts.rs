@@ -73,7 +73,7 @@ struct Member {
 pub fn follow(
     env: Res<WaterEnvironment>,
     origin: Res<FloatingOrigin>,
-    context: ReadRapierContext,
+    (context, parked): (ReadRapierContext, Res<RapierParked>),
     time: Res<Time>,
     mode: Option<Res<TimestepMode>>,
     mut bounds: Local<Bounds>,
@@ -101,8 +101,9 @@ pub fn follow(
     let (rapier, solved) = match &context {
         Some(ctx) => {
             let rapier = rapier_stepped(ctx, &members, &index);
-            refresh(&mut bounds, ctx, &bodies, &index);
-            let points = contact_points_of(ctx, (&members, &bounds), &rapier, &origin, dt);
+            refresh(&mut bounds, ctx, &bodies, &index, parked.0);
+            let points =
+                contact_points_of(ctx, (&members, &bounds), &rapier, (&origin, dt), parked.0);
             let solution = (!points.is_empty()).then(|| {
                 let mut involved = vec![false; members.len()];
                 for c in &points {
@@ -167,8 +168,8 @@ fn contact_points_of(
     ctx: &RapierContext,
     (members, bounds): (&[Member], &Bounds),
     rapier: &[Option<Touch>],
-    origin: &Vector3<f64>,
-    dt: f64,
+    (origin, dt): (&Vector3<f64>, f64),
+    parked: bool,
 ) -> Vec<ContactPoint> {
     let mut shapes: Vec<Option<BodyShape>> = members
         .iter()
@@ -193,7 +194,7 @@ fn contact_points_of(
     }
     for ((shape, m), near) in shapes.iter_mut().zip(members).zip(&near) {
         if let (Some(shape), true) = (shape, near) {
-            shape.with_pieces(ctx, m.entity, &m.start, origin);
+            shape.with_pieces(ctx, m.entity, &m.start, origin, parked);
         }
     }
     let mut points = Vec::new();
@@ -217,10 +218,11 @@ fn refresh(
     ctx: &RapierContext,
     bodies: &Query<FollowQuery, Without<Diverged>>,
     index: &EntityHashMap<usize>,
+    parked: bool,
 ) {
     for (entity, .., collider) in bodies.iter() {
         if (!bounds.contains_key(&entity) || collider.is_some_and(|c| c.is_changed()))
-            && let Some(bound) = contact_points::bound(ctx, entity)
+            && let Some(bound) = contact_points::bound(ctx, entity, parked)
         {
             bounds.insert(entity, bound);
         }

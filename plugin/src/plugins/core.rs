@@ -53,6 +53,8 @@ impl Plugin for HydroCorePlugin {
         app.init_resource::<WaterEnvironment>()
             .init_resource::<HydroSettings>()
             .init_resource::<HydroStepCount>()
+            .init_resource::<RapierParked>()
+            .init_resource::<ParkInRapier>()
             .init_resource::<HydroEffects>()
             .init_resource::<FloatingOrigin>();
         app.configure_sets(
@@ -87,7 +89,7 @@ impl Plugin for HydroCorePlugin {
                 systems::solve.in_set(HydroSystems::Solve),
                 systems::apply.in_set(HydroSystems::Apply),
                 contacts::follow.in_set(HydroSystems::Contacts),
-                systems::disable_gyroscopic_forces
+                systems::prepare_rapier_bodies
                     .after(PhysicsSet::SyncBackend)
                     .before(PhysicsSet::StepSimulation),
             ),

@@ -500,23 +500,78 @@ pub fn apply(
     found.mark(&mut commands, bodies.iter().map(|b| b.0.0), count.0);
 }
 
-/// Rapier applies an explicit ω × Iω step of its own to every dynamic body; the model's C_RB
-/// already holds that term, so it is switched off for hydrodynamic bodies (runs after Rapier
-/// has created the bodies and before it steps them).
-pub fn disable_gyroscopic_forces(
-    bodies: Query<(&RapierRigidBodyHandle, &RapierContextEntityLink), With<HydroBody>>,
+/// What makes Rapier step the hydrodynamic bodies ([`prepare_rapier_bodies`]).
+#[derive(SystemParam)]
+pub struct NeedsRapier<'w, 's> {
+    others: Query<'w, 's, &'static RigidBody, Without<HydroBody>>,
+    diverged: Query<'w, 's, (), (With<HydroBody>, With<Diverged>)>,
+    disabled_colliders: Query<'w, 's, (), With<ColliderDisabled>>,
+    disabled_bodies: Query<'w, 's, (), (With<HydroBody>, With<RigidBodyDisabled>)>,
+    impulse_joints: Query<'w, 's, (), With<ImpulseJoint>>,
+    multibody_joints: Query<'w, 's, (), With<MultibodyJoint>>,
+}
+
+impl NeedsRapier<'_, '_> {
+    /// Whether the world holds a movable body without hydrodynamics, a diverged vehicle, a
+    /// joint, a disabled collider or a disabled hydrodynamic body.
+    fn any(&self) -> bool {
+        self.others.iter().any(|b| *b != RigidBody::Fixed)
+            || !self.diverged.is_empty()
+            || !self.disabled_colliders.is_empty()
+            || !self.disabled_bodies.is_empty()
+            || !self.impulse_joints.is_empty()
+            || !self.multibody_joints.is_empty()
+    }
+}
+
+/// After Rapier has created the bodies and before it steps them: every hydrodynamic body's
+/// Rapier body gets two settings.
+///
+/// - Its gyroscopic step is off: Rapier applies an explicit ω × Iω step of its own to every
+///   dynamic body, and the model's C_RB already holds that term.
+/// - It is disabled (parked, [`RapierParked`]) when Rapier has nothing to resolve for it: the
+///   plugin integrates every body itself and solves its contacts with fixed geometry and with
+///   other hydrodynamic bodies ([`super::contacts`]), so Rapier's integration, broad phase and
+///   solver are needed only while the world holds a movable body without hydrodynamics (or a
+///   diverged vehicle, which Rapier moves on) or a joint. Any such body or joint, any
+///   `ColliderDisabled` or hydrodynamic body with `RigidBodyDisabled` (whose colliders the
+///   plugin must then tell apart), or [`ParkInRapier`]`(false)` enables them all again, in the
+///   step it appears. bevy_rapier keeps a disabled
+///   body's pose in sync with its `Transform`, so it resumes from the plugin's state. The
+///   state of every body is the same, bit for bit, parked or not (Rapier's end state is
+///   replaced by the plugin's).
+pub fn prepare_rapier_bodies(
+    bodies: Query<
+        (
+            &RapierRigidBodyHandle,
+            &RapierContextEntityLink,
+            Has<RigidBodyDisabled>,
+        ),
+        With<HydroBody>,
+    >,
+    needs: NeedsRapier,
+    (allowed, mut parked): (Res<ParkInRapier>, ResMut<RapierParked>),
     mut sets: Query<&mut RapierRigidBodySet>,
 ) {
-    for (handle, link) in &bodies {
+    let park = allowed.0 && !needs.any();
+    parked.set_if_neq(RapierParked(park));
+    for (handle, link, user_disabled) in &bodies {
         let Ok(mut set) = sets.get_mut(link.0) else {
             continue;
         };
-        let needs = set
-            .bodies
-            .get(handle.0)
-            .is_some_and(|rb| rb.gyroscopic_forces_enabled());
-        if needs && let Some(rb) = set.bodies.get_mut(handle.0) {
+        let Some(rb) = set.bodies.get(handle.0) else {
+            continue;
+        };
+        let gyroscopic = rb.gyroscopic_forces_enabled();
+        // a body its user disabled stays as bevy_rapier keeps it (and nothing is parked)
+        let enabled = rb.is_enabled() || user_disabled;
+        if (gyroscopic || enabled == park)
+            && let Some(rb) = set.bodies.get_mut(handle.0)
+        {
             rb.enable_gyroscopic_forces(false);
+            if enabled == park {
+                rb.set_enabled(!park);
+            }
         }
     }
 }
