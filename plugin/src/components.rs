@@ -174,7 +174,7 @@ impl Default for HydroSettings {
 /// Whether Rapier left the hydrodynamic bodies out of its step this fixed step
 /// ([`crate::plugins::systems::prepare_rapier_bodies`]): set when the world holds no body that
 /// Rapier must resolve against them (a movable body without hydrodynamics, a diverged vehicle, a
-/// joint) and no disabled collider or body, and [`ParkInRapier`] allows it, so that every hydrodynamic body's Rapier body is disabled
+/// joint), no DVL beside another vehicle and no disabled collider or body, and [`ParkInRapier`] allows it, so that every hydrodynamic body's Rapier body is disabled
 /// (not integrated, not in the broad phase) and the plugin alone moves it and solves its
 /// contacts with fixed geometry and with other vehicles, as it does anyway.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -182,8 +182,9 @@ pub struct RapierParked(pub bool);
 
 /// Whether the plugin may leave the hydrodynamic bodies out of Rapier's step when Rapier has
 /// nothing to resolve for them ([`RapierParked`]; default `true`). Set `false` to have Rapier
-/// integrate them every step on the forces the plugin hands it, e.g. to read Rapier's own end
-/// state of a step; the bodies' motion is the same either way.
+/// integrate them every step on the forces the plugin hands it: to read Rapier's own end state
+/// of a step, or to have Rapier's scene queries (ray casts, shape casts, intersections) see the
+/// vehicles, which they do not while parked. The bodies' motion is the same either way.
 #[derive(Resource, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ParkInRapier(pub bool);
 

@@ -215,3 +215,40 @@ fn bad_sensor_input_is_a_clear_error_with_its_field() {
         assert!(e.contains(FILE), "{set}: {e}");
     }
 }
+
+/// A DVL sees another vehicle under it (its ray cast hits that vehicle's collider, so Rapier
+/// keeps the vehicles in its step, `ParkInRapier`): REMUS at the surface over the seabed at
+/// 40 m (out of the DVL's 30 m), a second REMUS held 8 m below it. Without the second vehicle
+/// the DVL has no lock.
+#[test]
+fn the_dvl_sees_another_vehicle_below_it() {
+    use bevy_hydrodynamics::prelude::*;
+    let altitude = |below: bool| {
+        let loaded = common::scenario(FILE, EXACT);
+        let start = loaded.scenario.initial.position;
+        let other = below.then(|| (loaded.vehicle.clone(), start));
+        let mut sim = hydro_headless::run::Simulation::new(loaded);
+        if let Some((model, [north, east, depth])) = other {
+            let initial = InitialState {
+                position: Vector3::new(north, east, depth + 8.0),
+                attitude: UnitQuaternion::identity(),
+                nu: Default::default(),
+            };
+            sim.app
+                .world_mut()
+                .spawn(hydro_body_bundle(model, &initial));
+        }
+        for _ in 0..3 {
+            assert!(sim.step().is_none(), "diverged");
+        }
+        let world = sim.app.world();
+        assert!(!world.resource::<RapierParked>().0 || !below);
+        let dvl = world.get::<Dvl>(sim.vehicle).expect("dvl");
+        dvl.reading.map(|r| r.altitude)
+    };
+    assert_eq!(altitude(false), None, "the seabed is out of reach");
+    let h = altitude(true).expect("lock on the vehicle below");
+    // from the DVL's point (0.05 m below the axis) to the top of the other hull (radius
+    // 0.0955 m) 8 m down
+    assert!((h - (8.0 - 0.05 - 0.0955)).abs() < 0.02, "altitude {h} m");
+}

@@ -509,18 +509,24 @@ pub struct NeedsRapier<'w, 's> {
     disabled_bodies: Query<'w, 's, (), (With<HydroBody>, With<RigidBodyDisabled>)>,
     impulse_joints: Query<'w, 's, (), With<ImpulseJoint>>,
     multibody_joints: Query<'w, 's, (), With<MultibodyJoint>>,
+    dvls: Query<'w, 's, (), With<super::sensors::Dvl>>,
+    vehicles: Query<'w, 's, (), With<HydroBody>>,
 }
 
 impl NeedsRapier<'_, '_> {
     /// Whether the world holds a movable body without hydrodynamics, a diverged vehicle, a
-    /// joint, a disabled collider or a disabled hydrodynamic body.
+    /// joint, a disabled collider or a disabled hydrodynamic body, or a DVL beside another
+    /// vehicle (its ray cast must see the other vehicles' colliders, which a parked body's are
+    /// not).
     fn any(&self) -> bool {
+        let dvl_beside_another = !self.dvls.is_empty() && self.vehicles.iter().nth(1).is_some();
         self.others.iter().any(|b| *b != RigidBody::Fixed)
             || !self.diverged.is_empty()
             || !self.disabled_colliders.is_empty()
             || !self.disabled_bodies.is_empty()
             || !self.impulse_joints.is_empty()
             || !self.multibody_joints.is_empty()
+            || dvl_beside_another
     }
 }
 
@@ -533,13 +539,16 @@ impl NeedsRapier<'_, '_> {
 ///   plugin integrates every body itself and solves its contacts with fixed geometry and with
 ///   other hydrodynamic bodies ([`super::contacts`]), so Rapier's integration, broad phase and
 ///   solver are needed only while the world holds a movable body without hydrodynamics (or a
-///   diverged vehicle, which Rapier moves on) or a joint. Any such body or joint, any
+///   diverged vehicle, which Rapier moves on) or a joint, or while a DVL beside another
+///   vehicle casts its ray. Any such body or joint, any
 ///   `ColliderDisabled` or hydrodynamic body with `RigidBodyDisabled` (whose colliders the
 ///   plugin must then tell apart), or [`ParkInRapier`]`(false)` enables them all again, in the
 ///   step it appears. bevy_rapier keeps a disabled
 ///   body's pose in sync with its `Transform`, so it resumes from the plugin's state. The
 ///   state of every body is the same, bit for bit, parked or not (Rapier's end state is
-///   replaced by the plugin's).
+///   replaced by the plugin's). While parked, Rapier's scene queries (ray casts, shape casts,
+///   intersections) do not see the vehicles: an app that casts against them sets
+///   [`ParkInRapier`]`(false)`.
 pub fn prepare_rapier_bodies(
     bodies: Query<
         (
