@@ -439,15 +439,6 @@ pub struct FleetMember {
     pub diverged: Option<DivergenceReport>,
 }
 
-impl FleetMember {
-    /// Why this vehicle counts as diverged after the last step (steps of `dt` [s]) in
-    /// `world`, as the plugin found it, if it does.
-    fn plugin_divergence(&self, world: &World, dt: f64) -> Option<DivergenceReport> {
-        let d = world.get::<Diverged>(self.entity)?;
-        Some(divergence_report(&self.name, d.step, dt, d.reason.clone()))
-    }
-}
-
 /// A fleet's app, ready to step: every vehicle in one world.
 pub struct FleetSimulation {
     /// The Bevy app.
@@ -511,7 +502,14 @@ impl FleetSimulation {
     /// Why member `i` counts as diverged after the last step, as the plugin found it (it
     /// then no longer drives the vehicle), if it does.
     pub fn plugin_divergence(&self, i: usize) -> Option<DivergenceReport> {
-        self.members[i].plugin_divergence(self.app.world(), self.scenario.dt)
+        let m = &self.members[i];
+        let d = self.app.world().get::<Diverged>(m.entity)?;
+        Some(divergence_report(
+            &m.name,
+            d.step,
+            self.scenario.dt,
+            d.reason.clone(),
+        ))
     }
 
     /// Stops member `i`: its body leaves the world (call [`after_removals`] before the next
@@ -577,28 +575,26 @@ fn record_step(
     out: &mut [TelemetryFile],
     steps: &mut [u64],
 ) -> Result<Vec<Option<DivergenceReport>>, OutputError> {
-    let (step, dt, t) = (sim.step, sim.scenario.dt, sim.time());
-    let (world, members) = (sim.app.world(), &sim.members);
-    let one =
-        |(i, ((track, file), steps)): (usize, ((&mut Track, &mut TelemetryFile), &mut u64))| {
-            let m = &members[i];
-            if m.diverged.is_some() {
-                return Ok(None);
+    let mut reports = vec![None; sim.members.len()];
+    for (i, m) in sim.members.iter().enumerate() {
+        if m.diverged.is_some() {
+            continue;
+        }
+        steps[i] = sim.step;
+        reports[i] = match sim.plugin_divergence(i) {
+            Some(r) => Some(r),
+            None => {
+                let clamped = clamped_channels(sim.app.world(), m.entity);
+                let file = &mut out[i];
+                let mut write = |r: &Row| file.csv.write(r);
+                tracks[i]
+                    .after_step(sim.step, sim.row(i), &clamped, &m.loaded, &mut write)
+                    .map_err(io_error(&file.csv_path))?
+                    .map(|why| divergence_report(&m.name, sim.step, sim.scenario.dt, why))
             }
-            *steps = step;
-            if let Some(r) = m.plugin_divergence(world, dt) {
-                return Ok(Some(r));
-            }
-            let clamped = clamped_channels(world, m.entity);
-            let row = vehicle_row(world, m.entity, &m.loaded, t);
-            let mut write = |r: &Row| file.csv.write(r);
-            Ok(track
-                .after_step(step, row, &clamped, &m.loaded, &mut write)
-                .map_err(io_error(&file.csv_path))?
-                .map(|why| divergence_report(&m.name, step, dt, why)))
         };
-    let each = tracks.iter_mut().zip(out.iter_mut()).zip(steps.iter_mut());
-    each.enumerate().map(one).collect()
+    }
+    Ok(reports)
 }
 
 /// Runs a fleet and writes `out_dir/fleet.json` and, for each vehicle,

@@ -173,10 +173,11 @@ impl Default for HydroSettings {
 
 /// Whether Rapier left the hydrodynamic bodies out of its step this fixed step
 /// ([`crate::plugins::systems::prepare_rapier_bodies`]): set when the world holds no body that
-/// Rapier must resolve against them (a movable body without hydrodynamics, a diverged vehicle, a
-/// joint), no DVL beside another vehicle and no disabled collider or body, and [`ParkInRapier`] allows it, so that every hydrodynamic body's Rapier body is disabled
-/// (not integrated, not in the broad phase) and the plugin alone moves it and solves its
-/// contacts with fixed geometry and with other vehicles, as it does anyway.
+/// Rapier must resolve against them (a movable body without hydrodynamics, a diverged vehicle,
+/// a joint), no DVL beside another vehicle and no disabled collider or body, and
+/// [`ParkInRapier`] allows it. Every hydrodynamic body's Rapier body is then disabled (not
+/// integrated, not in the broad phase), and the plugin alone moves it and solves its contacts
+/// with fixed geometry and with other vehicles, as it does anyway.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RapierParked(pub bool);
 

@@ -242,7 +242,12 @@ fn the_dvl_sees_another_vehicle_below_it() {
             assert!(sim.step().is_none(), "diverged");
         }
         let world = sim.app.world();
-        assert!(!world.resource::<RapierParked>().0 || !below);
+        if below {
+            assert!(
+                !world.resource::<RapierParked>().0,
+                "the vehicles stay in Rapier"
+            );
+        }
         let dvl = world.get::<Dvl>(sim.vehicle).expect("dvl");
         dvl.reading.map(|r| r.altitude)
     };

@@ -91,8 +91,8 @@ pub struct Bound {
 }
 
 /// The bounding sphere of the hydrodynamic body `entity`'s colliders (`parked`: Rapier left the
-/// hydrodynamic bodies out of its step, [`crate::components::RapierParked`]); `None` if Rapier knows no
-/// collider of it.
+/// hydrodynamic bodies out of its step, [`crate::components::RapierParked`]); `None` if Rapier
+/// knows no collider of it.
 pub fn bound(ctx: &RapierContext, entity: Entity, parked: bool) -> Option<Bound> {
     let mut sphere: Option<(Vec3, f32)> = None;
     for collider in colliders(ctx, entity, parked) {

@@ -539,15 +539,14 @@ impl NeedsRapier<'_, '_> {
 ///   plugin integrates every body itself and solves its contacts with fixed geometry and with
 ///   other hydrodynamic bodies ([`super::contacts`]), so Rapier's integration, broad phase and
 ///   solver are needed only while the world holds a movable body without hydrodynamics (or a
-///   diverged vehicle, which Rapier moves on) or a joint, or while a DVL beside another
-///   vehicle casts its ray. Any such body or joint, any
-///   `ColliderDisabled` or hydrodynamic body with `RigidBodyDisabled` (whose colliders the
-///   plugin must then tell apart), or [`ParkInRapier`]`(false)` enables them all again, in the
-///   step it appears. bevy_rapier keeps a disabled
-///   body's pose in sync with its `Transform`, so it resumes from the plugin's state. The
-///   state of every body is the same, bit for bit, parked or not (Rapier's end state is
-///   replaced by the plugin's). While parked, Rapier's scene queries (ray casts, shape casts,
-///   intersections) do not see the vehicles: an app that casts against them sets
+///   diverged vehicle, which Rapier moves on) or a joint, or while a DVL beside another vehicle
+///   casts its ray ([`NeedsRapier`]). Any of these, a `ColliderDisabled`, a hydrodynamic body
+///   with `RigidBodyDisabled` (whose colliders the plugin must then tell apart), or
+///   [`ParkInRapier`]`(false)` enables them all again, in the step it appears. bevy_rapier
+///   keeps a disabled body's pose in sync with its `Transform`, so it resumes from the
+///   plugin's state. The state of every body is the same, bit for bit, parked or not (Rapier's
+///   end state is replaced by the plugin's). While parked, Rapier's scene queries (ray casts,
+///   shape casts, intersections) do not see the vehicles: an app that casts against them sets
 ///   [`ParkInRapier`]`(false)`.
 pub fn prepare_rapier_bodies(
     bodies: Query<
