@@ -565,6 +565,25 @@ pub struct FleetOutcome {
     pub summaries: Vec<Summary>,
 }
 
+/// Where one vehicle's rows go: its telemetry file, or nowhere (a fleet run that keeps no
+/// telemetry, such as a sweep's run without it).
+struct Sink(Option<TelemetryFile>);
+
+impl Sink {
+    /// Writes `row` to the file, if there is one.
+    fn write(&mut self, row: &Row) -> std::io::Result<()> {
+        match &mut self.0 {
+            Some(file) => file.csv.write(row),
+            None => Ok(()),
+        }
+    }
+
+    /// An [`OutputError`] about the file (there is none without a file).
+    fn error(&self) -> impl Fn(std::io::Error) -> OutputError + use<> {
+        io_error(self.0.as_ref().map_or(Path::new(""), |f| &f.csv_path))
+    }
+}
+
 /// After a fleet step: each running vehicle's divergence (as the plugin found it, or past the
 /// scenario's limits), or else its state counted into its summary and recorded if due.
 /// Returns the vehicles to stop, in the fleet's order. (Taking the vehicles on both cores,
@@ -572,7 +591,7 @@ pub struct FleetOutcome {
 fn record_step(
     sim: &FleetSimulation,
     tracks: &mut [Track],
-    out: &mut [TelemetryFile],
+    out: &mut [Sink],
     steps: &mut [u64],
 ) -> Result<Vec<Option<DivergenceReport>>, OutputError> {
     let mut reports = vec![None; sim.members.len()];
@@ -585,16 +604,22 @@ fn record_step(
             Some(r) => Some(r),
             None => {
                 let clamped = clamped_channels(sim.app.world(), m.entity);
-                let file = &mut out[i];
-                let mut write = |r: &Row| file.csv.write(r);
+                let sink = &mut out[i];
+                let error = sink.error();
+                let mut write = |r: &Row| sink.write(r);
                 tracks[i]
                     .after_step(sim.step, sim.row(i), &clamped, &m.loaded, &mut write)
-                    .map_err(io_error(&file.csv_path))?
+                    .map_err(error)?
                     .map(|why| divergence_report(&m.name, sim.step, sim.scenario.dt, why))
             }
         };
     }
     Ok(reports)
+}
+
+/// The folder of member `name`'s files, relative to the output folder.
+fn folder(name: &str) -> String {
+    format!("vehicles/{name}")
 }
 
 /// Runs a fleet and writes `out_dir/fleet.json` and, for each vehicle,
@@ -608,23 +633,44 @@ pub fn run_fleet_to_dir(
     std::fs::create_dir_all(out_dir).map_err(io_error(out_dir))?;
     let report_path = out_dir.join("fleet.json");
     remove_old(&report_path)?;
-    let scenario_file = fleet.path.display().to_string();
-    let total = fleet.scenario.steps();
-    let folder = |name: &str| format!("vehicles/{name}");
     let mut out = Vec::with_capacity(fleet.members.len());
     for m in &fleet.members {
-        out.push(TelemetryFile::create(
-            &out_dir.join(folder(&m.name)),
-            &m.loaded,
-        )?);
+        let dir = out_dir.join(folder(&m.name));
+        out.push(Sink(Some(TelemetryFile::create(&dir, &m.loaded)?)));
     }
+    let outcome = run_fleet(fleet, &mut out, stop)?;
+    for (sink, summary) in out.iter().zip(&outcome.summaries) {
+        if let Some(file) = &sink.0 {
+            write_json(&file.json_path, summary)?;
+        }
+    }
+    write_json(&report_path, &outcome.report)?;
+    Ok(outcome)
+}
+
+/// Runs a fleet keeping no telemetry: only the report and each vehicle's summary (as
+/// [`run_fleet_to_dir`] returns them). Stops before the next step once `stop` is set.
+pub fn run_fleet_with(fleet: LoadedFleet, stop: &AtomicBool) -> Result<FleetOutcome, OutputError> {
+    let mut out: Vec<Sink> = fleet.members.iter().map(|_| Sink(None)).collect();
+    run_fleet(fleet, &mut out, stop)
+}
+
+/// Runs a fleet, each vehicle's rows going to its sink in `out` (flushed at the end).
+fn run_fleet(
+    fleet: LoadedFleet,
+    out: &mut [Sink],
+    stop: &AtomicBool,
+) -> Result<FleetOutcome, OutputError> {
+    let scenario_file = fleet.path.display().to_string();
+    let total = fleet.scenario.steps();
     let mut sim = FleetSimulation::new(fleet);
     let n = sim.members.len();
     let mut tracks = Vec::with_capacity(n);
-    for (i, file) in out.iter_mut().enumerate() {
-        let mut write = |r: &Row| file.csv.write(r);
+    for (i, sink) in out.iter_mut().enumerate() {
+        let error = sink.error();
+        let mut write = |r: &Row| sink.write(r);
         let track = Track::start(&sim.members[i].loaded, sim.row(i), &mut write);
-        tracks.push(track.map_err(io_error(&file.csv_path))?);
+        tracks.push(track.map_err(error)?);
     }
     let mut steps = vec![0; n];
     let mut interrupted = None;
@@ -632,17 +678,16 @@ pub fn run_fleet_to_dir(
         if stop.load(Ordering::Relaxed) {
             let (step, t) = (sim.step, sim.time());
             for i in (0..n).filter(|&i| sim.members[i].diverged.is_none()) {
-                let file = &mut out[i];
-                let mut write = |r: &Row| file.csv.write(r);
-                tracks[i]
-                    .interrupt(step, t, &mut write)
-                    .map_err(io_error(&file.csv_path))?;
+                let sink = &mut out[i];
+                let error = sink.error();
+                let mut write = |r: &Row| sink.write(r);
+                tracks[i].interrupt(step, t, &mut write).map_err(error)?;
             }
             interrupted = Some(Interrupted { step, t });
             break;
         }
         sim.step();
-        let reports = record_step(&sim, &mut tracks, &mut out, &mut steps)?;
+        let reports = record_step(&sim, &mut tracks, out, &mut steps)?;
         let mut removed = false;
         for (i, report) in reports.into_iter().enumerate() {
             if let Some(r) = report {
@@ -656,13 +701,14 @@ pub fn run_fleet_to_dir(
     }
     let mut summaries = Vec::with_capacity(n);
     let mut entries = Vec::with_capacity(n);
-    for (i, file) in out.iter_mut().enumerate() {
-        file.csv.flush().map_err(io_error(&file.csv_path))?;
+    for (i, sink) in out.iter_mut().enumerate() {
+        if let Some(file) = &mut sink.0 {
+            file.csv.flush().map_err(io_error(&file.csv_path))?;
+        }
         let m = &sim.members[i];
         let summary = tracks[i]
             .summary
             .finish(&m.name, steps[i], m.diverged.clone());
-        write_json(&file.json_path, &summary)?;
         entries.push(FleetEntry {
             name: m.name.clone(),
             vehicle: m.loaded.vehicle.spec.name.clone(),
@@ -685,6 +731,5 @@ pub fn run_fleet_to_dir(
             .collect(),
         interrupted,
     };
-    write_json(&report_path, &report)?;
     Ok(FleetOutcome { report, summaries })
 }

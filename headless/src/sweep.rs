@@ -5,8 +5,13 @@
 //! every run, `DIR/results.csv`, is built from them in run order: the same bytes whatever the
 //! number of threads. A sweep run again skips the runs whose result is there with the same
 //! overrides (resumable). A run that fails to load or diverges is a row with its reason.
+//!
+//! The base scenario may hold a fleet ([`crate::fleet`]): each run is then the whole fleet in one
+//! world, and the table has one row per vehicle of each run (the summary's `vehicle` column
+//! names it), each with that vehicle's status and figures.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
 use bevy_hydrodynamics::model::sensors::SplitMix64;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -14,8 +19,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::fleet::{self, FleetOutcome, Loaded, LoadedFleet, run_fleet_to_dir, run_fleet_with};
+use crate::record::Summary;
 use crate::run::{run_to_dir, run_with};
-use crate::scenario;
 
 /// The most runs one sweep may hold.
 pub const MAX_RUNS: usize = 1_000_000;
@@ -131,8 +137,49 @@ pub struct RunResult {
     pub status: String,
     /// Why, when not `ok`.
     pub reason: Option<String>,
-    /// The run's summary (also for a diverged run: up to the divergence).
+    /// The run's summary (also for a diverged run: up to the divergence); none for a fleet,
+    /// whose summaries are its `vehicles`'.
     pub summary: Option<Value>,
+    /// A fleet's vehicles, in the fleet's order (absent for a scenario of one vehicle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicles: Option<Vec<VehicleResult>>,
+}
+
+/// What came of one vehicle of a fleet run.
+#[derive(Deserialize, Serialize, Clone, Debug, PartialEq)]
+pub struct VehicleResult {
+    /// Its name in the fleet.
+    pub name: String,
+    /// `ok` or `diverged`.
+    pub status: String,
+    /// Why, when not `ok`.
+    pub reason: Option<String>,
+    /// Its summary (up to its divergence).
+    pub summary: Option<Value>,
+}
+
+impl VehicleResult {
+    /// The result of the vehicle whose summary is `s`.
+    fn of(s: &Summary) -> Self {
+        let (status, reason) = status_of(s);
+        Self {
+            name: s.vehicle.clone(),
+            status,
+            reason,
+            summary: serde_json::to_value(s).ok(),
+        }
+    }
+}
+
+/// A run's status and reason from its summary: `ok`, or `diverged` with where and why.
+fn status_of(s: &Summary) -> (String, Option<String>) {
+    match &s.diverged {
+        Some(d) => (
+            "diverged".into(),
+            Some(format!("step {} (t = {} s): {}", d.step, d.t, d.reason)),
+        ),
+        None => ("ok".into(), None),
+    }
 }
 
 impl Values {
@@ -220,7 +267,7 @@ impl Sweep {
         for (i, axis) in spec.axes.iter().enumerate() {
             let mut o = spec.set.clone();
             o.push(format!("{}={}", axis.path, runs[0][i]));
-            scenario::load(&scenario, &o)
+            fleet::load_any(&scenario, &o)
                 .map_err(|e| invalid(format!("field `axes[{i}].path`: {e}")))?;
         }
         Ok(Self {
@@ -396,9 +443,11 @@ pub fn run_one(sweep: &Sweep, dir: &Path, k: usize, overrides: Vec<String>) -> R
         status: "ok".into(),
         reason: None,
         summary: None,
+        vehicles: None,
     };
-    let loaded = match scenario::load(&sweep.scenario, &result.overrides) {
-        Ok(l) => l,
+    let loaded = match fleet::load_any(&sweep.scenario, &result.overrides) {
+        Ok(Loaded::One(l)) => *l,
+        Ok(Loaded::Fleet(f)) => return run_fleet_one(sweep, dir, *f, result),
         Err(e) => {
             result.status = "bad input".into();
             result.reason = Some(e.to_string());
@@ -414,15 +463,54 @@ pub fn run_one(sweep: &Sweep, dir: &Path, k: usize, overrides: Vec<String>) -> R
     };
     match summary {
         Ok(s) => {
-            if let Some(d) = &s.diverged {
-                result.status = "diverged".into();
-                result.reason = Some(format!("step {} (t = {} s): {}", d.step, d.t, d.reason));
-            }
+            (result.status, result.reason) = status_of(&s);
             result.summary = serde_json::to_value(&s).ok();
         }
         Err(e) => {
             result.status = "output error".into();
             result.reason = Some(e);
+        }
+    }
+    result
+}
+
+/// Runs a fleet run of the sweep (its telemetry, when the sweep keeps it, into `dir` as
+/// `hydro-headless run` writes a fleet's) into `result`: `diverged` when any vehicle
+/// diverged, each vehicle's result in `vehicles`.
+fn run_fleet_one(
+    sweep: &Sweep,
+    dir: &Path,
+    fleet: LoadedFleet,
+    mut result: RunResult,
+) -> RunResult {
+    let never = AtomicBool::new(false);
+    let outcome: Result<FleetOutcome, _> = if sweep.spec.telemetry {
+        run_fleet_to_dir(fleet, dir, &never)
+    } else {
+        run_fleet_with(fleet, &never)
+    };
+    match outcome {
+        Ok(o) => {
+            let vehicles: Vec<VehicleResult> = o.summaries.iter().map(VehicleResult::of).collect();
+            let diverged: Vec<&str> = vehicles
+                .iter()
+                .filter(|v| v.status != "ok")
+                .map(|v| v.name.as_str())
+                .collect();
+            if !diverged.is_empty() {
+                result.status = "diverged".into();
+                result.reason = Some(format!(
+                    "{} of {} vehicles diverged: {}",
+                    diverged.len(),
+                    vehicles.len(),
+                    diverged.join(", ")
+                ));
+            }
+            result.vehicles = Some(vehicles);
+        }
+        Err(e) => {
+            result.status = "output error".into();
+            result.reason = Some(e.to_string());
         }
     }
     result
@@ -472,24 +560,62 @@ fn csv_field(s: &str) -> String {
     }
 }
 
+/// One line of the results table: a run, or one vehicle of a fleet run.
+struct Line<'a> {
+    run: &'a RunResult,
+    status: &'a str,
+    reason: Option<&'a str>,
+    fields: Vec<(String, String)>,
+}
+
+impl<'a> Line<'a> {
+    fn new(
+        run: &'a RunResult,
+        status: &'a str,
+        reason: Option<&'a str>,
+        summary: Option<&Value>,
+    ) -> Self {
+        let mut fields = Vec::new();
+        if let Some(Value::Object(s)) = summary {
+            // the divergence is in `status` and `reason` already
+            let mut s = s.clone();
+            s.remove("diverged");
+            flatten("", &Value::Object(s), &mut fields);
+        }
+        Self {
+            run,
+            status,
+            reason,
+            fields,
+        }
+    }
+
+    /// A run's lines: one, or one per vehicle of a fleet run (its own status and summary).
+    fn of(r: &'a RunResult) -> Vec<Self> {
+        match &r.vehicles {
+            Some(vehicles) if !vehicles.is_empty() => vehicles
+                .iter()
+                .map(|v| Line::new(r, &v.status, v.reason.as_deref(), v.summary.as_ref()))
+                .collect(),
+            _ => vec![Line::new(
+                r,
+                &r.status,
+                r.reason.as_deref(),
+                r.summary.as_ref(),
+            )],
+        }
+    }
+}
+
 /// The results table: `run`, each axis's path, `status`, `reason`, then every summary field
-/// any run has but `diverged` (in the order first met), empty where a run lacks it.
+/// any run has but `diverged` (in the order first met), empty where a run lacks it. A fleet
+/// run gives one line per vehicle, in the fleet's order, with the vehicle's own status, reason
+/// and summary (its `vehicle` field is the vehicle's name in the fleet).
 pub fn results_csv<'a>(sweep: &Sweep, results: impl Iterator<Item = &'a RunResult>) -> String {
-    let rows: Vec<(&RunResult, Vec<(String, String)>)> = results
-        .map(|r| {
-            let mut fields = Vec::new();
-            if let Some(Value::Object(s)) = &r.summary {
-                // the divergence is in `status` and `reason` already
-                let mut s = s.clone();
-                s.remove("diverged");
-                flatten("", &Value::Object(s), &mut fields);
-            }
-            (r, fields)
-        })
-        .collect();
+    let rows: Vec<Line> = results.flat_map(Line::of).collect();
     let mut names: Vec<String> = Vec::new();
-    for (_, fields) in &rows {
-        for (name, _) in fields {
+    for line in &rows {
+        for (name, _) in &line.fields {
             if !names.contains(name) {
                 names.push(name.clone());
             }
@@ -506,13 +632,14 @@ pub fn results_csv<'a>(sweep: &Sweep, results: impl Iterator<Item = &'a RunResul
             .collect::<Vec<_>>()
             .join(","),
     ];
-    for (r, fields) in &rows {
-        let mut cols = vec![r.run.to_string()];
-        cols.extend(r.parameters.iter().cloned());
-        cols.push(r.status.clone());
-        cols.push(r.reason.clone().unwrap_or_default());
+    for line in &rows {
+        let mut cols = vec![line.run.run.to_string()];
+        cols.extend(line.run.parameters.iter().cloned());
+        cols.push(line.status.to_string());
+        cols.push(line.reason.unwrap_or_default().to_string());
         for name in &names {
-            let v = fields
+            let v = line
+                .fields
                 .iter()
                 .find(|(n, _)| n == name)
                 .map(|(_, v)| v.clone());
