@@ -8,7 +8,6 @@
 
 use std::path::Path;
 
-use bevy::prelude::*;
 use bevy_hydrodynamics::prelude::HydroBody;
 use divan::Bencher;
 use divan::counter::ItemsCount;
@@ -21,13 +20,7 @@ fn main() {
 /// `rows` × `columns` REMUS in one world, start-up run.
 pub fn grid(rows: u32, columns: u32) -> FleetSimulation {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/remus_fleet.ron");
-    let overrides = [
-        "fleet.vehicles=[]".to_string(),
-        format!("fleet.grids[0].count=[{rows},{columns}]"),
-        "fleet.grids[0].spacing=[20.0,20.0]".to_string(),
-        "duration=100000".to_string(),
-    ];
-    match fleet::load_any(&path, &overrides) {
+    match fleet::load_any(&path, &fleet::bench_grid_overrides(rows, columns)) {
         Ok(Loaded::Fleet(f)) => FleetSimulation::new(*f),
         Ok(Loaded::One(_)) => panic!("remus_fleet.ron holds a fleet"),
         Err(e) => panic!("{e}"),

@@ -58,6 +58,18 @@ pub struct FleetSpec {
     pub spreads: Vec<SpreadSpec>,
 }
 
+/// The overrides that make `assets/scenarios/remus_fleet.ron` the fleet of the benchmarks
+/// (`benches/fleet.rs`, `examples/fleet_steps.rs`): `rows` × `columns` REMUS 20 m apart, all
+/// turning the same circle, so that they never touch (the scenario's pair left out), run long.
+pub fn bench_grid_overrides(rows: u32, columns: u32) -> Vec<String> {
+    vec![
+        "fleet.vehicles=[]".to_string(),
+        format!("fleet.grids[0].count=[{rows},{columns}]"),
+        "fleet.grids[0].spacing=[20.0,20.0]".to_string(),
+        "duration=100000".to_string(),
+    ]
+}
+
 /// One vehicle of a fleet (or the template of a pattern's vehicles).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
 #[serde(deny_unknown_fields)]

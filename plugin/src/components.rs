@@ -177,7 +177,10 @@ impl Default for HydroSettings {
 /// a joint), no DVL beside another vehicle and no disabled collider or body, and
 /// [`ParkInRapier`] allows it. Every hydrodynamic body's Rapier body is then disabled (not
 /// integrated, not in the broad phase), and the plugin alone moves it and solves its contacts
-/// with fixed geometry and with other vehicles, as it does anyway.
+/// with fixed geometry and with other vehicles, as it does anyway. Decided first in
+/// [`crate::HydroSystems::Apply`] ([`crate::plugins::systems::decide_parking`]: Apply computes no
+/// forces for parked bodies, and their `ExternalForce` keeps what it last handed Rapier) and
+/// checked again before Rapier's step, which may take the bodies back in.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RapierParked(pub bool);
 

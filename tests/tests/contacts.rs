@@ -249,17 +249,19 @@ const BLOCK_MASS: f32 = 100.0;
 /// A free 1 m cube without hydrodynamics (no gravity), its south face `face` [m] north of the
 /// origin at `depth` [m] on the track of a vehicle heading north along east = 0.
 fn spawn_block(sim: &mut Simulation, face: f64, depth: f32) -> Entity {
-    sim.app
-        .world_mut()
-        .spawn((
-            RigidBody::Dynamic,
-            Collider::cuboid(0.5, 0.5, 0.5),
-            ColliderMassProperties::Mass(BLOCK_MASS),
-            GravityScale(0.0),
-            Velocity::zero(),
-            Transform::from_xyz(0.0, -depth, -(face + 0.5) as f32),
-        ))
-        .id()
+    sim.app.world_mut().spawn(block(face, depth)).id()
+}
+
+/// The block of [`spawn_block`].
+fn block(face: f64, depth: f32) -> impl Bundle {
+    (
+        RigidBody::Dynamic,
+        Collider::cuboid(0.5, 0.5, 0.5),
+        ColliderMassProperties::Mass(BLOCK_MASS),
+        GravityScale(0.0),
+        Velocity::zero(),
+        Transform::from_xyz(0.0, -depth, -(face + 0.5) as f32),
+    )
 }
 
 #[test]
@@ -345,6 +347,54 @@ fn rapier_leaves_the_vehicles_out_until_a_movable_body_appears_and_no_bit_change
         touched |= c.by_rapier;
     }
     assert!(touched, "the vehicle reaches the block through Rapier");
+}
+
+/// A free block that a system spawns after Apply and before Rapier's sync, touching the nose
+/// of the vehicle: Apply, which found the vehicle parked, computed no forces, so
+/// `prepare_rapier_bodies` hands them to Rapier itself. Rapier's step of that contact is then
+/// the same to the bit as with the vehicles never parked (with no forces it was not).
+#[test]
+fn a_body_that_needs_rapier_after_apply_still_gets_the_vehicles_forces() {
+    let run = |park: bool| {
+        let loaded = common::scenario("remus_straight_neutral.ron", &[]);
+        let origin = loaded.vehicle.spec.hull.origin();
+        let depth = loaded.scenario.initial.position[2] as f32;
+        let mut sim = Simulation::new(loaded);
+        sim.app.insert_resource(ParkInRapier(park));
+        for _ in 0..50 {
+            assert!(sim.step().is_none(), "diverged");
+        }
+        // 5 mm ahead of the nose: the vehicle (15 mm per step) reaches it in the step
+        let face = sim.row().eta[0] + origin + 0.005;
+        let spawner = move |mut commands: Commands, mut done: Local<bool>| {
+            if !std::mem::replace(&mut *done, true) {
+                commands.spawn(block(face, depth));
+            }
+        };
+        sim.app.add_systems(
+            FixedUpdate,
+            spawner
+                .after(HydroSystems::Apply)
+                .before(bevy_rapier3d::prelude::PhysicsSet::SyncBackend),
+        );
+        let mut rows = Vec::new();
+        while sim.step < 60 {
+            assert!(sim.step().is_none(), "diverged");
+            if sim.step == 51 {
+                assert!(!sim.app.world().resource::<RapierParked>().0);
+                assert!(
+                    contacts(&sim).by_rapier,
+                    "Rapier resolves the first step's contact"
+                );
+            }
+            rows.push(sim.row());
+        }
+        rows
+    };
+    let (parked, stepped) = (run(true), run(false));
+    for (a, b) in parked.iter().zip(&stepped) {
+        assert_eq!((a.eta, a.nu), (b.eta, b.nu), "t = {}", a.t);
+    }
 }
 
 #[test]

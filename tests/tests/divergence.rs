@@ -95,9 +95,9 @@ fn a_force_that_overflows_is_reported_as_non_finite() {
 }
 
 /// With the speed limits out of the way, a force finite in f64 but not in Rapier's f32 is still
-/// caught before Rapier takes it.
+/// caught before Rapier takes it (in Solve, with the vehicle parked in Rapier or not).
 #[test]
-fn a_wrench_past_f32_is_caught_in_apply() {
+fn a_wrench_past_f32_is_caught_before_rapier_takes_it() {
     let r = diverge(&[
         "divergence.max_speed=1e300",
         "divergence.max_angular_speed=1e300",

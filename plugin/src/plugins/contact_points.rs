@@ -212,23 +212,22 @@ pub fn pair_points(
 /// The pairs of bodies whose loosened boxes overlap, each once, `(i, j)` with i < j, in a
 /// deterministic order (sweep and prune along world x).
 pub fn overlapping_pairs(shapes: &[Option<BodyShape>]) -> Vec<(usize, usize)> {
-    let mut order: Vec<(f32, usize)> = shapes
+    // the boxes side by side (not read through the shapes), sorted by lower x, then index: a
+    // total order, so any sort gives the one same order
+    let mut boxes: Vec<(Aabb, usize)> = shapes
         .iter()
         .enumerate()
-        .filter_map(|(i, s)| s.as_ref().map(|s| (s.aabb.mins.x, i)))
+        .filter_map(|(i, s)| s.as_ref().map(|s| (s.aabb, i)))
         .collect();
-    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    boxes.sort_unstable_by(|a, b| a.0.mins.x.total_cmp(&b.0.mins.x).then(a.1.cmp(&b.1)));
     let mut pairs = Vec::new();
-    for (k, &(_, i)) in order.iter().enumerate() {
-        let Some(si) = &shapes[i] else { continue };
-        for &(min_x, j) in &order[k + 1..] {
-            if min_x > si.aabb.maxs.x {
+    for (k, (a, i)) in boxes.iter().enumerate() {
+        for (b, j) in &boxes[k + 1..] {
+            if b.mins.x > a.maxs.x {
                 break;
             }
-            if let Some(sj) = &shapes[j]
-                && si.aabb.intersects(&sj.aabb)
-            {
-                pairs.push((i.min(j), i.max(j)));
+            if a.intersects(b) {
+                pairs.push(((*i).min(*j), (*i).max(*j)));
             }
         }
     }

@@ -87,7 +87,9 @@ impl Plugin for HydroCorePlugin {
                     .in_set(HydroSystems::ReadState),
                 systems::actuate.in_set(HydroSystems::Actuate),
                 systems::solve.in_set(HydroSystems::Solve),
-                systems::apply.in_set(HydroSystems::Apply),
+                (systems::decide_parking, systems::apply)
+                    .chain()
+                    .in_set(HydroSystems::Apply),
                 contacts::follow.in_set(HydroSystems::Contacts),
                 systems::prepare_rapier_bodies
                     .after(PhysicsSet::SyncBackend)
