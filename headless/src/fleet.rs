@@ -540,10 +540,13 @@ pub struct FleetEntry {
     pub name: String,
     /// The name its vehicle file gives.
     pub vehicle: String,
-    /// Its telemetry, relative to the output folder.
-    pub telemetry: String,
-    /// Its summary, relative to the output folder.
-    pub summary: String,
+    /// Its telemetry, relative to the output folder (none from a run that writes no files,
+    /// [`run_fleet_with`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub telemetry: Option<String>,
+    /// Its summary, relative to the output folder (none from a run that writes no files).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub summary: Option<String>,
     /// Steps it ran (up to its divergence).
     pub steps: u64,
     /// Whether it diverged (its summary says where and why).
@@ -590,9 +593,10 @@ impl Sink {
         }
     }
 
-    /// An [`OutputError`] about the file (there is none without a file).
-    fn error(&self) -> impl Fn(std::io::Error) -> OutputError + use<> {
-        io_error(self.0.as_ref().map_or(Path::new(""), |f| &f.csv_path))
+    /// `source` as an [`OutputError`] about the file (there is none without a file); called
+    /// only when writing failed, so that a step copies no path.
+    fn error(&self, source: std::io::Error) -> OutputError {
+        io_error(self.0.as_ref().map_or(Path::new(""), |f| &f.csv_path))(source)
     }
 }
 
@@ -617,11 +621,10 @@ fn record_step(
             None => {
                 let clamped = clamped_channels(sim.app.world(), m.entity);
                 let sink = &mut out[i];
-                let error = sink.error();
                 let mut write = |r: &Row| sink.write(r);
                 tracks[i]
                     .after_step(sim.step, sim.row(i), &clamped, &m.loaded, &mut write)
-                    .map_err(error)?
+                    .map_err(|e| sink.error(e))?
                     .map(|why| divergence_report(&m.name, sim.step, sim.scenario.dt, why))
             }
         };
@@ -679,10 +682,9 @@ fn run_fleet(
     let n = sim.members.len();
     let mut tracks = Vec::with_capacity(n);
     for (i, sink) in out.iter_mut().enumerate() {
-        let error = sink.error();
         let mut write = |r: &Row| sink.write(r);
         let track = Track::start(&sim.members[i].loaded, sim.row(i), &mut write);
-        tracks.push(track.map_err(error)?);
+        tracks.push(track.map_err(|e| sink.error(e))?);
     }
     let mut steps = vec![0; n];
     let mut interrupted = None;
@@ -691,9 +693,10 @@ fn run_fleet(
             let (step, t) = (sim.step, sim.time());
             for i in (0..n).filter(|&i| sim.members[i].diverged.is_none()) {
                 let sink = &mut out[i];
-                let error = sink.error();
                 let mut write = |r: &Row| sink.write(r);
-                tracks[i].interrupt(step, t, &mut write).map_err(error)?;
+                tracks[i]
+                    .interrupt(step, t, &mut write)
+                    .map_err(|e| sink.error(e))?;
             }
             interrupted = Some(Interrupted { step, t });
             break;
@@ -717,6 +720,7 @@ fn run_fleet(
         if let Some(file) = &mut sink.0 {
             file.csv.flush().map_err(io_error(&file.csv_path))?;
         }
+        let written = sink.0.is_some();
         let m = &sim.members[i];
         let summary = tracks[i]
             .summary
@@ -724,8 +728,8 @@ fn run_fleet(
         entries.push(FleetEntry {
             name: m.name.clone(),
             vehicle: m.loaded.vehicle.spec.name.clone(),
-            telemetry: format!("{}/telemetry.csv", folder(&m.name)),
-            summary: format!("{}/summary.json", folder(&m.name)),
+            telemetry: written.then(|| format!("{}/telemetry.csv", folder(&m.name))),
+            summary: written.then(|| format!("{}/summary.json", folder(&m.name))),
             steps: steps[i],
             diverged: m.diverged.is_some(),
         });

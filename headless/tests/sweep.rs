@@ -100,10 +100,10 @@ fn failed_and_diverged_runs_are_rows_with_their_reason() {
     let o = run_sweep(&sweep, &out, 2).expect("sweep runs");
     assert_eq!((o.runs, o.ok), (4, 1));
     let text = std::fs::read_to_string(out.join("results.csv")).expect("table");
-    let status: Vec<&str> = text
+    let status: Vec<String> = text
         .lines()
         .skip(1)
-        .map(|l| l.split(',').nth(3).unwrap_or_default())
+        .map(|l| csv_fields(l).swap_remove(3))
         .collect();
     println!("{text}");
     assert_eq!(status, ["ok", "diverged", "bad input", "bad input"]);
@@ -203,6 +203,16 @@ fn a_fleet_sweep_has_a_line_per_vehicle_each_its_fleet_runs_summary() {
             panic!("a fleet");
         };
         let alone = run_fleet_with(*fleet, &AtomicBool::new(false)).expect("fleet run");
+        // it wrote no files, and its report names none
+        assert!(
+            alone
+                .report
+                .vehicles
+                .iter()
+                .all(|v| v.telemetry.is_none() && v.summary.is_none()),
+            "{:?}",
+            alone.report.vehicles
+        );
         let vehicles = result.vehicles.expect("a fleet run's vehicles");
         assert_eq!(vehicles.len(), alone.summaries.len());
         for (v, s) in vehicles.iter().zip(&alone.summaries) {

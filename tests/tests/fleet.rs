@@ -131,10 +131,14 @@ fn each_vehicle_has_its_telemetry_and_summary() {
     );
     let header = csv_header(&common::vehicle("remus100.ron", &[]));
     for v in &outcome.report.vehicles {
-        let csv = std::fs::read_to_string(dir.join(&v.telemetry)).expect("telemetry");
+        let csv =
+            std::fs::read_to_string(dir.join(v.telemetry.as_deref().expect("a telemetry path")))
+                .expect("telemetry");
         assert_eq!(csv.lines().next(), Some(header.as_str()), "{}", v.name);
         assert_eq!(csv.lines().count(), 302, "{}: header and 301 rows", v.name);
-        let summary = std::fs::read_to_string(dir.join(&v.summary)).expect("summary");
+        let summary =
+            std::fs::read_to_string(dir.join(v.summary.as_deref().expect("a summary path")))
+                .expect("summary");
         assert!(summary.contains(&format!("\"vehicle\": \"{}\"", v.name)));
         assert_eq!((v.steps, v.diverged), (3000, false));
     }
@@ -243,7 +247,9 @@ fn a_diverged_vehicle_stops_alone() {
             .filter(|v| v.name != "blue")
             .all(|v| v.steps == 3000)
     );
-    let summary = std::fs::read_to_string(dir.join(&blue.summary)).expect("summary");
+    let summary =
+        std::fs::read_to_string(dir.join(blue.summary.as_deref().expect("a summary path")))
+            .expect("summary");
     assert!(summary.contains("angular speed"), "{summary}");
 }
 

@@ -212,14 +212,18 @@ pub fn pair_points(
 /// The pairs of bodies whose loosened boxes overlap, each once, `(i, j)` with i < j, in a
 /// deterministic order (sweep and prune along world x).
 pub fn overlapping_pairs(shapes: &[Option<BodyShape>]) -> Vec<(usize, usize)> {
-    // the boxes side by side (not read through the shapes), sorted by lower x, then index: a
-    // total order, so any sort gives the one same order
-    let mut boxes: Vec<(Aabb, usize)> = shapes
+    // sorted by lower x, then index: a total order, so any sort gives the one same order; the
+    // sort moves a small integer key per box, then the boxes are laid side by side in order
+    let mut keys: Vec<(u32, usize)> = shapes
         .iter()
         .enumerate()
-        .filter_map(|(i, s)| s.as_ref().map(|s| (s.aabb, i)))
+        .filter_map(|(i, s)| s.as_ref().map(|s| (sweep_key(s.aabb.mins.x), i)))
         .collect();
-    boxes.sort_unstable_by(|a, b| a.0.mins.x.total_cmp(&b.0.mins.x).then(a.1.cmp(&b.1)));
+    keys.sort_unstable();
+    let boxes: Vec<(Aabb, usize)> = keys
+        .iter()
+        .filter_map(|&(_, i)| shapes[i].as_ref().map(|s| (s.aabb, i)))
+        .collect();
     let mut pairs = Vec::new();
     for (k, (a, i)) in boxes.iter().enumerate() {
         for (b, j) in &boxes[k + 1..] {
@@ -233,6 +237,18 @@ pub fn overlapping_pairs(shapes: &[Option<BodyShape>]) -> Vec<(usize, usize)> {
     }
     pairs.sort_unstable();
     pairs
+}
+
+/// The bits of `x` flipped so that they compare as unsigned integers in the order of
+/// `f32::total_cmp`: a negative x has every bit flipped (more negative is smaller), any other
+/// its sign bit set.
+fn sweep_key(x: f32) -> u32 {
+    let bits = x.to_bits();
+    if bits >> 31 == 1 {
+        !bits
+    } else {
+        bits | 1 << 31
+    }
 }
 
 /// One contact between two shapes in Rapier's world: the point on each and the unit normal
@@ -475,5 +491,78 @@ fn combined_friction(a: &RapierCollider, b: &RapierCollider) -> f64 {
         CoefficientCombineRule::Max => fa.max(fb),
         CoefficientCombineRule::ClampedSum => (fa + fb).clamp(0.0, 1.0),
         CoefficientCombineRule::GeometricMean => (fa.max(0.0) * fb.max(0.0)).sqrt(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::sensors::SplitMix64;
+
+    /// The keys compare as `f32::total_cmp` does, signed zeros, infinities, subnormals and
+    /// NaNs included.
+    #[test]
+    fn sweep_keys_order_as_total_cmp() {
+        let xs = [
+            f32::NEG_INFINITY,
+            f32::MIN,
+            -1.5,
+            -f32::MIN_POSITIVE,
+            -1e-45,
+            -0.0,
+            0.0,
+            1e-45,
+            f32::MIN_POSITIVE,
+            2.0,
+            f32::MAX,
+            f32::INFINITY,
+            f32::NAN,
+            -f32::NAN,
+        ];
+        for a in xs {
+            for b in xs {
+                assert_eq!(sweep_key(a).cmp(&sweep_key(b)), a.total_cmp(&b), "{a} {b}");
+            }
+        }
+    }
+
+    /// A box of half-size `h` around `c`.
+    fn shape(c: Vec3, h: f32) -> BodyShape<'static> {
+        BodyShape {
+            pieces: Vec::new(),
+            aabb: Aabb::new(c - Vec3::splat(h), c + Vec3::splat(h)),
+            com: Vector3::zeros(),
+            prediction: 0.0,
+        }
+    }
+
+    /// The sweep finds exactly the pairs that a test of every pair finds, in index order:
+    /// random boxes (many on the same x, as in a grid), some bodies without a shape, their
+    /// number changing.
+    #[test]
+    fn the_sweep_finds_every_overlapping_pair_and_no_other() {
+        let mut rng = SplitMix64::new(11);
+        for round in 0..20 {
+            let shapes: Vec<Option<BodyShape>> = (0..150 + 10 * round)
+                .map(|_| {
+                    let mut at = || (rng.uniform() * 20.0).floor() as f32;
+                    let c = Vec3::new(at(), at() * 0.5, at() * 0.5);
+                    let h = 0.2 + rng.uniform() as f32;
+                    (rng.uniform() > 0.1).then(|| shape(c, h))
+                })
+                .collect();
+            let mut all = Vec::new();
+            for i in 0..shapes.len() {
+                for j in i + 1..shapes.len() {
+                    if let (Some(a), Some(b)) = (&shapes[i], &shapes[j])
+                        && a.aabb.intersects(&b.aabb)
+                    {
+                        all.push((i, j));
+                    }
+                }
+            }
+            assert!(!all.is_empty(), "round {round} has no pair to find");
+            assert_eq!(overlapping_pairs(&shapes), all, "round {round}");
+        }
     }
 }

@@ -237,16 +237,17 @@ fn divergence(
     settings: &HydroSettings,
 ) -> Option<String> {
     let (nu, nu_dot, nu_mid) = (&start.nu, &step.nu_dot, &step.nu_mid);
-    let pose_finite = end.position.iter().all(|x| x.is_finite())
-        && end.attitude.coords.iter().all(|x| x.is_finite());
-    if !(pose_finite
-        && nu
-            .iter()
-            .chain(nu_dot.iter())
-            .chain(nu_mid.iter())
-            .chain(end.nu.iter())
-            .all(|x| x.is_finite()))
-    {
+    let finite = [
+        nu.as_slice(),
+        nu_dot.as_slice(),
+        nu_mid.as_slice(),
+        end.nu.as_slice(),
+        end.position.as_slice(),
+        end.attitude.coords.as_slice(),
+    ]
+    .iter()
+    .all(|xs| all_finite(xs));
+    if !finite {
         return Some(format!(
             "non-finite state: nu = {:?}, nu_dot = {:?}",
             nu.as_slice(),
@@ -271,6 +272,12 @@ fn divergence(
         }
     }
     None
+}
+
+/// Whether every one of `xs` is finite, without a branch per value: `x · 0` is ±0 for a finite
+/// x and NaN for ±∞ and NaN, so the sum of them all is zero exactly when every x is finite.
+fn all_finite(xs: &[f64]) -> bool {
+    xs.iter().fold(0.0, |sum, x| sum + x * 0.0) == 0.0
 }
 
 /// A figure for a message: three decimals, or three significant digits past a million.
@@ -739,6 +746,31 @@ mod tests {
     use crate::model::math::rzyx;
     use crate::model::sensors::SplitMix64;
     use nalgebra::Vector6;
+
+    /// `all_finite` agrees with `is_finite` on every value, the extremes included, wherever in
+    /// the list a non-finite one sits.
+    #[test]
+    fn all_finite_agrees_with_is_finite() {
+        let finite = [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+        ];
+        assert!(all_finite(&finite));
+        assert!(all_finite(&[]));
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN] {
+            for at in 0..=finite.len() {
+                let mut xs = finite.to_vec();
+                xs.insert(at, bad);
+                assert!(!all_finite(&xs), "{bad} at {at} in {xs:?}");
+            }
+        }
+    }
 
     /// The bound holds every component of the force and torque handed to Rapier: REMUS, the
     /// open-frame ROV and the sphere, random attitudes and velocities up to 100 m/s and
