@@ -502,10 +502,20 @@ impl FleetSimulation {
 
     /// Sets every running vehicle's scheduled inputs and runs one fixed step for all.
     pub fn step(&mut self) {
+        self.step_with(|_, _| {});
+    }
+
+    /// [`Self::step`] with each running member's scheduled commands changed by
+    /// `change(i, commands)` first (one per channel of member `i`, in its vehicle's channel
+    /// order; an engaged autopilot still overrides the channels it flies).
+    pub fn step_with(&mut self, mut change: impl FnMut(usize, &mut [f64])) {
         let t = self.time();
         let world = self.app.world_mut();
-        for m in self.members.iter_mut().filter(|m| m.diverged.is_none()) {
-            apply_inputs(world, m.entity, &m.loaded, &mut m.cursors, t, |_| {});
+        for (i, m) in self.members.iter_mut().enumerate() {
+            if m.diverged.is_none() {
+                let change = |c: &mut [f64]| change(i, c);
+                apply_inputs(world, m.entity, &m.loaded, &mut m.cursors, t, change);
+            }
         }
         step_fixed(&mut self.app);
         self.step += 1;

@@ -15,11 +15,19 @@ velocities: (x, y, z, phi, theta, psi, u, v, w, p, q, r).
 import os
 from pathlib import Path
 
-from ._hydro import STATE_LEN, DivergedError, Simulator, VectorSimulator, build_assets_dir
+from ._hydro import (
+    STATE_LEN,
+    DivergedError,
+    FleetSimulator,
+    Simulator,
+    VectorSimulator,
+    build_assets_dir,
+)
 
 __all__ = [
     "STATE_LEN",
     "DivergedError",
+    "FleetSimulator",
     "Simulator",
     "VectorSimulator",
     "assets_dir",

@@ -3,8 +3,11 @@
 
 use std::path::PathBuf;
 
+use bevy::app::App;
+use bevy_hydrodynamics::model::VehicleModel;
+use hydro_headless::record::Row;
 use hydro_headless::run::Simulation;
-use hydro_headless::scenario;
+use hydro_headless::scenario::{self, SensorsSpec};
 use hydro_headless::sensor_telemetry;
 
 /// Length of a state: η (6) and ν (6).
@@ -34,14 +37,81 @@ unsafe impl Send for Core {}
 unsafe impl Sync for Core {}
 
 /// Refuses a world holding `!Send` data, which another thread must not touch.
-fn no_non_send_data(sim: &Simulation) -> Result<(), String> {
-    let n = sim.app.world().storages().non_sends.len();
+pub fn no_non_send_data(app: &App) -> Result<(), String> {
+    let n = app.world().storages().non_sends.len();
     if n == 0 {
         return Ok(());
     }
     Err(format!(
         "the simulation's world holds {n} !Send resources and cannot be stepped from Python's threads"
     ))
+}
+
+/// The indices of the channels `names` among `vehicle`'s (`None`: every channel).
+pub fn controlled_channels(
+    vehicle: &VehicleModel,
+    names: Option<&[String]>,
+) -> Result<Vec<usize>, String> {
+    let set = &vehicle.actuators;
+    match names {
+        None => Ok((0..set.channels.len()).collect()),
+        Some(names) => names
+            .iter()
+            .map(|n| set.channel(n).ok_or_else(|| vehicle.unknown_channel(n)))
+            .collect(),
+    }
+}
+
+/// The names and (lower, upper) limits of `vehicle`'s channels `controlled`.
+pub fn channel_ranges(
+    vehicle: &VehicleModel,
+    controlled: &[usize],
+) -> (Vec<String>, Vec<f64>, Vec<f64>) {
+    let set = &vehicle.actuators;
+    let mut out = (Vec::new(), Vec::new(), Vec::new());
+    for &k in controlled {
+        let c = &set.channels[k];
+        out.0.push(c.name.clone());
+        out.1.push(c.min);
+        out.2.push(c.max);
+    }
+    out
+}
+
+/// Checks that each value of `action` is finite and within the range (`lo`, `hi`) of its
+/// channel in `names`.
+pub fn check_values(
+    action: &[f64],
+    names: &[String],
+    (lo, hi): &(Vec<f64>, Vec<f64>),
+) -> Result<(), String> {
+    for (i, &a) in action.iter().enumerate() {
+        if !(a.is_finite() && lo[i] <= a && a <= hi[i]) {
+            return Err(format!(
+                "action[{i}] = {a} for `{}` is outside its range [{}, {}]",
+                names[i], lo[i], hi[i]
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Writes a telemetry row's η, ν into `out` (length [`STATE_LEN`]).
+pub fn write_state(row: &Row, out: &mut [f64]) {
+    out[..6].copy_from_slice(row.eta.as_slice());
+    out[6..STATE_LEN].copy_from_slice(row.nu.as_slice());
+}
+
+/// The names of a sensor suite's readings (none without a suite).
+pub fn sensor_names(suite: Option<&SensorsSpec>) -> Vec<String> {
+    suite
+        .map(|s| {
+            sensor_telemetry::columns(s)
+                .iter()
+                .map(|c| c.to_string())
+                .collect()
+        })
+        .unwrap_or_default()
 }
 
 impl Core {
@@ -53,19 +123,9 @@ impl Core {
         controlled: Option<Vec<String>>,
     ) -> Result<Self, String> {
         let loaded = scenario::load(&path, &overrides).map_err(|e| e.to_string())?;
-        let set = &loaded.vehicle.actuators;
-        let controlled = match &controlled {
-            None => (0..set.channels.len()).collect(),
-            Some(names) => names
-                .iter()
-                .map(|n| {
-                    set.channel(n)
-                        .ok_or_else(|| loaded.vehicle.unknown_channel(n).to_string())
-                })
-                .collect::<Result<Vec<_>, _>>()?,
-        };
+        let controlled = controlled_channels(&loaded.vehicle, controlled.as_deref())?;
         let sim = Simulation::new(loaded);
-        no_non_send_data(&sim)?;
+        no_non_send_data(&sim.app)?;
         Ok(Self {
             sim,
             path,
@@ -87,20 +147,13 @@ impl Core {
 
     /// The controlled channels' names.
     pub fn channel_names(&self) -> Vec<String> {
-        let set = &self.sim.loaded.vehicle.actuators;
-        self.controlled
-            .iter()
-            .map(|&k| set.channels[k].name.clone())
-            .collect()
+        channel_ranges(&self.sim.loaded.vehicle, &self.controlled).0
     }
 
     /// The controlled channels' (lower, upper) limits.
     pub fn ranges(&self) -> (Vec<f64>, Vec<f64>) {
-        let set = &self.sim.loaded.vehicle.actuators;
-        self.controlled
-            .iter()
-            .map(|&k| (set.channels[k].min, set.channels[k].max))
-            .unzip()
+        let (_, lo, hi) = channel_ranges(&self.sim.loaded.vehicle, &self.controlled);
+        (lo, hi)
     }
 
     /// Checks an action: one finite value per controlled channel, within its range.
@@ -114,16 +167,7 @@ impl Core {
                 names.join(", ")
             ));
         }
-        let (lo, hi) = self.ranges();
-        for (i, &a) in action.iter().enumerate() {
-            if !(a.is_finite() && lo[i] <= a && a <= hi[i]) {
-                return Err(format!(
-                    "action[{i}] = {a} for `{}` is outside its range [{}, {}]",
-                    names[i], lo[i], hi[i]
-                ));
-            }
-        }
-        Ok(())
+        check_values(action, &names, &self.ranges())
     }
 
     /// Runs `repeat` steps with `action` on the controlled channels; the divergence, if any.
@@ -152,9 +196,7 @@ impl Core {
 
     /// Writes η, ν into `out` (length [`STATE_LEN`]).
     pub fn state(&self, out: &mut [f64]) {
-        let row = self.sim.row();
-        out[..6].copy_from_slice(row.eta.as_slice());
-        out[6..STATE_LEN].copy_from_slice(row.nu.as_slice());
+        write_state(&self.sim.row(), out);
     }
 
     /// The sensors' readings.
@@ -167,18 +209,7 @@ impl Core {
 
     /// The sensor readings' names.
     pub fn sensor_columns(&self) -> Vec<String> {
-        self.sim
-            .loaded
-            .scenario
-            .sensors
-            .as_ref()
-            .map(|s| {
-                sensor_telemetry::columns(s)
-                    .iter()
-                    .map(|c| c.to_string())
-                    .collect()
-            })
-            .unwrap_or_default()
+        sensor_names(self.sim.loaded.scenario.sensors.as_ref())
     }
 
     /// The fixed step [s].

@@ -6,6 +6,9 @@
 //! - `VectorSimulator(scenario, n, ...)`: `n` of them stepped in parallel on every core
 //!   (rayon) with the GIL released, reading actions from and writing states into numpy arrays
 //!   the caller owns (no per-step allocation).
+//! - `FleetSimulator(scenario, overrides=[], controlled=None)`: a fleet scenario, every vehicle
+//!   in one world (colliding through Rapier), stepped with each vehicle's commands; the
+//!   per-body steps run on every core with the GIL released.
 //!
 //! Bad input raises `ValueError` with the runner's message (file, field, line); a step of a
 //! diverged simulation raises `DivergedError`. No panic crosses into Python: pyo3 turns one
@@ -20,6 +23,8 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
 mod core;
+mod fleet;
+mod fleet_core;
 
 use hydro_headless::sweep::{RunResult, Sweep, previous_result, results_csv, run_one, save_result};
 
@@ -379,6 +384,7 @@ fn build_assets_dir() -> String {
 fn _hydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Simulator>()?;
     m.add_class::<VectorSimulator>()?;
+    m.add_class::<fleet::FleetSimulator>()?;
     m.add("DivergedError", m.py().get_type::<DivergedError>())?;
     m.add("STATE_LEN", STATE_LEN)?;
     m.add_function(wrap_pyfunction!(build_assets_dir, m)?)?;

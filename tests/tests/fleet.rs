@@ -6,7 +6,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use hydro_headless::fleet::{self, FleetOutcome, Loaded, LoadedFleet};
+use hydro_headless::fleet::{self, FleetOutcome, FleetSimulation, Loaded, LoadedFleet};
 use hydro_headless::record::csv_header;
 use hydro_headless::run::run_to_dir;
 
@@ -109,6 +109,55 @@ fn a_lone_member_records_what_a_one_vehicle_run_does() {
         read(single.join("telemetry.csv")) == read(dir.join("vehicles/grid_0_0/telemetry.csv")),
         "grid_0_0's telemetry differs from the one-vehicle run's"
     );
+}
+
+/// `step_with` changes each member's commands on its own: the grid vehicle given a rudder
+/// turns, the others move to the bit as under the plain schedule of `step`.
+#[test]
+fn step_with_commands_each_member_on_its_own() {
+    let (mut plain, mut changed) = (
+        FleetSimulation::new(load_fleet(&[])),
+        FleetSimulation::new(load_fleet(&[])),
+    );
+    let turner = changed
+        .members
+        .iter()
+        .position(|m| m.name == "grid_1_2")
+        .expect("grid_1_2 in the fleet");
+    let rudder = changed.members[turner]
+        .loaded
+        .vehicle
+        .actuators
+        .channel("rudder")
+        .expect("REMUS has a rudder");
+    for _ in 0..300 {
+        plain.step();
+        changed.step_with(|i, commands| {
+            if i == turner {
+                commands[rudder] = 0.2;
+            }
+        });
+    }
+    for i in 0..plain.members.len() {
+        let (a, b) = (plain.row(i), changed.row(i));
+        if i == turner {
+            // a positive rudder turns to port (r < 0): harder than under the schedule's
+            // amidships rudder, which already yaws REMUS a little (r ≈ −0.08 rad/s at 3 s)
+            let (r_plain, r_turn) = (a.nu[5], b.nu[5]);
+            assert!(
+                r_turn < r_plain - 0.05,
+                "r {r_turn} against {r_plain} rad/s"
+            );
+            assert!(
+                b.eta[5] < a.eta[5],
+                "ψ {} against {} rad",
+                b.eta[5],
+                a.eta[5]
+            );
+        } else {
+            assert_eq!((a.eta, a.nu), (b.eta, b.nu), "{}", plain.members[i].name);
+        }
+    }
 }
 
 /// One folder per vehicle, the one-vehicle run's columns, a summary named after the vehicle;
