@@ -83,7 +83,7 @@ pub fn channel_ranges(
 pub fn check_values(
     action: &[f64],
     names: &[String],
-    (lo, hi): &(Vec<f64>, Vec<f64>),
+    (lo, hi): (&[f64], &[f64]),
 ) -> Result<(), String> {
     for (i, &a) in action.iter().enumerate() {
         if !(a.is_finite() && lo[i] <= a && a <= hi[i]) {
@@ -167,7 +167,8 @@ impl Core {
                 names.join(", ")
             ));
         }
-        check_values(action, &names, &self.ranges())
+        let (lo, hi) = self.ranges();
+        check_values(action, &names, (&lo, &hi))
     }
 
     /// Runs `repeat` steps with `action` on the controlled channels; the divergence, if any.

@@ -25,9 +25,10 @@ impl FleetSimulator {
             .ok_or_else(|| value_error(format!("index {index} out of range for {n} vehicles")))
     }
 
-    /// The action as one flat slice, after checking its shape: 1-D with every vehicle's
-    /// values in turn, or (vehicles × channels) when every vehicle has as many channels.
-    fn flat_action(&self, action: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<Vec<f64>> {
+    /// The action as one flat slice, after checking its shape (1-D with every vehicle's
+    /// values in turn, or vehicles × channels when every vehicle has as many channels) and
+    /// its values.
+    fn flat_action<'a>(&self, action: &'a PyReadonlyArrayDyn<'_, f64>) -> PyResult<&'a [f64]> {
         let (n, total) = (
             self.core.vehicle_count(),
             self.core.offsets()[self.core.vehicle_count()],
@@ -47,11 +48,8 @@ impl FleetSimulator {
                 "actions has shape {shape:?}; expected {expected}"
             )));
         }
-        let flat = action
-            .as_slice()
-            .map_err(|e| value_error(e.to_string()))?
-            .to_vec();
-        self.core.check_action(&flat).map_err(value_error)?;
+        let flat = action.as_slice().map_err(|e| value_error(e.to_string()))?;
+        self.core.check_action(flat).map_err(value_error)?;
         Ok(flat)
     }
 }
@@ -102,7 +100,7 @@ impl FleetSimulator {
             .map_err(|e| value_error(e.to_string()))?;
         let core = &mut self.core;
         Ok(py.detach(move || {
-            let diverged = core.step(&action, repeat);
+            let diverged = core.step(action, repeat);
             for (i, out) in states.chunks_mut(STATE_LEN).enumerate() {
                 core.state(i, out);
             }
@@ -143,9 +141,7 @@ impl FleetSimulator {
     /// Each vehicle's controlled channels' names.
     #[getter]
     fn channels(&self) -> Vec<Vec<String>> {
-        (0..self.core.vehicle_count())
-            .map(|i| self.core.channels(i).0)
-            .collect()
+        self.core.channel_names().to_vec()
     }
 
     /// Where each vehicle's values start in a flat action; the last entry is its length.
@@ -157,15 +153,13 @@ impl FleetSimulator {
     /// Every controlled channel's lower limit, flat in the order of an action.
     #[getter]
     fn low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let all = (0..self.core.vehicle_count()).flat_map(|i| self.core.channels(i).1);
-        PyArray1::from_iter(py, all)
+        PyArray1::from_slice(py, &self.core.limits().0)
     }
 
     /// Every controlled channel's upper limit, flat in the order of an action.
     #[getter]
     fn high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let all = (0..self.core.vehicle_count()).flat_map(|i| self.core.channels(i).2);
-        PyArray1::from_iter(py, all)
+        PyArray1::from_slice(py, &self.core.limits().1)
     }
 
     /// The fixed step [s].

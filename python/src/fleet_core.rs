@@ -27,6 +27,10 @@ pub struct FleetCore {
     controlled: Vec<Vec<usize>>,
     /// Where each vehicle's values start in a flat action; the last entry is its length.
     offsets: Vec<usize>,
+    /// Each vehicle's controlled channels' names.
+    names: Vec<Vec<String>>,
+    /// Every controlled channel's (lower, upper) limits, flat in the order of an action.
+    limits: (Vec<f64>, Vec<f64>),
     /// Why each vehicle diverged, once it has.
     pub diverged: Vec<Option<String>>,
 }
@@ -65,8 +69,13 @@ impl FleetCore {
             })
             .collect::<Result<Vec<_>, _>>()?;
         let mut offsets = vec![0];
-        for c in &channels {
+        let (mut names, mut limits) = (Vec::new(), (Vec::new(), Vec::new()));
+        for (m, c) in fleet.members.iter().zip(&channels) {
             offsets.push(offsets[offsets.len() - 1] + c.len());
+            let (n, lo, hi) = channel_ranges(&m.loaded.vehicle, c);
+            names.push(n);
+            limits.0.extend(lo);
+            limits.1.extend(hi);
         }
         let n = fleet.members.len();
         let sim = FleetSimulation::new(fleet);
@@ -78,6 +87,8 @@ impl FleetCore {
             requested: controlled,
             controlled: channels,
             offsets,
+            names,
+            limits,
             diverged: vec![None; n],
         })
     }
@@ -92,7 +103,11 @@ impl FleetCore {
                 "the overrides {extra:?} change the fleet's vehicles or channels; make a new FleetSimulator"
             ));
         }
+        // a vehicle override may change a channel's limits
         self.sim = fresh.sim;
+        self.controlled = fresh.controlled;
+        self.names = fresh.names;
+        self.limits = fresh.limits;
         self.diverged = fresh.diverged;
         Ok(())
     }
@@ -107,9 +122,14 @@ impl FleetCore {
         &self.offsets
     }
 
-    /// Vehicle `i`'s controlled channels: names, lower and upper limits.
-    pub fn channels(&self, i: usize) -> (Vec<String>, Vec<f64>, Vec<f64>) {
-        channel_ranges(&self.sim.members[i].loaded.vehicle, &self.controlled[i])
+    /// Each vehicle's controlled channels' names.
+    pub fn channel_names(&self) -> &[Vec<String>] {
+        &self.names
+    }
+
+    /// Every controlled channel's (lower, upper) limits, flat in the order of an action.
+    pub fn limits(&self) -> &(Vec<f64>, Vec<f64>) {
+        &self.limits
     }
 
     /// The number of controlled channels every vehicle has, if they all have the same.
@@ -128,13 +148,18 @@ impl FleetCore {
                 self.vehicle_count()
             ));
         }
-        for (i, m) in self.sim.members.iter().enumerate() {
-            let (names, lo, hi) = self.channels(i);
-            let values = &action[self.offsets[i]..self.offsets[i + 1]];
-            check_values(values, &names, &(lo, hi))
-                .map_err(|e| format!("vehicle {i} (`{}`): {e}", m.name))?;
-        }
-        Ok(())
+        let (lo, hi) = &self.limits;
+        let outside = (0..total)
+            .find(|&j| !(action[j].is_finite() && lo[j] <= action[j] && action[j] <= hi[j]));
+        let Some(j) = outside else {
+            return Ok(());
+        };
+        // the vehicle whose values hold index j, and its message
+        let i = self.offsets.partition_point(|&o| o <= j) - 1;
+        let own = self.offsets[i]..self.offsets[i + 1];
+        let limits = (&lo[own.clone()], &hi[own.clone()]);
+        check_values(&action[own], &self.names[i], limits)
+            .map_err(|e| format!("vehicle {i} (`{}`): {e}", self.sim.members[i].name))
     }
 
     /// Runs `repeat` steps with the flat `action` on each running vehicle's controlled

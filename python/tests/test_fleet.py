@@ -93,6 +93,13 @@ def test_bad_fleets_and_actions_are_clear_errors():
     with pytest.raises(ValueError, match="change the fleet's vehicles"):
         sim.reset(["fleet.grids[0].count=[1,1]"])
     assert len(sim) == n and sim.time == 0.0
+    # with every channel: the flat index names its vehicle and channel
+    full = FleetSimulator(FLEET)
+    actions = cruise(full).ravel()
+    actions[3 * 5 + 2] = -1.0
+    wrong = r"vehicle 5 \(`grid_1_0`\): action\[2\] = -1 for `stern_plane`"
+    with pytest.raises(ValueError, match=wrong):
+        full.step(actions, np.empty((n, STATE_LEN)))
     with pytest.raises(ValueError, match="no channel `elevator`"):
         FleetSimulator(FLEET, [], ["elevator"])
     with pytest.raises(ValueError, match="one vehicle.*Simulator"):
