@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use bevy::app::App;
 use bevy_hydrodynamics::model::VehicleModel;
-use hydro_headless::record::Row;
+use hydro_headless::record::{DivergenceReport, Row};
 use hydro_headless::run::Simulation;
 use hydro_headless::scenario::{self, SensorsSpec};
 use hydro_headless::sensor_telemetry;
@@ -96,6 +96,14 @@ pub fn check_values(
     Ok(())
 }
 
+/// What Python is told of a divergence.
+pub fn diverged_message(d: &DivergenceReport) -> String {
+    format!(
+        "vehicle `{}` diverged at step {} (t = {} s): {}",
+        d.vehicle, d.step, d.t, d.reason
+    )
+}
+
 /// Writes a telemetry row's η, ν into `out` (length [`STATE_LEN`]).
 pub fn write_state(row: &Row, out: &mut [f64]) {
     out[..6].copy_from_slice(row.eta.as_slice());
@@ -184,10 +192,7 @@ impl Core {
                 }
             });
             if let Some(d) = report {
-                let why = format!(
-                    "vehicle `{}` diverged at step {} (t = {} s): {}",
-                    d.vehicle, d.step, d.t, d.reason
-                );
+                let why = diverged_message(&d);
                 self.diverged = Some(why.clone());
                 return Err(why);
             }

@@ -177,7 +177,7 @@ impl FleetSimulator {
     /// Why each vehicle diverged (`None`: it did not).
     #[getter]
     fn diverged(&self) -> Vec<Option<String>> {
-        self.core.diverged.clone()
+        self.core.diverged()
     }
 
     /// The number of vehicles.

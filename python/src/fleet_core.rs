@@ -5,12 +5,12 @@
 use std::path::PathBuf;
 
 use hydro_headless::app::after_removals;
-use hydro_headless::fleet::{self, FleetSimulation, Loaded};
+use hydro_headless::fleet::{self, FleetMember, FleetSimulation, Loaded};
 use hydro_headless::sensor_telemetry;
 
 use crate::core::{
-    STATE_LEN, channel_ranges, check_values, controlled_channels, no_non_send_data, sensor_names,
-    write_state,
+    STATE_LEN, channel_ranges, check_values, controlled_channels, diverged_message,
+    no_non_send_data, sensor_names, write_state,
 };
 
 /// A loaded fleet and what Python controls of each vehicle.
@@ -31,8 +31,6 @@ pub struct FleetCore {
     names: Vec<Vec<String>>,
     /// Every controlled channel's (lower, upper) limits, flat in the order of an action.
     limits: (Vec<f64>, Vec<f64>),
-    /// Why each vehicle diverged, once it has.
-    pub diverged: Vec<Option<String>>,
 }
 
 // SAFETY: as for `crate::core::Core`: a headless `App` is `!Send`/`!Sync` only for its runner
@@ -77,7 +75,6 @@ impl FleetCore {
             limits.0.extend(lo);
             limits.1.extend(hi);
         }
-        let n = fleet.members.len();
         let sim = FleetSimulation::new(fleet);
         no_non_send_data(&sim.app)?;
         Ok(Self {
@@ -89,7 +86,6 @@ impl FleetCore {
             offsets,
             names,
             limits,
-            diverged: vec![None; n],
         })
     }
 
@@ -103,12 +99,9 @@ impl FleetCore {
                 "the overrides {extra:?} change the fleet's vehicles or channels; make a new FleetSimulator"
             ));
         }
-        // a vehicle override may change a channel's limits
-        self.sim = fresh.sim;
-        self.controlled = fresh.controlled;
-        self.names = fresh.names;
-        self.limits = fresh.limits;
-        self.diverged = fresh.diverged;
+        // all but the constructor's overrides anew (a vehicle override may change a limit)
+        let base = std::mem::take(&mut self.base);
+        *self = Self { base, ..fresh };
         Ok(())
     }
 
@@ -176,21 +169,21 @@ impl FleetCore {
             });
             self.stop_diverged();
         }
-        self.diverged.iter().map(Option::is_some).collect()
+        self.sim
+            .members
+            .iter()
+            .map(|m| m.diverged.is_some())
+            .collect()
     }
 
     /// Stops the running vehicles the plugin found diverged in the last step.
     fn stop_diverged(&mut self) {
         let mut removed = false;
         for i in 0..self.vehicle_count() {
-            if self.diverged[i].is_some() {
+            if self.sim.members[i].diverged.is_some() {
                 continue;
             }
             if let Some(d) = self.sim.plugin_divergence(i) {
-                self.diverged[i] = Some(format!(
-                    "vehicle `{}` diverged at step {} (t = {} s): {}",
-                    d.vehicle, d.step, d.t, d.reason
-                ));
                 self.sim.stop(i, d);
                 removed = true;
             }
@@ -200,9 +193,15 @@ impl FleetCore {
         }
     }
 
+    /// Why each vehicle diverged (`None`: it did not).
+    pub fn diverged(&self) -> Vec<Option<String>> {
+        let why = |m: &FleetMember| m.diverged.as_ref().map(diverged_message);
+        self.sim.members.iter().map(why).collect()
+    }
+
     /// Writes vehicle `i`'s η, ν into `out` (length [`STATE_LEN`]); NaN once it diverged.
     pub fn state(&self, i: usize, out: &mut [f64]) {
-        if self.diverged[i].is_some() {
+        if self.sim.members[i].diverged.is_some() {
             out[..STATE_LEN].fill(f64::NAN);
             return;
         }
@@ -215,7 +214,7 @@ impl FleetCore {
         let Some(suite) = &m.loaded.scenario.sensors else {
             return Vec::new();
         };
-        if self.diverged[i].is_some() {
+        if self.sim.members[i].diverged.is_some() {
             return vec![f64::NAN; sensor_telemetry::columns(suite).len()];
         }
         sensor_telemetry::values(suite, self.sim.app.world(), m.entity)
