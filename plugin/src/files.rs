@@ -137,7 +137,7 @@ pub fn apply_overrides<T: DeserializeOwned + Serialize>(
     for spec in overrides {
         apply_override(&mut json, spec).map_err(|m| err(spec, m))?;
     }
-    serde_path_to_error::deserialize(json).map_err(|e| {
+    serde_path_to_error::deserialize(&json).map_err(|e| {
         let field = e.path().to_string();
         let at = path_segments(&field);
         let culprit = overrides.iter().rev().find(|o| {
@@ -145,7 +145,10 @@ pub fn apply_overrides<T: DeserializeOwned + Serialize>(
             at.starts_with(&written) || written.starts_with(&at)
         });
         match culprit {
-            Some(spec) => err(spec, format!("field `{field}`: {}", e.inner())),
+            Some(spec) => {
+                let hint = variant_hint(&json, &field).unwrap_or_default();
+                err(spec, format!("field `{field}`: {}{hint}", e.inner()))
+            }
             None => FileError::Invalid {
                 path: path.to_path_buf(),
                 line: line_of_field(text, &field),
@@ -154,6 +157,27 @@ pub fn apply_overrides<T: DeserializeOwned + Serialize>(
             },
         }
     })
+}
+
+/// When the value at `field` of `json` is one of several kinds written `Kind(…)` in the file
+/// (an enum: `{"Kind": {…}}` in the tree) and an override added a field beside the kind, how
+/// to reach the kind's own fields: through its name, `actuators[0].Thruster.diameter`.
+fn variant_hint(json: &serde_json::Value, field: &str) -> Option<String> {
+    let node = path_segments(field)
+        .iter()
+        .try_fold(json, |node, seg| match node {
+            serde_json::Value::Array(items) => items.get(seg.parse::<usize>().ok()?),
+            other => other.get(seg),
+        })?
+        .as_object()?;
+    let is_kind = |k: &String, v: &serde_json::Value| {
+        k.starts_with(|c: char| c.is_ascii_uppercase()) && (v.is_object() || v.is_array())
+    };
+    let (kind, _) = node.iter().find(|(k, v)| is_kind(k, v))?;
+    let added = node.keys().find(|k| *k != kind)?;
+    Some(format!(
+        " (`{field}` is a `{kind}(…)`: its fields are set through its kind, `{field}.{kind}.{added}`)"
+    ))
 }
 
 /// Splits `a.b[2].c` into `["a", "b", "2", "c"]`.
@@ -370,5 +394,23 @@ mod tests {
                 .contains("out of range")
         );
         assert!(apply_override(&mut v, "nothing").is_err());
+    }
+
+    /// A field of a `Kind(…)` value set beside the kind, not through it, is refused with the
+    /// path that reaches it; through the kind it is set.
+    #[test]
+    fn an_override_beside_a_kind_names_the_path_through_it() {
+        let remus = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../assets/vehicles/remus100.ron");
+        let beside = ["actuators[0].diameter=0.15".to_string()];
+        let message = load_vehicle(&remus, &beside)
+            .expect_err("beside")
+            .to_string();
+        assert!(
+            message.contains("`actuators[0]` is a `Thruster(…)`: its fields are set through its kind, `actuators[0].Thruster.diameter`"),
+            "{message}"
+        );
+        let through = ["actuators[0].Thruster.diameter=0.15".to_string()];
+        load_vehicle(&remus, &through).expect("through the kind");
     }
 }

@@ -94,15 +94,35 @@ impl FleetCore {
         let mut overrides = self.base.clone();
         overrides.extend_from_slice(extra);
         let fresh = Self::load(self.path.clone(), overrides, self.requested.clone())?;
-        if fresh.offsets != self.offsets {
+        if let Some(change) = self.layout_change(&fresh) {
             return Err(format!(
-                "the overrides {extra:?} change the fleet's vehicles or channels; make a new FleetSimulator"
+                "the overrides {extra:?} change the fleet's vehicles or channels ({change}); make a new FleetSimulator"
             ));
         }
         // all but the constructor's overrides anew (a vehicle override may change a limit)
         let base = std::mem::take(&mut self.base);
         *self = Self { base, ..fresh };
         Ok(())
+    }
+
+    /// How `fresh` lays out its actions and states otherwise than this fleet, if it does: a
+    /// vehicle's name or its controlled channels' names (and so their number) at the same
+    /// place, or the number of vehicles. The caller's arrays would still fit a layout with
+    /// the same counts, but their rows and columns would mean other vehicles and channels.
+    fn layout_change(&self, fresh: &Self) -> Option<String> {
+        let (old, new) = (&self.sim.members, &fresh.sim.members);
+        if old.len() != new.len() {
+            return Some(format!("{} vehicles, not {}", new.len(), old.len()));
+        }
+        let rows = old.iter().zip(new).zip(self.names.iter().zip(&fresh.names));
+        rows.enumerate().find_map(|(i, ((a, b), (ca, cb)))| {
+            (a.name != b.name)
+                .then(|| format!("vehicle {i} is `{}`, not `{}`", b.name, a.name))
+                .or_else(|| {
+                    (ca != cb)
+                        .then(|| format!("vehicle {i} (`{}`) controls {cb:?}, not {ca:?}", a.name))
+                })
+        })
     }
 
     /// The number of vehicles.

@@ -90,8 +90,11 @@ def test_bad_fleets_and_actions_are_clear_errors():
         sim.step(np.zeros(n), np.empty((n, 6)))
     with pytest.raises(ValueError, match="out of range for 8 vehicles"):
         sim.state(8)
-    with pytest.raises(ValueError, match="change the fleet's vehicles"):
+    with pytest.raises(ValueError, match=r"change the fleet's vehicles or channels \(3 vehicles, not 8\)"):
         sim.reset(["fleet.grids[0].count=[1,1]"])
+    # the same counts, but other vehicles or channels in the rows and columns: refused too
+    with pytest.raises(ValueError, match=r"vehicle 2 is `row_0_0`, not `grid_0_0`"):
+        sim.reset(['fleet.grids[0].each.name="row"'])
     assert len(sim) == n and sim.time == 0.0
     # with every channel: the flat index names its vehicle and channel
     full = FleetSimulator(FLEET)
@@ -100,6 +103,10 @@ def test_bad_fleets_and_actions_are_clear_errors():
     wrong = r"vehicle 5 \(`grid_1_0`\): action\[2\] = -1 for `stern_plane`"
     with pytest.raises(ValueError, match=wrong):
         full.step(actions, np.empty((n, STATE_LEN)))
+    helm = 'fleet.vehicles[0].vehicle_overrides=["actuators[1].ControlSurface.name=\\"helm\\""]'
+    renamed = r"vehicle 0 \(`red`\) controls \[\"propeller\", \"helm\", \"stern_plane\"\], not"
+    with pytest.raises(ValueError, match=renamed):
+        full.reset(["fleet.vehicles[0].inputs=[]", helm])
     with pytest.raises(ValueError, match="no channel `elevator`"):
         FleetSimulator(FLEET, [], ["elevator"])
     with pytest.raises(ValueError, match="one vehicle.*Simulator"):

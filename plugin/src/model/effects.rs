@@ -174,16 +174,16 @@ impl Effect for ActuatorForces {
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         let actuators = &ctx.vehicle.actuators;
-        if actuators.of_kind(self.kind).is_none() {
+        let Some(list) = actuators.of_kind(self.kind) else {
             return Vector6::zeros();
-        }
+        };
         let actx = ActuatorContext {
             attitude: ctx.attitude,
             nu_r: ctx.nu_r,
             environment: ctx.environment,
             submerged: ctx.submersion.fraction,
         };
-        actuators.tau_of_kind(self.kind, ctx.actuators, &actx)
+        actuators.tau_of(list, ctx.actuators, &actx)
     }
     fn actuator_kind(&self) -> Option<&'static str> {
         Some(self.kind)

@@ -81,17 +81,16 @@ pub fn follow(
 ) {
     let origin = origin.ned();
     let dt = super::systems::step_length(mode.as_deref(), &time);
-    let members: Vec<Member> = bodies
-        .iter()
-        .filter_map(|(entity, body, _, pose, ..)| {
-            Some(Member {
-                entity,
-                model: body.model.clone(),
-                start: pose.state?,
-                free: pose.free_end?,
-            })
+    // the room for every body at once (not grown by doubling as they come)
+    let mut members: Vec<Member> = Vec::with_capacity(bodies.iter().len());
+    members.extend(bodies.iter().filter_map(|(entity, body, _, pose, ..)| {
+        Some(Member {
+            entity,
+            model: body.model.clone(),
+            start: pose.state?,
+            free: pose.free_end?,
         })
-        .collect();
+    }));
     let index: EntityHashMap<usize> = members
         .iter()
         .enumerate()

@@ -541,19 +541,26 @@ impl ActuatorSet {
 
     /// The indices of the actuators of one kind, if the vehicle has any.
     pub fn of_kind(&self, kind: &str) -> Option<&[usize]> {
+        // the same literal, most often: its address settles it without comparing the text
+        let same = |k: &str| std::ptr::eq(k, kind) || k == kind;
         self.by_kind
             .iter()
-            .find(|(k, _)| *k == kind)
+            .find(|(k, _)| same(k))
             .map(|(_, list)| list.as_slice())
     }
 
     /// Σ τ of the actuators of one kind at state `acting` [N, N·m].
     pub fn tau_of_kind(&self, kind: &str, acting: &[f64], ctx: &ActuatorContext) -> Vector6<f64> {
-        self.of_kind(kind).map_or_else(Vector6::zeros, |list| {
-            list.iter()
-                .map(|&i| self.actuators[i].tau(&acting[self.state_range(i)], ctx))
-                .sum()
-        })
+        self.of_kind(kind)
+            .map_or_else(Vector6::zeros, |list| self.tau_of(list, acting, ctx))
+    }
+
+    /// Σ τ of the actuators `list` (indices, as [`Self::of_kind`] gives them) at state
+    /// `acting` [N, N·m], in the list's order.
+    pub fn tau_of(&self, list: &[usize], acting: &[f64], ctx: &ActuatorContext) -> Vector6<f64> {
+        list.iter()
+            .map(|&i| self.actuators[i].tau(&acting[self.slots[i].states.clone()], ctx))
+            .sum()
     }
 
     /// Every actuator's reported figures at state `acting`, in [`Self::output_names`] order.
