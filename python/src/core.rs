@@ -143,13 +143,15 @@ impl Core {
         })
     }
 
-    /// Reloads the scenario with the constructor's overrides and `extra`.
+    /// Reloads the scenario with the constructor's overrides and `extra`, controlling the
+    /// same channels by name (an override may put them at other places among the vehicle's).
     pub fn reset(&mut self, extra: &[String]) -> Result<(), String> {
         let mut overrides = self.base.clone();
         overrides.extend_from_slice(extra);
         let fresh = Self::load(self.path.clone(), overrides, Some(self.channel_names()))?;
-        self.sim = fresh.sim;
-        self.diverged = None;
+        // all but the constructor's overrides anew: the simulation, the channels' indices
+        let base = std::mem::take(&mut self.base);
+        *self = Self { base, ..fresh };
         Ok(())
     }
 

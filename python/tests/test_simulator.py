@@ -83,3 +83,26 @@ def test_the_vector_steps_each_simulation_as_one_alone_would():
         vec.step(bad, states)
     with pytest.raises(ValueError, match="out of range"):
         vec.reset(n)
+
+
+def test_reset_controls_the_same_channels_where_an_override_moves_them(tmp_path):
+    # the propeller listed last: rudder and propeller at other places among the channels
+    vehicles = scenario_path("remus_turn_10.ron").parent.parent / "vehicles"
+    text = (vehicles / "remus100.ron").read_text()
+    start = text.index("        Thruster(")
+    end = text.index("        ),\n", start) + len("        ),\n")
+    planes = text.index("\n", text.index('ControlSurface(name: "stern_plane"')) + 1
+    moved = text[:start] + text[end:planes] + text[start:end] + text[planes:]
+    (tmp_path / "reordered.ron").write_text(moved)
+    reordered = f'vehicle="{tmp_path / "reordered.ron"}"'
+    wanted = ["rudder", "propeller"]
+    sim = Simulator(TURN, [], wanted)
+    sim.reset([reordered])
+    fresh = Simulator(TURN, [reordered], wanted)
+    assert sim.channels == fresh.channels == wanted
+    assert np.array_equal(sim.low, fresh.low) and np.array_equal(sim.high, fresh.high)
+    for k in range(3):
+        action = np.array([0.1 * k, 25.0])
+        sim.step(action, 50)
+        fresh.step(action, 50)
+    assert np.array_equal(sim.state(), fresh.state())
