@@ -23,6 +23,10 @@ pub struct Core {
     base: Vec<String>,
     /// Their indices among the vehicle's channels.
     controlled: Vec<usize>,
+    /// The controlled channels' names.
+    names: Vec<String>,
+    /// The controlled channels' (lower, upper) limits.
+    limits: (Vec<f64>, Vec<f64>),
     /// Why the run diverged, once it has.
     pub diverged: Option<String>,
 }
@@ -132,6 +136,7 @@ impl Core {
     ) -> Result<Self, String> {
         let loaded = scenario::load(&path, &overrides).map_err(|e| e.to_string())?;
         let controlled = controlled_channels(&loaded.vehicle, controlled.as_deref())?;
+        let (names, lo, hi) = channel_ranges(&loaded.vehicle, &controlled);
         let sim = Simulation::new(loaded);
         no_non_send_data(&sim.app)?;
         Ok(Self {
@@ -139,6 +144,8 @@ impl Core {
             path,
             base: overrides,
             controlled,
+            names,
+            limits: (lo, hi),
             diverged: None,
         })
     }
@@ -148,27 +155,27 @@ impl Core {
     pub fn reset(&mut self, extra: &[String]) -> Result<(), String> {
         let mut overrides = self.base.clone();
         overrides.extend_from_slice(extra);
-        let fresh = Self::load(self.path.clone(), overrides, Some(self.channel_names()))?;
-        // all but the constructor's overrides anew: the simulation, the channels' indices
+        let fresh = Self::load(self.path.clone(), overrides, Some(self.names.clone()))?;
+        // all but the constructor's overrides anew: the simulation, the channels' indices and
+        // limits (a vehicle override may change a limit)
         let base = std::mem::take(&mut self.base);
         *self = Self { base, ..fresh };
         Ok(())
     }
 
     /// The controlled channels' names.
-    pub fn channel_names(&self) -> Vec<String> {
-        channel_ranges(&self.sim.loaded.vehicle, &self.controlled).0
+    pub fn channel_names(&self) -> &[String] {
+        &self.names
     }
 
     /// The controlled channels' (lower, upper) limits.
-    pub fn ranges(&self) -> (Vec<f64>, Vec<f64>) {
-        let (_, lo, hi) = channel_ranges(&self.sim.loaded.vehicle, &self.controlled);
-        (lo, hi)
+    pub fn limits(&self) -> &(Vec<f64>, Vec<f64>) {
+        &self.limits
     }
 
     /// Checks an action: one finite value per controlled channel, within its range.
     pub fn check_action(&self, action: &[f64]) -> Result<(), String> {
-        let names = self.channel_names();
+        let names = &self.names;
         if action.len() != names.len() {
             return Err(format!(
                 "an action has {} values; this simulation controls {} channels ({})",
@@ -177,8 +184,8 @@ impl Core {
                 names.join(", ")
             ));
         }
-        let (lo, hi) = self.ranges();
-        check_values(action, &names, (&lo, &hi))
+        let (lo, hi) = &self.limits;
+        check_values(action, names, (lo, hi))
     }
 
     /// Runs `repeat` steps with `action` on the controlled channels; the divergence, if any.

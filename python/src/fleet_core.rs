@@ -162,17 +162,13 @@ impl FleetCore {
             ));
         }
         let (lo, hi) = &self.limits;
-        let outside = (0..total)
-            .find(|&j| !(action[j].is_finite() && lo[j] <= action[j] && action[j] <= hi[j]));
-        let Some(j) = outside else {
-            return Ok(());
-        };
-        // the vehicle whose values hold index j, and its message
-        let i = self.offsets.partition_point(|&o| o <= j) - 1;
-        let own = self.offsets[i]..self.offsets[i + 1];
-        let limits = (&lo[own.clone()], &hi[own.clone()]);
-        check_values(&action[own], &self.names[i], limits)
-            .map_err(|e| format!("vehicle {i} (`{}`): {e}", self.sim.members[i].name))
+        for (i, (m, names)) in self.sim.members.iter().zip(&self.names).enumerate() {
+            let own = self.offsets[i]..self.offsets[i + 1];
+            let limits = (&lo[own.clone()], &hi[own.clone()]);
+            check_values(&action[own], names, limits)
+                .map_err(|e| format!("vehicle {i} (`{}`): {e}", m.name))?;
+        }
+        Ok(())
     }
 
     /// Runs `repeat` steps with the flat `action` on each running vehicle's controlled

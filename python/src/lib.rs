@@ -104,19 +104,19 @@ impl Simulator {
     /// The controlled channels' names.
     #[getter]
     fn channels(&self) -> Vec<String> {
-        self.core.channel_names()
+        self.core.channel_names().to_vec()
     }
 
     /// Each controlled channel's lower limit, in its unit.
     #[getter]
     fn low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.core.ranges().0)
+        PyArray1::from_slice(py, &self.core.limits().0)
     }
 
     /// Each controlled channel's upper limit, in its unit.
     #[getter]
     fn high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.core.ranges().1)
+        PyArray1::from_slice(py, &self.core.limits().1)
     }
 
     /// The sensor readings' names.
@@ -288,19 +288,19 @@ impl VectorSimulator {
     /// The controlled channels' names.
     #[getter]
     fn channels(&self) -> Vec<String> {
-        self.cores[0].channel_names()
+        self.cores[0].channel_names().to_vec()
     }
 
     /// Each controlled channel's lower limit, in its unit.
     #[getter]
     fn low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.cores[0].ranges().0)
+        PyArray1::from_slice(py, &self.cores[0].limits().0)
     }
 
     /// Each controlled channel's upper limit, in its unit.
     #[getter]
     fn high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.cores[0].ranges().1)
+        PyArray1::from_slice(py, &self.cores[0].limits().1)
     }
 
     /// Why each simulation diverged (`None`: it did not).
