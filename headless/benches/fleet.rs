@@ -17,10 +17,12 @@ fn main() {
     divan::main();
 }
 
-/// `rows` × `columns` REMUS in one world, start-up run.
-pub fn grid(rows: u32, columns: u32) -> FleetSimulation {
+/// `rows` × `columns` REMUS in one world with the scenario's `overrides` besides, start-up run.
+pub fn grid(rows: u32, columns: u32, overrides: &[&str]) -> FleetSimulation {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/remus_fleet.ron");
-    match fleet::load_any(&path, &fleet::bench_grid_overrides(rows, columns)) {
+    let mut all = fleet::bench_grid_overrides(rows, columns);
+    all.extend(overrides.iter().map(|o| o.to_string()));
+    match fleet::load_any(&path, &all) {
         Ok(Loaded::Fleet(f)) => FleetSimulation::new(*f),
         Ok(Loaded::One(_)) => panic!("remus_fleet.ron holds a fleet"),
         Err(e) => panic!("{e}"),
@@ -29,12 +31,17 @@ pub fn grid(rows: u32, columns: u32) -> FleetSimulation {
 
 /// N REMUS in the grid of [`grid`]: 1, 100 (10 × 10) or 1000 (25 × 40).
 fn fleet_of(n: usize) -> FleetSimulation {
+    fleet_with(n, &[])
+}
+
+/// [`fleet_of`] with the scenario's `overrides`.
+fn fleet_with(n: usize, overrides: &[&str]) -> FleetSimulation {
     let (rows, columns) = match n {
         1 => (1, 1),
         100 => (10, 10),
         _ => (25, 40),
     };
-    let sim = grid(rows, columns);
+    let sim = grid(rows, columns, overrides);
     assert_eq!(sim.members.len(), n);
     sim
 }
@@ -43,6 +50,16 @@ fn fleet_of(n: usize) -> FleetSimulation {
 #[divan::bench(args = [1, 100, 1000])]
 fn remus_fleet_step(bencher: Bencher, n: usize) {
     let mut sim = fleet_of(n);
+    bencher
+        .counter(ItemsCount::new(n))
+        .bench_local(|| sim.step());
+}
+
+/// [`remus_fleet_step`] with one evaluation of the model per step instead of two (the
+/// scenario's `integrator: SemiImplicitEuler`): what an arena gains by that integrator.
+#[divan::bench(args = [1, 100, 1000])]
+fn remus_fleet_step_semi_implicit_euler(bencher: Bencher, n: usize) {
+    let mut sim = fleet_with(n, &["integrator=SemiImplicitEuler"]);
     bencher
         .counter(ItemsCount::new(n))
         .bench_local(|| sim.step());

@@ -10,7 +10,9 @@
 //!
 //! The difference of the two totals over 50 is one step's instructions. (`taskset -c 0` gives
 //! the compute pool one thread, so the per-body steps run inline; the bits are the same.)
-//! Prints the first vehicle's final pose, so that two builds can be compared.
+//! A third argument names the scenario's integrator (`SemiImplicitEuler`; default the
+//! scenario's, `Midpoint`). Prints the first vehicle's final pose, so that two builds can be
+//! compared.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -21,7 +23,7 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let number = |i: usize, default: u64| args.get(i).map_or(Ok(default), |a| a.parse::<u64>());
     let (Ok(n), Ok(steps)) = (number(0, 1000), number(1, 100)) else {
-        eprintln!("usage: fleet_steps [VEHICLES: 1, 100 or 1000] [STEPS]");
+        eprintln!("usage: fleet_steps [VEHICLES: 1, 100 or 1000] [STEPS] [INTEGRATOR]");
         return ExitCode::from(2);
     };
     let (rows, columns) = match n {
@@ -30,7 +32,9 @@ fn main() -> ExitCode {
         _ => (25, 40),
     };
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/remus_fleet.ron");
-    let fleet = match fleet::load_any(&path, &fleet::bench_grid_overrides(rows, columns)) {
+    let mut overrides = fleet::bench_grid_overrides(rows, columns);
+    overrides.extend(args.get(2).map(|i| format!("integrator={i}")));
+    let fleet = match fleet::load_any(&path, &overrides) {
         Ok(Loaded::Fleet(f)) => *f,
         Ok(Loaded::One(_)) => {
             eprintln!("{}: no fleet", path.display());

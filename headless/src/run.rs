@@ -257,6 +257,7 @@ pub fn scenario_app<T>(
         max_speed: s.divergence.max_speed,
         max_angular_speed: s.divergence.max_angular_speed,
     });
+    app.insert_resource(HydroIntegrator(s.integrator));
     let spawned = spawn(app.world_mut());
     if let Some(depth) = s.seabed {
         let start = s.initial.position;

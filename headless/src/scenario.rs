@@ -13,7 +13,7 @@ use bevy_hydrodynamics::model::control::{
 };
 use bevy_hydrodynamics::model::math::rzyx;
 pub use bevy_hydrodynamics::model::sensors::SensorsSpec;
-use bevy_hydrodynamics::model::{ActuatorState, Environment, SpecError, VehicleModel};
+use bevy_hydrodynamics::model::{ActuatorState, Environment, Integrator, SpecError, VehicleModel};
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
@@ -412,6 +412,11 @@ pub struct Scenario {
     pub duration: f64,
     /// Fixed step [s].
     pub dt: f64,
+    /// How each step advances the vehicles' state: `Midpoint` (the default, the explicit
+    /// midpoint rule the validation holds to) or `SemiImplicitEuler` (one evaluation of the
+    /// model per step instead of two: first order, for arenas that trade accuracy for speed).
+    #[serde(default)]
+    pub integrator: Integrator,
     /// Recording options.
     #[serde(default)]
     pub record: RecordSpec,

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use bevy::prelude::*;
 use nalgebra::{Vector3, Vector6};
 
-use crate::model::{ActuatorState, Environment, VehicleModel, VehicleState};
+use crate::model::{ActuatorState, Environment, Integrator, VehicleModel, VehicleState};
 
 /// A hydrodynamic body: its model. Put it on an entity with a Rapier `RigidBody::Dynamic`
 /// (see [`crate::spawn::hydro_body_bundle`], which adds the rest).
@@ -136,7 +136,8 @@ pub struct HydroState {
     pub nu_r: Vector6<f64>,
     /// ν̇ applied in the last step [m/s², rad/s²] (evaluated at `nu_mid`).
     pub nu_dot: Vector6<f64>,
-    /// ν at the middle of the last step, where ν̇ was evaluated (the midpoint rule) [m/s, rad/s].
+    /// ν where the last step's ν̇ was evaluated [m/s, rad/s]: at the middle of the step (the
+    /// midpoint rule), at its start under [`Integrator::SemiImplicitEuler`].
     pub nu_mid: Vector6<f64>,
 }
 
@@ -170,6 +171,13 @@ impl Default for HydroSettings {
         }
     }
 }
+
+/// How the plugin advances every hydrodynamic body's state over a step (default
+/// [`Integrator::Midpoint`], the explicit midpoint rule the validation holds to;
+/// [`Integrator::SemiImplicitEuler`] evaluates the model once per step instead of twice, for
+/// arenas that trade accuracy for speed). Read by [`crate::HydroSystems::Solve`] each step.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct HydroIntegrator(pub Integrator);
 
 /// Whether Rapier left the hydrodynamic bodies out of its step this fixed step
 /// ([`crate::plugins::systems::prepare_rapier_bodies`]): set when the world holds no body that

@@ -20,8 +20,8 @@ pub use spawn::{InitialState, hydro_body_bundle};
 pub mod prelude {
     pub use crate::components::{
         ActuatorStates, Allocation, ContactForces, Controls, Diverged, EarthPose,
-        ExternalGeneralizedForce, FloatingOrigin, HydroBody, HydroSettings, HydroState,
-        ParkInRapier, RapierParked, UnknownChannel, WaterEnvironment,
+        ExternalGeneralizedForce, FloatingOrigin, HydroBody, HydroIntegrator, HydroSettings,
+        HydroState, ParkInRapier, RapierParked, UnknownChannel, WaterEnvironment,
     };
     pub use crate::files::{FileError, load_vehicle};
     pub use crate::model::control::{AutopilotSpec, Setpoints};

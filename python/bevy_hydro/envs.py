@@ -2,7 +2,9 @@
 
 Every environment's action is the vehicle's controlled channels scaled to [-1, 1] (-1 is a
 channel's lower limit, +1 its upper); an action of the wrong shape or outside [-1, 1] raises
-``ValueError``. One environment step is ``frame_skip`` fixed physics steps. A divergence of the
+``ValueError``. One environment step is ``frame_skip`` fixed physics steps, each advanced by
+the ``integrator`` keyword's scheme (``gym.make(id, integrator="SemiImplicitEuler")`` for one
+evaluation of the model per step instead of two; default ``"Midpoint"``). A divergence of the
 simulation terminates the episode with a large negative reward. Domain randomisation
 (``randomize=True``, the default) draws the vehicle's mass and buoyancy, one hydrodynamic
 coefficient and the current from the episode's seed; each environment lists what it draws.
@@ -33,6 +35,15 @@ NAMESPACE = "BevyHydro"
 DIVERGED_REWARD = -100.0
 
 
+def integrator_overrides(integrator: str) -> list[str]:
+    """The scenario override that steps the physics by ``integrator``: ``"Midpoint"`` (the
+    default: the explicit midpoint rule, two evaluations of the model per physics step, the one
+    the validation holds to) or ``"SemiImplicitEuler"`` (one evaluation: first order, for
+    training that trades accuracy for speed). Another name raises ``ValueError`` when the
+    simulation loads."""
+    return [] if integrator == "Midpoint" else [f"integrator={integrator}"]
+
+
 def wrap(a: float) -> float:
     """An angle wrapped to (-pi, pi]."""
     return math.atan2(math.sin(a), math.cos(a))
@@ -53,13 +64,16 @@ class HydroEnv(gym.Env):
     max_steps: int = 300
     observation_space: spaces.Box
 
-    def __init__(self, randomize: bool = True, render_mode: str | None = None):
+    def __init__(
+        self, randomize: bool = True, render_mode: str | None = None, integrator: str = "Midpoint"
+    ):
         from . import scenario_path
 
         if render_mode is not None:
             raise ValueError("these environments do not render; use the demo app to watch a run")
         self.randomize = randomize
-        self.sim = Simulator(str(scenario_path(self.scenario)), [], self.channels)
+        overrides = integrator_overrides(integrator)
+        self.sim = Simulator(str(scenario_path(self.scenario)), overrides, self.channels)
         self._low = np.asarray(self.sim.low, dtype=np.float64)
         self._high = np.asarray(self.sim.high, dtype=np.float64)
         n = len(self.channels)

@@ -19,7 +19,7 @@ from gymnasium.vector.utils import batch_space
 
 from . import scenario_path
 from ._hydro import STATE_LEN, VectorSimulator
-from .envs import DIVERGED_REWARD, ENVIRONMENTS, HydroEnv
+from .envs import DIVERGED_REWARD, ENVIRONMENTS, HydroEnv, integrator_overrides
 
 
 class _View:
@@ -52,11 +52,18 @@ class HydroVectorEnv(VectorEnv):
         randomize: bool = True,
         threads: int = 0,
         max_episode_steps: int | None = None,
+        integrator: str = "Midpoint",
     ):
         cls: type[HydroEnv] = ENVIRONMENTS[env]
         self.num_envs = num_envs
         self.max_episode_steps = max_episode_steps or cls.max_steps
-        self.vec = VectorSimulator(str(scenario_path(cls.scenario)), num_envs, [], cls.channels, threads)
+        self.vec = VectorSimulator(
+            str(scenario_path(cls.scenario)),
+            num_envs,
+            integrator_overrides(integrator),
+            cls.channels,
+            threads,
+        )
         self.states = np.zeros((num_envs, STATE_LEN))
         self._sensors = np.zeros((num_envs, len(self.vec.sensor_columns)))
         self._actions = np.zeros((num_envs, len(cls.channels)))

@@ -64,3 +64,39 @@ def test_the_vector_environment_matches_the_single_one():
     with pytest.raises(ValueError, match=r"environment 1: .* outside \[-1, 1\]"):
         vec.step(np.array([[0.0], [1.5], [0.0]], dtype=np.float32))
     vec.close()
+
+
+def test_one_evaluation_per_step_is_a_keyword():
+    """``integrator="SemiImplicitEuler"`` steps the physics by it, in the single environment and
+    in the vector one alike: close to the midpoint rule's episode, not the same bits; an
+    unknown integrator is a ValueError naming the choices."""
+
+    def rollout(env):
+        obs, _ = env.reset(seed=5)
+        out = [obs]
+        for _ in range(20):
+            out.append(env.step(np.array([0.3], dtype=np.float32))[0])
+        return np.stack(out)
+
+    midpoint = rollout(gym.make("BevyHydro/RemusDepth-v0"))
+    euler = rollout(gym.make("BevyHydro/RemusDepth-v0", integrator="SemiImplicitEuler"))
+    assert not np.array_equal(midpoint, euler)
+    # first order: semi-implicit Euler's pose leads the midpoint rule's by about half a step
+    # (from rest under a constant q̇, θ after n steps is q̇ dt² n(n + 1)/2, not q̇ dt² n²/2), so
+    # θ differs by ½ dt q ≈ 0.001 rad here, 0.01 in the observation's 10 θ (measured 0.0108)
+    assert np.allclose(midpoint, euler, rtol=0, atol=0.02), np.abs(midpoint - euler).max()
+    vec = gym.make_vec(
+        "BevyHydro/RemusDepth-v0",
+        num_envs=1,
+        vectorization_mode="vector_entry_point",
+        integrator="SemiImplicitEuler",
+    )
+    obs, _ = vec.reset(seed=5)
+    out = [obs[0]]
+    for _ in range(20):
+        out.append(vec.step(np.array([[0.3]], dtype=np.float32))[0][0])
+    assert np.array_equal(np.stack(out), euler)
+    vec.close()
+    choices = "unknown variant `Rk4`, expected `Midpoint` or `SemiImplicitEuler`"
+    with pytest.raises(ValueError, match=choices):
+        gym.make("BevyHydro/RemusDepth-v0", integrator="Rk4")

@@ -96,19 +96,49 @@ fn the_head_on_pair_collides_and_parts() {
 /// A vehicle far from the others gives the bytes of the same vehicle run alone.
 #[test]
 fn a_lone_member_records_what_a_one_vehicle_run_does() {
-    let dir = temp_dir("lone");
-    run(&[], &dir);
-    let single = temp_dir("single");
-    let alone = common::scenario(
-        "remus_straight.ron",
-        &["initial.position[2]=20", "duration=30", "record.every=10"],
+    lone_member_against_one_vehicle("lone", &[]);
+}
+
+/// The fleet's `integrator` steps every member: with one evaluation per step, `grid_0_0`
+/// records what a one-vehicle run stepped so does, and not what the midpoint rule gives.
+#[test]
+fn a_fleet_steps_its_members_by_its_integrator() {
+    let euler = lone_member_against_one_vehicle("euler", &["integrator=SemiImplicitEuler"]);
+    let midpoint = temp_dir("midpoint");
+    run(&["fleet.vehicles=[]", "duration=1"], &midpoint);
+    let read = |p: PathBuf| std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let first_second = |t: Vec<u8>| {
+        String::from_utf8(t)
+            .expect("text")
+            .lines()
+            .take(11)
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_ne!(
+        first_second(read(euler.join("vehicles/grid_0_0/telemetry.csv"))),
+        first_second(read(midpoint.join("vehicles/grid_0_0/telemetry.csv"))),
+        "the fleet's integrator was not used"
     );
+}
+
+/// Runs the fleet with `overrides` into a new folder, `grid_0_0` (a lone vehicle there) and
+/// `remus_straight.ron` 20 m deep with the same overrides alone; asserts both telemetry files
+/// are the same bytes and returns the fleet's folder.
+fn lone_member_against_one_vehicle(name: &str, overrides: &[&str]) -> PathBuf {
+    let dir = temp_dir(name);
+    run(overrides, &dir);
+    let single = temp_dir(&format!("{name}-single"));
+    let mut o = vec!["initial.position[2]=20", "duration=30", "record.every=10"];
+    o.extend_from_slice(overrides);
+    let alone = common::scenario("remus_straight.ron", &o);
     run_to_dir(alone, &single).unwrap_or_else(|e| panic!("{e}"));
     let read = |p: PathBuf| std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     assert!(
         read(single.join("telemetry.csv")) == read(dir.join("vehicles/grid_0_0/telemetry.csv")),
         "grid_0_0's telemetry differs from the one-vehicle run's"
     );
+    dir
 }
 
 /// `step_with` changes each member's commands on its own: the grid vehicle given a rudder

@@ -6,6 +6,7 @@ use super::actuators::FinDeflections;
 use super::coriolis::c_rb;
 use super::effects::{Effect, EffectContext};
 use super::environment::Environment;
+use super::integrator::Integrator;
 use super::math::{ang, euler_zyx, lin, stack};
 use super::vehicle::{MassMatrices, VehicleModel};
 use super::waterline::Submersion;
@@ -106,9 +107,11 @@ pub struct Dynamics<'a> {
 /// The acceleration of one step and the velocity it was evaluated at.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepAcceleration {
-    /// ν̇ [m/s², rad/s²] at the step's midpoint.
+    /// ν̇ [m/s², rad/s²] that advanced ν over the step: at the step's midpoint for
+    /// [`Integrator::Midpoint`], at its start for [`Integrator::SemiImplicitEuler`].
     pub nu_dot: Vector6<f64>,
-    /// ν at the step's midpoint, ν + ½ dt ν̇(ν) [m/s, rad/s].
+    /// ν where `nu_dot` was evaluated [m/s, rad/s]: the midpoint's ν + ½ dt ν̇(ν), or the
+    /// start's ν.
     pub nu_mid: Vector6<f64>,
 }
 
@@ -226,6 +229,49 @@ impl Dynamics<'_> {
             StepAcceleration {
                 nu_dot: k2,
                 nu_mid: mid.nu,
+            },
+        )
+    }
+
+    /// One step of `dt` [s] by `integrator`: [`Self::midpoint_step`] or
+    /// [`Self::semi_implicit_euler_step`].
+    pub fn step(
+        &self,
+        state: &VehicleState,
+        dt: f64,
+        integrator: Integrator,
+    ) -> (VehicleState, StepAcceleration) {
+        match integrator {
+            Integrator::Midpoint => self.midpoint_step(state, dt),
+            Integrator::SemiImplicitEuler => self.semi_implicit_euler_step(state, dt),
+        }
+    }
+
+    /// One step of `dt` [s] of semi-implicit (symplectic) Euler, one evaluation of the model:
+    /// `ν' = ν + dt f(η, ν)`, then the pose moved by the new velocity, the position
+    /// `p + dt R(q) ν1'` and the attitude `q ⊗ exp(dt ν2')` (Fossen 2011 eq 2.40 with the end's
+    /// body rates; the order of Fossen's PythonVehicleSimulator, `mainLoop.simulate`: ν from
+    /// the vehicle's dynamics, then `attitudeEuler` with that ν). First order in dt, where
+    /// [`Self::midpoint_step`] is second; taking the pose forward with the new ν keeps an
+    /// undamped oscillation (roll or pitch on its restoring moment) bounded for ω dt < 2,
+    /// where explicit Euler would grow it every step.
+    pub fn semi_implicit_euler_step(
+        &self,
+        state: &VehicleState,
+        dt: f64,
+    ) -> (VehicleState, StepAcceleration) {
+        let k1 = self.acceleration(&state.body());
+        let nu = state.nu + dt * k1;
+        let end = VehicleState {
+            position: state.position + dt * state.attitude.transform_vector(&lin(&nu)),
+            attitude: turned(&state.attitude, &ang(&nu), dt),
+            nu,
+        };
+        (
+            end,
+            StepAcceleration {
+                nu_dot: k1,
+                nu_mid: state.nu,
             },
         )
     }

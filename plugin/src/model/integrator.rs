@@ -1,16 +1,43 @@
 //! The model alone, integrated without Bevy or Rapier exactly as the plugin integrates a body
 //! in free flight: the actuators move over the step towards their commands, then the explicit
 //! midpoint rule (RK2) advances the whole state, pose and velocity together
-//! ([`Dynamics::midpoint_step`]). The Bevy + Rapier path calls the same functions with the same
-//! numbers, so a body out of contact follows this integrator to the bit.
+//! ([`Dynamics::midpoint_step`]), or, where a world asks for it ([`Integrator`]), semi-implicit
+//! Euler ([`Dynamics::semi_implicit_euler_step`]). The Bevy + Rapier path calls the same
+//! functions with the same numbers, so a body out of contact follows this integrator to the
+//! bit.
 
 use nalgebra::Vector6;
+use serde::{Deserialize, Serialize};
 
 use super::actuators::{ActuatorContext, ActuatorState};
 use super::dynamics::{Actuation, BodyState, Dynamics, VehicleState, current_body};
 use super::effects::Effect;
 use super::environment::Environment;
 use super::vehicle::VehicleModel;
+
+/// How the state is advanced over a step.
+///
+/// | | evaluations of the model per step | error over a run |
+/// |---|---|---|
+/// | `Midpoint` (the default) | 2 | O(dt²) |
+/// | `SemiImplicitEuler` | 1 | O(dt) |
+///
+/// The validation against the seeds and Prestero's equations holds for `Midpoint`.
+/// `SemiImplicitEuler` is for arenas that trade accuracy for speed: with the model's two
+/// evaluations halved, a step of 1000 REMUS costs about 17 % fewer instructions (README,
+/// Performance). Its error is measured in `tests/tests/integrators.rs`: REMUS in pure surge
+/// from rest, u(10 s) against the closed form, is 1.9·10⁻⁴ off at dt = 0.01 s where
+/// `Midpoint` is 3.4·10⁻⁸ off, and halving dt halves it (`Midpoint`'s it quarters); the
+/// steady turning circle is the same to 1.5·10⁻⁶ (both hold still where ν̇ = 0); an undamped
+/// roll keeps its amplitude.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Integrator {
+    /// The explicit midpoint rule (RK2) on the whole state: [`Dynamics::midpoint_step`].
+    #[default]
+    Midpoint,
+    /// Semi-implicit (symplectic) Euler: [`Dynamics::semi_implicit_euler_step`].
+    SemiImplicitEuler,
+}
 
 /// The enabled actuator kinds of an effect list: those whose
 /// [`ActuatorForces`](super::effects::ActuatorForces) effect is in it.
@@ -65,8 +92,9 @@ pub fn actuate_kinds(
     actuators.outputs = outputs;
 }
 
-/// Advances the state by one step of `dt` [s], the actuators with it towards `commands` (one
-/// per channel), and returns the body acceleration used (at the step's midpoint).
+/// Advances the state by one step of `dt` [s] of the midpoint rule, the actuators with it
+/// towards `commands` (one per channel), and returns the body acceleration used (at the step's
+/// midpoint): [`step_with`] by [`Integrator::Midpoint`].
 pub fn step(
     vehicle: &VehicleModel,
     effects: &[&dyn Effect],
@@ -76,6 +104,37 @@ pub fn step(
     env: &Environment,
     dt: f64,
 ) -> Vector6<f64> {
+    let integration = Integration {
+        effects,
+        environment: env,
+        integrator: Integrator::Midpoint,
+    };
+    step_with(&integration, vehicle, state, actuators, commands, dt)
+}
+
+/// What every body of a world is stepped with: the effects, the water, the integrator.
+#[derive(Clone, Copy)]
+pub struct Integration<'a> {
+    /// The effects whose forces are summed.
+    pub effects: &'a [&'a dyn Effect],
+    /// The water.
+    pub environment: &'a Environment,
+    /// How the state is advanced.
+    pub integrator: Integrator,
+}
+
+/// Advances the state by one step of `dt` [s] by `integration`'s integrator, the actuators
+/// with it towards `commands` (one per channel), and returns the body acceleration used
+/// ([`StepAcceleration::nu_dot`](super::StepAcceleration::nu_dot)).
+pub fn step_with(
+    integration: &Integration,
+    vehicle: &VehicleModel,
+    state: &mut VehicleState,
+    actuators: &mut ActuatorState,
+    commands: &[f64],
+    dt: f64,
+) -> Vector6<f64> {
+    let (effects, env) = (integration.effects, integration.environment);
     actuate(
         vehicle,
         effects,
@@ -92,7 +151,7 @@ pub fn step(
         environment: env,
         tau_external: Vector6::zeros(),
     };
-    let (end, step) = dynamics.midpoint_step(state, dt);
+    let (end, step) = dynamics.step(state, dt, integration.integrator);
     *state = end;
     step.nu_dot
 }

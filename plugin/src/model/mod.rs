@@ -49,6 +49,7 @@ pub use dynamics::VehicleState;
 pub use dynamics::{BodyState, Dynamics, StepAcceleration};
 pub use effects::{Effect, EffectContext, all_effects};
 pub use environment::Environment;
+pub use integrator::Integrator;
 pub use vehicle::{
     Hydrodynamics, MassMatrices, PhysicalHydrodynamics, SpecError, VehicleModel, VehicleSpec,
 };

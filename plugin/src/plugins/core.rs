@@ -52,6 +52,7 @@ impl Plugin for HydroCorePlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<WaterEnvironment>()
             .init_resource::<HydroSettings>()
+            .init_resource::<HydroIntegrator>()
             .init_resource::<HydroStepCount>()
             .init_resource::<RapierParked>()
             .init_resource::<ParkInRapier>()

@@ -393,9 +393,9 @@ type SolveQuery<'a> = (
     ),
 );
 
-/// Solve: ν̇ = M⁻¹(Σ τ − C_RB ν + M_A ν̇_c), and the whole state advanced over the step by the
-/// explicit midpoint rule ([`Dynamics::midpoint_step`]) to the free end of the step (contacts
-/// come after Rapier's step); marks bodies whose state is no longer finite or physical, or
+/// Solve: ν̇ = M⁻¹(Σ τ − C_RB ν + M_A ν̇_c), and the whole state advanced over the step by
+/// [`HydroIntegrator`]'s integrator ([`Dynamics::step`]: by default the explicit midpoint rule)
+/// to the free end of the step (contacts come after Rapier's step); marks bodies whose state is no longer finite or physical, or
 /// whose wrench for Rapier ([`wrench`]) would not be finite in f32 (only a body past
 /// [`wrench_bound`]'s [`WRENCH_BOUND`] has it computed here).
 #[allow(clippy::too_many_arguments)]
@@ -404,6 +404,7 @@ pub fn solve(
     env: Res<WaterEnvironment>,
     effects: Res<HydroEffects>,
     settings: Res<HydroSettings>,
+    scheme: Res<HydroIntegrator>,
     count: Res<HydroStepCount>,
     mode: Option<Res<TimestepMode>>,
     time: Res<Time>,
@@ -426,7 +427,7 @@ pub fn solve(
                 environment: &env,
                 tau_external: tau_ext.0,
             };
-            let (end, step) = dynamics.midpoint_step(&start, stepping.dt);
+            let (end, step) = dynamics.step(&start, stepping.dt, scheme.0);
             if let Some(reason) = divergence(&start, &end, &step, &settings) {
                 let culprit = diagnosis::culprit(&dynamics, &input, &step.nu_mid);
                 found.push(

@@ -83,6 +83,7 @@ pub fn custom(
         seabed: None,
         duration,
         dt,
+        integrator: Default::default(),
         record: RecordSpec::default(),
         divergence: DivergenceSpec::default(),
         fleet: None,
@@ -316,13 +317,17 @@ pub fn bevy_against_model_with(
     while sim.step < s.steps() {
         let commands = schedule.at(sim.time()).to_vec();
         assert!(sim.step().is_none(), "diverged");
-        integrator::step(
+        let integration = integrator::Integration {
+            effects: &list,
+            environment: &s.environment,
+            integrator: s.integrator,
+        };
+        integrator::step_with(
+            &integration,
             &model,
-            &list,
             &mut pure,
             &mut actuators,
             &commands,
-            &s.environment,
             dt,
         );
         let p = pure.position;
@@ -349,6 +354,15 @@ pub fn bevy_against_model_with(
 /// `../shared/reference/remus100_prestero.md`, "Behaviour to expect"). Asserts that every
 /// other velocity stays zero; returns the worst relative error along the run and the last row.
 pub fn surge_from_rest(shaft_speed: f64) -> (f64, hydro_headless::record::Row) {
+    surge_from_rest_with(shaft_speed, Default::default(), 0.01)
+}
+
+/// [`surge_from_rest`] stepped by `integrator` at `dt` [s] (10 s in all).
+pub fn surge_from_rest_with(
+    shaft_speed: f64,
+    integrator: bevy_hydrodynamics::model::Integrator,
+    dt: f64,
+) -> (f64, hydro_headless::record::Row) {
     let v = vehicle(
         "remus100.ron",
         &[
@@ -367,16 +381,13 @@ pub fn surge_from_rest(shaft_speed: f64) -> (f64, hydro_headless::record::Row) {
             ("propeller", shaft_speed),
         ],
     )];
-    let mut sim = hydro_headless::run::Simulation::new(custom(
-        v,
-        at([0.0, 0.0, 50.0], [0.0; 6]),
-        inputs,
-        10.0,
-        0.01,
-    ));
+    let mut loaded = custom(v, at([0.0, 0.0, 50.0], [0.0; 6]), inputs, 10.0, dt);
+    loaded.scenario.integrator = integrator;
+    let steps = loaded.scenario.steps();
+    let mut sim = hydro_headless::run::Simulation::new(loaded);
     let u_big = shaft_speed.signum() * (xprop / xuu.abs()).sqrt();
     let mut worst: f64 = 0.0;
-    while sim.step < 1000 {
+    while sim.step < steps {
         assert!(sim.step().is_none());
         let row = sim.row();
         let exact = u_big * (row.t * u_big.abs() * xuu.abs() / (m - xud)).tanh();
