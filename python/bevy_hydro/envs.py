@@ -113,6 +113,9 @@ class HydroEnv(gym.Env):
         super().reset(seed=seed)
         overrides = self._randomisation(self.np_random) if self.randomize else []
         self.sim.reset(overrides)
+        # the overrides may change a channel's range: [-1, 1] maps to the range this episode has
+        self._low = np.asarray(self.sim.low, dtype=np.float64)
+        self._high = np.asarray(self.sim.high, dtype=np.float64)
         self._start(self.np_random)
         self._steps = 0
         state = self.sim.state()
@@ -223,7 +226,7 @@ class RemusDepthEnv(HydroEnv):
     def reward_batch(envs, states: np.ndarray, commands: np.ndarray):
         targets = np.array([e.target for e in envs])
         e = states[:, 2] - targets
-        a = commands[:, 0] / envs[0]._high[0]
+        a = commands[:, 0] / np.array([e._high[0] for e in envs])
         reward = -(e * e + 2.0 * states[:, 4] ** 2) / 10.0 - 0.01 * a * a
         return reward, np.abs(e) > 15.0
 

@@ -39,6 +39,14 @@ class _View:
         self.vec.reset(self.index, overrides)
         self.states[self.index] = self.vec.state(self.index)
 
+    @property
+    def low(self) -> np.ndarray:
+        return self.vec.limits(self.index)[0]
+
+    @property
+    def high(self) -> np.ndarray:
+        return self.vec.limits(self.index)[1]
+
 
 class HydroVectorEnv(VectorEnv):
     """``num_envs`` copies of a ``BevyHydro`` environment (default ``RemusDepth-v0``)."""
@@ -72,10 +80,12 @@ class HydroVectorEnv(VectorEnv):
             e = cls.__new__(cls)
             e.randomize = randomize
             e.sim = _View(self.vec, i, self.states)
-            e._low, e._high = np.asarray(self.vec.low), np.asarray(self.vec.high)
+            e._low, e._high = (np.asarray(x, dtype=np.float64) for x in self.vec.limits(i))
             e.action_space = spaces.Box(-1.0, 1.0, shape=(len(cls.channels),), dtype=np.float32)
             e._steps = 0
             self.envs.append(e)
+        self._low = np.stack([e._low for e in self.envs])
+        self._high = np.stack([e._high for e in self.envs])
         self.single_action_space = self.envs[0].action_space
         self.single_observation_space = cls.observation_space
         self.action_space = batch_space(self.single_action_space, num_envs)
@@ -84,6 +94,7 @@ class HydroVectorEnv(VectorEnv):
 
     def _reset_one(self, i: int, seed: int | None) -> np.ndarray:
         obs, _ = self.envs[i].reset(seed=seed)
+        self._low[i], self._high[i] = self.envs[i]._low, self.envs[i]._high
         return obs
 
     def reset(self, *, seed=None, options=None):
@@ -100,8 +111,9 @@ class HydroVectorEnv(VectorEnv):
         if not (np.all(np.isfinite(actions)) and np.all(np.abs(actions) <= 1.0 + 1e-6)):
             bad = int(np.argmax(~(np.isfinite(actions).all(axis=1) & (np.abs(actions) <= 1.0 + 1e-6).all(axis=1))))
             raise ValueError(f"environment {bad}: action {actions[bad].tolist()} is outside [-1, 1]")
-        # HydroEnv.command for every row at once (the same arithmetic, the same bits)
-        low, high = self.envs[0]._low, self.envs[0]._high
+        # HydroEnv.command for every row at once (the same arithmetic, the same bits), each row
+        # with its simulation's ranges (a reset's overrides may change them)
+        low, high = self._low, self._high
         self._actions[:] = low + (np.clip(actions, -1.0, 1.0) + 1.0) * 0.5 * (high - low)
         cls = type(self.envs[0])
         diverged = self.vec.step(self._actions, self.states, cls.frame_skip)

@@ -154,6 +154,9 @@ impl VectorSimulator {
     }
 }
 
+/// Lower and upper limits of the controlled channels, as numpy arrays.
+type Limits<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// `n` simulations of one scenario stepped in parallel.
 #[pyclass(name = "VectorSimulator", module = "bevy_hydro._hydro")]
 struct VectorSimulator {
@@ -301,6 +304,17 @@ impl VectorSimulator {
     #[getter]
     fn high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.cores[0].limits().1)
+    }
+
+    /// Simulation `index`'s controlled channels' lower and upper limits, in their units: what
+    /// `low` and `high` give for simulation 0, and what a reset whose overrides change a
+    /// channel's range changed them to.
+    fn limits<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Limits<'py>> {
+        let (low, high) = self.core(index)?.limits();
+        Ok((
+            PyArray1::from_slice(py, low),
+            PyArray1::from_slice(py, high),
+        ))
     }
 
     /// Why each simulation diverged (`None`: it did not).

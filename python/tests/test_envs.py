@@ -7,7 +7,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import bevy_hydro  # noqa: F401  (registers the environments)
-from bevy_hydro.envs import ENVIRONMENTS
+from bevy_hydro.envs import ENVIRONMENTS, RemusDepthEnv
+from bevy_hydro.vector import HydroVectorEnv
 
 IDS = [f"BevyHydro/{name}" for name in ENVIRONMENTS]
 
@@ -100,3 +101,42 @@ def test_one_evaluation_per_step_is_a_keyword():
     choices = "unknown variant `Rk4`, expected `Midpoint` or `SemiImplicitEuler`"
     with pytest.raises(ValueError, match=choices):
         gym.make("BevyHydro/RemusDepth-v0", integrator="Rk4")
+
+
+class _NarrowPlanes(RemusDepthEnv):
+    """RemusDepth whose odd episodes have stern planes of ±0.2 rad instead of ±0.5236."""
+
+    def _randomisation(self, rng):
+        narrow = rng.integers(2) == 1
+        extra = ["vehicle.actuators[2].ControlSurface.range=[-0.2, 0.2]"] if narrow else []
+        return super()._randomisation(rng) + extra
+
+
+def test_a_reset_that_changes_a_range_rescales_the_actions(monkeypatch):
+    """An episode whose overrides change a channel's range maps [-1, 1] onto that range, in
+    the single environment and row by row in the vector one (before, both kept the range of
+    the constructor's simulation: a policy's +1 was 0.5236 rad, refused by the narrower one)."""
+    env = _NarrowPlanes()
+    seen = set()
+    for seed in range(6):
+        _, info = env.reset(seed=seed)
+        narrow = any("range" in o for o in info["overrides"])
+        seen.add(narrow)
+        expected = 0.2 if narrow else 0.5236
+        assert env.command(np.array([1.0]))[0] == expected
+        env.step(np.array([1.0], dtype=np.float32))  # within the range: no ValueError
+    assert seen == {True, False}
+    monkeypatch.setitem(ENVIRONMENTS, "Narrow-v0", _NarrowPlanes)
+    vec = HydroVectorEnv(num_envs=6, env="Narrow-v0")
+    vec.reset(seed=0)
+    singles = [_NarrowPlanes() for _ in range(6)]
+    for i, e in enumerate(singles):
+        e.reset(seed=i)
+    assert {float(h[0]) for h in vec._high} == {0.2, 0.5236}
+    actions = np.ones((6, 1), dtype=np.float32)
+    obs, rewards, *_ = vec.step(actions)
+    expected = [e.step(actions[i]) for i, e in enumerate(singles)]
+    assert np.array_equal(vec._actions[:, 0], [e._high[0] for e in singles])
+    assert np.array_equal(obs, np.stack([x[0] for x in expected]))
+    assert np.array_equal(rewards, [x[1] for x in expected])
+    vec.close()
