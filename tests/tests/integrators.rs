@@ -61,7 +61,7 @@ fn semi_implicit_euler_is_first_order_and_midpoint_second() {
 /// is zero, so one evaluation per step leaves it where it is, to the bit.
 #[test]
 fn a_neutral_vehicle_at_rest_stays_put() {
-    let mut loaded = common::scenario(
+    let loaded = common::scenario(
         "remus_straight.ron",
         &[
             "vehicle_overrides=[\"buoyancy.force=299.0\"]",
@@ -73,7 +73,6 @@ fn a_neutral_vehicle_at_rest_stays_put() {
         ],
     );
     assert_eq!(loaded.scenario.integrator, Integrator::SemiImplicitEuler);
-    loaded.scenario.record.every = 1;
     let start = loaded.scenario.initial.position;
     let mut sim = hydro_headless::run::Simulation::new(loaded);
     while sim.step < 1000 {
