@@ -74,8 +74,7 @@ class HydroEnv(gym.Env):
         self.randomize = randomize
         overrides = integrator_overrides(integrator)
         self.sim = Simulator(str(scenario_path(self.scenario)), overrides, self.channels)
-        self._low = np.asarray(self.sim.low, dtype=np.float64)
-        self._high = np.asarray(self.sim.high, dtype=np.float64)
+        self._take_ranges()
         n = len(self.channels)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
         self._steps = 0
@@ -96,6 +95,11 @@ class HydroEnv(gym.Env):
         raise NotImplementedError
 
     # --- gymnasium ------------------------------------------------------------------------
+    def _take_ranges(self) -> None:
+        """The controlled channels' ranges of the simulation as it now is, for ``command``."""
+        self._low = np.asarray(self.sim.low, dtype=np.float64)
+        self._high = np.asarray(self.sim.high, dtype=np.float64)
+
     def command(self, action: np.ndarray) -> np.ndarray:
         """The channels' commands for an action in [-1, 1]."""
         a = np.asarray(action, dtype=np.float64)
@@ -114,8 +118,7 @@ class HydroEnv(gym.Env):
         overrides = self._randomisation(self.np_random) if self.randomize else []
         self.sim.reset(overrides)
         # the overrides may change a channel's range: [-1, 1] maps to the range this episode has
-        self._low = np.asarray(self.sim.low, dtype=np.float64)
-        self._high = np.asarray(self.sim.high, dtype=np.float64)
+        self._take_ranges()
         self._start(self.np_random)
         self._steps = 0
         state = self.sim.state()

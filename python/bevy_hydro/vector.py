@@ -80,7 +80,7 @@ class HydroVectorEnv(VectorEnv):
             e = cls.__new__(cls)
             e.randomize = randomize
             e.sim = _View(self.vec, i, self.states)
-            e._low, e._high = (np.asarray(x, dtype=np.float64) for x in self.vec.limits(i))
+            e._take_ranges()
             e.action_space = spaces.Box(-1.0, 1.0, shape=(len(cls.channels),), dtype=np.float32)
             e._steps = 0
             self.envs.append(e)

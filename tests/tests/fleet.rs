@@ -38,6 +38,11 @@ fn run(overrides: &[&str], dir: &Path) -> FleetOutcome {
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// The bytes of the file at `p`.
+fn read(p: PathBuf) -> Vec<u8> {
+    std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
 /// (t, north, east, u) of every row of a vehicle's telemetry.
 fn track(dir: &Path, name: &str) -> Vec<[f64; 4]> {
     let text = std::fs::read_to_string(dir.join("vehicles").join(name).join("telemetry.csv"))
@@ -106,7 +111,6 @@ fn a_fleet_steps_its_members_by_its_integrator() {
     let euler = lone_member_against_one_vehicle("euler", &["integrator=SemiImplicitEuler"]);
     let midpoint = temp_dir("midpoint");
     run(&["fleet.vehicles=[]", "duration=1"], &midpoint);
-    let read = |p: PathBuf| std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     let first_second = |t: Vec<u8>| {
         String::from_utf8(t)
             .expect("text")
@@ -133,7 +137,6 @@ fn lone_member_against_one_vehicle(name: &str, overrides: &[&str]) -> PathBuf {
     o.extend_from_slice(overrides);
     let alone = common::scenario("remus_straight.ron", &o);
     run_to_dir(alone, &single).unwrap_or_else(|e| panic!("{e}"));
-    let read = |p: PathBuf| std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     assert!(
         read(single.join("telemetry.csv")) == read(dir.join("vehicles/grid_0_0/telemetry.csv")),
         "grid_0_0's telemetry differs from the one-vehicle run's"

@@ -16,9 +16,7 @@ use nalgebra::{Vector3, Vector6};
 fn surge_error(integrator: Integrator, dt: f64) -> f64 {
     let (_, row) = common::surge_from_rest_with(25.0, integrator, dt);
     let m = common::vehicle("remus100.ron", &[]).mass();
-    let (xuu, xud, xprop): (f64, f64, f64) = (-1.62, -0.93, 3.86);
-    let u_big = (xprop / xuu.abs()).sqrt();
-    let exact = u_big * (row.t * u_big * xuu.abs() / (m - xud)).tanh();
+    let exact = common::surge_closed_form(m, 25.0, row.t);
     ((row.nu[0] - exact) / exact).abs()
 }
 

@@ -8,9 +8,7 @@ mod common;
 fn surge_from_rest_follows_tanh() {
     let (worst, row) = common::surge_from_rest(25.0);
     let m = common::vehicle("remus100.ron", &[]).mass();
-    let (xuu, xud, xprop): (f64, f64, f64) = (-1.62, -0.93, 3.86);
-    let u_big = (xprop / xuu.abs()).sqrt();
-    let exact = u_big * (10.0 * u_big * xuu.abs() / (m - xud)).tanh();
+    let exact = common::surge_closed_form(m, 25.0, 10.0);
     let rel = ((row.nu[0] - exact) / exact).abs();
     println!(
         "u(10 s) = {} m/s, closed form {exact} m/s, relative error {rel:e} (worst over the run {worst:e})",

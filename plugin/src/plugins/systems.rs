@@ -395,9 +395,9 @@ type SolveQuery<'a> = (
 
 /// Solve: ν̇ = M⁻¹(Σ τ − C_RB ν + M_A ν̇_c), and the whole state advanced over the step by
 /// [`HydroIntegrator`]'s integrator ([`Dynamics::step`]: by default the explicit midpoint rule)
-/// to the free end of the step (contacts come after Rapier's step); marks bodies whose state is no longer finite or physical, or
-/// whose wrench for Rapier ([`wrench`]) would not be finite in f32 (only a body past
-/// [`wrench_bound`]'s [`WRENCH_BOUND`] has it computed here).
+/// to the free end of the step (contacts come after Rapier's step); marks bodies whose state
+/// is no longer finite or physical, or whose wrench for Rapier ([`wrench`]) would not be finite
+/// in f32 (only a body past [`wrench_bound`]'s [`WRENCH_BOUND`] has it computed here).
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     mut commands: Commands,

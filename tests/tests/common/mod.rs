@@ -357,6 +357,15 @@ pub fn surge_from_rest(shaft_speed: f64) -> (f64, hydro_headless::record::Row) {
     surge_from_rest_with(shaft_speed, Default::default(), 0.01)
 }
 
+/// The closed form of [`surge_from_rest`] at `t` [s] for a vehicle of mass `m` [kg]:
+/// u(t) = ±U tanh(t U |X_u|u|| / (m − X_u̇)), U = √(X_prop / |X_u|u||), the sign of
+/// `shaft_speed` (Prestero's X_u|u| = −1.62 kg/m, X_u̇ = −0.93 kg, X_prop = 3.86 N at 1500 rpm).
+pub fn surge_closed_form(m: f64, shaft_speed: f64, t: f64) -> f64 {
+    let (xuu, xud, xprop): (f64, f64, f64) = (-1.62, -0.93, 3.86);
+    let u_big = shaft_speed.signum() * (xprop / xuu.abs()).sqrt();
+    u_big * (t * u_big.abs() * xuu.abs() / (m - xud)).tanh()
+}
+
 /// [`surge_from_rest`] stepped by `integrator` at `dt` [s] (10 s in all).
 pub fn surge_from_rest_with(
     shaft_speed: f64,
@@ -372,7 +381,6 @@ pub fn surge_from_rest_with(
         ],
     );
     let m = v.mass();
-    let (xuu, xud, xprop): (f64, f64, f64) = (-1.62, -0.93, 3.86);
     let inputs = vec![commands(
         0.0,
         &[
@@ -385,12 +393,11 @@ pub fn surge_from_rest_with(
     loaded.scenario.integrator = integrator;
     let steps = loaded.scenario.steps();
     let mut sim = hydro_headless::run::Simulation::new(loaded);
-    let u_big = shaft_speed.signum() * (xprop / xuu.abs()).sqrt();
     let mut worst: f64 = 0.0;
     while sim.step < steps {
         assert!(sim.step().is_none());
         let row = sim.row();
-        let exact = u_big * (row.t * u_big.abs() * xuu.abs() / (m - xud)).tanh();
+        let exact = surge_closed_form(m, shaft_speed, row.t);
         worst = worst.max(((row.nu[0] - exact) / exact).abs());
         for i in 1..6 {
             assert!(
