@@ -8,7 +8,7 @@
 //! afresh (no contact cache, so the result depends on the poses only), for each pair of convex
 //! pieces near each other: one contact per probe of a body's piece (a capsule's two end
 //! spheres, a box's eight corners; for a pair of bodies, both ways) and the pair's deepest
-//! contact, points closer than [`SAME_POINT`] taken once. A flat seabed under a lying hull so
+//! contact, points closer than `SAME_POINT` taken once. A flat seabed under a lying hull so
 //! always gives its two points, a rock under its middle one more. Points, normals and
 //! separations are taken at the start of the step, with a prediction distance of what the
 //! bodies could close within it, so that a fast body meets a wall in the step it would pass it

@@ -1,5 +1,5 @@
 //! The control layer in Bevy: an [`Autopilot`] component runs its loops in
-//! [`HydroSystems::Control`](crate::HydroSystems::Control) from the body's state and writes
+//! [`crate::HydroSystems::Control`] from the body's state and writes
 //! [`Controls`] (and the [`Allocation`]'s τ for loops that command a DOF).
 
 use bevy::ecs::intern::Interned;

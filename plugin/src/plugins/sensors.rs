@@ -1,5 +1,5 @@
 //! Sensors in Bevy: each a component holding the pure sensor and its last reading, and a plugin
-//! whose system measures in [`HydroSystems::Sense`](crate::HydroSystems::Sense) from the state
+//! whose system measures in [`crate::HydroSystems::Sense`] from the state
 //! just read. The [`crate::Autopilot`] reads a sensor's reading instead of the truth when the
 //! vehicle carries it.
 

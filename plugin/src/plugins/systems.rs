@@ -396,8 +396,8 @@ type SolveQuery<'a> = (
 /// Solve: ν̇ = M⁻¹(Σ τ − C_RB ν + M_A ν̇_c), and the whole state advanced over the step by
 /// [`HydroIntegrator`]'s integrator ([`Dynamics::step`]: by default the explicit midpoint rule)
 /// to the free end of the step (contacts come after Rapier's step); marks bodies whose state
-/// is no longer finite or physical, or whose wrench for Rapier ([`wrench`]) would not be finite
-/// in f32 (only a body past [`wrench_bound`]'s [`WRENCH_BOUND`] has it computed here).
+/// is no longer finite or physical, or whose wrench for Rapier (`wrench`) would not be finite
+/// in f32 (only a body past `wrench_bound`'s `WRENCH_BOUND` = 1e30 has it computed here).
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     mut commands: Commands,
@@ -550,14 +550,14 @@ fn wrench_bound(
     force.max(torque)
 }
 
-/// Apply: each body's [`wrench`] into Rapier's `ExternalForce`, which makes Rapier's rigid body
-/// reach the plugin's free end of the step (for one pipeline step, `T = I_G,world α`; for
-/// several, the torque whose angular accelerations over Rapier's pipeline steps, each with the
-/// world inertia refreshed, add up to α dt). Nothing while the bodies are parked
-/// ([`RapierParked`], decided just before by [`decide_parking`]): Rapier does not integrate
-/// them, and `ExternalForce` keeps what it last handed over (should the world come to need
-/// Rapier later in the same step, [`prepare_rapier_bodies`] hands the forces over itself). A
-/// wrench that would not be finite in f32 was caught in [`solve`], parked or not.
+/// Apply: each body's wrench (`wrench`) into Rapier's `ExternalForce`, which makes Rapier's
+/// rigid body reach the plugin's free end of the step (for one pipeline step,
+/// `T = I_G,world α`; for several, the torque whose angular accelerations over Rapier's
+/// pipeline steps, each with the world inertia refreshed, add up to α dt). Nothing while the
+/// bodies are parked ([`RapierParked`], decided just before by [`decide_parking`]): Rapier does
+/// not integrate them, and `ExternalForce` keeps what it last handed over (should the world
+/// come to need Rapier later in the same step, [`prepare_rapier_bodies`] hands the forces over
+/// itself). A wrench that would not be finite in f32 was caught in [`solve`], parked or not.
 pub fn apply(
     mut commands: Commands,
     inputs: ApplyInputs,
