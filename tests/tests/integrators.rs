@@ -2,14 +2,16 @@
 //! `integrator`), against the default explicit midpoint rule: its order (first, where the
 //! midpoint rule is second), its invariants (a neutral vehicle at rest stays put; an undamped
 //! roll neither grows nor decays, where explicit Euler would grow it every step), the seed's
-//! turning circle, the Bevy + Rapier path following the model alone to the bit, the fleet
-//! honouring it, and a clear error for an unknown integrator.
+//! turning circle and the other seed vehicles' steady manoeuvres, the Bevy + Rapier path
+//! following the model alone to the bit, the fleet honouring it, and a clear error for an
+//! unknown integrator.
 
 mod common;
 
 use bevy_hydrodynamics::model::dynamics::{Actuation, Dynamics, VehicleState};
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{Effect, Environment, Integrator, all_effects};
+use hydro_headless::record::Summary;
 use nalgebra::{Vector3, Vector6};
 
 /// Relative error of u(10 s) against the closed form in pure surge at `dt` [s].
@@ -178,6 +180,44 @@ fn the_turning_circle_with_one_evaluation_per_step() {
         "position difference {worst} m over {distance} m"
     );
 }
+
+/// The other seed vehicles' steady manoeuvres with one evaluation per step, each at its
+/// scenario's own step: the hybrid AUV's rudder turn (seed 002) and its glider helix (seeds
+/// 002/004, dt = 0.02 s), the CyberSeal circling on its fins (seed 000; the circle fitted to
+/// its wavy track), the X4-AUV sphere's circle through the allocation (seed 003), the X4
+/// tracking a circle under the underactuated controller (seed 004), and the RRC ROV turning on
+/// the spot (seed 003, its yaw rate). As for REMUS, a steady manoeuvre is where f(η, ν) = 0,
+/// which both integrators hold exactly, so each figure is within 10⁻³ of the midpoint rule's
+/// (measured at most 1.6·10⁻⁴, the tracking controller's circle). The CyberSeal's track never
+/// is steady within a fin cycle: advancing its pose with the start's rates instead (explicit
+/// Euler) puts its diameter 2.2·10⁻³ off, and this test fails.
+#[test]
+fn every_seed_vehicles_steady_manoeuvre_with_one_evaluation_per_step() {
+    let euler = ["integrator=SemiImplicitEuler"];
+    let diameter: Figure = |s| s.turning_diameter.expect("a circle");
+    let yaw_rate: Figure = |s| s.steady_yaw_rate;
+    let cases = [
+        ("hybrid_turn_10.ron", "diameter", diameter),
+        ("hybrid_glider_helix_ascent.ron", "diameter", diameter),
+        ("cyberseal_case1.ron", "diameter", diameter),
+        ("x4_sphere_manoeuvre.ron", "diameter", diameter),
+        ("x4_circle_tracking.ron", "diameter", diameter),
+        ("rov_yaw.ron", "yaw rate", yaw_rate),
+    ];
+    for (file, what, figure) in cases {
+        let (midpoint, rows) = common::run(file, &[]);
+        let (one, one_rows) = common::run(file, &euler);
+        let (m, e) = (figure(&midpoint), figure(&one));
+        let rel = (e - m) / m;
+        println!("{file}: {what} {e:.6} against the midpoint rule's {m:.6} ({rel:+.2e})");
+        assert!(rel.abs() < 1e-3, "{file}: {what} relative difference {rel}");
+        // (the transients differ; a steady state may be the same to the bit)
+        assert!(rows != one_rows, "{file}: the integrator was not used");
+    }
+}
+
+/// One figure of a run's summary.
+type Figure = fn(&Summary) -> f64;
 
 /// An integrator the runner does not know is a load error naming the field and the choices.
 #[test]
