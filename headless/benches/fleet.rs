@@ -36,11 +36,7 @@ fn fleet_of(n: usize) -> FleetSimulation {
 
 /// [`fleet_of`] with the scenario's `overrides`.
 fn fleet_with(n: usize, overrides: &[&str]) -> FleetSimulation {
-    let (rows, columns) = match n {
-        1 => (1, 1),
-        100 => (10, 10),
-        _ => (25, 40),
-    };
+    let (rows, columns) = fleet::bench_grid_shape(n);
     let sim = grid(rows, columns, overrides);
     assert_eq!(sim.members.len(), n);
     sim

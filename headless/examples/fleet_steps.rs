@@ -26,11 +26,7 @@ fn main() -> ExitCode {
         eprintln!("usage: fleet_steps [VEHICLES: 1, 100 or 1000] [STEPS] [INTEGRATOR]");
         return ExitCode::from(2);
     };
-    let (rows, columns) = match n {
-        1 => (1, 1),
-        100 => (10, 10),
-        _ => (25, 40),
-    };
+    let (rows, columns) = fleet::bench_grid_shape(n as usize);
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/remus_fleet.ron");
     let mut overrides = fleet::bench_grid_overrides(rows, columns);
     overrides.extend(args.get(2).map(|i| format!("integrator={i}")));

@@ -58,6 +58,16 @@ pub struct FleetSpec {
     pub spreads: Vec<SpreadSpec>,
 }
 
+/// The grid (rows, columns) of the benchmarks' fleet of `n` vehicles (`benches/fleet.rs`,
+/// `examples/fleet_steps.rs`): 1 × 1, 10 × 10 for 100, and 25 × 40 (1000) for any other `n`.
+pub fn bench_grid_shape(n: usize) -> (u32, u32) {
+    match n {
+        1 => (1, 1),
+        100 => (10, 10),
+        _ => (25, 40),
+    }
+}
+
 /// The overrides that make `assets/scenarios/remus_fleet.ron` the fleet of the benchmarks
 /// (`benches/fleet.rs`, `examples/fleet_steps.rs`): `rows` × `columns` REMUS 20 m apart, all
 /// turning the same circle, so that they never touch (the scenario's pair left out), run long.
