@@ -48,9 +48,8 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seconds", type=float, default=5.0)
     parser.add_argument("--envs", type=int, nargs="+", default=[1, 2, 4, 8])
-    parser.add_argument(
-        "--integrator", default="Midpoint", choices=["Midpoint", "SemiImplicitEuler"]
-    )
+    # the engine refuses an unknown integrator itself, naming the ones it has
+    parser.add_argument("--integrator", default="Midpoint")
     args = parser.parse_args()
     rate = single(args.seconds, args.integrator)
     print(f"single env : {rate:8.0f} env steps/s ({10 * rate:8.0f} physics steps/s)")

@@ -181,6 +181,9 @@ fn the_turning_circle_with_one_evaluation_per_step() {
     );
 }
 
+/// One figure of a run's summary.
+type Figure = fn(&Summary) -> f64;
+
 /// The other seed vehicles' steady manoeuvres with one evaluation per step, each at its
 /// scenario's own step: the hybrid AUV's rudder turn (seed 002) and its glider helix (seeds
 /// 002/004, dt = 0.02 s), the CyberSeal circling on its fins (seed 000; the circle fitted to
@@ -215,9 +218,6 @@ fn every_seed_vehicles_steady_manoeuvre_with_one_evaluation_per_step() {
         assert!(rows != one_rows, "{file}: the integrator was not used");
     }
 }
-
-/// One figure of a run's summary.
-type Figure = fn(&Summary) -> f64;
 
 /// An integrator the runner does not know is a load error naming the field and the choices.
 #[test]
