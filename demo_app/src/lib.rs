@@ -1,7 +1,7 @@
 //! `hydro_demo`: the vehicles of `bevy_hydrodynamics` in an underwater scene, flown from the
 //! keyboard.
 //!
-//! The physics is exactly the headless runner's ([`hydro_headless::app::add_physics`]): the
+//! The physics is exactly the headless runner's ([`hydro_scenario::app::add_physics`]): the
 //! demo adds a scene, meshes built from the vehicle files, a camera, keys and a HUD around it.
 //! [`headless_demo_app`] is the demo's simulation without a window (what the replay test runs);
 //! [`windowed_app`] is the whole demo.

@@ -8,7 +8,7 @@ use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::nalgebra::{Vector3, Vector6};
 use bevy_hydrodynamics::prelude::*;
 use clap::Parser;
-use hydro_headless::scenario::{self, LoadedScenario};
+use hydro_scenario::scenario::{self, LoadedScenario};
 
 /// Command-line options of `hydro_demo`.
 #[derive(Parser, Debug, Clone, Default)]

@@ -1,5 +1,5 @@
 //! The demo's physics: the same Rapier + hydrodynamics set-up as `hydro-headless`
-//! ([`hydro_headless::app::add_physics`]), the vehicle spawned from the current file, the
+//! ([`hydro_scenario::app::add_physics`]), the vehicle spawned from the current file, the
 //! commands (keyboard or a scenario's schedule: one per channel, and a desired τ for a vehicle
 //! flown through its thrust allocation), the simulation clock and the telemetry.
 
@@ -13,7 +13,7 @@ use bevy_hydrodynamics::model::math::euler_zyx;
 use bevy_hydrodynamics::nalgebra::Vector6;
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::{PhysicsSet, Velocity};
-use hydro_headless::record::Row;
+use hydro_scenario::record::Row;
 
 use crate::flight_keys::FlightKeys;
 use crate::options::StartPlan;
@@ -155,7 +155,7 @@ pub struct SimulationPlugin;
 impl Plugin for SimulationPlugin {
     fn build(&self, app: &mut App) {
         let plan = app.world().resource::<StartPlan>().clone();
-        hydro_headless::app::add_physics(app, plan.dt, plan.environment);
+        hydro_scenario::app::add_physics(app, plan.dt, plan.environment);
         // the scene (trail, mission marks, particles) is drawn in absolute Bevy coordinates:
         // the world origin stays put (positions are f64 in the plugin whatever it does)
         app.insert_resource(FloatingOrigin {
@@ -205,7 +205,7 @@ pub fn commands_now(pilot: &Pilot, plan: &StartPlan, clock: &SimClock) -> Inputs
 }
 
 /// Writes the inputs into the vehicle's [`Controls`] and [`Allocation`] as the headless
-/// runner does (`hydro_headless::run::Simulation::step`): every command, then the desired τ
+/// runner does (`hydro_scenario::run::Simulation::step`): every command, then the desired τ
 /// (which switches the allocation on) once there is one.
 fn set_inputs(
     commands: &[f64],

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use bevy_hydrodynamics::prelude::*;
 use hydro_demo::simulation::{DemoVehicle, Telemetry};
 use hydro_demo::{StartPlan, headless_demo_app};
-use hydro_headless::record::Row;
+use hydro_scenario::record::Row;
 
 fn scenario(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -36,10 +36,10 @@ fn demo_rows(plan: StartPlan, steps: usize) -> Vec<Row> {
 #[test]
 fn remus_turn_10_in_the_demo_matches_the_headless_telemetry() {
     let path = scenario("remus_turn_10.ron");
-    let loaded = hydro_headless::scenario::load(&path, &[]).expect("scenario loads");
+    let loaded = hydro_scenario::scenario::load(&path, &[]).expect("scenario loads");
     let steps = loaded.scenario.steps() as usize;
     let mut headless = Vec::new();
-    hydro_headless::run::run_with(loaded, |row| {
+    hydro_scenario::run::run_with(loaded, |row| {
         headless.push(row.clone());
         Ok(())
     })
@@ -70,8 +70,8 @@ fn remus_turn_10_in_the_demo_matches_the_headless_telemetry() {
 
 /// The headless runner's rows for the first `steps` steps of a scenario, every step.
 fn headless_rows(path: &Path, steps: u64) -> Vec<Row> {
-    let loaded = hydro_headless::scenario::load(path, &[]).expect("scenario loads");
-    let mut sim = hydro_headless::run::Simulation::new(loaded);
+    let loaded = hydro_scenario::scenario::load(path, &[]).expect("scenario loads");
+    let mut sim = hydro_scenario::run::Simulation::new(loaded);
     let mut rows = vec![sim.row()];
     while sim.step < steps {
         assert!(sim.step().is_none(), "diverged");

@@ -5,7 +5,8 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
-use hydro_headless::{coefficients, fleet, plot, run, scenario, sweep};
+use hydro_headless::{coefficients, plot};
+use hydro_scenario::{fleet, run, scenario, sweep};
 
 /// Exit code for bad input (unreadable, malformed or physically invalid files).
 const EXIT_BAD_INPUT: u8 = 2;
@@ -152,6 +153,17 @@ fn draw(
     }
 }
 
+/// A sweep's progress bar on standard error (hidden when it is no terminal).
+fn progress_bar(len: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} runs  {per_sec}  elapsed {elapsed}  left {eta}",
+    ) {
+        bar.set_style(style);
+    }
+    bar
+}
+
 fn run_sweep(path: &std::path::Path, out: &std::path::Path, jobs: usize) -> ExitCode {
     let loaded = match sweep::Sweep::load(path) {
         Ok(s) => s,
@@ -160,7 +172,10 @@ fn run_sweep(path: &std::path::Path, out: &std::path::Path, jobs: usize) -> Exit
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
-    match sweep::run_sweep(&loaded, out, jobs) {
+    let bar = progress_bar(loaded.runs.len());
+    let outcome = sweep::run_sweep(&loaded, out, jobs, &|| bar.inc(1));
+    bar.finish_and_clear();
+    match outcome {
         Ok(o) => {
             println!(
                 "runs               {} ({} ok, {} failed or diverged, {} already done)",
@@ -216,7 +231,7 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
-    let columns = hydro_headless::record::csv_header(&loaded.vehicle)
+    let columns = hydro_scenario::record::csv_header(&loaded.vehicle)
         .split(',')
         .count();
     let bytes = loaded.scenario.telemetry_bytes(columns);

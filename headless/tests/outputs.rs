@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use hydro_headless::run::write_atomically;
+use hydro_scenario::atomic::write_atomically;
 
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("hydro-out-{}-{name}", std::process::id()));

@@ -5,10 +5,10 @@ use std::path::PathBuf;
 
 use bevy::app::App;
 use bevy_hydrodynamics::model::VehicleModel;
-use hydro_headless::record::{DivergenceReport, Row};
-use hydro_headless::run::Simulation;
-use hydro_headless::scenario::{self, SensorsSpec};
-use hydro_headless::sensor_telemetry;
+use hydro_scenario::record::{DivergenceReport, Row};
+use hydro_scenario::run::Simulation;
+use hydro_scenario::scenario::{self, SensorsSpec};
+use hydro_scenario::sensor_telemetry;
 
 /// Length of a state: η (6) and ν (6).
 pub const STATE_LEN: usize = 12;

@@ -4,9 +4,9 @@
 
 use std::path::PathBuf;
 
-use hydro_headless::app::after_removals;
-use hydro_headless::fleet::{self, FleetMember, FleetSimulation, Loaded};
-use hydro_headless::sensor_telemetry;
+use hydro_scenario::app::after_removals;
+use hydro_scenario::fleet::{self, FleetMember, FleetSimulation, Loaded};
+use hydro_scenario::sensor_telemetry;
 
 use crate::core::{
     STATE_LEN, channel_ranges, check_values, controlled_channels, diverged_message,

@@ -4,7 +4,7 @@
 
 mod common;
 
-use hydro_headless::record::Row;
+use hydro_scenario::record::Row;
 
 /// Mean of `f` over the rows with `from <= t <= to`.
 fn mean(rows: &[Row], from: f64, to: f64, f: impl Fn(&Row) -> f64) -> f64 {

@@ -10,7 +10,7 @@ use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::waterline::Submersion;
 use bevy_hydrodynamics::model::{Effect, EffectContext, Environment};
 use bevy_hydrodynamics::prelude::*;
-use hydro_headless::run::Simulation;
+use hydro_scenario::run::Simulation;
 use nalgebra::Vector6;
 
 #[test]
@@ -212,7 +212,7 @@ fn idle_actuators_put_no_energy_in() {
     );
     let v = common::vehicle("rrc_rov.ron", &[]);
     let (w, bg) = (v.mass() * 9.81, -v.spec.buoyancy.r_b[2]);
-    let energy = |r: &hydro_headless::record::Row| {
+    let energy = |r: &hydro_scenario::record::Row| {
         let pe = w * bg * (1.0 - r.eta[3].cos() * r.eta[4].cos());
         v.kinetic_energy(&r.nu) + pe
     };

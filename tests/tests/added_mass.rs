@@ -13,7 +13,7 @@ use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{ActuatorState, Effect, Environment, VehicleState, all_effects};
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::Velocity;
-use hydro_headless::app::headless_app;
+use hydro_scenario::app::headless_app;
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
 use std::sync::Arc;
 

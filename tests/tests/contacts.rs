@@ -13,7 +13,7 @@ use bevy::prelude::*;
 use bevy_hydrodynamics::nalgebra::Vector6;
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::{Collider, ColliderMassProperties, GravityScale, RigidBody, Velocity};
-use hydro_headless::run::Simulation;
+use hydro_scenario::run::Simulation;
 
 /// Rapier's default friction coefficient, on the hull and on the seabed (combined: their mean).
 const MU: f64 = 0.5;
@@ -41,7 +41,7 @@ fn a_seabed_out_of_reach_changes_no_bit_of_the_flight() {
 fn a_vehicle_on_the_seabed_presses_with_its_whole_net_weight() {
     let loaded = common::scenario("remus_on_seabed.ron", &[]);
     let net = loaded.vehicle.mass() * 9.81 - loaded.vehicle.spec.buoyancy.force;
-    let mut sim = hydro_headless::run::Simulation::new(loaded);
+    let mut sim = hydro_scenario::run::Simulation::new(loaded);
     let (mut impulse, mut free_steps, mut seconds) = (0.0, 0, 0.0);
     while sim.step < 3000 {
         assert!(sim.step().is_none(), "diverged");
@@ -150,7 +150,7 @@ fn friction_holds_below_mu_n_and_slips_above_it() {
 fn towards_a_wall(
     gap: Option<f64>,
     steps: u64,
-) -> Vec<(hydro_headless::record::Row, ContactForces)> {
+) -> Vec<(hydro_scenario::record::Row, ContactForces)> {
     let loaded = common::scenario("remus_straight_neutral.ron", &[]);
     let nose = loaded.scenario.initial.position[0] + loaded.vehicle.spec.hull.origin();
     let depth = loaded.scenario.initial.position[2] as f32;
@@ -307,11 +307,11 @@ fn rapier_leaves_the_vehicles_out_until_a_movable_body_appears_and_no_bit_change
     // parked in Rapier: the same bits
     let run = |park: bool| {
         let path = common::assets().join("scenarios/remus_fleet.ron");
-        let fleet = match hydro_headless::fleet::load_any(&path, &["duration=6".to_string()]) {
-            Ok(hydro_headless::fleet::Loaded::Fleet(f)) => *f,
+        let fleet = match hydro_scenario::fleet::load_any(&path, &["duration=6".to_string()]) {
+            Ok(hydro_scenario::fleet::Loaded::Fleet(f)) => *f,
             _ => panic!("remus_fleet.ron holds a fleet"),
         };
-        let mut sim = hydro_headless::fleet::FleetSimulation::new(fleet);
+        let mut sim = hydro_scenario::fleet::FleetSimulation::new(fleet);
         sim.app.insert_resource(ParkInRapier(park));
         let mut rows = Vec::new();
         while sim.step < 600 {
@@ -440,12 +440,12 @@ fn two_vehicles_meeting_head_on_push_each_other_equally_and_add_no_energy() {
     // `red` and `blue` of remus_fleet.ron, without the grid: nose to nose after about 3 s
     let path = common::assets().join("scenarios/remus_fleet.ron");
     let overrides = ["fleet.grids=[]".to_string()];
-    let Ok(hydro_headless::fleet::Loaded::Fleet(fleet)) =
-        hydro_headless::fleet::load_any(&path, &overrides)
+    let Ok(hydro_scenario::fleet::Loaded::Fleet(fleet)) =
+        hydro_scenario::fleet::load_any(&path, &overrides)
     else {
         panic!("remus_fleet.ron holds a fleet");
     };
-    let mut sim = hydro_headless::fleet::FleetSimulation::new(*fleet);
+    let mut sim = hydro_scenario::fleet::FleetSimulation::new(*fleet);
     let (red, blue) = (sim.members[0].entity, sim.members[1].entity);
     let mut touching = 0;
     while sim.step < 600 {

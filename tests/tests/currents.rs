@@ -7,7 +7,7 @@
 mod common;
 
 use bevy_hydrodynamics::model::math::rzyx;
-use hydro_headless::run::Simulation;
+use hydro_scenario::run::Simulation;
 use nalgebra::Vector3;
 
 /// Largest difference in position (m, relative to the drifting water) and in ν_r over 30 s of a

@@ -75,7 +75,7 @@ fn the_radius_does_not_depend_on_the_thrust_scale() {
 #[test]
 fn a_step_that_cannot_resolve_the_beat_is_refused() {
     let path = common::assets().join("scenarios/cyberseal_case1.ron");
-    let err = hydro_headless::scenario::load(&path, &["dt=0.02".to_string()])
+    let err = hydro_scenario::scenario::load(&path, &["dt=0.02".to_string()])
         .expect_err("dt too long for 4 Hz fins");
     let text = err.to_string();
     assert!(
@@ -99,7 +99,7 @@ fn the_fins_through_bevy_agree_with_the_model_alone() {
 fn without_fin_propulsion_the_vehicle_stays_put() {
     use bevy::app::PluginGroup;
     use bevy_hydrodynamics::prelude::*;
-    use hydro_headless::run::Simulation;
+    use hydro_scenario::run::Simulation;
     let run = |plugins: bevy::app::PluginGroupBuilder| {
         let mut sim = Simulation::with_plugins(
             common::scenario("cyberseal_case1.ron", &["duration=3"]),

@@ -2,8 +2,8 @@
 
 mod common;
 
-use hydro_headless::record::{CsvWriter, csv_header};
-use hydro_headless::run::run_with;
+use hydro_scenario::record::{CsvWriter, csv_header};
+use hydro_scenario::run::run_with;
 
 fn csv_of(file: &str) -> Vec<u8> {
     let mut out = Vec::new();

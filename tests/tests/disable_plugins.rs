@@ -21,7 +21,7 @@ use nalgebra::{Vector3, Vector6};
 
 const DT: f64 = 0.01;
 
-/// The headless app of `hydro_headless::app` with one plugin group edited.
+/// The headless app of `hydro_scenario::app` with one plugin group edited.
 fn app_with(plugins: bevy::app::PluginGroupBuilder) -> App {
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, bevy::transform::TransformPlugin))

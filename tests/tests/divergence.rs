@@ -3,9 +3,9 @@
 
 mod common;
 
-use hydro_headless::run::run_with;
+use hydro_scenario::run::run_with;
 
-fn diverge(overrides: &[&str]) -> hydro_headless::record::DivergenceReport {
+fn diverge(overrides: &[&str]) -> hydro_scenario::record::DivergenceReport {
     let mut rows = 0;
     let summary = run_with(common::scenario("remus_turn_10.ron", overrides), |_| {
         rows += 1;

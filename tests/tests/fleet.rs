@@ -6,9 +6,9 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use hydro_headless::fleet::{self, FleetOutcome, FleetSimulation, Loaded, LoadedFleet};
-use hydro_headless::record::csv_header;
-use hydro_headless::run::run_to_dir;
+use hydro_scenario::fleet::{self, FleetOutcome, FleetSimulation, Loaded, LoadedFleet};
+use hydro_scenario::record::csv_header;
+use hydro_scenario::run::run_to_dir;
 
 fn fleet_file() -> PathBuf {
     common::assets().join("scenarios/remus_fleet.ron")

@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 
 use bevy_hydrodynamics::files::{FileError, load_vehicle};
-use hydro_headless::run::Simulation;
+use hydro_scenario::run::Simulation;
 use proptest::prelude::*;
 use proptest::test_runner::Config;
 
@@ -224,8 +224,8 @@ fn try_vehicle(bytes: &[u8], overrides: &[String]) {
 fn try_scenario(bytes: &[u8], overrides: &[String]) {
     let path = scratch().join("scenario.ron");
     std::fs::write(&path, bytes).expect("write");
-    match hydro_headless::fleet::load_any(&path, overrides) {
-        Ok(hydro_headless::fleet::Loaded::One(mut loaded)) => {
+    match hydro_scenario::fleet::load_any(&path, overrides) {
+        Ok(hydro_scenario::fleet::Loaded::One(mut loaded)) => {
             loaded.scenario.duration = 3.0 * loaded.scenario.dt;
             let mut sim = Simulation::new(*loaded);
             for _ in 0..3 {
@@ -234,8 +234,8 @@ fn try_scenario(bytes: &[u8], overrides: &[String]) {
                 }
             }
         }
-        Ok(hydro_headless::fleet::Loaded::Fleet(fleet)) => {
-            let mut sim = hydro_headless::fleet::FleetSimulation::new(*fleet);
+        Ok(hydro_scenario::fleet::Loaded::Fleet(fleet)) => {
+            let mut sim = hydro_scenario::fleet::FleetSimulation::new(*fleet);
             for _ in 0..3 {
                 sim.step();
             }

@@ -5,11 +5,11 @@
 mod common;
 
 use bevy_hydrodynamics::model::Hydrodynamics;
-use hydro_headless::record::{Row, Summary};
-use hydro_headless::run::run_with;
+use hydro_scenario::record::{Row, Summary};
+use hydro_scenario::run::run_with;
 
 /// A run's summary and every state.
-fn run_rows(loaded: hydro_headless::scenario::LoadedScenario) -> (Summary, Vec<Row>) {
+fn run_rows(loaded: hydro_scenario::scenario::LoadedScenario) -> (Summary, Vec<Row>) {
     let mut rows = vec![];
     let summary = run_with(loaded, |row| {
         rows.push(row.clone());

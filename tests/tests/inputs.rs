@@ -4,12 +4,12 @@
 mod common;
 
 use bevy_hydrodynamics::prelude::Controls;
-use hydro_headless::record::Row;
-use hydro_headless::record::Summary;
-use hydro_headless::run::{Simulation, run_with};
-use hydro_headless::scenario::InputSchedule;
+use hydro_scenario::record::Row;
+use hydro_scenario::record::Summary;
+use hydro_scenario::run::{Simulation, run_with};
+use hydro_scenario::scenario::InputSchedule;
 
-fn rows_of(loaded: hydro_headless::scenario::LoadedScenario) -> (Vec<Row>, Summary) {
+fn rows_of(loaded: hydro_scenario::scenario::LoadedScenario) -> (Vec<Row>, Summary) {
     let mut rows = vec![];
     let summary = run_with(loaded, |r| {
         rows.push(r.clone());

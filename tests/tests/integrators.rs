@@ -11,7 +11,7 @@ mod common;
 use bevy_hydrodynamics::model::dynamics::{Actuation, Dynamics, VehicleState};
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{Effect, Environment, Integrator, all_effects};
-use hydro_headless::record::Summary;
+use hydro_scenario::record::Summary;
 use nalgebra::{Vector3, Vector6};
 
 /// Relative error of u(10 s) against the closed form in pure surge at `dt` [s].
@@ -74,7 +74,7 @@ fn a_neutral_vehicle_at_rest_stays_put() {
     );
     assert_eq!(loaded.scenario.integrator, Integrator::SemiImplicitEuler);
     let start = loaded.scenario.initial.position;
-    let mut sim = hydro_headless::run::Simulation::new(loaded);
+    let mut sim = hydro_scenario::run::Simulation::new(loaded);
     while sim.step < 1000 {
         assert!(sim.step().is_none());
     }
@@ -223,7 +223,7 @@ fn every_seed_vehicles_steady_manoeuvre_with_one_evaluation_per_step() {
 #[test]
 fn an_unknown_integrator_is_a_clear_error() {
     let path = common::assets().join("scenarios/remus_turn_10.ron");
-    let err = hydro_headless::scenario::load(&path, &["integrator=Rk4".to_string()])
+    let err = hydro_scenario::scenario::load(&path, &["integrator=Rk4".to_string()])
         .expect_err("Rk4 is no integrator")
         .to_string();
     println!("{err}");

@@ -5,7 +5,7 @@
 mod common;
 
 use bevy_hydrodynamics::prelude::*;
-use hydro_headless::record::Row;
+use hydro_scenario::record::Row;
 
 /// REMUS's straight, neutral run started `north`, `east` [m] from the origin: the track
 /// relative to the start (north, east, depth) of every step.
@@ -58,7 +58,7 @@ fn a_vehicle_resting_on_the_seabed_100_km_out_rests_as_it_does_at_home() {
             "remus_on_seabed.ron",
             &[&format!("initial.position=[{north:.1}, 0.0, 59.5]")],
         );
-        let mut sim = hydro_headless::run::Simulation::new(loaded);
+        let mut sim = hydro_scenario::run::Simulation::new(loaded);
         let mut push = 0.0;
         while sim.step < 1000 {
             assert!(sim.step().is_none(), "diverged");
@@ -114,7 +114,7 @@ fn a_vehicle_sinking_at_ten_micrometres_a_second_sinks() {
         0.01,
     );
     let mut rows = Vec::new();
-    hydro_headless::run::run_with(loaded, |r| {
+    hydro_scenario::run::run_with(loaded, |r| {
         rows.push(r.clone());
         Ok(())
     })

@@ -18,7 +18,7 @@ use bevy_hydrodynamics::model::{ActuatorState, Effect, Environment, VehicleState
 use bevy_hydrodynamics::plugins::systems::timestep_support;
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::{AdditionalSolverIterations, PhysicsSet, TimestepMode, Velocity};
-use hydro_headless::app::headless_app;
+use hydro_scenario::app::headless_app;
 use nalgebra::{Vector3, Vector6};
 
 const DT: f64 = 0.01;

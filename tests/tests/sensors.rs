@@ -8,10 +8,10 @@
 mod common;
 
 use bevy_hydrodynamics::nalgebra::{UnitQuaternion, Vector3};
-use hydro_headless::record::{Row, Summary};
-use hydro_headless::run::run_with;
-use hydro_headless::scenario;
-use hydro_headless::sensor_telemetry;
+use hydro_scenario::record::{Row, Summary};
+use hydro_scenario::run::run_with;
+use hydro_scenario::scenario;
+use hydro_scenario::sensor_telemetry;
 
 const FILE: &str = "remus_sensor_suite.ron";
 
@@ -227,7 +227,7 @@ fn the_dvl_sees_another_vehicle_below_it() {
         let loaded = common::scenario(FILE, EXACT);
         let start = loaded.scenario.initial.position;
         let other = below.then(|| (loaded.vehicle.clone(), start));
-        let mut sim = hydro_headless::run::Simulation::new(loaded);
+        let mut sim = hydro_scenario::run::Simulation::new(loaded);
         if let Some((model, [north, east, depth])) = other {
             let initial = InitialState {
                 position: Vector3::new(north, east, depth + 8.0),

@@ -3,9 +3,9 @@
 
 mod common;
 
-use hydro_headless::run::Simulation;
+use hydro_scenario::run::Simulation;
 
-fn run(overrides: &[&str], seconds: f64) -> hydro_headless::record::Row {
+fn run(overrides: &[&str], seconds: f64) -> hydro_scenario::record::Row {
     let mut sim = Simulation::new(common::scenario("remus_straight_neutral.ron", overrides));
     while sim.time() < seconds - 1e-9 {
         assert!(sim.step().is_none());

@@ -3,7 +3,7 @@
 mod common;
 
 use bevy_hydrodynamics::HydroStepCount;
-use hydro_headless::run::Simulation;
+use hydro_scenario::run::Simulation;
 
 #[test]
 fn each_update_is_exactly_one_fixed_step() {
@@ -28,7 +28,7 @@ fn each_update_is_exactly_one_fixed_step() {
 /// with their noise, the ROV's allocation.
 #[test]
 fn the_fixed_schedule_alone_steps_like_a_whole_update() {
-    use hydro_headless::run::{Cursors, apply_inputs};
+    use hydro_scenario::run::{Cursors, apply_inputs};
     for file in [
         "remus_turn_10.ron",
         "remus_mission.ron",

@@ -6,7 +6,7 @@ mod common;
 
 use bevy_hydrodynamics::model::control::{PlanarModel, wrap_angle};
 use common::{load_error_at as load_error, run};
-use hydro_headless::record::Row;
+use hydro_scenario::record::Row;
 
 /// From 1 m outside the circle (R = 3 m, 0.3 m/s) and 30° off, the X4-AUV closes on the circle
 /// and stays on it; its steady sideslip and yaw rate are the reference's (v_r = −0.176 m/s

@@ -9,9 +9,9 @@ use bevy_hydrodynamics::model::vehicle::{BuoyancySpec, HullSpec, RigidBodySpec};
 use bevy_hydrodynamics::model::{
     Environment, Hydrodynamics, PhysicalHydrodynamics, VehicleModel, VehicleSpec,
 };
-use hydro_headless::record::{Row, Summary};
-use hydro_headless::run::run_with;
-use hydro_headless::scenario::{
+use hydro_scenario::record::{Row, Summary};
+use hydro_scenario::run::run_with;
+use hydro_scenario::scenario::{
     self, DivergenceSpec, InitialSpec, InputSchedule, InputStep, LoadedScenario, RecordSpec,
     Scenario,
 };
@@ -225,11 +225,11 @@ pub fn run_rows(
     file: &str,
     overrides: &[&str],
 ) -> (
-    Vec<hydro_headless::record::Row>,
-    hydro_headless::record::Summary,
+    Vec<hydro_scenario::record::Row>,
+    hydro_scenario::record::Summary,
 ) {
     let mut rows = Vec::new();
-    let summary = hydro_headless::run::run_with(scenario(file, overrides), |row| {
+    let summary = hydro_scenario::run::run_with(scenario(file, overrides), |row| {
         rows.push(row.clone());
         Ok(())
     })
@@ -245,7 +245,7 @@ pub fn run_rows(
 /// Column `name` of a vehicle's telemetry rows (a channel, `name.state` or `name.output`).
 pub fn column(
     vehicle: &VehicleModel,
-    rows: &[hydro_headless::record::Row],
+    rows: &[hydro_scenario::record::Row],
     name: &str,
 ) -> Vec<f64> {
     let set = &vehicle.actuators;
@@ -293,7 +293,7 @@ pub fn bevy_against_model(file: &str, overrides: &[&str]) -> (f64, f64) {
 /// Rapier another way).
 pub fn bevy_against_model_with(
     loaded: LoadedScenario,
-    setup: impl FnOnce(&mut hydro_headless::run::Simulation),
+    setup: impl FnOnce(&mut hydro_scenario::run::Simulation),
 ) -> Comparison {
     use bevy_hydrodynamics::model::integrator;
     use bevy_hydrodynamics::model::{Effect, VehicleState, all_effects};
@@ -306,7 +306,7 @@ pub fn bevy_against_model_with(
     let schedule = loaded.schedule.clone();
     let effects = all_effects();
     let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
-    let mut sim = hydro_headless::run::Simulation::new(loaded);
+    let mut sim = hydro_scenario::run::Simulation::new(loaded);
     setup(&mut sim);
     let mut c = Comparison {
         worst: 0.0,
@@ -353,7 +353,7 @@ pub fn bevy_against_model_with(
 /// u(t) = ±U tanh(t U |X_u|u|| / (m − X_u̇)), U = √(X_prop / |X_u|u||) (X_prop at 1500 rpm;
 /// `../shared/reference/remus100_prestero.md`, "Behaviour to expect"). Asserts that every
 /// other velocity stays zero; returns the worst relative error along the run and the last row.
-pub fn surge_from_rest(shaft_speed: f64) -> (f64, hydro_headless::record::Row) {
+pub fn surge_from_rest(shaft_speed: f64) -> (f64, hydro_scenario::record::Row) {
     surge_from_rest_with(shaft_speed, Default::default(), 0.01)
 }
 
@@ -371,7 +371,7 @@ pub fn surge_from_rest_with(
     shaft_speed: f64,
     integrator: bevy_hydrodynamics::model::Integrator,
     dt: f64,
-) -> (f64, hydro_headless::record::Row) {
+) -> (f64, hydro_scenario::record::Row) {
     let v = vehicle(
         "remus100.ron",
         &[
@@ -392,7 +392,7 @@ pub fn surge_from_rest_with(
     let mut loaded = custom(v, at([0.0, 0.0, 50.0], [0.0; 6]), inputs, 10.0, dt);
     loaded.scenario.integrator = integrator;
     let steps = loaded.scenario.steps();
-    let mut sim = hydro_headless::run::Simulation::new(loaded);
+    let mut sim = hydro_scenario::run::Simulation::new(loaded);
     let mut worst: f64 = 0.0;
     while sim.step < steps {
         assert!(sim.step().is_none());

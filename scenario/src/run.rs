@@ -11,6 +11,7 @@ use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::{Collider, RigidBody, Velocity};
 
 use crate::app::{headless_app_with, step_fixed};
+use crate::atomic::write_atomically;
 use crate::record::{
     AUTOPILOT_COLUMNS, CsvWriter, DivergenceReport, Interrupted, Row, Summary, SummaryBuilder,
     csv_header,
@@ -408,26 +409,6 @@ pub fn run_until(
     Ok(track
         .summary
         .finish(&sim.loaded.vehicle.spec.name, sim.step, diverged))
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same folder, synced and renamed
-/// over it: `path` is then either absent, the old file, or the whole new one, never a part
-/// (a full disk leaves no temporary file behind either).
-pub fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&mut File) -> std::io::Result<()>,
-) -> std::io::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".summary-").suffix(".tmp");
-    // readable like any output file (a temporary file is created owner-only)
-    #[cfg(unix)]
-    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
-    let mut tmp = builder.tempfile_in(dir.unwrap_or(Path::new(".")))?;
-    write(tmp.as_file_mut())?;
-    tmp.as_file().sync_all()?;
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
 }
 
 /// The telemetry's CSV header for a scenario's vehicle: [`csv_header`], then

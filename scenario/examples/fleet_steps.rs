@@ -3,7 +3,7 @@
 //! depend on how busy the machine is:
 //!
 //! ```text
-//! cargo build --release -p hydro_headless --example fleet_steps
+//! cargo build --release -p hydro_scenario --example fleet_steps
 //! taskset -c 0 valgrind --tool=callgrind target/release/examples/fleet_steps 1000 10
 //! taskset -c 0 valgrind --tool=callgrind target/release/examples/fleet_steps 1000 60
 //! ```
@@ -17,7 +17,7 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use hydro_headless::fleet::{self, FleetSimulation, Loaded};
+use hydro_scenario::fleet::{self, FleetSimulation, Loaded};
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();

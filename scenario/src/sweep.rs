@@ -1,7 +1,7 @@
 //! Parameter sweeps: a base scenario, axes over any `--set` path (lists, ranges, seeded random
-//! draws), combined as a grid or zipped, run in parallel on every core (rayon) with a progress
-//! bar (indicatif). Each run's result is written to `DIR/runs/NNNNNN/result.json` (through a
-//! temporary file and a rename, so a killed sweep leaves only whole results) and the table of
+//! draws), combined as a grid or zipped, run in parallel on every core (rayon), calling back as
+//! each run ends (the command line draws a progress bar). Each run's result is written to
+//! `DIR/runs/NNNNNN/result.json` (through a temporary file and a rename, so a killed sweep leaves only whole results) and the table of
 //! every run, `DIR/results.csv`, is built from them in run order: the same bytes whatever the
 //! number of threads. A sweep run again skips the runs whose result is there with the same
 //! overrides (resumable). A run that fails to load or diverges is a row with its reason.
@@ -14,11 +14,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use bevy_hydrodynamics::model::sensors::SplitMix64;
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::atomic::write_bytes_atomically;
 use crate::fleet::{self, FleetOutcome, Loaded, LoadedFleet, run_fleet_to_dir, run_fleet_with};
 use crate::record::Summary;
 use crate::run::{run_to_dir, run_with};
@@ -350,9 +350,14 @@ pub struct SweepOutcome {
     pub ok: usize,
 }
 
-/// Runs the sweep into `out` on `threads` threads (0: every core), with a progress bar on
-/// standard error when it is a terminal; writes `out/results.csv`.
-pub fn run_sweep(sweep: &Sweep, out: &Path, threads: usize) -> Result<SweepOutcome, SweepError> {
+/// Runs the sweep into `out` on `threads` threads (0: every core), calling `done` as each run
+/// ends (from the thread that ran it: a progress bar's tick); writes `out/results.csv`.
+pub fn run_sweep(
+    sweep: &Sweep,
+    out: &Path,
+    threads: usize,
+    done: &(dyn Fn() + Sync),
+) -> Result<SweepOutcome, SweepError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| SweepError::Output {
@@ -365,36 +370,24 @@ pub fn run_sweep(sweep: &Sweep, out: &Path, threads: usize) -> Result<SweepOutco
         .num_threads(threads)
         .build()
         .map_err(|e| io(out)(std::io::Error::other(e)))?;
-    let bar = progress_bar(sweep.runs.len());
     let results: Vec<(RunResult, bool)> = pool.install(|| {
         (0..sweep.runs.len())
             .into_par_iter()
             .map(|k| {
                 let r = run_or_resume(sweep, out, k);
-                bar.inc(1);
+                done();
                 r
             })
             .collect::<Result<_, _>>()
     })?;
-    bar.finish_and_clear();
     let table = results_csv(sweep, results.iter().map(|(r, _)| r));
     let path = out.join("results.csv");
-    write_atomically(&path, table.as_bytes()).map_err(io(&path))?;
+    write_bytes_atomically(&path, table.as_bytes()).map_err(io(&path))?;
     Ok(SweepOutcome {
         runs: results.len(),
         skipped: results.iter().filter(|(_, skipped)| *skipped).count(),
         ok: results.iter().filter(|(r, _)| r.status == "ok").count(),
     })
-}
-
-fn progress_bar(len: usize) -> ProgressBar {
-    let bar = ProgressBar::new(len as u64);
-    if let Ok(style) = ProgressStyle::with_template(
-        "{bar:40} {pos}/{len} runs  {per_sec}  elapsed {elapsed}  left {eta}",
-    ) {
-        bar.set_style(style);
-    }
-    bar
 }
 
 /// Run `k`'s folder in the output folder `out`.
@@ -420,7 +413,7 @@ pub fn save_result(out: &Path, result: &RunResult) -> Result<(), SweepError> {
     };
     std::fs::create_dir_all(&dir).map_err(output)?;
     let json = serde_json::to_string_pretty(result).map_err(|e| output(e.into()))?;
-    write_atomically(&path, (json + "\n").as_bytes()).map_err(output)
+    write_bytes_atomically(&path, (json + "\n").as_bytes()).map_err(output)
 }
 
 /// Run `k`'s result: the one already written with the same overrides, or a fresh run's.
@@ -514,16 +507,6 @@ fn run_fleet_one(
         }
     }
     result
-}
-
-/// Writes a file through a temporary one beside it and a rename: readers see the old file or
-/// the whole new one, never a part.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
 }
 
 /// The summary's scalar fields, nested objects and arrays flattened to dotted names

@@ -1,7 +1,7 @@
 //! Benchmarks: one REMUS step through the whole Bevy + Rapier stack, one step of vehicles whose
 //! actuators all move (the ROV's four lagged thrusters through the allocation, the glider's
 //! pump, battery and fin servos), the actuators alone, and one evaluation of the pure model
-//! (the Solve step's midpoint acceleration). Run with `cargo bench -p hydro_headless`.
+//! (the Solve step's midpoint acceleration). Run with `cargo bench -p hydro_scenario`.
 
 use std::path::Path;
 
@@ -10,8 +10,8 @@ use bevy_hydrodynamics::model::dynamics::{Dynamics, VehicleState};
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{Effect, Environment, all_effects};
 use divan::{Bencher, black_box};
-use hydro_headless::run::Simulation;
-use hydro_headless::scenario;
+use hydro_scenario::run::Simulation;
+use hydro_scenario::scenario;
 use nalgebra::{Vector3, Vector6};
 
 fn main() {
@@ -79,11 +79,11 @@ fn remus_step_bevy_rapier(bencher: Bencher) {
 #[divan::bench]
 fn remus_step_whole_update(bencher: Bencher) {
     let mut sim = Simulation::new(turn_scenario());
-    let mut cursors = hydro_headless::run::Cursors::default();
+    let mut cursors = hydro_scenario::run::Cursors::default();
     bencher.bench_local(|| {
         let (t, vehicle) = (sim.time(), sim.vehicle);
         let world = sim.app.world_mut();
-        hydro_headless::run::apply_inputs(world, vehicle, &sim.loaded, &mut cursors, t, |_| {});
+        hydro_scenario::run::apply_inputs(world, vehicle, &sim.loaded, &mut cursors, t, |_| {});
         sim.app.update();
         sim.step += 1;
     });

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use hydro_headless::fleet::{Loaded, load_any, run_fleet_with};
-use hydro_headless::sweep::{RunResult, Sweep, SweepOutcome, run_sweep};
+use hydro_scenario::fleet::{Loaded, load_any, run_fleet_with};
+use hydro_scenario::sweep::{RunResult, Sweep, SweepOutcome, run_sweep};
 
 fn assets() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")
@@ -47,8 +47,8 @@ fn sweep_file(dir: &Path, axes: &str) -> PathBuf {
 /// table, checked to be the same bytes both ways.
 fn on_one_thread_and_two(sweep: &Sweep, dir: &Path) -> (SweepOutcome, SweepOutcome, String) {
     let (one, two) = (dir.join("one"), dir.join("two"));
-    let a = run_sweep(sweep, &one, 1).expect("1 thread");
-    let b = run_sweep(sweep, &two, 2).expect("2 threads");
+    let a = run_sweep(sweep, &one, 1, &|| {}).expect("1 thread");
+    let b = run_sweep(sweep, &two, 2, &|| {}).expect("2 threads");
     let table = std::fs::read_to_string(one.join("results.csv")).expect("table");
     assert_eq!(
         table,
@@ -79,7 +79,7 @@ fn the_table_is_the_same_on_one_thread_or_two_and_a_rerun_resumes() {
     assert!(text.lines().skip(1).all(|l| l.contains(",ok,")), "{text}");
     // one run's result lost (as if killed before it was written): only it runs again
     std::fs::remove_file(one.join("runs/000002/result.json")).expect("remove");
-    let again = run_sweep(&sweep, &one, 2).expect("resume");
+    let again = run_sweep(&sweep, &one, 2, &|| {}).expect("resume");
     assert_eq!((again.skipped, again.ok), (3, 4));
     assert_eq!(
         table,
@@ -97,7 +97,7 @@ fn failed_and_diverged_runs_are_rows_with_their_reason() {
         (path: "divergence.max_speed", values: List([50, 0.5])),"#;
     let sweep = Sweep::load(&sweep_file(&dir, axes)).expect("sweep");
     let out = dir.join("out");
-    let o = run_sweep(&sweep, &out, 2).expect("sweep runs");
+    let o = run_sweep(&sweep, &out, 2, &|| {}).expect("sweep runs");
     assert_eq!((o.runs, o.ok), (4, 1));
     let text = std::fs::read_to_string(out.join("results.csv")).expect("table");
     let status: Vec<String> = text
@@ -236,7 +236,7 @@ fn a_diverged_vehicle_of_a_fleet_run_is_its_own_line() {
         r#"        (path: "fleet.vehicles[0].initial.velocity[0]", values: List([1.5, 60])),"#;
     let sweep = Sweep::load(&fleet_sweep_file(&dir, axes, true)).expect("sweep");
     let out = dir.join("out");
-    let o = run_sweep(&sweep, &out, 2).expect("sweep runs");
+    let o = run_sweep(&sweep, &out, 2, &|| {}).expect("sweep runs");
     assert_eq!((o.runs, o.ok), (2, 1));
     let table = std::fs::read_to_string(out.join("results.csv")).expect("table");
     let lines = run_status_vehicle(&table);

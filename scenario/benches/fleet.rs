@@ -4,14 +4,14 @@
 //! divan's `items/s` is vehicle-steps per second. Beside it, what Rapier's part costs: the same
 //! bodies, stepped the same way, with their hydrodynamics taken off, so that Rapier integrates
 //! them (the vehicles themselves are left out of Rapier's step, `ParkInRapier`).
-//! Run with `cargo bench -p hydro_headless --bench fleet`.
+//! Run with `cargo bench -p hydro_scenario --bench fleet`.
 
 use std::path::Path;
 
 use bevy_hydrodynamics::prelude::HydroBody;
 use divan::Bencher;
 use divan::counter::ItemsCount;
-use hydro_headless::fleet::{self, FleetSimulation, Loaded};
+use hydro_scenario::fleet::{self, FleetSimulation, Loaded};
 
 fn main() {
     divan::main();
@@ -76,5 +76,5 @@ fn rapier_floor_step(bencher: Bencher, n: usize) {
     sim.app.update();
     bencher
         .counter(ItemsCount::new(n))
-        .bench_local(|| hydro_headless::app::step_fixed(&mut sim.app));
+        .bench_local(|| hydro_scenario::app::step_fixed(&mut sim.app));
 }
