@@ -23,9 +23,9 @@ use crate::keyboard::{Action, held, pressed};
 use crate::options::StartPlan;
 use crate::simulation::{DemoVehicle, Pilot, PilotMode, SimClock};
 
-/// Depth set-point step of `PageUp`/`PageDown` [m].
+/// Depth set-point step of `PageUp`/`PageDown` \[m\].
 pub const DEPTH_STEP: f64 = 1.0;
-/// Heading set-point step of `Q`/`E` [rad] (10°).
+/// Heading set-point step of `Q`/`E` \[rad\] (10°).
 pub const HEADING_STEP: f64 = 10.0 * std::f64::consts::PI / 180.0;
 
 /// The inner pitch PID of the demo's depth hold: seed 001 Table 4.4 case 5 (Kp −8.729,

@@ -43,19 +43,19 @@ impl CameraMode {
     }
 }
 
-/// The orbit camera's bearing and elevation [rad] and distance [m]; the free camera's yaw and
-/// pitch [rad].
+/// The orbit camera's bearing and elevation \[rad\] and distance \[m\]; the free camera's yaw and
+/// pitch \[rad\].
 #[derive(Resource, Clone, Copy, Debug)]
 pub struct CameraRig {
-    /// Orbit bearing around the vehicle [rad].
+    /// Orbit bearing around the vehicle \[rad\].
     pub bearing: f32,
-    /// Orbit elevation [rad].
+    /// Orbit elevation \[rad\].
     pub elevation: f32,
-    /// Orbit distance in vehicle lengths [-].
+    /// Orbit distance in vehicle lengths \[-\].
     pub distance: f32,
-    /// Free camera yaw [rad].
+    /// Free camera yaw \[rad\].
     pub yaw: f32,
-    /// Free camera pitch [rad].
+    /// Free camera pitch \[rad\].
     pub pitch: f32,
 }
 
@@ -123,15 +123,15 @@ fn switch_mode(
 /// The vehicle's pose and model, for the camera to follow.
 type VehiclePose = (&'static Transform, &'static HydroBody);
 
-/// Camera speed in free mode [m/s].
+/// Camera speed in free mode \[m/s\].
 const FREE_SPEED: f32 = 4.0;
-/// Turn rate of keys in orbit mode [rad/s].
+/// Turn rate of keys in orbit mode \[rad/s\].
 const ORBIT_RATE: f32 = 1.2;
 /// Radians per pixel of mouse drag.
 const DRAG: f32 = 0.005;
 
 /// How much a vehicle seen from behind is wider than a slender hull: its largest breadth
-/// (diameter, or an open frame's width or height) beyond a quarter of its length [m]; 0 for a
+/// (diameter, or an open frame's width or height) beyond a quarter of its length \[m\]; 0 for a
 /// torpedo, so the chase camera backs off only for blunt vehicles (an ROV, a sphere).
 pub fn bluntness(hull: &bevy_hydrodynamics::model::vehicle::HullSpec) -> f32 {
     let (w, h) = hull.open_frame.unwrap_or((hull.diameter, hull.diameter));

@@ -12,7 +12,7 @@ use bevy_hydrodynamics::prelude::*;
 
 use crate::simulation::DemoVehicle;
 
-/// The drawn flap's half-amplitude [rad] (the model has no stroke angle: its thrust comes
+/// The drawn flap's half-amplitude \[rad\] (the model has no stroke angle: its thrust comes
 /// from the table).
 pub const FLAP_AMPLITUDE: f64 = 0.35;
 
@@ -21,7 +21,7 @@ pub const FLAP_AMPLITUDE: f64 = 0.35;
 pub struct FinBlade {
     /// Index of the fin's first state variable (δ, then f, on, φ).
     pub state: usize,
-    /// The fin's phase offset φ0 [rad].
+    /// The fin's phase offset φ0 \[rad\].
     pub phase_offset: f64,
     /// The inclination axis in Bevy's axes.
     pub axis: Vec3,
@@ -49,7 +49,7 @@ pub fn blade_basis(fin: &OscillatingFin) -> Quat {
     Quat::from_mat3(&Mat3::from_cols(along, span, along.cross(span)))
 }
 
-/// The angle [rad] a fin's blade shows at state `x` (δ, f, on, φ).
+/// The angle \[rad\] a fin's blade shows at state `x` (δ, f, on, φ).
 pub fn blade_angle(x: &[f64], phase_offset: f64) -> f64 {
     x[0] + x[2] * FLAP_AMPLITUDE * (x[3] + phase_offset).sin()
 }

@@ -27,7 +27,7 @@ use bevy_hydrodynamics::nalgebra::Vector6;
 use crate::keyboard::{Action, held, pressed};
 use crate::simulation::Inputs;
 
-/// Time a held key takes to move a command from 0 to its channel's reach [s].
+/// Time a held key takes to move a command from 0 to its channel's reach \[s\].
 pub const FULL_SCALE_SECONDS: f64 = 1.5;
 
 /// What a pair of flight keys moves.
@@ -129,7 +129,7 @@ fn group_axis(
 
 /// The largest force of each sign (low ≤ 0 ≤ high) the allocated thrusters give in `dof`
 /// alone, by the unsaturated pseudo-inverse scaled until the first thruster reaches its
-/// bollard limit in water of density ρ [kg/m³].
+/// bollard limit in water of density ρ \[kg/m³\].
 pub fn force_range(model: &VehicleModel, dof: Dof, density: f64) -> (f64, f64) {
     let Some(allocator) = &model.allocator else {
         return (0.0, 0.0);
@@ -244,7 +244,7 @@ fn throttle_channel(model: &VehicleModel) -> Option<usize> {
 }
 
 impl FlightKeys {
-    /// The keys of `model` in water of density ρ [kg/m³] (for the thrusters' force limits).
+    /// The keys of `model` in water of density ρ \[kg/m³\] (for the thrusters' force limits).
     pub fn for_model(model: &VehicleModel, density: f64) -> Self {
         let set = &model.actuators;
         let allocated: Vec<usize> = model.allocator.as_ref().map_or_else(Vec::new, |a| {
@@ -307,7 +307,7 @@ impl FlightKeys {
             .any(|a| held(keys, a) || pressed(keys, a))
     }
 
-    /// The inputs after `dt` [s] of these keys from `now`: every held pair moves its value at
+    /// The inputs after `dt` \[s\] of these keys from `now`: every held pair moves its value at
     /// its rate within its range; `C` centres all.
     pub fn steer(&self, keys: &ButtonInput<KeyCode>, now: &Inputs, dt: f64) -> Inputs {
         let mut next = now.clone();

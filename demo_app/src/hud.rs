@@ -311,51 +311,76 @@ pub fn flight_key_lines(map: &FlightKeys) -> Vec<(String, String)> {
         .collect()
 }
 
+/// The keys: with the help hidden, one line at the bottom (`H` for the help, then what the
+/// flight keys move on this vehicle); with it shown, a panel at the top right, this vehicle's
+/// keys first, then the demo's keys two to a row (it fits a 1280×720 window without reaching
+/// the vehicle in the middle of the frame).
 fn help_panel(
     mut contexts: EguiContexts,
     help: Res<HelpVisible>,
     vehicle: Query<&FlightKeys, With<DemoVehicle>>,
 ) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    let lines = vehicle.single().map(flight_key_lines).unwrap_or_default();
     if !help.0 {
+        egui::Area::new(egui::Id::new("key hint"))
+            .anchor(egui::Align2::CENTER_BOTTOM, [0.0, -8.0])
+            .interactable(false)
+            .show(ctx, |ui| ui.label(key_hint(&lines)));
         return Ok(());
     }
-    let ctx = contexts.ctx_mut()?;
     egui::Window::new("Keys (H to hide)")
         .anchor(egui::Align2::RIGHT_TOP, [-8.0, 8.0])
         .resizable(false)
         .collapsible(false)
         .interactable(false)
         .show(ctx, |ui| {
+            if !lines.is_empty() {
+                ui.strong("On this vehicle");
+                egui::Grid::new("flight keys")
+                    .num_columns(2)
+                    .striped(true)
+                    .show(ui, |ui| {
+                        for (keys, what) in &lines {
+                            ui.monospace(keys);
+                            ui.label(what);
+                            ui.end_row();
+                        }
+                    });
+                ui.separator();
+            }
             egui::Grid::new("keys")
-                .num_columns(2)
+                .num_columns(4)
                 .striped(true)
                 .show(ui, |ui| {
-                    for b in BINDINGS {
-                        ui.monospace(b.label);
-                        ui.label(b.what);
-                        ui.end_row();
-                    }
-                    ui.monospace("mouse drag");
-                    ui.label("look (free) / orbit (orbit); wheel: zoom");
-                    ui.end_row();
-                });
-            let Ok(map) = vehicle.single() else {
-                return;
-            };
-            ui.separator();
-            ui.strong("On this vehicle");
-            egui::Grid::new("flight keys")
-                .num_columns(2)
-                .striped(true)
-                .show(ui, |ui| {
-                    for (keys, what) in flight_key_lines(map) {
-                        ui.monospace(keys);
-                        ui.label(what);
+                    let mouse = ("mouse drag", "look / orbit; wheel: zoom");
+                    let all: Vec<(&str, &str)> = BINDINGS
+                        .iter()
+                        .map(|b| (b.label, b.what))
+                        .chain([mouse])
+                        .collect();
+                    for pair in all.chunks(2) {
+                        for (keys, what) in pair {
+                            ui.monospace(*keys);
+                            ui.label(*what);
+                        }
                         ui.end_row();
                     }
                 });
         });
     Ok(())
+}
+
+/// The one-line hint shown while the help is hidden: `H keys · W/S propeller · A/D rudder …`.
+pub fn key_hint(lines: &[(String, String)]) -> String {
+    let mut parts = vec!["H: all keys".to_string()];
+    parts.extend(lines.iter().map(|(keys, what)| {
+        let channel = what.split("  ").next().unwrap_or(what);
+        format!("{} {channel}", keys.replace(" / ", "/"))
+    }));
+    parts.push("Space pause".into());
+    parts.push("R reset".into());
+    parts.join("  ·  ")
 }
 
 fn errors_panel(

@@ -165,11 +165,11 @@ pub fn pressed(keys: &ButtonInput<KeyCode>, action: Action) -> bool {
 /// The time scales `[` and `]` step through.
 pub const TIME_SCALES: [f64; 8] = [0.05, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
 
-/// The most real time one frame may advance the simulation by, at time scale 1 [s]: software
+/// The most real time one frame may advance the simulation by, at time scale 1 \[s\]: software
 /// rendering draws about 2 frames a second, and the simulation keeps to real time down to that.
 pub const MAX_FRAME_SECONDS: f64 = 0.5;
 
-/// Whether the help panel is shown (it is at start).
+/// Whether the help panel is shown (it is not at start: a one-line hint says `H` shows it).
 #[derive(Resource, Debug)]
 pub struct HelpVisible(pub bool);
 
@@ -178,7 +178,7 @@ pub struct KeyboardPlugin;
 
 impl Plugin for KeyboardPlugin {
     fn build(&self, app: &mut App) {
-        app.insert_resource(HelpVisible(true))
+        app.insert_resource(HelpVisible(false))
             .add_systems(Startup, |mut time: ResMut<Time<Virtual>>| {
                 time.set_max_delta(Duration::from_secs_f64(MAX_FRAME_SECONDS));
             })

@@ -6,8 +6,8 @@
 //! [`headless_demo_app`] is the demo's simulation without a window (what the replay test runs);
 //! [`windowed_app`] is the whole demo.
 #![warn(missing_docs)]
-// Units are written in brackets in the docs, `[m]`, `[rad/s]`, which rustdoc would read as links.
-#![allow(rustdoc::broken_intra_doc_links)]
+// A link that does not resolve fails the docs build (CI); units are written escaped, `\[m\]`.
+#![deny(rustdoc::broken_intra_doc_links)]
 
 pub mod actuator_readout;
 pub mod autopilot;

@@ -97,7 +97,7 @@ pub struct StartPlan {
     pub initial: InitialState,
     /// The water.
     pub environment: Environment,
-    /// Fixed physics step [s].
+    /// Fixed physics step \[s\].
     pub dt: f64,
     /// Divergence limits.
     pub settings: HydroSettings,
@@ -108,7 +108,7 @@ pub struct StartPlan {
     /// the actuators' state then (a shaft already turning): `{"propeller": 25.0}`. Clamped to
     /// each channel's range; a channel the vehicle lacks is left out.
     pub initial_commands: BTreeMap<String, f64>,
-    /// Depth of the seabed [m], below the start.
+    /// Depth of the seabed \[m\], below the start.
     pub seabed_depth: f64,
 }
 
@@ -138,9 +138,9 @@ pub fn ron_files(dir: &Path) -> std::io::Result<Vec<String>> {
     Ok(files)
 }
 
-/// Seabed this far below the start, and never shallower than [`MIN_SEABED_DEPTH`] [m].
+/// Seabed this far below the start, and never shallower than [`MIN_SEABED_DEPTH`] \[m\].
 const SEABED_BELOW_START: f64 = 30.0;
-/// Shallowest seabed [m].
+/// Shallowest seabed \[m\].
 const MIN_SEABED_DEPTH: f64 = 40.0;
 
 impl StartPlan {
@@ -277,6 +277,6 @@ impl StartPlan {
     }
 }
 
-/// The shaft speed a free flight starts with on a vehicle with a `propeller` [rev/s]: REMUS's
+/// The shaft speed a free flight starts with on a vehicle with a `propeller` \[rev/s\]: REMUS's
 /// 1500 rpm (Prestero 2001), which holds its 1.5 m/s.
 pub const CRUISE_SHAFT_SPEED: f64 = 25.0;

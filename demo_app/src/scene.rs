@@ -12,7 +12,7 @@ use bevy_rapier3d::prelude::{Collider, RigidBody};
 use crate::options::StartPlan;
 use crate::simulation::DemoVehicle;
 
-/// Half the side of the square seabed [m].
+/// Half the side of the square seabed \[m\].
 pub const SEABED_HALF_SIZE: f32 = 300.0;
 /// The colour of the water far away (fog and background).
 pub const WATER_COLOUR: Color = Color::srgb(0.02, 0.16, 0.24);
@@ -20,21 +20,21 @@ pub const WATER_COLOUR: Color = Color::srgb(0.02, 0.16, 0.24);
 /// A fixed obstacle on the seabed.
 #[derive(Component, Clone, Copy, Debug)]
 pub enum Obstacle {
-    /// A boulder, a sphere of this radius [m] half buried.
+    /// A boulder, a sphere of this radius \[m\] half buried.
     Rock {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f32,
     },
-    /// A square pillar standing on the seabed: half extents [m].
+    /// A square pillar standing on the seabed: half extents \[m\].
     Pillar {
-        /// Half width, half height, half depth [m].
+        /// Half width, half height, half depth \[m\].
         half: Vec3,
     },
     /// A pipeline lying along the Bevy x axis.
     Pipe {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f32,
-        /// Half length [m].
+        /// Half length \[m\].
         half_length: f32,
     },
 }
@@ -318,7 +318,7 @@ fn dress_obstacles(
 #[derive(Component, Debug)]
 pub struct Particle;
 
-/// Side of the box of particles around the vehicle [m].
+/// Side of the box of particles around the vehicle \[m\].
 const PARTICLE_BOX: f32 = 40.0;
 
 fn spawn_particles(

@@ -9,11 +9,11 @@ use std::sync::Arc;
 use bevy::prelude::*;
 use bevy_hydrodynamics::frames::model_state;
 use bevy_hydrodynamics::model::VehicleState;
-use bevy_hydrodynamics::model::math::euler_zyx;
 use bevy_hydrodynamics::nalgebra::Vector6;
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::{PhysicsSet, Velocity};
 use hydro_scenario::record::Row;
+use hydro_scenario::run::{write_commands, write_tau};
 
 use crate::flight_keys::FlightKeys;
 use crate::options::StartPlan;
@@ -29,7 +29,7 @@ pub struct DemoVehicle {
 /// Who sets the vehicle's commands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PilotMode {
-    /// The keyboard: the held [`Pilot::commanded`] values.
+    /// The keyboard: the held [`Pilot::held`] inputs.
     Manual,
     /// The scenario's input schedule, at the simulation time.
     Scenario,
@@ -61,20 +61,20 @@ pub struct Pilot {
 pub struct SimClock {
     /// Fixed steps run.
     pub steps: u64,
-    /// The step [s].
+    /// The step \[s\].
     pub dt: f64,
 }
 
 impl SimClock {
-    /// Simulation time [s].
+    /// Simulation time \[s\].
     pub fn time(&self) -> f64 {
         self.steps as f64 * self.dt
     }
 }
 
-/// How long the live history is [s].
+/// How long the live history is \[s\].
 pub const HISTORY_SECONDS: f64 = 60.0;
-/// Time between the live history's samples [s] (600 points a minute for the plots).
+/// Time between the live history's samples \[s\] (600 points a minute for the plots).
 pub const HISTORY_SPACING: f64 = 0.1;
 
 /// The latest state and the last minute of it.
@@ -82,7 +82,7 @@ pub const HISTORY_SPACING: f64 = 0.1;
 pub struct Telemetry {
     /// The state after the latest step (or at placement).
     pub latest: Option<Row>,
-    /// (t [s], depth [m], heading [°], depth set-point [m], heading set-point [°]) every
+    /// (t \[s\], depth \[m\], heading \[°\], depth set-point \[m\], heading set-point \[°\]) every
     /// [`HISTORY_SPACING`] over the last [`HISTORY_SECONDS`]; the heading is unwrapped
     /// (continuous through north), so a turn shows as a slope, not a saw, and its set-point
     /// is unwrapped next to it; a set-point is NaN while its hold is off.
@@ -204,20 +204,18 @@ pub fn commands_now(pilot: &Pilot, plan: &StartPlan, clock: &SimClock) -> Inputs
     }
 }
 
-/// Writes the inputs into the vehicle's [`Controls`] and [`Allocation`] as the headless
-/// runner does (`hydro_scenario::run::Simulation::step`): every command, then the desired τ
-/// (which switches the allocation on) once there is one.
+/// Writes the inputs into the vehicle's [`Controls`] and [`Allocation`] through the scenario
+/// crate's writers, as every front end does: every command, then the desired τ (which switches
+/// the allocation on) once there is one.
 fn set_inputs(
     commands: &[f64],
     tau: Option<Vector6<f64>>,
     controls: &mut Controls,
     allocation: Option<Mut<Allocation>>,
 ) {
-    controls.values.clear();
-    controls.values.extend_from_slice(commands);
+    write_commands(controls, commands, |_| {});
     if let (Some(tau), Some(mut a)) = (tau, allocation) {
-        a.tau = tau;
-        a.enabled = true;
+        write_tau(&mut a, tau);
     }
 }
 
@@ -244,19 +242,6 @@ fn apply_commands(
     }
 }
 
-/// A telemetry row as the headless runner writes it: η, ν, then the commands that acted, each
-/// actuator's state and its reported figures.
-fn row_of(t: f64, state: &VehicleState, actuators: &ActuatorState) -> Row {
-    Row {
-        t,
-        eta: state.eta(),
-        nu: state.nu,
-        commands: actuators.commands.clone(),
-        actuators: [&actuators.state[..], &actuators.outputs[..]].concat(),
-        autopilot: Vec::new(),
-    }
-}
-
 /// The demo vehicle's state after a step.
 type RecordQuery<'a> = (
     &'a HydroBody,
@@ -278,7 +263,7 @@ fn record_step(
     };
     clock.steps += 1;
     let state = pose.state_or_read(transform, velocity, &body.model.r_g, &origin);
-    let mut row = row_of(clock.time(), &state, actuators);
+    let mut row = Row::of_state(clock.time(), state.eta(), state.nu, Some(actuators));
     if let Some(a) = autopilot {
         // the holds' set-points, as the runner's first two autopilot columns
         let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
@@ -354,6 +339,7 @@ fn place_vehicle(
     mut telemetry: ResMut<Telemetry>,
     mut status: ResMut<SimStatus>,
     mut time: ResMut<Time<Virtual>>,
+    mut water: ResMut<WaterEnvironment>,
     existing: Query<ExistingVehicle>,
 ) {
     let reset = reset.read().count() > 0;
@@ -406,7 +392,14 @@ fn place_vehicle(
     if telemetry.latest.is_none() {
         telemetry.push(start_row(&initial, &actuators, clock.time()));
     }
-    let density = plan.environment.density;
+    // a free flight is in the water the vehicle's file is given at (the CyberSeal's fresh
+    // water: in the sea it would rise); a scenario's water is the scenario's
+    let density = if plan.scenario_for(current.index, &model).is_some() {
+        plan.environment.density
+    } else {
+        model.reference_density
+    };
+    water.0.density = density;
     spawn_vehicle(
         &mut commands,
         model,
@@ -419,20 +412,8 @@ fn place_vehicle(
 
 /// The telemetry row at a vehicle's placement.
 fn start_row(initial: &InitialState, actuators: &ActuatorState, t: f64) -> Row {
-    let (phi, theta, psi) = euler_zyx(&initial.attitude);
-    let mut eta = Vector6::zeros();
-    eta.fixed_rows_mut::<3>(0).copy_from(&initial.position);
-    eta[3] = phi;
-    eta[4] = theta;
-    eta[5] = psi;
-    Row {
-        t,
-        eta,
-        nu: initial.nu,
-        commands: actuators.commands.clone(),
-        actuators: [&actuators.state[..], &actuators.outputs[..]].concat(),
-        autopilot: Vec::new(),
-    }
+    let state = VehicleState::new(initial.position, initial.attitude, initial.nu);
+    Row::of_state(t, state.eta(), initial.nu, Some(actuators))
 }
 
 /// Spawns the vehicle as the headless runner does (the body, its actuators' start, an

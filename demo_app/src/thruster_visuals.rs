@@ -18,7 +18,7 @@ use crate::vehicle_mesh::tube_between;
 
 /// The drawn rotors turn at this fraction of the real shaft speed, so that a few rev/s stay
 /// visible as rotation at the frame rates the demo draws (25 rev/s would alias to a random
-/// blur) [-].
+/// blur) \[-\].
 pub const SHOWN_SPIN: f32 = 0.1;
 
 /// One thruster as drawn.
@@ -30,11 +30,11 @@ pub struct ThrusterLayout {
     pub state: usize,
     /// Its name.
     pub name: String,
-    /// Where it is, body axes [m].
+    /// Where it is, body axes \[m\].
     pub position: Vector3<f64>,
     /// Unit thrust direction, body axes.
     pub direction: Vector3<f64>,
-    /// Rotor diameter [m].
+    /// Rotor diameter \[m\].
     pub diameter: f64,
     /// Whether it sits in a duct (off the hull's axis, or on an open frame).
     pub ducted: bool,
@@ -72,7 +72,7 @@ pub struct RotorVisual {
     pub state: usize,
     /// Its rotation with the blades at angle 0: Bevy-local Z along the thrust direction.
     pub base: Quat,
-    /// Blade angle [rad].
+    /// Blade angle \[rad\].
     pub angle: f32,
 }
 
@@ -80,7 +80,7 @@ pub struct RotorVisual {
 #[derive(Component, Clone, Debug)]
 pub struct Duct;
 
-/// The blade angle [rad] after `dt` [s] at shaft speed `n` [rev/s], drawn at [`SHOWN_SPIN`].
+/// The blade angle \[rad\] after `dt` \[s\] at shaft speed `n` \[rev/s\], drawn at [`SHOWN_SPIN`].
 pub fn spun(angle: f32, n: f64, dt: f32) -> f32 {
     (angle + TAU * SHOWN_SPIN * n as f32 * dt).rem_euclid(TAU)
 }

@@ -19,7 +19,7 @@ use crate::scene::matte;
 use crate::simulation::DemoVehicle;
 use crate::thruster_visuals::spawn_thrusters;
 
-/// The hull's outline: its shape and where the body origin is, aft of the nose [m].
+/// The hull's outline: its shape and where the body origin is, aft of the nose \[m\].
 pub fn hull_profile(model: &VehicleModel) -> (HullShape, f64) {
     if let Hydrodynamics::Geometry(g) = &model.spec.hydrodynamics {
         let origin = model
@@ -59,16 +59,16 @@ pub fn hull_profile(model: &VehicleModel) -> (HullShape, f64) {
 pub struct FinLayout {
     /// The fin as the physics sees it; `fin.position` is the centre of the drawn box.
     pub fin: Fin,
-    /// Span [m].
+    /// Span \[m\].
     pub span: f64,
-    /// Chord [m].
+    /// Chord \[m\].
     pub chord: f64,
-    /// Deflections shown (low, high) [rad]: its servo's range within the fin's own limit; none
+    /// Deflections shown (low, high) \[rad\]: its servo's range within the fin's own limit; none
     /// for a fin that no control surface of the file moves.
     pub range: (f64, f64),
 }
 
-/// The range of the control surface that sets `input` [rad]; (0, 0) when none does.
+/// The range of the control surface that sets `input` \[rad\]; (0, 0) when none does.
 fn servo_range(model: &VehicleModel, input: SurfaceInput) -> (f64, f64) {
     let set = &model.actuators;
     set.actuators
@@ -148,7 +148,7 @@ pub fn fin_layouts(model: &VehicleModel) -> Vec<FinLayout> {
     }
 }
 
-/// The deflection [rad] a fin shows for the servos' actual deflections (within its range).
+/// The deflection \[rad\] a fin shows for the servos' actual deflections (within its range).
 pub fn deflection(layout: &FinLayout, actual: &FinDeflections) -> f64 {
     actual
         .of(layout.fin.input)
@@ -170,7 +170,7 @@ impl Vertices {
 }
 
 /// A surface of revolution of `shape` about body x, `rings` stations from nose to tail and
-/// `segments` around, in Bevy's local axes (body origin `origin` [m] aft of the nose). Normals
+/// `segments` around, in Bevy's local axes (body origin `origin` \[m\] aft of the nose). Normals
 /// are the profile's: at station s the outward normal is (R′(s), cos φ, sin φ)/√(1 + R′²) in
 /// body axes; blunt ends are closed by flat discs.
 pub fn hull_mesh(shape: &HullShape, origin: f64, rings: usize, segments: usize) -> Mesh {
@@ -339,7 +339,7 @@ fn spawn_fins(
     }
 }
 
-/// An open frame's box: length along body x, width along y, height along z [m].
+/// An open frame's box: length along body x, width along y, height along z \[m\].
 pub fn frame_size(model: &VehicleModel) -> Option<Vector3<f64>> {
     let hull = &model.spec.hull;
     hull.open_frame
@@ -347,7 +347,7 @@ pub fn frame_size(model: &VehicleModel) -> Option<Vector3<f64>> {
 }
 
 /// The transform that stretches a unit-height Bevy cylinder (standing along local Y) from `a`
-/// to `b` (body axes [m]).
+/// to `b` (body axes \[m\]).
 pub fn tube_between(a: &Vector3<f64>, b: &Vector3<f64>) -> Transform {
     let (a, b) = (ned_to_bevy(a), ned_to_bevy(b));
     let along = b - a;
@@ -359,7 +359,7 @@ pub fn tube_between(a: &Vector3<f64>, b: &Vector3<f64>) -> Transform {
         .with_scale(Vec3::new(1.0, along.length(), 1.0))
 }
 
-/// The twelve edges of a box of `size` centred on `centre` (body axes [m]), as pairs of ends.
+/// The twelve edges of a box of `size` centred on `centre` (body axes \[m\]), as pairs of ends.
 pub fn box_edges(centre: &Vector3<f64>, size: &Vector3<f64>) -> Vec<(Vector3<f64>, Vector3<f64>)> {
     let corner = |i: usize| {
         let s = |bit: usize| if (i >> bit) & 1 == 1 { 0.5 } else { -0.5 };

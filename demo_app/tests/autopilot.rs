@@ -9,7 +9,7 @@ use hydro_demo::simulation::DemoVehicle;
 use hydro_demo::{StartPlan, headless_demo_app, wait_for_vehicle};
 
 /// Flies REMUS from the demo's start for `seconds`; `hold` false lets go of both holds once
-/// the autopilot is there. Returns the largest |z − z0| [m] and |ψ| [rad] over the flight.
+/// the autopilot is there. Returns the largest |z − z0| \[m\] and |ψ| \[rad\] over the flight.
 fn fly(seconds: f64, hold: bool) -> (f64, f64) {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/vehicles/remus100.ron");
     let plan = StartPlan::from_vehicle(&file).expect("plan");

@@ -17,7 +17,7 @@ struct Dressed {
     fins: usize,
     frame_tubes: usize,
     hulls: usize,
-    /// Largest |blade angle| of the rotors [rad].
+    /// Largest |blade angle| of the rotors \[rad\].
     turned: f32,
 }
 

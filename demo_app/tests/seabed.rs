@@ -17,11 +17,11 @@ struct Landing {
     lowest: f32,
     /// Lowest point of the hull ever [m, Bevy y].
     deepest: f32,
-    /// Largest horizontal distance from the release point in the last 10 s [m].
+    /// Largest horizontal distance from the release point in the last 10 s \[m\].
     wander: f32,
-    /// Largest speed of the centre of mass in the last 10 s [m/s].
+    /// Largest speed of the centre of mass in the last 10 s \[m/s\].
     speed: f32,
-    /// Largest roll rate in the last 10 s [rad/s].
+    /// Largest roll rate in the last 10 s \[rad/s\].
     roll_rate: f32,
 }
 

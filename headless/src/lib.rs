@@ -4,8 +4,8 @@
 //! needs: the figures drawn from telemetry ([`plot`]) and the coefficient report
 //! ([`coefficients`]).
 #![warn(missing_docs)]
-// Units are written in brackets in the docs, `[m]`, `[rad/s]`, which rustdoc would read as links.
-#![allow(rustdoc::broken_intra_doc_links)]
+// A link that does not resolve fails the docs build (CI); units are written escaped, `\[m\]`.
+#![deny(rustdoc::broken_intra_doc_links)]
 
 pub mod coefficients;
 pub mod plot;

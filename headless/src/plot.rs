@@ -15,9 +15,9 @@ use hydro_scenario::scenario::LoadedScenario;
 /// What to draw.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Figure {
-    /// The horizontal track: north x against east y [m].
+    /// The horizontal track: north x against east y \[m\].
     Track,
-    /// Depth z [m] and pitch θ [deg] against time [s].
+    /// Depth z \[m\] and pitch θ \[deg\] against time \[s\].
     Depth,
 }
 
@@ -68,14 +68,14 @@ struct Series {
     optional: Vec<Option<Vec<f64>>>,
 }
 
-/// What a scenario asks the vehicle to follow, for the track figure (north, east [m]).
+/// What a scenario asks the vehicle to follow, for the track figure (north, east \[m\]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Overlay {
     /// Waypoint paths, each from the start position.
     pub paths: Vec<Vec<(f64, f64)>>,
-    /// Circles: centre north, east, radius [m].
+    /// Circles: centre north, east, radius \[m\].
     pub circles: Vec<(f64, f64, f64)>,
-    /// Targets with a heading: north, east [m], heading [rad] (goto targets, stations).
+    /// Targets with a heading: north, east \[m\], heading \[rad\] (goto targets, stations).
     pub targets: Vec<(f64, f64, f64)>,
 }
 
@@ -109,7 +109,7 @@ impl Overlay {
         overlay
     }
 
-    /// Every point it draws through (north, east) [m], for the figure's extent.
+    /// Every point it draws through (north, east) \[m\], for the figure's extent.
     fn extent(&self) -> Vec<(f64, f64)> {
         let mut points: Vec<(f64, f64)> = self.paths.iter().flatten().copied().collect();
         for &(n, e, r) in &self.circles {
@@ -376,7 +376,7 @@ fn draw_dashed(chart: &mut Chart, points: Vec<(f64, f64)>, c: RGBColor) -> Resul
 }
 
 /// The scenario's path in grey, (east, north) on the chart: waypoint legs dashed with a ring
-/// at each waypoint, circles dashed, targets as a ring with a tick `tick` [m] long in their
+/// at each waypoint, circles dashed, targets as a ring with a tick `tick` \[m\] long in their
 /// heading.
 fn draw_overlay(chart: &mut Chart, overlay: &Overlay, tick: f64) -> Result<(), String> {
     let grey = RGBColor(110, 110, 110);

@@ -24,7 +24,7 @@ pub struct HydroBody {
 }
 
 /// The vehicle's commands, one per channel its actuators declare (named after them: REMUS has
-/// `propeller` [rev/s], `rudder` [rad], `stern_plane` [rad]), in the channels' units. Each is
+/// `propeller` \[rev/s\], `rudder` \[rad\], `stern_plane` \[rad\]), in the channels' units. Each is
 /// clamped to its channel's range before use ([`ActuatorStates`] says which were).
 ///
 /// ```
@@ -128,9 +128,9 @@ pub struct ExternalGeneralizedForce(pub Vector6<f64>);
 /// The body's state as the model sees it, refreshed every fixed step (read-only for users).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct HydroState {
-    /// η = (x north, y east, z depth [m], φ, θ, ψ [rad]) of the body origin.
+    /// η = (x north, y east, z depth \[m\], φ, θ, ψ \[rad\]) of the body origin.
     pub eta: Vector6<f64>,
-    /// ν = (u, v, w [m/s], p, q, r [rad/s]) at the body origin, body axes.
+    /// ν = (u, v, w \[m/s\], p, q, r \[rad/s\]) at the body origin, body axes.
     pub nu: Vector6<f64>,
     /// ν_r = ν − ν_c, relative to the water.
     pub nu_r: Vector6<f64>,
@@ -157,9 +157,9 @@ pub struct WaterEnvironment(pub Environment);
 /// Limits beyond which a body counts as diverged.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct HydroSettings {
-    /// Largest linear speed |ν1| [m/s].
+    /// Largest linear speed |ν1| \[m/s\].
     pub max_speed: f64,
-    /// Largest angular speed |ν2| [rad/s].
+    /// Largest angular speed |ν2| \[rad/s\].
     pub max_angular_speed: f64,
 }
 
@@ -180,13 +180,13 @@ impl Default for HydroSettings {
 pub struct HydroIntegrator(pub Integrator);
 
 /// Whether Rapier left the hydrodynamic bodies out of its step this fixed step
-/// ([`crate::plugins::systems::prepare_rapier_bodies`]): set when the world holds no body that
+/// ([`crate::rapier::parking::prepare_rapier_bodies`]): set when the world holds no body that
 /// Rapier must resolve against them (a movable body without hydrodynamics, a diverged vehicle,
 /// a joint), no DVL beside another vehicle and no disabled collider or body, and
 /// [`ParkInRapier`] allows it. Every hydrodynamic body's Rapier body is then disabled (not
 /// integrated, not in the broad phase), and the plugin alone moves it and solves its contacts
 /// with fixed geometry and with other vehicles, as it does anyway. Decided first in
-/// [`crate::HydroSystems::Apply`] ([`crate::plugins::systems::decide_parking`]: Apply computes no
+/// [`crate::HydroSystems::Apply`] ([`crate::rapier::parking::decide_parking`]: Apply computes no
 /// forces for parked bodies, and their `ExternalForce` keeps what it last handed Rapier) and
 /// checked again before Rapier's step, which may take the bodies back in.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -223,7 +223,7 @@ pub struct HydroEffects(pub Vec<Arc<dyn crate::model::Effect>>);
 /// read from those (f32) at the next step.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct EarthPose {
-    /// The state: origin position (north, east, depth) [m], attitude, ν [m/s, rad/s].
+    /// The state: origin position (north, east, depth) \[m\], attitude, ν [m/s, rad/s].
     pub state: Option<VehicleState>,
     /// The state at the end of the step under way, before contacts (set by the Solve step).
     pub(crate) free_end: Option<VehicleState>,
@@ -261,16 +261,16 @@ impl EarthPose {
 /// free flight.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactForces {
-    /// Mean contact force over the step, earth axes (NED) [N].
+    /// Mean contact force over the step, earth axes (NED) \[N\].
     pub force: Vector3<f64>,
-    /// Mean contact moment about the centre of mass over the step, earth axes (NED) [N·m].
+    /// Mean contact moment about the centre of mass over the step, earth axes (NED) \[N·m\].
     pub torque: Vector3<f64>,
-    /// The force along the contact normals, pushing the body off [N] (for the plugin's own
+    /// The force along the contact normals, pushing the body off \[N\] (for the plugin's own
     /// solve the sum of the normal impulses over dt; for Rapier's, along the mean normal).
     pub normal: f64,
     /// Contact points that pushed (the plugin's solve) or Rapier's solver contacts.
     pub points: usize,
-    /// Kinetic energy of body and entrained water the contacts changed over the step [J]
+    /// Kinetic energy of body and entrained water the contacts changed over the step \[J\]
     /// (never positive for the plugin's solve; on Rapier's contact mass otherwise).
     pub work: f64,
     /// Whether Rapier resolved the step's contacts (the body touched a body that can move)
@@ -278,7 +278,7 @@ pub struct ContactForces {
     pub by_rapier: bool,
 }
 
-/// Where Rapier's (and Bevy's) world origin lies on the earth: north and east [m] of the NED
+/// Where Rapier's (and Bevy's) world origin lies on the earth: north and east \[m\] of the NED
 /// origin. Rapier works in f32, whose resolution 8 km from its origin is ≈ 1 mm; the plugin
 /// moves the origin to the bodies ([`crate::plugins::floating_origin`]) and every root
 /// entity's `Transform` with it, so that contacts are resolved near Rapier's origin wherever
@@ -286,12 +286,12 @@ pub struct ContactForces {
 /// entity is `FloatingOrigin::ned() + bevy_to_ned(translation)`.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct FloatingOrigin {
-    /// North of the world origin [m].
+    /// North of the world origin \[m\].
     pub north: f64,
-    /// East of the world origin [m].
+    /// East of the world origin \[m\].
     pub east: f64,
     /// Horizontal distance of the bodies' mean position from the world origin beyond which the
-    /// origin moves to it [m] (default 1 km; `f64::INFINITY` keeps it where it is).
+    /// origin moves to it \[m\] (default 1 km; `f64::INFINITY` keeps it where it is).
     pub recentre_beyond: f64,
 }
 
@@ -306,7 +306,7 @@ impl Default for FloatingOrigin {
 }
 
 impl FloatingOrigin {
-    /// The world origin as a NED vector [m].
+    /// The world origin as a NED vector \[m\].
     pub fn ned(&self) -> Vector3<f64> {
         Vector3::new(self.north, self.east, 0.0)
     }

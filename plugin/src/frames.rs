@@ -111,7 +111,7 @@ pub fn state_from_bevy(
     }
 }
 
-/// Depth [m] of a Bevy world position (depth = −Y).
+/// Depth \[m\] of a Bevy world position (depth = −Y).
 pub fn depth_of(translation: Vec3) -> f64 {
     -(translation.y as f64)
 }

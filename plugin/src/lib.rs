@@ -1,7 +1,7 @@
-#![doc = include_str!("../../README.md")]
+#![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
-// Units are written in brackets in the docs, `[m]`, `[rad/s]`, which rustdoc would read as links.
-#![allow(rustdoc::broken_intra_doc_links)]
+// A link that does not resolve fails the docs build (CI); units are written escaped, `\[m\]`.
+#![deny(rustdoc::broken_intra_doc_links)]
 
 pub use nalgebra;
 
@@ -10,6 +10,7 @@ pub mod files;
 pub mod frames;
 pub mod model;
 pub mod plugins;
+pub mod rapier;
 pub mod spawn;
 
 pub use components::*;
@@ -21,7 +22,7 @@ pub mod prelude {
     pub use crate::components::{
         ActuatorStates, Allocation, ContactForces, Controls, Diverged, EarthPose,
         ExternalGeneralizedForce, FloatingOrigin, HydroBody, HydroIntegrator, HydroSettings,
-        HydroState, ParkInRapier, RapierParked, UnknownChannel, WaterEnvironment,
+        HydroState, HydroStepCount, ParkInRapier, RapierParked, UnknownChannel, WaterEnvironment,
     };
     pub use crate::files::{FileError, load_vehicle};
     pub use crate::model::control::{AutopilotSpec, Setpoints};

@@ -15,7 +15,7 @@ use crate::model::{VehicleModel, VehicleState};
 /// Initial pose and velocity of a vehicle, in the model's axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InitialState {
-    /// Body-origin position (north, east, depth) [m].
+    /// Body-origin position (north, east, depth) \[m\].
     pub position: Vector3<f64>,
     /// Body-to-earth rotation.
     pub attitude: UnitQuaternion<f64>,

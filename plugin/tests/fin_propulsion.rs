@@ -14,7 +14,7 @@ use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{Environment, VehicleModel};
 use nalgebra::{UnitQuaternion, Vector6};
 
-/// Seed 000's arms [m].
+/// Seed 000's arms \[m\].
 const R1: f64 = 0.11;
 const R2: f64 = 0.015;
 const R3: f64 = 0.08;
@@ -62,7 +62,7 @@ fn fin<'a>(set: &'a ActuatorSet, name: &str) -> (usize, &'a OscillatingFin) {
 }
 
 /// Commands: every fin at `f` Hz, on, with the given inclinations (tail l, tail p, side l,
-/// side p) [rad].
+/// side p) \[rad\].
 fn commands(set: &ActuatorSet, f: f64, incl: [f64; 4], on: [f64; 4]) -> Vec<f64> {
     let mut c = vec![0.0; set.channels.len()];
     for (k, name) in ["tail_left", "tail_right", "side_left", "side_right"]

@@ -15,7 +15,7 @@ use bevy_hydrodynamics::model::{
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
 use proptest::prelude::*;
 
-/// ρ of the sphere's water [kg/m³] and its radius [m].
+/// ρ of the sphere's water \[kg/m³\] and its radius \[m\].
 const RHO: f64 = 1030.0;
 const RADIUS: f64 = 0.2;
 
@@ -43,8 +43,8 @@ fn weightless() -> Environment {
     }
 }
 
-/// Heave speed w [m/s] and the largest rise of ½νᵀ(M_RB + f M_A)ν [J] over a straight vertical
-/// run from depth `z0` [m] at heave speed `w0` until the centre is at `z1`.
+/// Heave speed w \[m/s\] and the largest rise of ½νᵀ(M_RB + f M_A)ν \[J\] over a straight vertical
+/// run from depth `z0` \[m\] at heave speed `w0` until the centre is at `z1`.
 fn cross(z0: f64, w0: f64, z1: f64) -> (f64, f64) {
     let v = sphere();
     let env = weightless();

@@ -7,7 +7,7 @@ use bevy::time::TimeUpdateStrategy;
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::*;
 
-/// Adds Rapier in the fixed schedule at step `dt` [s] (one substep), Rapier's gravity for
+/// Adds Rapier in the fixed schedule at step `dt` \[s\] (one substep), Rapier's gravity for
 /// non-hydrodynamic bodies (hydro bodies take theirs from the model), and the hydrodynamic
 /// plugins with `environment`.
 pub fn add_physics(app: &mut App, dt: f64, environment: Environment) {

@@ -113,7 +113,7 @@ pub struct GridSpec {
     pub each: MemberSpec,
     /// Rows (along north) and columns (along east).
     pub count: (u32, u32),
-    /// Distance between neighbours along north and along east [m].
+    /// Distance between neighbours along north and along east \[m\].
     pub spacing: (f64, f64),
 }
 
@@ -128,11 +128,11 @@ pub struct SpreadSpec {
     pub count: u32,
     /// Seed of the draws.
     pub seed: u64,
-    /// Corner of the box with the smallest (north, east, depth) [m].
+    /// Corner of the box with the smallest (north, east, depth) \[m\].
     pub min: [f64; 3],
-    /// Corner of the box with the largest (north, east, depth) [m].
+    /// Corner of the box with the largest (north, east, depth) \[m\].
     pub max: [f64; 3],
-    /// A range the yaw ψ is drawn from, uniformly [rad] (default: `each.initial`'s yaw).
+    /// A range the yaw ψ is drawn from, uniformly \[rad\] (default: `each.initial`'s yaw).
     #[serde(default)]
     pub yaw: Option<(f64, f64)>,
 }
@@ -499,7 +499,7 @@ impl FleetSimulation {
         }
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.step as f64 * self.scenario.dt
     }
@@ -580,7 +580,7 @@ pub struct FleetReport {
     pub scenario: String,
     /// Steps run.
     pub steps: u64,
-    /// Simulated time reached [s].
+    /// Simulated time reached \[s\].
     pub duration: f64,
     /// Every vehicle, in the fleet's order.
     pub vehicles: Vec<FleetEntry>,
@@ -620,8 +620,9 @@ impl Sink {
     }
 }
 
-/// After a fleet step: each running vehicle's divergence (as the plugin found it, or past the
-/// scenario's limits), or else its state counted into its summary and recorded if due.
+/// After a fleet step: each running vehicle's divergence (as the plugin found it: at the step's
+/// start and end, or past the limits after Rapier's step), or else its state counted into its
+/// summary and recorded if due.
 /// Returns the vehicles to stop, in the fleet's order. (Taking the vehicles on both cores,
 /// with rayon or Bevy's compute pool, made a run of 1000 no faster.)
 fn record_step(
@@ -644,8 +645,8 @@ fn record_step(
                 let mut write = |r: &Row| sink.write(r);
                 tracks[i]
                     .after_step(sim.step, sim.row(i), &clamped, &m.loaded, &mut write)
-                    .map_err(|e| sink.error(e))?
-                    .map(|why| divergence_report(&m.name, sim.step, sim.scenario.dt, why))
+                    .map_err(|e| sink.error(e))?;
+                None
             }
         };
     }

@@ -15,8 +15,8 @@
 //! println!("turning diameter {:?} m", outcome.summary.turning_diameter);
 //! ```
 #![warn(missing_docs)]
-// Units are written in brackets in the docs, `[m]`, `[rad/s]`, which rustdoc would read as links.
-#![allow(rustdoc::broken_intra_doc_links)]
+// A link that does not resolve fails the docs build (CI); units are written escaped, `\[m\]`.
+#![deny(rustdoc::broken_intra_doc_links)]
 
 pub mod app;
 pub mod atomic;

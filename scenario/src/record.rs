@@ -33,11 +33,11 @@ pub const AUTOPILOT_COLUMNS: &str = "setpoint.depth,setpoint.heading,setpoint.sp
 /// One recorded sample.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// η = (x, y, z [m, NED, z = depth], φ, θ, ψ [rad]).
+    /// η = (x, y, z [m, NED, z = depth], φ, θ, ψ \[rad\]).
     pub eta: Vector6<f64>,
-    /// ν = (u, v, w [m/s], p, q, r [rad/s]).
+    /// ν = (u, v, w \[m/s\], p, q, r \[rad/s\]).
     pub nu: Vector6<f64>,
     /// The commands that acted over the step that ended at `t`, one per channel (clamped to
     /// their ranges; at t = 0 the initial ones).
@@ -45,13 +45,35 @@ pub struct Row {
     /// Each actuator's state now, then the actuators' reported figures over the last step.
     pub actuators: Vec<f64>,
     /// The closed loop: with an autopilot, [`AUTOPILOT_COLUMNS`] (set-points [m, rad, m/s],
-    /// θ_d [rad], ψ_ref [rad], the mission's cross-track error [m] and target waypoint); then,
+    /// θ_d \[rad\], ψ_ref \[rad\], the mission's cross-track error \[m\] and target waypoint); then,
     /// with sensors, their readings ([`crate::sensor_telemetry::columns`]); empty without
     /// either.
     pub autopilot: Vec<f64>,
 }
 
 impl Row {
+    /// The row of the state `eta`, `nu` at `t` \[s\] with `actuators`' commands, states and
+    /// reported figures (none without actuators) and no closed-loop columns: what every front
+    /// end records (the runner adds the autopilot's and the sensors' columns).
+    pub fn of_state(
+        t: f64,
+        eta: Vector6<f64>,
+        nu: Vector6<f64>,
+        actuators: Option<&bevy_hydrodynamics::model::ActuatorState>,
+    ) -> Self {
+        let (commands, states) = actuators.map_or_else(Default::default, |a| {
+            (a.commands.clone(), [&a.state[..], &a.outputs[..]].concat())
+        });
+        Self {
+            t,
+            eta,
+            nu,
+            commands,
+            actuators: states,
+            autopilot: Vec::new(),
+        }
+    }
+
     /// The row as a CSV line (shortest round-trip decimal of each f64: same bits, same text).
     pub fn csv_line(&self) -> String {
         let mut cols = vec![self.t];
@@ -97,7 +119,7 @@ pub struct DivergenceReport {
     pub vehicle: String,
     /// Fixed step at which it was detected.
     pub step: u64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub t: f64,
     /// What was wrong.
     pub reason: String,
@@ -108,7 +130,7 @@ pub struct DivergenceReport {
 pub struct Interrupted {
     /// Steps run when it stopped.
     pub step: u64,
-    /// Simulated time reached [s].
+    /// Simulated time reached \[s\].
     pub t: f64,
 }
 
@@ -119,35 +141,35 @@ pub struct Summary {
     pub vehicle: String,
     /// Steps run.
     pub steps: u64,
-    /// Simulated time reached [s].
+    /// Simulated time reached \[s\].
     pub duration: f64,
-    /// Mean surge speed u over the last half [m/s].
+    /// Mean surge speed u over the last half \[m/s\].
     pub steady_u: f64,
-    /// Mean sway speed v over the last half [m/s] (+ = to starboard).
+    /// Mean sway speed v over the last half \[m/s\] (+ = to starboard).
     pub steady_v: f64,
-    /// Mean speed through the water |(u, v, w)| over the last half [m/s].
+    /// Mean speed through the water |(u, v, w)| over the last half \[m/s\].
     pub steady_speed: f64,
-    /// Mean yaw rate r over the last half [rad/s] (negative: turning to port).
+    /// Mean yaw rate r over the last half \[rad/s\] (negative: turning to port).
     pub steady_yaw_rate: f64,
     /// The same in [deg/s].
     pub steady_yaw_rate_deg: f64,
     /// Diameter of the circle fitted (least squares) to the horizontal track over the last
-    /// half [m]; `null` when the vehicle turns by less than 30° over it, or when the track is
+    /// half \[m\]; `null` when the vehicle turns by less than 30° over it, or when the track is
     /// not as long as the arc it turned through (±50 %: turning on the spot).
     pub turning_diameter: Option<f64>,
-    /// Mean flight-path angle below the horizontal over the last half [rad] (+ = descending):
+    /// Mean flight-path angle below the horizontal over the last half \[rad\] (+ = descending):
     /// atan2(depth gained, horizontal path length); a glider's glide angle. `null` when the
     /// vehicle moved less than 1 mm over it.
     pub steady_glide_angle: Option<f64>,
-    /// The same in [deg].
+    /// The same in \[deg\].
     pub steady_glide_angle_deg: Option<f64>,
-    /// Depth at the end minus depth at the start [m] (+ = deeper).
+    /// Depth at the end minus depth at the start \[m\] (+ = deeper).
     pub final_depth_change: f64,
-    /// Largest |depth − depth at the start| of the run [m] (the depth excursion).
+    /// Largest |depth − depth at the start| of the run \[m\] (the depth excursion).
     pub max_depth_excursion: f64,
-    /// Largest |θ| of the run [rad].
+    /// Largest |θ| of the run \[rad\].
     pub max_abs_pitch: f64,
-    /// The same in [deg].
+    /// The same in \[deg\].
     pub max_abs_pitch_deg: f64,
     /// Channels whose command was clamped to its range, with the number of steps it was.
     pub clamped: BTreeMap<String, u64>,
@@ -175,60 +197,60 @@ pub struct Summary {
     pub goto: Option<GotoOutcome>,
 }
 
-/// Distance from the circle being followed, |p − c| − R (+ outside) [m].
+/// Distance from the circle being followed, |p − c| − R (+ outside) \[m\].
 #[derive(Serialize, Clone, Copy, Debug, PartialEq)]
 pub struct CircleError {
-    /// RMS over the time the circle was set [m].
+    /// RMS over the time the circle was set \[m\].
     pub rms: f64,
-    /// Largest |error| [m].
+    /// Largest |error| \[m\].
     pub max: f64,
-    /// RMS over the second half of that time [m].
+    /// RMS over the second half of that time \[m\].
     pub rms_second_half: f64,
-    /// Largest |error| over the second half [m].
+    /// Largest |error| over the second half \[m\].
     pub max_second_half: f64,
-    /// Radius of the circle [m].
+    /// Radius of the circle \[m\].
     pub radius: f64,
 }
 
 /// The end of a go-to-point run.
 #[derive(Serialize, Clone, Copy, Debug, PartialEq)]
 pub struct GotoOutcome {
-    /// Horizontal distance to the target at the end [m].
+    /// Horizontal distance to the target at the end \[m\].
     pub final_distance: f64,
-    /// Heading minus the target's heading at the end, wrapped [rad].
+    /// Heading minus the target's heading at the end, wrapped \[rad\].
     pub final_heading_error: f64,
-    /// Horizontal speed over ground at the end |(u, v)| [m/s].
+    /// Horizontal speed over ground at the end |(u, v)| \[m/s\].
     pub final_speed: f64,
-    /// The first time from which the vehicle stayed within 0.5 m of the target [s].
+    /// The first time from which the vehicle stayed within 0.5 m of the target \[s\].
     pub within_half_a_metre_from: Option<f64>,
 }
 
-/// Position error while holding a station [m].
+/// Position error while holding a station \[m\].
 #[derive(Serialize, Clone, Copy, Debug, PartialEq)]
 pub struct StationError {
-    /// RMS of the horizontal distance to the station [m].
+    /// RMS of the horizontal distance to the station \[m\].
     pub rms: f64,
-    /// Largest horizontal distance [m].
+    /// Largest horizontal distance \[m\].
     pub max: f64,
-    /// Largest horizontal distance over the second half of the time held [m].
+    /// Largest horizontal distance over the second half of the time held \[m\].
     pub max_second_half: f64,
-    /// Largest |depth − station depth| over the second half [m].
+    /// Largest |depth − station depth| over the second half \[m\].
     pub depth_max_second_half: f64,
 }
 
-/// Cross-track error of a mission (LOS guidance's e to the active leg) over every step [m].
+/// Cross-track error of a mission (LOS guidance's e to the active leg) over every step \[m\].
 #[derive(Serialize, Clone, Copy, Debug, PartialEq)]
 pub struct CrossTrack {
-    /// Root mean square [m].
+    /// Root mean square \[m\].
     pub rms: f64,
-    /// Largest |e| [m].
+    /// Largest |e| \[m\].
     pub max: f64,
 }
 
 /// The response to one set-point change.
 #[derive(Serialize, Clone, Debug, PartialEq)]
 pub struct SetpointChange {
-    /// Which set-point: `depth` [m], `heading` [rad] or `speed` [m/s].
+    /// Which set-point: `depth` \[m\], `heading` \[rad\] or `speed` \[m/s\].
     pub signal: &'static str,
     /// Its figures (in the signal's unit; a heading's `to` is unwrapped next to `from`).
     #[serde(flatten)]
@@ -269,7 +291,7 @@ fn cross_track(e: &[f64]) -> Option<CrossTrack> {
     Some(CrossTrack { rms, max })
 }
 
-/// An angle's samples made continuous (each step the wrapped increment) [rad].
+/// An angle's samples made continuous (each step the wrapped increment) \[rad\].
 fn unwrapped(samples: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
     let mut out: Vec<(f64, f64)> = Vec::new();
     for (t, a) in samples {
@@ -285,7 +307,7 @@ fn unwrapped(samples: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
 /// One step's state as the summary keeps it (of a [`Row`], what its figures need).
 #[derive(Clone, Copy, Debug)]
 struct Sample {
-    /// Time [s].
+    /// Time \[s\].
     t: f64,
     /// η, as in [`Row::eta`].
     eta: Vector6<f64>,
@@ -498,7 +520,7 @@ impl SummaryBuilder {
     }
 }
 
-/// atan2(depth gained, horizontal path length) over `rows` [rad]; `None` under 1 mm of motion.
+/// atan2(depth gained, horizontal path length) over `rows` \[rad\]; `None` under 1 mm of motion.
 fn glide_angle(rows: &[Sample]) -> Option<f64> {
     let (first, last) = (rows.first()?, rows.last()?);
     let dz = last.eta[2] - first.eta[2];

@@ -61,34 +61,27 @@ pub fn spawn_vehicle(world: &mut World, loaded: &LoadedScenario) -> Entity {
     vehicle
 }
 
-/// The telemetry row of `vehicle` (spawned from `loaded`) at time `t` [s]: its state and the
+/// The telemetry row of `vehicle` (spawned from `loaded`) at time `t` \[s\]: its state and the
 /// inputs in force.
 pub fn vehicle_row(world: &World, vehicle: Entity, loaded: &LoadedScenario, t: f64) -> Row {
     let model = &loaded.vehicle;
     let (eta, nu) = vehicle_state(world, vehicle, &model.r_g);
-    let (mut commands, mut actuators) = (Vec::new(), Vec::new());
-    if let Some(a) = world.get::<ActuatorStates>(vehicle) {
-        commands.extend(&a.commands);
-        actuators.extend(&a.state);
-        actuators.extend(&a.outputs);
-    }
-    // the closed loop's telemetry (AUTOPILOT_COLUMNS with an autopilot), then the sensors'
-    // readings (sensor_telemetry::columns) with sensors
-    let mut autopilot = Vec::new();
-    if let Some(a) = world.get::<Autopilot>(vehicle) {
-        autopilot.extend(autopilot_values(a));
-    }
-    if let Some(suite) = &loaded.scenario.sensors {
-        autopilot.extend(sensor_telemetry::values(suite, world, vehicle));
-    }
-    Row {
+    let mut row = Row::of_state(
         t,
         eta,
         nu,
-        commands,
-        actuators,
-        autopilot,
+        world.get::<ActuatorStates>(vehicle).map(|a| &a.0),
+    );
+    // the closed loop's telemetry (AUTOPILOT_COLUMNS with an autopilot), then the sensors'
+    // readings (sensor_telemetry::columns) with sensors
+    if let Some(a) = world.get::<Autopilot>(vehicle) {
+        row.autopilot.extend(autopilot_values(a));
     }
+    if let Some(suite) = &loaded.scenario.sensors {
+        row.autopilot
+            .extend(sensor_telemetry::values(suite, world, vehicle));
+    }
+    row
 }
 
 /// [`AUTOPILOT_COLUMNS`]' values.
@@ -117,7 +110,7 @@ pub fn clamped_channels(world: &World, vehicle: Entity) -> Vec<usize> {
 /// Where a vehicle's input and set-point schedules stand.
 pub type Cursors = (Cursor, Cursor);
 
-/// Writes the inputs `loaded` schedules at time `t` [s] into `vehicle`'s components (the
+/// Writes the inputs `loaded` schedules at time `t` \[s\] into `vehicle`'s components (the
 /// commands changed by `change` first; an engaged autopilot still overrides the channels it
 /// flies), ready for the next step.
 pub fn apply_inputs(
@@ -130,9 +123,7 @@ pub fn apply_inputs(
 ) {
     let (commands, tau) = loaded.schedule.at_cursor(t, &mut cursors.0);
     if let Some(mut c) = world.get_mut::<Controls>(vehicle) {
-        c.values.clear();
-        c.values.extend_from_slice(commands);
-        change(&mut c.values);
+        write_commands(&mut c, commands, change);
     }
     if let Some(pilot) = &loaded.autopilot
         && let Some(mut a) = world.get_mut::<Autopilot>(vehicle)
@@ -142,12 +133,28 @@ pub fn apply_inputs(
     if let Some(tau) = tau
         && let Some(mut a) = world.get_mut::<Allocation>(vehicle)
     {
-        a.tau = tau;
-        a.enabled = true;
+        write_tau(&mut a, tau);
     }
 }
 
-/// A divergence of `vehicle` (its name) at `step` of `dt` [s].
+/// Writes one step's commands into a vehicle's [`Controls`], one per channel in its unit,
+/// changed by `change` first (Python's or a player's). The rule is the plugin's, the same for
+/// every front end: a value past its channel's range is clamped by the actuators, and
+/// [`ActuatorStates`] says which were (the summary counts them).
+pub fn write_commands(controls: &mut Controls, commands: &[f64], change: impl FnOnce(&mut [f64])) {
+    controls.values.clear();
+    controls.values.extend_from_slice(commands);
+    change(&mut controls.values);
+}
+
+/// Writes a desired τ [N, N·m] (body axes about the origin) into a vehicle's [`Allocation`],
+/// which switches the allocation on: from then on it drives the thrusters.
+pub fn write_tau(allocation: &mut Allocation, tau: Vector6<f64>) {
+    allocation.tau = tau;
+    allocation.enabled = true;
+}
+
+/// A divergence of `vehicle` (its name) at `step` of `dt` \[s\].
 pub fn divergence_report(vehicle: &str, step: u64, dt: f64, reason: String) -> DivergenceReport {
     DivergenceReport {
         vehicle: vehicle.to_string(),
@@ -177,7 +184,7 @@ impl Simulation {
         }
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.step as f64 * self.loaded.scenario.dt
     }
@@ -268,11 +275,11 @@ pub fn scenario_app<T>(
     (app, spawned)
 }
 
-/// Half the side of the square seabed [m].
+/// Half the side of the square seabed \[m\].
 const SEABED_HALF_SIZE: f32 = 20_000.0;
 
-/// A flat seabed at `depth` [m]: a fixed box 2 m thick, its top at that depth, centred under
-/// `(north, east)` [m] (the start; the floating origin moves it with the world).
+/// A flat seabed at `depth` \[m\]: a fixed box 2 m thick, its top at that depth, centred under
+/// `(north, east)` \[m\] (the start; the floating origin moves it with the world).
 pub fn spawn_seabed(world: &mut World, depth: f64, (north, east): (f64, f64)) {
     let top = -(depth as f32);
     world.spawn((
@@ -338,9 +345,9 @@ impl Track {
         })
     }
 
-    /// The state after `step`: why it counts as diverged (non-finite, past the limits), or
-    /// else it is counted into the summary (with the channels `clamped` in the step) and
-    /// recorded if due.
+    /// The state after `step` (which the plugin found sound: a diverged step is reported by
+    /// the simulation's step instead), counted into the summary with the channels `clamped` in
+    /// the step, and recorded if due.
     pub fn after_step(
         &mut self,
         step: u64,
@@ -348,10 +355,7 @@ impl Track {
         clamped: &[usize],
         loaded: &LoadedScenario,
         on_row: &mut impl FnMut(&Row) -> std::io::Result<()>,
-    ) -> std::io::Result<Option<String>> {
-        if let Some(reason) = loaded.scenario.divergence.check(&row.eta, &row.nu) {
-            return Ok(Some(format!("after Rapier's step: {reason}")));
-        }
+    ) -> std::io::Result<()> {
         for &i in clamped {
             let name = &loaded.vehicle.actuators.channels[i].name;
             *self.summary.clamped.entry(name.clone()).or_default() += 1;
@@ -361,10 +365,10 @@ impl Track {
             on_row(&row)?;
         }
         self.last = row;
-        Ok(None)
+        Ok(())
     }
 
-    /// A signal stopped the run before `step` (at `t` [s]): the last state is recorded
+    /// A signal stopped the run before `step` (at `t` \[s\]): the last state is recorded
     /// whatever `record.every` says, and the summary says where it stopped.
     pub fn interrupt(
         &mut self,
@@ -401,10 +405,7 @@ pub fn run_until(
             break;
         }
         let (row, clamped) = (sim.row(), sim.clamped());
-        if let Some(reason) = track.after_step(sim.step, row, &clamped, &sim.loaded, &mut on_row)? {
-            diverged = Some(sim.report(sim.step, reason));
-            break;
-        }
+        track.after_step(sim.step, row, &clamped, &sim.loaded, &mut on_row)?;
     }
     Ok(track
         .summary

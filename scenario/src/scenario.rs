@@ -21,9 +21,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct InitialSpec {
-    /// Body-origin position (north, east, depth) [m].
+    /// Body-origin position (north, east, depth) \[m\].
     pub position: [f64; 3],
-    /// Attitude (roll φ, pitch θ, yaw ψ) [rad]; ψ = 0 heads north.
+    /// Attitude (roll φ, pitch θ, yaw ψ) \[rad\]; ψ = 0 heads north.
     #[serde(default)]
     pub attitude: [f64; 3],
     /// Body velocity ν = (u, v, w, p, q, r) [m/s, rad/s].
@@ -41,12 +41,12 @@ pub struct InitialSpec {
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct InputStep {
-    /// Time the step takes effect [s].
+    /// Time the step takes effect \[s\].
     pub t: f64,
     /// Commands by channel name, in the channels' units.
     #[serde(default)]
     pub commands: BTreeMap<String, f64>,
-    /// A desired generalized force τ = (X, Y, Z [N], K, M, N [N·m]) for the vehicle's thrust
+    /// A desired generalized force τ = (X, Y, Z \[N\], K, M, N \[N·m\]) for the vehicle's thrust
     /// allocation, from `t` on (body axes about the origin; only the allocation's DOFs
     /// count): the allocation then drives the thrusters, whatever `commands` says for them.
     #[serde(default)]
@@ -59,7 +59,7 @@ pub struct InputStep {
 pub struct Cursor(usize);
 
 impl Cursor {
-    /// How many of `times` (sorted) have begun at time `t` [s] (each from 1 ns before it).
+    /// How many of `times` (sorted) have begun at time `t` \[s\] (each from 1 ns before it).
     pub fn begun(&mut self, times: &[f64], t: f64) -> usize {
         let t = t + 1e-9;
         if self.0 > times.len() || (self.0 > 0 && times[self.0 - 1] > t) {
@@ -127,7 +127,7 @@ impl InputSchedule {
         Ok(schedule)
     }
 
-    /// How many steps of the schedule have begun at time `t` [s] (a step takes effect from
+    /// How many steps of the schedule have begun at time `t` \[s\] (a step takes effect from
     /// 1 ns before its time).
     fn begun(&self, t: f64) -> usize {
         self.times.partition_point(|&s| s <= t + 1e-9)
@@ -142,12 +142,12 @@ impl InputSchedule {
         }
     }
 
-    /// The commands in force at time `t` [s], one per channel.
+    /// The commands in force at time `t` \[s\], one per channel.
     pub fn at(&self, t: f64) -> &[f64] {
         self.commands_after(self.begun(t))
     }
 
-    /// The desired τ for the allocation at time `t` [s], once one has been given.
+    /// The desired τ for the allocation at time `t` \[s\], once one has been given.
     pub fn allocation_at(&self, t: f64) -> Option<Vector6<f64>> {
         self.begun(t)
             .checked_sub(1)
@@ -163,32 +163,32 @@ impl InputSchedule {
 }
 
 /// From time `t` on, these set-points; one left out keeps its previous value (at first: none,
-/// that loop disengaged). Heading in [rad] (0 north, + towards east), depth in [m] (+ down),
-/// speed in [m/s].
+/// that loop disengaged). Heading in \[rad\] (0 north, + towards east), depth in \[m\] (+ down),
+/// speed in \[m/s\].
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SetpointStep {
-    /// Time the set-points take effect [s].
+    /// Time the set-points take effect \[s\].
     pub t: f64,
-    /// Depth z_d [m].
+    /// Depth z_d \[m\].
     #[serde(default)]
     pub depth: Option<f64>,
-    /// Heading ψ_d [rad].
+    /// Heading ψ_d \[rad\].
     #[serde(default)]
     pub heading: Option<f64>,
-    /// Surge speed u_d [m/s].
+    /// Surge speed u_d \[m/s\].
     #[serde(default)]
     pub speed: Option<f64>,
-    /// A glider's yo-yo band (top, bottom) [m].
+    /// A glider's yo-yo band (top, bottom) \[m\].
     #[serde(default)]
     pub yo_yo: Option<(f64, f64)>,
-    /// A station to hold: (north, east, depth [m], heading [rad]).
+    /// A station to hold: (north, east, depth \[m\], heading \[rad\]).
     #[serde(default)]
     pub station: Option<Station>,
-    /// A circle to follow: (north, east, radius [m], speed [m/s], clockwise).
+    /// A circle to follow: (north, east, radius \[m\], speed \[m/s\], clockwise).
     #[serde(default)]
     pub circle: Option<Circle>,
-    /// A point to go to: (north, east [m], heading [rad]).
+    /// A point to go to: (north, east \[m\], heading \[rad\]).
     #[serde(default)]
     pub goto: Option<GotoTarget>,
 }
@@ -199,16 +199,16 @@ pub struct SetpointStep {
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MissionSpec {
-    /// Waypoints (north, east, depth) [m], in order; the path starts at the initial position.
+    /// Waypoints (north, east, depth) \[m\], in order; the path starts at the initial position.
     #[serde(default)]
     pub waypoints: Option<Vec<Waypoint>>,
-    /// Lookahead distance and acceptance radius [m] (with `waypoints`).
+    /// Lookahead distance and acceptance radius \[m\] (with `waypoints`).
     #[serde(default)]
     pub guidance: Option<LosGains>,
-    /// A circle: (north, east, radius [m], speed [m/s], clockwise).
+    /// A circle: (north, east, radius \[m\], speed \[m/s\], clockwise).
     #[serde(default)]
     pub circle: Option<Circle>,
-    /// A target: (north, east [m], heading [rad]).
+    /// A target: (north, east \[m\], heading \[rad\]).
     #[serde(default)]
     pub goto: Option<GotoTarget>,
 }
@@ -244,7 +244,7 @@ pub struct LoadedAutopilot {
 /// A set-point schedule resolved: the full set-points from each change on.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct SetpointSchedule {
-    /// Times of the changes [s].
+    /// Times of the changes \[s\].
     pub times: Vec<f64>,
     /// The set-points in force from each change on.
     pub setpoints: Vec<Setpoints>,
@@ -312,7 +312,7 @@ impl SetpointSchedule {
         }
     }
 
-    /// The set-points in force at time `t` [s] (a change takes effect from 1 ns before its time).
+    /// The set-points in force at time `t` \[s\] (a change takes effect from 1 ns before its time).
     pub fn at(&self, t: f64) -> Setpoints {
         match self.times.partition_point(|&s| s <= t + 1e-9) {
             0 => Setpoints::default(),
@@ -335,41 +335,15 @@ impl Default for RecordSpec {
     }
 }
 
-/// Limits beyond which the run counts as diverged and stops (exit code 3).
+/// Limits beyond which the run counts as diverged and stops (exit code 3): the plugin's
+/// [`bevy_hydrodynamics::HydroSettings`], which checks them (`plugins::systems::divergence`).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct DivergenceSpec {
-    /// Largest linear speed [m/s].
+    /// Largest linear speed \[m/s\].
     pub max_speed: f64,
-    /// Largest angular speed [rad/s].
+    /// Largest angular speed \[rad/s\].
     pub max_angular_speed: f64,
-}
-
-impl DivergenceSpec {
-    /// Why a state read back from Rapier counts as diverged, if it does: not finite, or past
-    /// the limits.
-    pub fn check(&self, eta: &Vector6<f64>, nu: &Vector6<f64>) -> Option<String> {
-        if !eta.iter().chain(nu.iter()).all(|x| x.is_finite()) {
-            return Some(format!(
-                "non-finite state: eta = {:?}, nu = {:?}",
-                eta.as_slice(),
-                nu.as_slice()
-            ));
-        }
-        let (speed, spin) = (nu.fixed_rows::<3>(0).norm(), nu.fixed_rows::<3>(3).norm());
-        if speed > self.max_speed {
-            return Some(format!(
-                "speed {speed:.3} m/s exceeds the limit {} m/s",
-                self.max_speed
-            ));
-        }
-        (spin > self.max_angular_speed).then(|| {
-            format!(
-                "angular speed {spin:.3} rad/s exceeds the limit {} rad/s",
-                self.max_angular_speed
-            )
-        })
-    }
 }
 
 impl Default for DivergenceSpec {
@@ -404,13 +378,13 @@ pub struct Scenario {
     /// Sensors, if any.
     #[serde(default)]
     pub sensors: Option<SensorsSpec>,
-    /// Depth of a flat seabed [m], if any: a fixed Rapier collider the vehicle rests on and a
+    /// Depth of a flat seabed \[m\], if any: a fixed Rapier collider the vehicle rests on and a
     /// DVL locks on to.
     #[serde(default)]
     pub seabed: Option<f64>,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub duration: f64,
-    /// Fixed step [s].
+    /// Fixed step \[s\].
     pub dt: f64,
     /// How each step advances the vehicles' state: `Midpoint` (the default, the explicit
     /// midpoint rule the validation holds to) or `SemiImplicitEuler` (one evaluation of the
@@ -449,17 +423,17 @@ pub struct LoadedScenario {
     pub autopilot: Option<LoadedAutopilot>,
 }
 
-/// The deepest seabed a scenario may have [m] (the Challenger Deep is 10 935 m).
+/// The deepest seabed a scenario may have \[m\] (the Challenger Deep is 10 935 m).
 const MAX_SEABED_DEPTH: f64 = 11_000.0;
 
-/// The shortest step a scenario may take [s] (bevy_time panics below a nanosecond; a
+/// The shortest step a scenario may take \[s\] (bevy_time panics below a nanosecond; a
 /// microsecond already resolves any actuator this crate models).
 pub const MIN_DT: f64 = 1e-6;
 
 /// The most steps a run may take (about four hours of one core at 15 µs a step).
 pub const MAX_STEPS: u64 = 1_000_000_000;
 
-/// How far from the earth origin a vehicle may start [m]: ten thousand kilometres.
+/// How far from the earth origin a vehicle may start \[m\]: ten thousand kilometres.
 pub const MAX_DISTANCE: f64 = 1e7;
 
 pub(crate) fn bad(field: &str, message: String) -> SpecError {
@@ -574,7 +548,7 @@ impl Scenario {
         Ok(())
     }
 
-    /// The size of the telemetry this run writes, roughly [bytes] (25 bytes a column).
+    /// The size of the telemetry this run writes, roughly \[bytes\] (25 bytes a column).
     pub fn telemetry_bytes(&self, columns: usize) -> f64 {
         (self.steps() / self.record.every.max(1) as u64 + 1) as f64 * columns as f64 * 25.0
     }

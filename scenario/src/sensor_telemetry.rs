@@ -21,8 +21,8 @@ const IMU: &[&str] = &[
 const DVL: &[&str] = &["dvl.u", "dvl.v", "dvl.w", "dvl.altitude"];
 const GPS: &[&str] = &["gps.x", "gps.y"];
 
-/// The sensor columns for a suite: depth [m], heading [rad]; IMU specific force [m/s²], rates
-/// [rad/s], roll and pitch [rad]; DVL velocity [m/s] and altitude [m]; GPS north, east [m].
+/// The sensor columns for a suite: depth \[m\], heading \[rad\]; IMU specific force \[m/s²\], rates
+/// \[rad/s\], roll and pitch \[rad\]; DVL velocity \[m/s\] and altitude \[m\]; GPS north, east \[m\].
 pub fn columns(suite: &SensorsSpec) -> Vec<&'static str> {
     let groups = [
         (suite.depth.is_some(), DEPTH),

@@ -27,7 +27,7 @@ fn rate(rows: &[Row], from: f64, to: f64, f: impl Fn(&Row) -> f64) -> f64 {
     (f(b) - f(a)) / (b.t - a.t)
 }
 
-/// Time at which the heading has changed by `angle` [rad] (unwrapped), if it does.
+/// Time at which the heading has changed by `angle` \[rad\] (unwrapped), if it does.
 fn time_to_turn(rows: &[Row], angle: f64) -> Option<f64> {
     let mut total = 0.0;
     for w in rows.windows(2) {

@@ -21,7 +21,7 @@ const RATIOS: [f64; 6] = [0.5, 1.0, 2.0, 3.0, 5.0, 10.0];
 const DT: f64 = 0.01;
 
 /// One app with a sphere per ratio, 10 m apart, each pushed by `force` (body axes), starting
-/// tilted by `attitude` and spinning at `spin` (body axes) [rad/s].
+/// tilted by `attitude` and spinning at `spin` (body axes) \[rad/s\].
 fn spheres_spinning(
     force: Vector6<f64>,
     attitude: UnitQuaternion<f64>,

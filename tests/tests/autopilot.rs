@@ -7,7 +7,7 @@ mod common;
 use common::run;
 use hydro_scenario::record::Row;
 
-/// The last time |z − z_d| was 5 cm or more [s], and the largest |ψ| after it [rad].
+/// The last time |z − z_d| was 5 cm or more \[s\], and the largest |ψ| after it \[rad\].
 fn held_from(rows: &[Row], z_d: f64) -> (f64, f64) {
     let last_out = rows
         .iter()

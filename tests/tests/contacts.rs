@@ -145,7 +145,7 @@ fn friction_holds_below_mu_n_and_slips_above_it() {
     );
 }
 
-/// REMUS under way at 1.5 m/s (`remus_straight_neutral.ron`) with a wall `gap` [m] ahead of its
+/// REMUS under way at 1.5 m/s (`remus_straight_neutral.ron`) with a wall `gap` \[m\] ahead of its
 /// nose, or none; every step's row and contacts over `steps` steps.
 fn towards_a_wall(
     gap: Option<f64>,
@@ -243,11 +243,11 @@ fn a_vehicle_driven_into_a_wall_stops_without_a_bounce() {
     );
 }
 
-/// Mass of the free blocks of [`spawn_block`] [kg].
+/// Mass of the free blocks of [`spawn_block`] \[kg\].
 const BLOCK_MASS: f32 = 100.0;
 
-/// A free 1 m cube without hydrodynamics (no gravity), its south face `face` [m] north of the
-/// origin at `depth` [m] on the track of a vehicle heading north along east = 0.
+/// A free 1 m cube without hydrodynamics (no gravity), its south face `face` \[m\] north of the
+/// origin at `depth` \[m\] on the track of a vehicle heading north along east = 0.
 fn spawn_block(sim: &mut Simulation, face: f64, depth: f32) -> Entity {
     sim.app.world_mut().spawn(block(face, depth)).id()
 }
@@ -470,4 +470,36 @@ fn two_vehicles_meeting_head_on_push_each_other_equally_and_add_no_energy() {
     }
     println!("{touching} steps in contact");
     assert!(touching > 0, "they meet");
+}
+
+/// The divergence rule holds after Rapier's step too, in the plugin, so that every front end
+/// (an app, `Simulation::step`, Python) sees it: a 10 t block thrown at a vehicle at 20 m/s
+/// knocks it past a 5 m/s limit in the step Rapier resolves the contact, where the plugin's
+/// own checks of the step's start and free end saw 1.5 m/s. (Before, only the runner's
+/// `run_with` checked the state Rapier left, and `Simulation::step` flew on.)
+#[test]
+fn a_vehicle_knocked_past_the_speed_limit_by_rapier_diverges_in_that_step() {
+    let loaded = common::scenario("remus_straight_neutral.ron", &["divergence.max_speed=5"]);
+    let nose = loaded.scenario.initial.position[0] + loaded.vehicle.spec.hull.origin();
+    let depth = loaded.scenario.initial.position[2] as f32;
+    let mut sim = Simulation::new(loaded);
+    sim.app.world_mut().spawn(block(nose + 5.0, depth)).insert((
+        ColliderMassProperties::Mass(10_000.0),
+        Velocity::linear(Vec3::new(0.0, 0.0, 20.0)), // 20 m/s south, at the vehicle
+    ));
+    let report = loop {
+        assert!(sim.step < 100, "the block never reached the vehicle");
+        if let Some(report) = sim.step() {
+            break report;
+        }
+        assert!(!contacts(&sim).by_rapier, "touched without diverging");
+    };
+    assert!(contacts(&sim).by_rapier, "{report:?}");
+    assert!(
+        report.reason.starts_with("after Rapier's step: speed ")
+            && report.reason.ends_with("exceeds the limit 5 m/s"),
+        "{}",
+        report.reason
+    );
+    assert_eq!(report.vehicle, "REMUS 100");
 }

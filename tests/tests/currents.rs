@@ -12,7 +12,7 @@ use nalgebra::Vector3;
 
 /// Largest difference in position (m, relative to the drifting water) and in ν_r over 30 s of a
 /// turning, pitching run in the current `current` against the same run in still water, at step
-/// `dt` [s]. Measured at dt = 0.01 s: ν_r to 4·10⁻⁵ (coefficients) and 2·10⁻⁵ (geometry),
+/// `dt` \[s\]. Measured at dt = 0.01 s: ν_r to 4·10⁻⁵ (coefficients) and 2·10⁻⁵ (geometry),
 /// second order in dt (1.2·10⁻⁵ at dt = 0.005 s); positions to 1–7 mm over 50 m, the f32 floor of
 /// two tracks 15 m apart. With the current taken at the step's start attitude the ν_r error was
 /// first order, 6.8·10⁻⁴ and 3.6·10⁻⁴.

@@ -4,7 +4,7 @@
 
 mod common;
 
-/// One case's steady turn: radius R [m], surge u [m/s], sway v [m/s], yaw rate r [rad/s].
+/// One case's steady turn: radius R \[m\], surge u \[m/s\], sway v \[m/s\], yaw rate r \[rad/s\].
 #[derive(Debug, Clone, Copy)]
 struct Turn {
     radius: f64,

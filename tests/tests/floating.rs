@@ -117,8 +117,8 @@ fn a_surface_below_zero_depth_floats_the_sphere_the_same_way() {
     );
 }
 
-/// Submerged fraction of a level capsule of radius `r` and cylinder length `l` [m] with its axis
-/// `z` [m] below the surface, in closed form: the circle's segment along the cylinder and the
+/// Submerged fraction of a level capsule of radius `r` and cylinder length `l` \[m\] with its axis
+/// `z` \[m\] below the surface, in closed form: the circle's segment along the cylinder and the
 /// spherical cap of the two hemispheres, πh²(3r − h)/3 with h = r + z the submerged height.
 fn capsule_fraction(r: f64, l: f64, z: f64) -> f64 {
     let h = (r + z).clamp(0.0, 2.0 * r);

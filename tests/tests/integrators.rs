@@ -14,7 +14,7 @@ use bevy_hydrodynamics::model::{Effect, Environment, Integrator, all_effects};
 use hydro_scenario::record::Summary;
 use nalgebra::{Vector3, Vector6};
 
-/// Relative error of u(10 s) against the closed form in pure surge at `dt` [s].
+/// Relative error of u(10 s) against the closed form in pure surge at `dt` \[s\].
 fn surge_error(integrator: Integrator, dt: f64) -> f64 {
     let (_, row) = common::surge_from_rest_with(25.0, integrator, dt);
     let m = common::vehicle("remus100.ron", &[]).mass();

@@ -7,7 +7,7 @@ mod common;
 use bevy_hydrodynamics::prelude::*;
 use hydro_scenario::record::Row;
 
-/// REMUS's straight, neutral run started `north`, `east` [m] from the origin: the track
+/// REMUS's straight, neutral run started `north`, `east` \[m\] from the origin: the track
 /// relative to the start (north, east, depth) of every step.
 fn relative_track(file: &str, north: f64, east: f64, extra: &[&str]) -> Vec<[f64; 3]> {
     let position = format!("initial.position=[{north:.1}, {east:.1}, 50.0]");
@@ -19,7 +19,7 @@ fn relative_track(file: &str, north: f64, east: f64, extra: &[&str]) -> Vec<[f64
         .collect()
 }
 
-/// The largest difference between two tracks [m].
+/// The largest difference between two tracks \[m\].
 fn largest_difference(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
     assert_eq!(a.len(), b.len());
     a.iter()
@@ -133,7 +133,7 @@ fn a_vehicle_sinking_at_ten_micrometres_a_second_sinks() {
     );
 }
 
-/// Position (north, east, depth) of `remus_turn_10.ron` at 40 s, run with step `dt` [s].
+/// Position (north, east, depth) of `remus_turn_10.ron` at 40 s, run with step `dt` \[s\].
 fn turn_at_40_s(dt: f64) -> [f64; 3] {
     let (_, rows) = common::run("remus_turn_10.ron", &[&format!("dt={dt}"), "duration=40"]);
     let last = rows.last().expect("rows");

@@ -10,7 +10,7 @@ use bevy_hydrodynamics::model::sensors::SplitMix64;
 use hydro_scenario::run::Simulation;
 use hydro_scenario::scenario::InputStep;
 
-/// A simulated minute (in `cargo test`) and an hour (`--ignored`) [s].
+/// A simulated minute (in `cargo test`) and an hour (`--ignored`) \[s\].
 const MINUTE: f64 = 60.0;
 const HOUR: f64 = 3600.0;
 const DT: f64 = 0.01;

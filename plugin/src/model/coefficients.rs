@@ -38,7 +38,7 @@ macro_rules! coefficient_table {
 coefficient_table! {
     /// X_u|u|: axial drag [kg/m]
     Xuu: "kg/m",
-    /// X_u̇: axial added mass [kg]
+    /// X_u̇: axial added mass \[kg\]
     Xud: "kg",
     /// X_wq: added-mass cross term [kg/rad]
     Xwq: "kg/rad",
@@ -54,7 +54,7 @@ coefficient_table! {
     Yrr: "kg·m/rad²",
     /// Y_uv: body lift [kg/m]
     Yuv: "kg/m",
-    /// Y_v̇: added mass [kg]
+    /// Y_v̇: added mass \[kg\]
     Yvd: "kg",
     /// Y_ṙ: added mass [kg·m/rad]
     Yrd: "kg·m/rad",
@@ -72,7 +72,7 @@ coefficient_table! {
     Zqq: "kg·m/rad²",
     /// Z_uw: body lift [kg/m]
     Zuw: "kg/m",
-    /// Z_ẇ: added mass [kg]
+    /// Z_ẇ: added mass \[kg\]
     Zwd: "kg",
     /// Z_q̇: added mass [kg·m/rad]
     Zqd: "kg·m/rad",
@@ -88,11 +88,11 @@ coefficient_table! {
     Kpp: "kg·m²/rad²",
     /// K_ṗ: roll added mass [kg·m²/rad]
     Kpd: "kg·m²/rad",
-    /// M_w|w|: crossflow drag [kg]
+    /// M_w|w|: crossflow drag \[kg\]
     Mww: "kg",
     /// M_q|q|: crossflow drag [kg·m²/rad²]
     Mqq: "kg·m²/rad²",
-    /// M_uw: body and fin lift and Munk moment [kg]
+    /// M_uw: body and fin lift and Munk moment \[kg\]
     Muw: "kg",
     /// M_ẇ: added mass [kg·m]
     Mwd: "kg·m",
@@ -106,11 +106,11 @@ coefficient_table! {
     Mrp: "kg·m²/rad²",
     /// M_uuδs: stern-plane lift moment [kg/rad]
     Muuds: "kg/rad",
-    /// N_v|v|: crossflow drag [kg]
+    /// N_v|v|: crossflow drag \[kg\]
     Nvv: "kg",
     /// N_r|r|: crossflow drag [kg·m²/rad²]
     Nrr: "kg·m²/rad²",
-    /// N_uv: body and fin lift and Munk moment [kg]
+    /// N_uv: body and fin lift and Munk moment \[kg\]
     Nuv: "kg",
     /// N_v̇: added mass [kg·m]
     Nvd: "kg·m",

@@ -41,7 +41,7 @@ use super::math::{ang, lin, smtrx, stack};
 const ITERATIONS: usize = 400;
 /// Relative change of the impulses below which the sweeps stop.
 const TOLERANCE: f64 = 1e-13;
-/// Penetration left alone [m] (Rapier's `allowed_linear_error` for a 1 m length unit).
+/// Penetration left alone \[m\] (Rapier's `allowed_linear_error` for a 1 m length unit).
 const SLOP: f64 = 1e-4;
 /// Share of the penetration beyond the slop removed per step.
 const ERP: f64 = 0.5;
@@ -52,7 +52,7 @@ pub struct ContactBody {
     /// Inverse generalized mass [1/kg, 1/(kg m), 1/(kg m²)], earth axes, about the centre of
     /// mass, for velocities u = (v_G, ω).
     pub inverse_mass: Matrix6<f64>,
-    /// Velocity u = (v_G [m/s], ω [rad/s]) at the end of the step without the contacts.
+    /// Velocity u = (v_G \[m/s\], ω \[rad/s\]) at the end of the step without the contacts.
     pub velocity: Vector6<f64>,
 }
 
@@ -89,9 +89,9 @@ pub struct ContactPoint {
     pub r_a: Vector3<f64>,
     /// Point relative to `b`'s centre of mass [m, earth axes] (unused for an obstacle).
     pub r_b: Vector3<f64>,
-    /// Velocity of the obstacle's material at the point [m/s] (zero for a fixed one).
+    /// Velocity of the obstacle's material at the point \[m/s\] (zero for a fixed one).
     pub obstacle_velocity: Vector3<f64>,
-    /// Separation along the normal at the start of the step [m]; negative: penetration.
+    /// Separation along the normal at the start of the step \[m\]; negative: penetration.
     pub separation: f64,
     /// Coulomb friction coefficient.
     pub friction: f64,
@@ -102,12 +102,12 @@ pub struct ContactPoint {
 pub struct ContactSolution {
     /// Velocity change of each body, u = (v_G, ω) [m/s, rad/s], earth axes.
     pub velocity_change: Vec<Vector6<f64>>,
-    /// Pose correction of each body over the step (displacement of the centre of mass [m],
-    /// rotation vector [rad], earth axes) that removes penetration.
+    /// Pose correction of each body over the step (displacement of the centre of mass \[m\],
+    /// rotation vector \[rad\], earth axes) that removes penetration.
     pub correction: Vec<Vector6<f64>>,
     /// Generalized impulse on each body about its centre of mass [N s, N m s], earth axes.
     pub impulse: Vec<Vector6<f64>>,
-    /// Normal impulse of each point [N s].
+    /// Normal impulse of each point \[N s\].
     pub normal_impulse: Vec<f64>,
 }
 
@@ -118,7 +118,7 @@ struct Row {
     /// M_a⁻¹ j_aᵀ and M_b⁻¹ j_bᵀ: the velocity changes of a unit impulse.
     m_a: Vector6<f64>,
     m_b: Vector6<f64>,
-    /// 1 / (j M⁻¹ jᵀ) [kg].
+    /// 1 / (j M⁻¹ jᵀ) \[kg\].
     mass: f64,
 }
 
@@ -174,7 +174,7 @@ struct PointRows {
     t: [(Vector3<f64>, Row); 2],
 }
 
-/// Solves the contacts of one step of `dt` [s]: velocity changes (inelastic, Coulomb
+/// Solves the contacts of one step of `dt` \[s\]: velocity changes (inelastic, Coulomb
 /// friction), pose corrections for penetration, impulses.
 pub fn solve(bodies: &[ContactBody], points: &[ContactPoint], dt: f64) -> ContactSolution {
     let rows: Vec<PointRows> = points
@@ -253,7 +253,7 @@ impl ContactSolution {
         self.impulse[i] == Vector6::zeros() && self.correction[i] == Vector6::zeros()
     }
 
-    /// The kinetic energy the contacts gave body `i` over the step [J]:
+    /// The kinetic energy the contacts gave body `i` over the step \[J\]:
     /// `Pᵀ(u + ½ Δu)` with `Δu = M⁻¹ P` (never positive).
     pub fn work(&self, bodies: &[ContactBody], i: usize) -> f64 {
         self.impulse[i].dot(&(bodies[i].velocity + 0.5 * self.velocity_change[i]))
@@ -262,10 +262,10 @@ impl ContactSolution {
 
 /// The state at the end of a step with contacts, from its start `start`, its free end `free`
 /// (the plugin's step without contacts), the contacts' change of the centre-of-mass velocity
-/// `dv` = (Δv_G [m/s], Δω [rad/s], earth axes) and the pose correction `correction`
-/// (displacement [m], rotation vector [rad], earth axes), for a centre of mass at `r_g` [m,
+/// `dv` = (Δv_G \[m/s\], Δω \[rad/s\], earth axes) and the pose correction `correction`
+/// (displacement \[m\], rotation vector \[rad\], earth axes), for a centre of mass at `r_g` [m,
 /// body axes]. The end velocity is the free one plus `dv`; the pose moves from the start by that
-/// end velocity over `dt` [s] (symplectic Euler, as a rigid-body engine integrates contacts
+/// end velocity over `dt` \[s\] (symplectic Euler, as a rigid-body engine integrates contacts
 /// and as the speculative rows assume: a gap d closed by v_n dt ≤ d), plus the correction. (The
 /// free step's midpoint displacement, dt v_mid, would leave a body at rest on the seabed with a
 /// velocity of ½ g′ dt into it, where g′ is its free acceleration.)

@@ -16,13 +16,13 @@ use super::waterline::Submersion;
 pub struct BodyState {
     /// Body-to-earth rotation.
     pub attitude: UnitQuaternion<f64>,
-    /// Depth of the body origin [m].
+    /// Depth of the body origin \[m\].
     pub depth: f64,
     /// Body velocity at the origin ν [m/s, rad/s].
     pub nu: Vector6<f64>,
 }
 
-/// The ocean current in body axes, ν_c = [Rᵀ v_c, 0] [m/s].
+/// The ocean current in body axes, ν_c = [Rᵀ v_c, 0] \[m/s\].
 pub fn current_body(attitude: &UnitQuaternion<f64>, env: &Environment) -> Vector6<f64> {
     stack(
         &attitude.inverse_transform_vector(&env.current_ned()),
@@ -150,7 +150,7 @@ impl Dynamics<'_> {
         }
     }
 
-    /// [`Self::acceleration`] with the current in body axes ν_c [m/s] given.
+    /// [`Self::acceleration`] with the current in body axes ν_c \[m/s\] given.
     fn acceleration_in(&self, state: &BodyState, nu_c: &Vector6<f64>) -> Vector6<f64> {
         let (vehicle, env) = (self.vehicle, self.environment);
         let nu = &state.nu;
@@ -203,7 +203,7 @@ impl Dynamics<'_> {
         m_rb + s * vehicle.m_a
     }
 
-    /// One step of `dt` [s] of the explicit midpoint rule (RK2) on the whole state, η and ν
+    /// One step of `dt` \[s\] of the explicit midpoint rule (RK2) on the whole state, η and ν
     /// together: `k1 = f(η, ν)`; the midpoint `η + ½dt η̇`, `ν + ½dt k1`; `k2 = f(midpoint)`;
     /// `ν' = ν + dt k2`, the position `p + dt R(q_mid) ν1,mid`, the attitude
     /// `q ⊗ exp(dt ν2,mid)` (Fossen 2011 eq 2.40 with the body rates held at the midpoint's).
@@ -233,7 +233,7 @@ impl Dynamics<'_> {
         )
     }
 
-    /// One step of `dt` [s] by `integrator`: [`Self::midpoint_step`] or
+    /// One step of `dt` \[s\] by `integrator`: [`Self::midpoint_step`] or
     /// [`Self::semi_implicit_euler_step`].
     pub fn step(
         &self,
@@ -247,7 +247,7 @@ impl Dynamics<'_> {
         }
     }
 
-    /// One step of `dt` [s] of semi-implicit (symplectic) Euler, one evaluation of the model:
+    /// One step of `dt` \[s\] of semi-implicit (symplectic) Euler, one evaluation of the model:
     /// `ν' = ν + dt f(η, ν)`, then the pose moved by the new velocity, the position
     /// `p + dt R(q) ν1'` and the attitude `q ⊗ exp(dt ν2')` (Fossen 2011 eq 2.40 with the end's
     /// body rates; the order of Fossen's PythonVehicleSimulator, `mainLoop.simulate`: ν from
@@ -277,7 +277,7 @@ impl Dynamics<'_> {
     }
 }
 
-/// The attitude `q ⊗ exp(h ω)` after turning at body rates `omega` [rad/s] for `h` [s].
+/// The attitude `q ⊗ exp(h ω)` after turning at body rates `omega` \[rad/s\] for `h` \[s\].
 pub fn turned(q: &UnitQuaternion<f64>, omega: &Vector3<f64>, h: f64) -> UnitQuaternion<f64> {
     q * UnitQuaternion::from_scaled_axis(h * omega)
 }
@@ -286,7 +286,7 @@ pub fn turned(q: &UnitQuaternion<f64>, omega: &Vector3<f64>, h: f64) -> UnitQuat
 /// moves.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VehicleState {
-    /// Body-origin position (north, east, depth) [m].
+    /// Body-origin position (north, east, depth) \[m\].
     pub position: Vector3<f64>,
     /// Body-to-earth rotation.
     pub attitude: UnitQuaternion<f64>,
@@ -295,7 +295,7 @@ pub struct VehicleState {
 }
 
 impl VehicleState {
-    /// The state of an origin at `position` [m], turned by `attitude`, moving at `nu`.
+    /// The state of an origin at `position` \[m\], turned by `attitude`, moving at `nu`.
     pub fn new(position: Vector3<f64>, attitude: UnitQuaternion<f64>, nu: Vector6<f64>) -> Self {
         Self {
             position,

@@ -20,7 +20,7 @@ pub struct EffectContext<'a> {
     pub vehicle: &'a VehicleModel,
     /// Body-to-earth (FRD → NED) rotation.
     pub attitude: &'a UnitQuaternion<f64>,
-    /// Depth of the body origin, earth z [m].
+    /// Depth of the body origin, earth z \[m\].
     pub depth: f64,
     /// Body velocity ν [m/s, rad/s].
     pub nu: &'a Vector6<f64>,
@@ -37,7 +37,7 @@ pub struct EffectContext<'a> {
 }
 
 impl EffectContext<'_> {
-    /// The factor every hydrodynamic force and the added mass carry [-]: the submerged fraction
+    /// The factor every hydrodynamic force and the added mass carry \[-\]: the submerged fraction
     /// times ρ/ρ_ref (forces and added mass are the water's density times geometry).
     pub fn wetted(&self) -> f64 {
         self.submersion.fraction * self.vehicle.density_ratio(self.environment)

@@ -7,15 +7,15 @@ use serde::{Deserialize, Serialize};
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct Environment {
-    /// Water density ρ [kg/m³]. A vehicle's buoyancy ρ g ∇, its added mass and every
+    /// Water density ρ \[kg/m³\]. A vehicle's buoyancy ρ g ∇, its added mass and every
     /// hydrodynamic force scale with it by ρ/ρ_ref, ρ_ref being the density its file gives them
     /// at (`VehicleSpec::reference_density`, sea water 1030 kg/m³ by default).
     pub density: f64,
-    /// Gravitational acceleration g [m/s²]; weight W = m g, buoyancy B = ρ g ∇.
+    /// Gravitational acceleration g \[m/s²\]; weight W = m g, buoyancy B = ρ g ∇.
     pub gravity: f64,
-    /// Current velocity in earth axes (north, east, down) [m/s].
+    /// Current velocity in earth axes (north, east, down) \[m/s\].
     pub current: [f64; 3],
-    /// Earth z (depth) of the flat free surface [m]: 0 is the surface; a vehicle deeper than
+    /// Earth z (depth) of the flat free surface \[m\]: 0 is the surface; a vehicle deeper than
     /// its own extent below it is fully submerged.
     pub surface: f64,
 }
@@ -32,7 +32,7 @@ impl Default for Environment {
 }
 
 impl Environment {
-    /// The current as a vector in earth (NED) axes [m/s].
+    /// The current as a vector in earth (NED) axes \[m/s\].
     pub fn current_ned(&self) -> Vector3<f64> {
         Vector3::from(self.current)
     }

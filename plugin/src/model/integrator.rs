@@ -45,7 +45,7 @@ pub fn enabled_kinds(effects: &[&dyn Effect]) -> Vec<&'static str> {
     effects.iter().filter_map(|e| e.actuator_kind()).collect()
 }
 
-/// Moves the actuators over a step of `dt` [s] towards `commands` (one per channel), the kinds
+/// Moves the actuators over a step of `dt` \[s\] towards `commands` (one per channel), the kinds
 /// of `effects` only, and records their reported figures (thrust, …) at the step's start.
 pub fn actuate(
     vehicle: &VehicleModel,
@@ -92,7 +92,7 @@ pub fn actuate_kinds(
     actuators.outputs = outputs;
 }
 
-/// Advances the state by one step of `dt` [s] of the midpoint rule, the actuators with it
+/// Advances the state by one step of `dt` \[s\] of the midpoint rule, the actuators with it
 /// towards `commands` (one per channel), and returns the body acceleration used (at the step's
 /// midpoint): [`step_with`] by [`Integrator::Midpoint`].
 pub fn step(
@@ -123,7 +123,7 @@ pub struct Integration<'a> {
     pub integrator: Integrator,
 }
 
-/// Advances the state by one step of `dt` [s] by `integration`'s integrator, the actuators
+/// Advances the state by one step of `dt` \[s\] by `integration`'s integrator, the actuators
 /// with it towards `commands` (one per channel), and returns the body acceleration used
 /// ([`StepAcceleration::nu_dot`](super::StepAcceleration::nu_dot)).
 pub fn step_with(

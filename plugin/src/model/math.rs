@@ -66,14 +66,14 @@ pub fn m2c(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Matrix6<f64> {
     from_blocks(&Matrix3::zeros(), &(-s1), &(-s1), &(-s2))
 }
 
-/// Body-to-earth rotation from ZYX Euler angles (roll φ, pitch θ, yaw ψ) [rad]:
+/// Body-to-earth rotation from ZYX Euler angles (roll φ, pitch θ, yaw ψ) \[rad\]:
 /// `R = Rz(ψ) Ry(θ) Rx(φ)` (Fossen 2011 eq. 2.18; seed 001 eq. 3.3 with its typos corrected:
 /// `R(3,2) = cos θ sin φ`, `R(1,3) = sin ψ sin φ + cos ψ cos φ sin θ`).
 pub fn rzyx(phi: f64, theta: f64, psi: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_rotation_matrix(&Rotation3::from_euler_angles(phi, theta, psi))
 }
 
-/// ZYX Euler angles `(φ, θ, ψ)` [rad] of a body-to-earth rotation (inverse of [`rzyx`]).
+/// ZYX Euler angles `(φ, θ, ψ)` \[rad\] of a body-to-earth rotation (inverse of [`rzyx`]).
 pub fn euler_zyx(q: &UnitQuaternion<f64>) -> (f64, f64, f64) {
     q.euler_angles()
 }

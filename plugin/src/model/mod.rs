@@ -15,10 +15,12 @@
 //! | solving for ν̇ | [`dynamics`] |
 //! | naming the term that went non-finite | [`diagnosis`] |
 //! | body ↔ centre-of-mass velocities | [`kinematics`] |
-//! | how Rapier steps a body, the torque to hand it | [`stepping`] |
 //! | the model integrated alone | [`integrator`] |
 //! | controllers (PID, depth/pitch, heading, speed, LOS) | [`control`] |
-//! | sensors (depth, compass) with seeded noise | [`sensors`] |
+//! | sensors (depth, compass, IMU, DVL, GPS) with seeded noise | [`sensors`] |
+//!
+//! How Rapier advances a body and the force handed to it are the Rapier adapter's,
+//! [`crate::rapier`], not the model's.
 //!
 //! Axes are SNAME/Fossen: body x forward, y starboard, z down; earth x north, y east, z down.
 
@@ -39,7 +41,6 @@ pub mod math;
 pub mod physical_limits;
 pub mod restoring;
 pub mod sensors;
-pub mod stepping;
 pub mod vehicle;
 pub mod waterline;
 

@@ -10,17 +10,17 @@ use nalgebra::Matrix3;
 
 use super::vehicle::{STANDARD_GRAVITY, SpecError, VehicleSpec};
 
-/// Shortest and longest hull [m]: a millimetre to ten kilometres.
+/// Shortest and longest hull \[m\]: a millimetre to ten kilometres.
 pub const HULL_LENGTH_RANGE: (f64, f64) = (1e-3, 1e4);
 
-/// Mean density of the vehicle over its hull's bounding box [kg/m³]: from lighter than any
+/// Mean density of the vehicle over its hull's bounding box \[kg/m³\]: from lighter than any
 /// foam hull (1) to denser than solid tungsten (2.2e4).
 pub const BOX_DENSITY_RANGE: (f64, f64) = (1.0, 2.2e4);
 
-/// Water densities the model's coefficients scale to [kg/m³]: from light oils to dense brines.
+/// Water densities the model's coefficients scale to \[kg/m³\]: from light oils to dense brines.
 pub const WATER_DENSITY_RANGE: (f64, f64) = (500.0, 2000.0);
 
-/// Largest relative imbalance |B − W|/W of a file that says `neutral: true` [-]: about fifty
+/// Largest relative imbalance |B − W|/W of a file that says `neutral: true` \[-\]: about fifty
 /// f64 ulps, so that the promise "a neutral vehicle at rest drifts < 1 mm in an hour" holds.
 pub const NEUTRAL_TOLERANCE: f64 = 1e-14;
 
@@ -31,7 +31,7 @@ fn bad(field: &str, message: String) -> Result<(), SpecError> {
     })
 }
 
-/// The hull's bounding box (length, width, height) [m].
+/// The hull's bounding box (length, width, height) \[m\].
 fn bounding_box(spec: &VehicleSpec) -> (f64, f64, f64) {
     let h = &spec.hull;
     let (w, ht) = h.open_frame.unwrap_or((h.diameter, h.diameter));
@@ -159,7 +159,7 @@ pub fn check_neutral(spec: &VehicleSpec) -> Result<(), SpecError> {
     Ok(())
 }
 
-/// A water density [kg/m³] in [`WATER_DENSITY_RANGE`].
+/// A water density \[kg/m³\] in [`WATER_DENSITY_RANGE`].
 pub fn check_water_density(field: &str, rho: f64) -> Result<(), SpecError> {
     let (lo, hi) = WATER_DENSITY_RANGE;
     if !(lo..=hi).contains(&rho) {

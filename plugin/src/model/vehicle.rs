@@ -19,18 +19,18 @@ use super::waterline::{HullSlices, WATERLINE_SLICES};
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RigidBodySpec {
-    /// Dry mass m [kg]; the weight is W = m·g with g from the environment.
+    /// Dry mass m \[kg\]; the weight is W = m·g with g from the environment.
     pub mass: f64,
-    /// Centre of gravity r_G = (x_g, y_g, z_g) in body axes, relative to the origin [m].
+    /// Centre of gravity r_G = (x_g, y_g, z_g) in body axes, relative to the origin \[m\].
     pub r_g: [f64; 3],
-    /// Moments of inertia (I_xx, I_yy, I_zz) about the body origin, body axes [kg·m²].
+    /// Moments of inertia (I_xx, I_yy, I_zz) about the body origin, body axes \[kg·m²\].
     pub inertia: [f64; 3],
-    /// Products of inertia (I_xy, I_xz, I_yz) about the body origin [kg·m²].
+    /// Products of inertia (I_xy, I_xz, I_yz) about the body origin \[kg·m²\].
     #[serde(default)]
     pub products_of_inertia: [f64; 3],
 }
 
-/// Standard gravity g₀ [m/s²] at which a file's buoyant force is given (and the default of
+/// Standard gravity g₀ \[m/s²\] at which a file's buoyant force is given (and the default of
 /// [`super::Environment::gravity`]).
 pub const STANDARD_GRAVITY: f64 = 9.81;
 
@@ -43,12 +43,12 @@ pub const SEA_WATER_DENSITY: f64 = 1030.0;
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BuoyancySpec {
-    /// Buoyant force B = ρ_ref g₀ ∇ [N] of the whole vehicle under water, at the vehicle's
+    /// Buoyant force B = ρ_ref g₀ ∇ \[N\] of the whole vehicle under water, at the vehicle's
     /// reference density ([`VehicleSpec::reference_density`]) and standard gravity g₀ =
     /// 9.81 m/s². It fixes the displaced volume ∇; in water of density ρ under gravity g the
     /// buoyancy is ρ g ∇ ([`VehicleModel::buoyancy`]).
     pub force: f64,
-    /// Centre of buoyancy r_B in body axes, relative to the origin [m].
+    /// Centre of buoyancy r_B in body axes, relative to the origin \[m\].
     pub r_b: [f64; 3],
     /// The file claims neutral buoyancy: checked at load, `force` must equal m g₀ to
     /// [`super::physical_limits::NEUTRAL_TOLERANCE`] (an override that changes B or m drops
@@ -96,14 +96,14 @@ pub enum Hydrodynamics {
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct HullSpec {
-    /// Overall length [m] (at least the diameter).
+    /// Overall length \[m\] (at least the diameter).
     pub length: f64,
-    /// Maximum diameter [m].
+    /// Maximum diameter \[m\].
     pub diameter: f64,
-    /// Distance of the body origin aft of the nose [m]; by default half the length.
+    /// Distance of the body origin aft of the nose \[m\]; by default half the length.
     #[serde(default)]
     pub origin_from_nose: Option<f64>,
-    /// For an open-frame vehicle (an ROV): its width and height [m]; the collider is then a
+    /// For an open-frame vehicle (an ROV): its width and height \[m\]; the collider is then a
     /// box `length × width × height` centred on the hull.
     #[serde(default)]
     pub open_frame: Option<(f64, f64)>,
@@ -120,7 +120,7 @@ impl HullSpec {
         }
     }
 
-    /// The body origin's distance aft of the nose [m].
+    /// The body origin's distance aft of the nose \[m\].
     pub fn origin(&self) -> f64 {
         self.origin_from_nose.unwrap_or(0.5 * self.length)
     }
@@ -147,7 +147,7 @@ pub struct VehicleSpec {
     pub allocation: Option<AllocationSpec>,
     /// Hull dimensions for the collider.
     pub hull: HullSpec,
-    /// Water density ρ_ref [kg/m³] that `buoyancy.force`, the added mass and the hydrodynamic
+    /// Water density ρ_ref \[kg/m³\] that `buoyancy.force`, the added mass and the hydrodynamic
     /// coefficients are given at; in water of density ρ they all scale by ρ/ρ_ref. By default
     /// a geometry's `water_density` (the density its coefficients are derived for), else sea
     /// water, 1030 kg/m³.
@@ -185,11 +185,11 @@ pub struct VehicleModel {
     pub geometry: Option<GeometryFigures>,
     /// The hull cut into discs, for the buoyancy at the waterline.
     pub slices: HullSlices,
-    /// Centre of gravity r_G [m].
+    /// Centre of gravity r_G \[m\].
     pub r_g: Vector3<f64>,
-    /// Centre of buoyancy r_B [m].
+    /// Centre of buoyancy r_B \[m\].
     pub r_b: Vector3<f64>,
-    /// Inertia tensor about the body origin I_O [kg·m²].
+    /// Inertia tensor about the body origin I_O \[kg·m²\].
     pub inertia_origin: Matrix3<f64>,
     /// Rigid-body mass matrix M_RB about the body origin (Fossen 2011 eq. 3.44).
     pub m_rb: Matrix6<f64>,
@@ -201,7 +201,7 @@ pub struct VehicleModel {
     pub actuators: ActuatorSet,
     /// The thrust allocation, if the file asks for one.
     pub allocator: Option<Allocator>,
-    /// Density ρ_ref the buoyancy, M_A and the hydrodynamic coefficients are given at [kg/m³].
+    /// Density ρ_ref the buoyancy, M_A and the hydrodynamic coefficients are given at \[kg/m³\].
     pub reference_density: f64,
 }
 
@@ -332,7 +332,7 @@ impl VehicleSpec {
 }
 
 impl VehicleSpec {
-    /// The density ρ_ref [kg/m³] the file's numbers are given at: `reference_density`, or a
+    /// The density ρ_ref \[kg/m³\] the file's numbers are given at: `reference_density`, or a
     /// geometry's `water_density`, or sea water; an error when the two disagree.
     pub fn resolved_reference_density(&self) -> Result<f64, SpecError> {
         let geometry = match &self.hydrodynamics {
@@ -461,7 +461,7 @@ impl Hydrodynamics {
     }
 }
 
-/// Inertia tensor about the origin from its moments and products [kg·m²].
+/// Inertia tensor about the origin from its moments and products \[kg·m²\].
 fn inertia_origin(rb: &RigidBodySpec) -> Matrix3<f64> {
     let [ixx, iyy, izz] = rb.inertia;
     let [ixy, ixz, iyz] = rb.products_of_inertia;
@@ -562,30 +562,30 @@ impl VehicleModel {
         Some(MassMatrices { m_rb, m_inv })
     }
 
-    /// Dry mass m [kg].
+    /// Dry mass m \[kg\].
     pub fn mass(&self) -> f64 {
         self.spec.rigid_body.mass
     }
 
-    /// ρ/ρ_ref [-]: how much denser the water is than the one the file's buoyancy, added mass
+    /// ρ/ρ_ref \[-\]: how much denser the water is than the one the file's buoyancy, added mass
     /// and coefficients are given at (all of them are the water's density times geometry).
     pub fn density_ratio(&self, env: &super::Environment) -> f64 {
         env.density / self.reference_density
     }
 
-    /// Buoyancy of the whole vehicle under water [N]: the weight of the displaced volume in this
+    /// Buoyancy of the whole vehicle under water \[N\]: the weight of the displaced volume in this
     /// water, `ρ g ∇ = B_file (ρ/ρ_ref)(g/g₀)` (Archimedes; Fossen 2011 eq. 4.4). The one place
     /// B is computed ([`super::effects::Restoring`] scales it by the submerged fraction).
     pub fn buoyancy(&self, env: &super::Environment) -> f64 {
         self.spec.buoyancy.force * self.density_ratio(env) * (env.gravity / STANDARD_GRAVITY)
     }
 
-    /// Displaced volume ∇ = B_file/(ρ_ref g₀) [m³].
+    /// Displaced volume ∇ = B_file/(ρ_ref g₀) \[m³\].
     pub fn displaced_volume(&self) -> f64 {
         self.spec.buoyancy.force / (self.reference_density * STANDARD_GRAVITY)
     }
 
-    /// Inertia tensor about the centre of gravity, `I_G = I_O + m S(r_G)²` [kg·m²]
+    /// Inertia tensor about the centre of gravity, `I_G = I_O + m S(r_G)²` \[kg·m²\]
     /// (parallel-axis theorem, Fossen 2011 eq. 3.37).
     pub fn inertia_cg(&self) -> Matrix3<f64> {
         let s = smtrx(&self.r_g);
@@ -593,8 +593,8 @@ impl VehicleModel {
     }
 
     /// The rigid body Rapier carries for contacts: the scalar mass of the heave direction,
-    /// `m + Z_ẇ` (M_A's (3, 3) entry, [kg]), and the inertia about the centre of gravity with
-    /// M_A's rotational block added, `I_G + M_A,22` (symmetrized, [kg·m²]). A contact stops the
+    /// `m + Z_ẇ` (M_A's (3, 3) entry, \[kg\]), and the inertia about the centre of gravity with
+    /// M_A's rotational block added, `I_G + M_A,22` (symmetrized, \[kg·m²\]). A contact stops the
     /// body and its entrained water together, so Rapier, which knows one scalar mass, is given
     /// the one in which vehicles rest on the seabed: a REMUS (66 kg here against 30.5 kg dry)
     /// then presses on it with its whole net weight. Free flight does not depend on it (the
@@ -608,7 +608,7 @@ impl VehicleModel {
         (m, self.inertia_cg() + rot)
     }
 
-    /// Kinetic energy of body and entrained fluid, `½ νᵀ M ν` [J] (ν relative to the water).
+    /// Kinetic energy of body and entrained fluid, `½ νᵀ M ν` \[J\] (ν relative to the water).
     pub fn kinetic_energy(&self, nu: &Vector6<f64>) -> f64 {
         0.5 * (nu.transpose() * (self.m_rb + self.m_a) * nu)[(0, 0)]
     }

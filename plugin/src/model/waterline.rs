@@ -22,17 +22,17 @@ use super::geometry::HullShape;
 /// A hull cut into discs along the body x axis.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HullSlices {
-    /// Body x of each disc's centre [m].
+    /// Body x of each disc's centre \[m\].
     pub x: Vec<f64>,
-    /// Radius of each disc [m].
+    /// Radius of each disc \[m\].
     pub radius: Vec<f64>,
-    /// Thickness of each disc [m].
+    /// Thickness of each disc \[m\].
     pub dx: f64,
-    /// Volume of the whole hull, Σ πR² dx [m³].
+    /// Volume of the whole hull, Σ πR² dx \[m³\].
     pub volume: f64,
-    /// Centroid of the whole hull in body axes [m].
+    /// Centroid of the whole hull in body axes \[m\].
     pub centroid: Vector3<f64>,
-    /// Farthest any point of the hull gets from the body origin [m].
+    /// Farthest any point of the hull gets from the body origin \[m\].
     pub reach: f64,
 }
 
@@ -41,7 +41,7 @@ pub struct HullSlices {
 pub struct Submersion {
     /// Submerged volume over total volume, 0 to 1 (exactly 1 when deeper than the hull reaches).
     pub fraction: f64,
-    /// Centroid of the submerged volume in body axes [m] (the whole hull's when fully under).
+    /// Centroid of the submerged volume in body axes \[m\] (the whole hull's when fully under).
     pub centroid: Vector3<f64>,
 }
 
@@ -93,8 +93,8 @@ fn moment_integral(q: f64) -> f64 {
 }
 
 /// `∫_h^∞` of a disc's submerged area fraction and first moment (along the sinking direction,
-/// in radii) over the surface's height h [m] above the disc's centre, for a disc spanning
-/// ±`half` [m] in depth: what [`segment`] gives, integrated in closed form.
+/// in radii) over the surface's height h \[m\] above the disc's centre, for a disc spanning
+/// ±`half` \[m\] in depth: what [`segment`] gives, integrated in closed form.
 fn segment_integrals(h: f64, half: f64) -> (f64, f64) {
     if half <= 0.0 {
         return (h.min(0.0).abs(), 0.0);
@@ -119,9 +119,9 @@ fn segment_integrals(h: f64, half: f64) -> (f64, f64) {
 }
 
 /// Submerged area fraction and first moment (in radii, along the sinking direction) of a slice
-/// of thickness dx whose faces lie `span` [m] apart in depth (dx |cos| of the axis' tilt), its
-/// centre `h` [m] below the surface's height (h = surface − depth), its disc spanning ±`half`
-/// [m]: the disc's [`segment`] averaged over the slice, in closed form. A slice of a hull
+/// of thickness dx whose faces lie `span` \[m\] apart in depth (dx |cos| of the axis' tilt), its
+/// centre `h` \[m\] below the surface's height (h = surface − depth), its disc spanning ±`half`
+/// \[m\]: the disc's [`segment`] averaged over the slice, in closed form. A slice of a hull
 /// standing upright is then cut in proportion to how much of it is under, where discs alone
 /// made f(depth) a staircase of 200 steps.
 fn slice_submersion(h: f64, half: f64, span: f64) -> (f64, f64) {
@@ -138,7 +138,7 @@ fn slice_submersion(h: f64, half: f64, span: f64) -> (f64, f64) {
 }
 
 impl HullSlices {
-    /// Cuts `hull` into `n` discs, with the body origin `origin_from_nose` [m] aft of its nose.
+    /// Cuts `hull` into `n` discs, with the body origin `origin_from_nose` \[m\] aft of its nose.
     pub fn new(hull: &HullShape, origin_from_nose: f64, n: usize) -> Self {
         let l = hull.length();
         let dx = l / n as f64;
@@ -167,7 +167,7 @@ impl HullSlices {
         }
     }
 
-    /// The hull's radius at body x [m] (0 beyond its ends), from the disc there.
+    /// The hull's radius at body x \[m\] (0 beyond its ends), from the disc there.
     pub fn radius_at(&self, x: f64) -> f64 {
         // the discs run from the nose (largest x) aft in steps of dx
         let from_first = (self.x[0] + 0.5 * self.dx - x) / self.dx;
@@ -177,13 +177,13 @@ impl HullSlices {
         self.radius[from_first as usize]
     }
 
-    /// Whether a point in body axes [m] is inside the hull.
+    /// Whether a point in body axes \[m\] is inside the hull.
     pub fn contains(&self, p: &Vector3<f64>) -> bool {
         p.y.hypot(p.z) < self.radius_at(p.x)
     }
 
-    /// What is under the surface at earth depth `surface` [m] for the body origin at depth
-    /// `origin_depth` [m] and body-to-earth `attitude`.
+    /// What is under the surface at earth depth `surface` \[m\] for the body origin at depth
+    /// `origin_depth` \[m\] and body-to-earth `attitude`.
     pub fn submersion(
         &self,
         attitude: &UnitQuaternion<f64>,
@@ -228,7 +228,7 @@ impl HullSlices {
 }
 
 impl HullSlices {
-    /// Height of the hull's highest point above the surface [m] (negative: that far under).
+    /// Height of the hull's highest point above the surface \[m\] (negative: that far under).
     pub fn freeboard(
         &self,
         attitude: &UnitQuaternion<f64>,

@@ -33,7 +33,7 @@ use crate::model::contact::ContactPoint;
 use crate::model::dynamics::VehicleState;
 use crate::model::kinematics::world_velocity;
 
-/// Prediction distance beyond what the body can close within a step [m].
+/// Prediction distance beyond what the body can close within a step \[m\].
 const PREDICTION_MARGIN: f64 = 0.01;
 
 /// A fixed collider and its bounding box this step.
@@ -78,12 +78,12 @@ pub struct BodyShape<'a> {
     aabb: Aabb,
     /// Centre of mass at the start [m, NED, relative to the world origin].
     com: Vector3<f64>,
-    /// How far a point of the body can move within the step, with a margin [m].
+    /// How far a point of the body can move within the step, with a margin \[m\].
     prediction: f64,
 }
 
-/// A body's bounding sphere in its own frame: centre from the body origin (Bevy axes) [m] and
-/// radius [m].
+/// A body's bounding sphere in its own frame: centre from the body origin (Bevy axes) \[m\] and
+/// radius \[m\].
 #[derive(Clone, Copy, Debug)]
 pub struct Bound {
     centre: Vec3,
@@ -108,7 +108,7 @@ pub fn bound(ctx: &RapierContext, entity: Entity, parked: bool) -> Option<Bound>
     sphere.map(|(centre, radius)| Bound { centre, radius })
 }
 
-/// A hydrodynamic body bounded by `bound` at its start state `start`, for a step of `dt` [s]
+/// A hydrodynamic body bounded by `bound` at its start state `start`, for a step of `dt` \[s\]
 /// that ends freely at `free`, with its centre of mass at `r_g` [m, body axes]; `origin` is
 /// Rapier's world origin [m, NED]. Cheap: no contact geometry (the pieces come with
 /// [`BodyShape::with_pieces`]).
@@ -252,7 +252,7 @@ fn sweep_key(x: f32) -> u32 {
 }
 
 /// One contact between two shapes in Rapier's world: the point on each and the unit normal
-/// from the first to the second, the signed distance along it [m].
+/// from the first to the second, the signed distance along it \[m\].
 struct Touching {
     on_a: Vec3,
     on_b: Vec3,
@@ -311,7 +311,7 @@ impl Touching {
     }
 }
 
-/// The contacts of shape `a` with shape `b` within `prediction` [m], in Rapier's world: one per
+/// The contacts of shape `a` with shape `b` within `prediction` \[m\], in Rapier's world: one per
 /// probe of `a` (and of `b` too if `both`), and the deepest contact of the two, each point once
 /// (closer than [`SAME_POINT`] to one already found, it is the same). A flat face under a lying
 /// capsule so always gives two points, and a rock under its middle or an edge across it one
@@ -342,7 +342,7 @@ fn contacts(
     kept
 }
 
-/// The contacts of `a`'s probes with `b` within `prediction` [m].
+/// The contacts of `a`'s probes with `b` within `prediction` \[m\].
 fn probe_contacts<'a>(
     (a, pose_a): (&dyn Shape, &'a Pose),
     (b, pose_b): (&'a dyn Shape, &'a Pose),
@@ -356,7 +356,7 @@ fn probe_contacts<'a>(
     })
 }
 
-/// The deepest contact of shape `a` with shape `b` within `prediction` [m]. For a capsule,
+/// The deepest contact of shape `a` with shape `b` within `prediction` \[m\]. For a capsule,
 /// the contact of the sphere about the point of its axis deepest in (or nearest to) `b`, found
 /// by a golden-section search along the axis: the signed distance of a point to a convex shape
 /// is convex along a line, and a sphere's contact is a point projection, exact in f32 even
@@ -398,7 +398,7 @@ fn deepest(
 /// 0.618³⁰ ≈ 5·10⁻⁷ of the axis).
 const GOLDEN_STEPS: usize = 30;
 
-/// Closer than this [m], two contact points are the same.
+/// Closer than this \[m\], two contact points are the same.
 const SAME_POINT: f32 = 0.01;
 
 /// A piece's probes: points in its own frame and the radius of the sphere about each.

@@ -32,7 +32,7 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 use std::sync::Arc;
 
 use super::contact_points::{self, BodyShape};
-use super::systems::{each_body, write_bevy};
+use super::systems::each_body;
 use crate::components::*;
 use crate::frames::{bevy_to_ned, state_from_bevy};
 use crate::model::VehicleModel;
@@ -40,7 +40,8 @@ use crate::model::contact::{self, ContactBody, ContactPoint, ContactSolution};
 use crate::model::dynamics::{Actuation, Dynamics, VehicleState};
 use crate::model::kinematics::world_velocity;
 use crate::model::math::{ang, lin, stack};
-use crate::model::stepping::world_inertia;
+use crate::rapier::hand_over::write_bevy;
+use crate::rapier::stepping::world_inertia;
 
 /// What the hand-back reads and writes of each body.
 type FollowQuery<'a> = (
@@ -80,7 +81,7 @@ pub fn follow(
     mut bodies: Query<FollowQuery, Without<Diverged>>,
 ) {
     let origin = origin.ned();
-    let dt = super::systems::step_length(mode.as_deref(), &time);
+    let dt = crate::rapier::timestep::step_length(mode.as_deref(), &time);
     // the room for every body at once (not grown by doubling as they come)
     let mut members: Vec<Member> = Vec::with_capacity(bodies.iter().len());
     members.extend(bodies.iter().filter_map(|(entity, body, _, pose, ..)| {
@@ -256,7 +257,7 @@ fn contact_body(m: &Member, acting: Option<&[f64]>, env: &WaterEnvironment) -> C
     }
 }
 
-/// The contact solve of a step, with each body's normal impulse [N s] and pushing points.
+/// The contact solve of a step, with each body's normal impulse \[N s\] and pushing points.
 struct Solved {
     solution: ContactSolution,
     bodies: Vec<ContactBody>,
@@ -279,7 +280,7 @@ impl Solved {
         }
     }
 
-    /// What the contacts did to body `i` over the step of `dt` [s].
+    /// What the contacts did to body `i` over the step of `dt` \[s\].
     fn report(&self, i: usize, dt: f64) -> ContactForces {
         let s = &self.solution;
         ContactForces {

@@ -88,15 +88,20 @@ impl Plugin for HydroCorePlugin {
                     .in_set(HydroSystems::ReadState),
                 systems::actuate.in_set(HydroSystems::Actuate),
                 systems::solve.in_set(HydroSystems::Solve),
-                (systems::decide_parking, systems::apply)
+                (
+                    crate::rapier::parking::decide_parking,
+                    crate::rapier::wrench::apply,
+                )
                     .chain()
                     .in_set(HydroSystems::Apply),
-                contacts::follow.in_set(HydroSystems::Contacts),
-                systems::prepare_rapier_bodies
+                (contacts::follow, systems::divergence::check_end_of_step)
+                    .chain()
+                    .in_set(HydroSystems::Contacts),
+                crate::rapier::parking::prepare_rapier_bodies
                     .after(PhysicsSet::SyncBackend)
                     .before(PhysicsSet::StepSimulation),
             ),
         );
-        app.add_systems(Startup, systems::warn_if_not_fixed);
+        app.add_systems(Startup, crate::rapier::timestep::warn_if_not_fixed);
     }
 }

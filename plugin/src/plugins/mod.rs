@@ -5,7 +5,8 @@ use bevy::ecs::intern::Interned;
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
 
-/// Defines a plugin that registers one [`crate::model::Effect`] with the Solve step.
+/// Defines a plugin that registers one [`crate::model::Effect`] with the Solve step, through
+/// the door a user's effect takes ([`HydroAppExt::add_hydro_effect`]).
 macro_rules! effect_plugin {
     ($(#[doc = $doc:literal])* $plugin:ident => $effect:expr) => {
         $(#[doc = $doc])*
@@ -14,11 +15,7 @@ macro_rules! effect_plugin {
 
         impl bevy::prelude::Plugin for $plugin {
             fn build(&self, app: &mut bevy::prelude::App) {
-                app.init_resource::<crate::components::HydroEffects>();
-                app.world_mut()
-                    .resource_mut::<crate::components::HydroEffects>()
-                    .0
-                    .push(std::sync::Arc::new($effect));
+                crate::plugins::HydroAppExt::add_hydro_effect(app, $effect);
             }
         }
     };
@@ -30,6 +27,7 @@ pub mod contacts;
 pub mod control;
 pub mod core;
 pub mod effect_plugins;
+pub mod extend;
 pub mod floating_origin;
 pub mod sensors;
 pub mod systems;
@@ -38,6 +36,7 @@ pub use self::core::{HydroCorePlugin, HydroSystems};
 pub use actuator_plugins::*;
 pub use control::{Autopilot, AutopilotPlugin};
 pub use effect_plugins::*;
+pub use extend::HydroAppExt;
 pub use sensors::{
     Compass, CompassPlugin, DepthSensor, DepthSensorPlugin, Dvl, DvlPlugin, Gps, GpsPlugin, Imu,
     ImuPlugin, insert_sensors,

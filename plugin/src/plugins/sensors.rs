@@ -14,21 +14,21 @@ use crate::frames::ned_to_bevy;
 use crate::model::sensors;
 use crate::plugins::HydroSystems;
 
-/// A pressure depth sensor on the body and its last reading [m].
+/// A pressure depth sensor on the body and its last reading \[m\].
 #[derive(Component, Clone, Debug)]
 pub struct DepthSensor {
     /// The sensor.
     pub sensor: sensors::DepthSensor,
-    /// The last measured depth [m]; `None` before the first step.
+    /// The last measured depth \[m\]; `None` before the first step.
     pub reading: Option<f64>,
 }
 
-/// A compass on the body and its last reading [rad].
+/// A compass on the body and its last reading \[rad\].
 #[derive(Component, Clone, Debug)]
 pub struct Compass {
     /// The sensor.
     pub sensor: sensors::Compass,
-    /// The last measured heading [rad]; `None` before the first step.
+    /// The last measured heading \[rad\]; `None` before the first step.
     pub reading: Option<f64>,
 }
 
@@ -50,7 +50,7 @@ pub struct Dvl {
     pub reading: Option<sensors::DvlReading>,
 }
 
-/// A GPS receiver on the body and its last fix (north, east) [m].
+/// A GPS receiver on the body and its last fix (north, east) \[m\].
 #[derive(Component, Clone, Debug)]
 pub struct Gps {
     /// The sensor.
@@ -90,7 +90,7 @@ impl Gps {
 }
 
 impl DepthSensor {
-    /// A depth sensor with this noise [m] and seed.
+    /// A depth sensor with this noise \[m\] and seed.
     pub fn new(noise: sensors::NoiseSpec, seed: u64) -> Self {
         Self {
             sensor: sensors::DepthSensor::new(noise, seed),
@@ -100,7 +100,7 @@ impl DepthSensor {
 }
 
 impl Compass {
-    /// A compass with this noise [rad] and seed.
+    /// A compass with this noise \[rad\] and seed.
     pub fn new(noise: sensors::NoiseSpec, seed: u64) -> Self {
         Self {
             sensor: sensors::Compass::new(noise, seed),

@@ -272,17 +272,17 @@ pub fn column(
 /// How far Bevy + Rapier and the model-alone integrator came apart over a run.
 #[derive(Clone, Copy, Debug)]
 pub struct Comparison {
-    /// Largest distance between the two positions of the body origin [m].
+    /// Largest distance between the two positions of the body origin \[m\].
     pub worst: f64,
-    /// Largest difference of the two roll angles [rad].
+    /// Largest difference of the two roll angles \[rad\].
     pub worst_roll: f64,
-    /// Distance run [m].
+    /// Distance run \[m\].
     pub distance: f64,
 }
 
 /// A shipped scenario run through Bevy + Rapier and through the model-alone integrator side by
 /// side (same dt in f32 as Rapier has it): the largest distance between the two positions and
-/// the distance run [m]. Each step the actuators' states must agree exactly.
+/// the distance run \[m\]. Each step the actuators' states must agree exactly.
 pub fn bevy_against_model(file: &str, overrides: &[&str]) -> (f64, f64) {
     let loaded = scenario(file, overrides);
     let c = bevy_against_model_with(loaded, |_| {});
@@ -349,7 +349,7 @@ pub fn bevy_against_model_with(
 }
 
 /// REMUS in pure surge from rest (W = B, r_G = 0, no propeller torque: nothing else is
-/// excited) with the propeller at `shaft_speed` [rev/s] for 10 s, against the closed form
+/// excited) with the propeller at `shaft_speed` \[rev/s\] for 10 s, against the closed form
 /// u(t) = ±U tanh(t U |X_u|u|| / (m − X_u̇)), U = √(X_prop / |X_u|u||) (X_prop at 1500 rpm;
 /// `../shared/reference/remus100_prestero.md`, "Behaviour to expect"). Asserts that every
 /// other velocity stays zero; returns the worst relative error along the run and the last row.
@@ -357,7 +357,7 @@ pub fn surge_from_rest(shaft_speed: f64) -> (f64, hydro_scenario::record::Row) {
     surge_from_rest_with(shaft_speed, Default::default(), 0.01)
 }
 
-/// The closed form of [`surge_from_rest`] at `t` [s] for a vehicle of mass `m` [kg]:
+/// The closed form of [`surge_from_rest`] at `t` \[s\] for a vehicle of mass `m` \[kg\]:
 /// u(t) = ±U tanh(t U |X_u|u|| / (m − X_u̇)), U = √(X_prop / |X_u|u||), the sign of
 /// `shaft_speed` (Prestero's X_u|u| = −1.62 kg/m, X_u̇ = −0.93 kg, X_prop = 3.86 N at 1500 rpm).
 pub fn surge_closed_form(m: f64, shaft_speed: f64, t: f64) -> f64 {
@@ -366,7 +366,7 @@ pub fn surge_closed_form(m: f64, shaft_speed: f64, t: f64) -> f64 {
     u_big * (t * u_big.abs() * xuu.abs() / (m - xud)).tanh()
 }
 
-/// [`surge_from_rest`] stepped by `integrator` at `dt` [s] (10 s in all).
+/// [`surge_from_rest`] stepped by `integrator` at `dt` \[s\] (10 s in all).
 pub fn surge_from_rest_with(
     shaft_speed: f64,
     integrator: bevy_hydrodynamics::model::Integrator,

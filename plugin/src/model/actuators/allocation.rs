@@ -25,17 +25,17 @@ use crate::model::vehicle::SpecError;
 /// A degree of freedom.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Dof {
-    /// Force along body x [N].
+    /// Force along body x \[N\].
     Surge,
-    /// Force along body y [N].
+    /// Force along body y \[N\].
     Sway,
-    /// Force along body z [N].
+    /// Force along body z \[N\].
     Heave,
-    /// Moment about body x [N·m].
+    /// Moment about body x \[N·m\].
     Roll,
-    /// Moment about body y [N·m].
+    /// Moment about body y \[N·m\].
     Pitch,
-    /// Moment about body z [N·m].
+    /// Moment about body z \[N·m\].
     Yaw,
 }
 
@@ -73,7 +73,7 @@ pub struct AllocationSpec {
 /// What one allocation gives.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AllocationResult {
-    /// Thrust of each allocated thruster [N].
+    /// Thrust of each allocated thruster \[N\].
     pub thrusts: Vec<f64>,
     /// The part of τ_d on the commanded DOFs that could not be met, τ_d − B f [N, N·m]
     /// (zero on the other DOFs).
@@ -206,7 +206,7 @@ impl Allocator {
     }
 
     /// Thrusts for the desired τ (only its commanded DOFs count), each within its
-    /// `(low, high)` limits [N], by the redistributed pseudo-inverse.
+    /// `(low, high)` limits \[N\], by the redistributed pseudo-inverse.
     pub fn allocate(&self, tau: &Vector6<f64>, limits: &[(f64, f64)]) -> AllocationResult {
         let b = self.commanded_rows();
         let target =
@@ -248,7 +248,7 @@ impl Allocator {
     }
 
     /// Writes the shaft-speed commands that give the desired τ into `commands` (one per
-    /// channel of `set`) in water of density ρ [kg/m³], and returns the allocation.
+    /// channel of `set`) in water of density ρ \[kg/m³\], and returns the allocation.
     pub fn command(
         &self,
         set: &ActuatorSet,

@@ -39,18 +39,18 @@ pub enum BallastDesign {
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BallastSpec {
-    /// Name; also its command channel (volume [m³]).
+    /// Name; also its command channel (volume \[m³\]).
     pub name: String,
     /// Internal tank or external bladder.
     pub design: BallastDesign,
-    /// Centre of the tank or bladder, body axes about the origin [m].
+    /// Centre of the tank or bladder, body axes about the origin \[m\].
     pub position: [f64; 3],
-    /// Range of the volume (low, high) [m³], low ≥ 0.
+    /// Range of the volume (low, high) \[m³\], low ≥ 0.
     pub volume_range: (f64, f64),
-    /// Volume at which the file's rigid body and buoyancy hold [m³].
+    /// Volume at which the file's rigid body and buoyancy hold \[m³\].
     #[serde(default)]
     pub reference_volume: f64,
-    /// Volume at the start of a run [m³]; default the reference volume.
+    /// Volume at the start of a run \[m³\]; default the reference volume.
     #[serde(default)]
     pub initial_volume: Option<f64>,
     /// How the volume follows its command: the pump rate as `rate_limit` [m³/s].
@@ -63,7 +63,7 @@ pub struct BallastSpec {
 pub struct Ballast {
     /// What the file said.
     pub spec: BallastSpec,
-    /// Its position [m].
+    /// Its position \[m\].
     pub position: Vector3<f64>,
 }
 
@@ -111,7 +111,7 @@ impl Ballast {
         })
     }
 
-    /// Change of the vehicle's net buoyancy B − W at volume V [m³] [N] (+ = lighter).
+    /// Change of the vehicle's net buoyancy B − W at volume V \[m³\] \[N\] (+ = lighter).
     pub fn net_buoyancy(&self, volume: f64, density: f64, gravity: f64) -> f64 {
         let dv = volume - self.spec.reference_volume;
         match self.spec.design {

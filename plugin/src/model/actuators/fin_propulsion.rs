@@ -95,42 +95,42 @@ const ON: usize = 2;
 const PHASE: usize = 3;
 
 /// An oscillating fin as its file describes it: `OscillatingFin(name: "tail_left", ...)`.
-/// Its channels are `<name>_inclination` [rad], `<name>_frequency` [Hz] and `<name>_on` [-].
+/// Its channels are `<name>_inclination` \[rad\], `<name>_frequency` \[Hz\] and `<name>_on` \[-\].
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct OscillatingFinSpec {
     /// Name; its channels are this name with `_inclination`, `_frequency` and `_on`.
     pub name: String,
-    /// The fin's pivot (its centre of rotation), where its thrust acts, body axes [m].
+    /// The fin's pivot (its centre of rotation), where its thrust acts, body axes \[m\].
     pub position: [f64; 3],
     /// Direction of its thrust at zero inclination, body axes (normalised when loaded).
     pub direction: [f64; 3],
     /// Axis the inclination turns the thrust about, right-handed, body axes (normalised;
     /// perpendicular to `direction`).
     pub inclination_axis: [f64; 3],
-    /// Range of the inclination (low, high) [rad].
+    /// Range of the inclination (low, high) \[rad\].
     pub inclination_range: (f64, f64),
-    /// How the inclination follows its command: servo rate [rad/s] and lag [s].
+    /// How the inclination follows its command: servo rate \[rad/s\] and lag \[s\].
     #[serde(default)]
     pub inclination_response: Response,
-    /// Range of the beat frequency (low, high) [Hz], low ≥ 0.
+    /// Range of the beat frequency (low, high) \[Hz\], low ≥ 0.
     pub frequency_range: (f64, f64),
-    /// How the frequency follows its command: rate [Hz/s] and lag [s].
+    /// How the frequency follows its command: rate [Hz/s] and lag \[s\].
     #[serde(default)]
     pub frequency_response: Response,
-    /// Phase offset φ0 [rad] (π for the second fin of a counter-phased pair).
+    /// Phase offset φ0 \[rad\] (π for the second fin of a counter-phased pair).
     #[serde(default)]
     pub phase_offset: f64,
-    /// Thrust table, rows `(f [Hz], T_av [N], T_osc [N])`, f increasing; T_osc ≥ 0.
+    /// Thrust table, rows `(f \[Hz\], T_av \[N\], T_osc \[N\])`, f increasing; T_osc ≥ 0.
     pub thrust_table: Vec<(f64, f64, f64)>,
-    /// Length of the blade from its pivot to its trailing edge, against the thrust [m].
+    /// Length of the blade from its pivot to its trailing edge, against the thrust \[m\].
     pub blade_length: f64,
-    /// Span (height) of the blade [m].
+    /// Span (height) of the blade \[m\].
     pub blade_span: f64,
-    /// Inclination at the start of a run [rad].
+    /// Inclination at the start of a run \[rad\].
     #[serde(default)]
     pub initial_inclination: f64,
-    /// Frequency at the start of a run [Hz].
+    /// Frequency at the start of a run \[Hz\].
     #[serde(default)]
     pub initial_frequency: f64,
     /// The on/off gate at the start of a run [0–1] (0: still).
@@ -143,7 +143,7 @@ pub struct OscillatingFinSpec {
 pub struct OscillatingFin {
     /// What the file said.
     pub spec: OscillatingFinSpec,
-    /// Pivot r [m].
+    /// Pivot r \[m\].
     pub position: Vector3<f64>,
     /// Unit thrust direction at zero inclination d0.
     pub direction: Vector3<f64>,
@@ -302,7 +302,7 @@ impl OscillatingFin {
         })
     }
 
-    /// `(T_av, T_osc)` [N] at frequency f [Hz], interpolated in the table (its end rows
+    /// `(T_av, T_osc)` \[N\] at frequency f \[Hz\], interpolated in the table (its end rows
     /// beyond it).
     pub fn thrust_parts(&self, f: f64) -> (f64, f64) {
         let t = &self.spec.thrust_table;
@@ -312,13 +312,13 @@ impl OscillatingFin {
         (a0 + s * (a1 - a0), o0 + s * (o1 - o0))
     }
 
-    /// Instantaneous thrust T [N] at state `x` (seed 000 eq. 19).
+    /// Instantaneous thrust T \[N\] at state `x` (seed 000 eq. 19).
     pub fn thrust(&self, x: &[f64]) -> f64 {
         let (t_av, t_osc) = self.thrust_parts(x[FREQUENCY]);
         x[ON] * (t_av + t_osc * (x[PHASE] + self.spec.phase_offset).sin())
     }
 
-    /// Unit thrust direction at inclination δ [rad]: d0 turned about a by δ (Rodrigues, a ⟂ d0).
+    /// Unit thrust direction at inclination δ \[rad\]: d0 turned about a by δ (Rodrigues, a ⟂ d0).
     pub fn thrust_direction(&self, delta: f64) -> Vector3<f64> {
         self.direction * delta.cos() + self.axis.cross(&self.direction) * delta.sin()
     }

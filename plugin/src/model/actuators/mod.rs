@@ -3,11 +3,11 @@
 //!
 //! | kind | file | command channel | state | what it does |
 //! |---|---|---|---|---|
-//! | `Thruster` | [`thruster`] | shaft speed n [rev/s] | n | `T = K_T ρ D⁴ |n| n` along its axis at its position, reaction torque `Q = K_Q ρ D⁵ |n| n` |
-//! | `ControlSurface` | [`servo`] | deflection δ [rad] | δ | the rudder δr or the stern planes δs the hydrodynamic model uses |
-//! | `Ballast` | [`ballast`] | volume V [m³] | V | an internal tank (mass and r_G change) or an external bladder (B and r_B change) |
-//! | `MovingMass` | [`moving_mass`] | position s [m] | s | a mass sliding along a body axis (r_G and inertia change) |
-//! | `OscillatingFin` | [`fin_propulsion`] | `<name>_inclination` [rad], `<name>_frequency` [Hz], `<name>_on` [0–1] | δ, f, on, φ | a flapping fin's thrust `T_av(f) + T_osc(f) sin(φ + φ0)` along its inclined direction |
+//! | `Thruster` | [`thruster`] | shaft speed n \[rev/s\] | n | `T = K_T ρ D⁴ |n| n` along its axis at its position, reaction torque `Q = K_Q ρ D⁵ |n| n` |
+//! | `ControlSurface` | [`servo`] | deflection δ \[rad\] | δ | the rudder δr or the stern planes δs the hydrodynamic model uses |
+//! | `Ballast` | [`ballast`] | volume V \[m³\] | V | an internal tank (mass and r_G change) or an external bladder (B and r_B change) |
+//! | `MovingMass` | [`moving_mass`] | position s \[m\] | s | a mass sliding along a body axis (r_G and inertia change) |
+//! | `OscillatingFin` | [`fin_propulsion`] | `<name>_inclination` \[rad\], `<name>_frequency` \[Hz\], `<name>_on` [0–1] | δ, f, on, φ | a flapping fin's thrust `T_av(f) + T_osc(f) sin(φ + φ0)` along its inclined direction |
 //!
 //! Most kinds have one channel, named after the actuator, and one state variable; a kind may
 //! have several of each (an oscillating fin). Every kind follows its commands through the
@@ -86,18 +86,18 @@ impl ChannelSpec {
     }
 }
 
-/// The fin deflections the hydrodynamic model sees [rad]: rudder δr (+ = trailing edge to
+/// The fin deflections the hydrodynamic model sees \[rad\]: rudder δr (+ = trailing edge to
 /// port, turns to port) and stern planes δs (+ = trailing edge down, dives).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FinDeflections {
-    /// Rudder δr [rad].
+    /// Rudder δr \[rad\].
     pub rudder: f64,
-    /// Stern planes δs [rad].
+    /// Stern planes δs \[rad\].
     pub stern_plane: f64,
 }
 
 impl FinDeflections {
-    /// The deflection a fin with this input sees [rad].
+    /// The deflection a fin with this input sees \[rad\].
     pub fn of(&self, input: SurfaceInput) -> f64 {
         match input {
             SurfaceInput::Rudder => self.rudder,
@@ -110,9 +110,9 @@ impl FinDeflections {
 /// A mass added to (or, negative, taken from) the file's rigid body at a point [kg, m].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointMass {
-    /// Mass [kg] (negative: removed).
+    /// Mass \[kg\] (negative: removed).
     pub mass: f64,
-    /// Where, body axes about the origin [m].
+    /// Where, body axes about the origin \[m\].
     pub position: Vector3<f64>,
 }
 
@@ -125,7 +125,7 @@ pub struct ActuatorContext<'a> {
     pub nu_r: &'a Vector6<f64>,
     /// The water.
     pub environment: &'a Environment,
-    /// Submerged volume fraction of the hull [-].
+    /// Submerged volume fraction of the hull \[-\].
     pub submerged: f64,
 }
 
@@ -151,14 +151,14 @@ pub trait Actuator: std::any::Any + Send + Sync + std::fmt::Debug {
     }
     /// How state variable `i` follows channel `i`'s command.
     fn response(&self, i: usize) -> &Response;
-    /// Moves the state `x` over `dt` [s] with `commands` (one per channel, clamped) held. By
+    /// Moves the state `x` over `dt` \[s\] with `commands` (one per channel, clamped) held. By
     /// default each followed variable moves through its [`Response`]; its own ones stay.
     fn advance(&self, commands: &[f64], x: &mut [f64], dt: f64) {
         for (i, (&c, xi)) in commands.iter().zip(x.iter_mut()).enumerate() {
             *xi = self.response(i).advance(*xi, c, dt);
         }
     }
-    /// The longest fixed step [s] that resolves what it does, and why (`None`: any step).
+    /// The longest fixed step \[s\] that resolves what it does, and why (`None`: any step).
     fn max_step(&self) -> Option<(f64, String)> {
         None
     }
@@ -181,7 +181,7 @@ pub trait Actuator: std::any::Any + Send + Sync + std::fmt::Debug {
     fn changes_mass(&self) -> bool {
         false
     }
-    /// Mass it adds to the file's rigid body at state `x` in water of density ρ [kg/m³]
+    /// Mass it adds to the file's rigid body at state `x` in water of density ρ \[kg/m³\]
     /// (ballast water, a shifted mass); none at its reference state.
     fn point_masses(&self, _x: &[f64], _density: f64) -> Vec<PointMass> {
         Vec::new()
@@ -210,9 +210,9 @@ pub enum ActuatorSpec {
 /// The vehicle's size and hull, for checking that actuators fit it.
 #[derive(Clone, Copy, Debug)]
 pub struct VehicleScale<'a> {
-    /// Overall length [m].
+    /// Overall length \[m\].
     pub length: f64,
-    /// Hull volume [m³].
+    /// Hull volume \[m³\].
     pub volume: f64,
     /// The hull as discs along x, to tell whether a point is inside it.
     pub hull: &'a HullSlices,
@@ -284,7 +284,7 @@ pub(crate) fn unit_vector(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, Spec
     Ok(d / n)
 }
 
-/// Checks a position: finite and within `limit` [m] of the origin (`what` says what the limit
+/// Checks a position: finite and within `limit` \[m\] of the origin (`what` says what the limit
 /// is, for the message).
 pub(crate) fn position_within(
     field: &str,
@@ -469,14 +469,14 @@ impl ActuatorSet {
         self.has_mass
     }
 
-    /// The longest fixed step [s] every actuator can resolve, with the reason, if any sets one.
+    /// The longest fixed step \[s\] every actuator can resolve, with the reason, if any sets one.
     pub fn max_step(&self) -> Option<(f64, &str)> {
         self.step_limit
             .as_ref()
             .map(|(dt, why)| (*dt, why.as_str()))
     }
 
-    /// [`Self::max_step`] when a step of `dt` [s] is longer than it (beyond rounding).
+    /// [`Self::max_step`] when a step of `dt` \[s\] is longer than it (beyond rounding).
     pub fn step_too_long(&self, dt: f64) -> Option<(f64, &str)> {
         self.max_step().filter(|(max, _)| dt > max * (1.0 + 1e-12))
     }
@@ -500,7 +500,7 @@ impl ActuatorSet {
     }
 
     /// Clamps `commands` (one per channel) to their ranges and moves every actuator whose
-    /// kind `enabled` accepts over a step of `dt` [s]: `acting` at the step's middle, `state`
+    /// kind `enabled` accepts over a step of `dt` \[s\]: `acting` at the step's middle, `state`
     /// at its end. A disabled kind keeps its state.
     pub fn actuate(
         &self,
@@ -572,7 +572,7 @@ impl ActuatorSet {
     }
 
     /// The masses the actuators add to the file's rigid body at state `acting` in water of
-    /// density ρ [kg/m³].
+    /// density ρ \[kg/m³\].
     pub fn point_masses(&self, acting: &[f64], density: f64) -> Vec<PointMass> {
         self.actuators
             .iter()

@@ -22,20 +22,20 @@ use crate::model::vehicle::SpecError;
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MovingMassSpec {
-    /// Name; also its command channel (position s [m]).
+    /// Name; also its command channel (position s \[m\]).
     pub name: String,
-    /// The sliding mass m_p [kg] (part of the file's rigid body).
+    /// The sliding mass m_p \[kg\] (part of the file's rigid body).
     pub mass: f64,
-    /// Where the file's rigid body has it (s = 0), body axes about the origin [m].
+    /// Where the file's rigid body has it (s = 0), body axes about the origin \[m\].
     pub position: [f64; 3],
     /// The axis it slides along, body axes (normalised when loaded).
     pub axis: [f64; 3],
-    /// Range of its position (low, high) along the axis [m].
+    /// Range of its position (low, high) along the axis \[m\].
     pub range: (f64, f64),
-    /// Position at the start of a run [m].
+    /// Position at the start of a run \[m\].
     #[serde(default)]
     pub initial_position: f64,
-    /// How it follows its command: its speed as `rate_limit` [m/s].
+    /// How it follows its command: its speed as `rate_limit` \[m/s\].
     #[serde(default)]
     pub response: Response,
 }
@@ -45,7 +45,7 @@ pub struct MovingMassSpec {
 pub struct MovingMass {
     /// What the file said.
     pub spec: MovingMassSpec,
-    /// r_0 [m].
+    /// r_0 \[m\].
     pub position: Vector3<f64>,
     /// Unit axis a.
     pub axis: Vector3<f64>,

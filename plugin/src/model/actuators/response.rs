@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Response {
-    /// First-order time constant T [s] (none or 0: no lag).
+    /// First-order time constant T \[s\] (none or 0: no lag).
     #[serde(default)]
     pub time_constant: Option<f64>,
     /// Largest rate of change R [state unit/s] (none: unlimited).
@@ -39,7 +39,7 @@ impl Response {
         Ok(())
     }
 
-    /// The state `dt` [s] after `x` while the command `target` is held: the exact solution of
+    /// The state `dt` \[s\] after `x` while the command `target` is held: the exact solution of
     /// `ẋ = clamp((target − x)/T, −R, R)` — a ramp at the rate limit while the lag would ask
     /// for more, then the exponential approach.
     pub fn advance(&self, x: f64, target: f64, dt: f64) -> f64 {

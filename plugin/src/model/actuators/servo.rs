@@ -13,14 +13,14 @@ use crate::model::vehicle::SpecError;
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ControlSurfaceSpec {
-    /// Name; also its command channel (deflection [rad]).
+    /// Name; also its command channel (deflection \[rad\]).
     pub name: String,
     /// Which deflection it sets: `Rudder` (δr, + = trailing edge to port, turns to port) or
     /// `SternPlane` (δs, + = trailing edge down, dives).
     pub role: SurfaceInput,
-    /// Range of the deflection (low, high) [rad].
+    /// Range of the deflection (low, high) \[rad\].
     pub range: (f64, f64),
-    /// How the deflection follows its command: servo rate [rad/s] and lag [s].
+    /// How the deflection follows its command: servo rate \[rad/s\] and lag \[s\].
     #[serde(default)]
     pub response: Response,
 }

@@ -27,38 +27,38 @@ use crate::model::vehicle::SpecError;
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ThrusterSpec {
-    /// Name; also its command channel (shaft speed n [rev/s]).
+    /// Name; also its command channel (shaft speed n \[rev/s\]).
     pub name: String,
-    /// Where it acts, body axes about the origin [m].
+    /// Where it acts, body axes about the origin \[m\].
     pub position: [f64; 3],
     /// Direction of its thrust for n > 0, body axes (normalised when loaded).
     pub direction: [f64; 3],
-    /// Propeller diameter D [m].
+    /// Propeller diameter D \[m\].
     pub diameter: f64,
-    /// Thrust coefficient K_T0 for n > 0 [-].
+    /// Thrust coefficient K_T0 for n > 0 \[-\].
     pub thrust_coefficient: f64,
-    /// Thrust coefficient for n < 0 [-] (positive; thrust is then along −d); default: as
+    /// Thrust coefficient for n < 0 \[-\] (positive; thrust is then along −d); default: as
     /// forward.
     #[serde(default)]
     pub reverse_thrust_coefficient: Option<f64>,
-    /// Torque coefficient K_Q [-] of the reaction torque on the vehicle about d for n > 0.
+    /// Torque coefficient K_Q \[-\] of the reaction torque on the vehicle about d for n > 0.
     #[serde(default)]
     pub torque_coefficient: f64,
-    /// The same for n < 0 [-]; default: as forward.
+    /// The same for n < 0 \[-\]; default: as forward.
     #[serde(default)]
     pub reverse_torque_coefficient: Option<f64>,
-    /// Slope α of a linear K_T(J) = K_T0 + α J [-] (≤ 0; 0 = thrust independent of the inflow).
+    /// Slope α of a linear K_T(J) = K_T0 + α J \[-\] (≤ 0; 0 = thrust independent of the inflow).
     #[serde(default)]
     pub advance_coefficient: f64,
-    /// Wake fraction w, V_a = (1 − w) V [-], in [0, 1).
+    /// Wake fraction w, V_a = (1 − w) V \[-\], in [0, 1).
     #[serde(default)]
     pub wake_fraction: f64,
-    /// Range of the shaft-speed command (low, high) [rev/s]; low ≥ 0 means it cannot reverse.
+    /// Range of the shaft-speed command (low, high) \[rev/s\]; low ≥ 0 means it cannot reverse.
     pub speed_range: (f64, f64),
-    /// Shaft speed at the start of a run [rev/s].
+    /// Shaft speed at the start of a run \[rev/s\].
     #[serde(default)]
     pub initial_speed: f64,
-    /// How the shaft speed follows its command: lag T [s] and slew rate [rev/s²].
+    /// How the shaft speed follows its command: lag T \[s\] and slew rate \[rev/s²\].
     #[serde(default)]
     pub response: Response,
 }
@@ -68,7 +68,7 @@ pub struct ThrusterSpec {
 pub struct Thruster {
     /// What the file said.
     pub spec: ThrusterSpec,
-    /// Position r [m].
+    /// Position r \[m\].
     pub position: Vector3<f64>,
     /// Unit thrust direction d.
     pub direction: Vector3<f64>,
@@ -166,7 +166,7 @@ impl Thruster {
         })
     }
 
-    /// K_T0 for shaft speed n [-].
+    /// K_T0 for shaft speed n \[-\].
     fn k_t(&self, n: f64) -> f64 {
         match self.spec.reverse_thrust_coefficient {
             Some(k) if n < 0.0 => k,
@@ -174,7 +174,7 @@ impl Thruster {
         }
     }
 
-    /// K_Q for shaft speed n [-].
+    /// K_Q for shaft speed n \[-\].
     fn k_q(&self, n: f64) -> f64 {
         match self.spec.reverse_torque_coefficient {
             Some(k) if n < 0.0 => k,
@@ -183,31 +183,31 @@ impl Thruster {
     }
 
     /// Inflow speed along the thrust axis at the thruster, `V_a = (1 − w) d·(v_r + ω × r)`
-    /// [m/s].
+    /// \[m/s\].
     pub fn advance_speed(&self, nu_r: &Vector6<f64>) -> f64 {
         let v = lin(nu_r) + ang(nu_r).cross(&self.position);
         (1.0 - self.spec.wake_fraction) * self.direction.dot(&v)
     }
 
-    /// Thrust T [N] along d at shaft speed n [rev/s], inflow V_a [m/s], density ρ [kg/m³].
+    /// Thrust T \[N\] along d at shaft speed n \[rev/s\], inflow V_a \[m/s\], density ρ \[kg/m³\].
     pub fn thrust(&self, n: f64, advance_speed: f64, density: f64) -> f64 {
         let d = self.spec.diameter;
         density * d.powi(4) * self.k_t(n) * n.abs() * n
             + self.spec.advance_coefficient * density * d.powi(3) * advance_speed * n.abs()
     }
 
-    /// Reaction torque Q [N·m] on the vehicle about d at shaft speed n [rev/s].
+    /// Reaction torque Q \[N·m\] on the vehicle about d at shaft speed n \[rev/s\].
     pub fn torque(&self, n: f64, density: f64) -> f64 {
         density * self.spec.diameter.powi(5) * self.k_q(n) * n.abs() * n
     }
 
-    /// The bollard thrust range (at its speed limits, no inflow) [N].
+    /// The bollard thrust range (at its speed limits, no inflow) \[N\].
     pub fn thrust_range(&self, density: f64) -> (f64, f64) {
         let (lo, hi) = self.spec.speed_range;
         (self.thrust(lo, 0.0, density), self.thrust(hi, 0.0, density))
     }
 
-    /// The shaft speed [rev/s] that gives thrust T [N] without inflow (the inverse of the
+    /// The shaft speed \[rev/s\] that gives thrust T \[N\] without inflow (the inverse of the
     /// bollard law; 0 where the direction has no thrust).
     pub fn speed_for_thrust(&self, thrust: f64, density: f64) -> f64 {
         let k = self.k_t(thrust) * density * self.spec.diameter.powi(4);

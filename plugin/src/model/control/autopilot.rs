@@ -35,7 +35,7 @@ pub struct DepthLoopSpec {
     pub output: Output,
     /// The cascade's gains.
     pub gains: DepthPitchGains,
-    /// Depth set-points allowed (min, max) [m]; default from the surface (0) down.
+    /// Depth set-points allowed (min, max) \[m\]; default from the surface (0) down.
     #[serde(default = "below_surface", skip_serializing_if = "is_below_surface")]
     pub limits: (f64, f64),
 }
@@ -201,16 +201,16 @@ pub enum Target {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, Default, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Setpoints {
-    /// Depth z_d [m] (+ down).
+    /// Depth z_d \[m\] (+ down).
     #[serde(default)]
     pub depth: Option<f64>,
-    /// Heading ψ_d [rad] (0 north, + towards east).
+    /// Heading ψ_d \[rad\] (0 north, + towards east).
     #[serde(default)]
     pub heading: Option<f64>,
-    /// Surge speed u_d [m/s].
+    /// Surge speed u_d \[m/s\].
     #[serde(default)]
     pub speed: Option<f64>,
-    /// The glider's yo-yo band (top, bottom) [m].
+    /// The glider's yo-yo band (top, bottom) \[m\].
     #[serde(default)]
     pub yo_yo: Option<(f64, f64)>,
     /// A station to hold (its heading replaces `heading`).
@@ -299,9 +299,9 @@ pub struct Autopilot {
 /// The set-points an autopilot accepts.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct SetpointLimits {
-    /// Depth (min, max) [m].
+    /// Depth (min, max) \[m\].
     pub depth: (f64, f64),
-    /// Surge speed (min, max) [m/s] the speed loop's feedforward can reach within its shaft's
+    /// Surge speed (min, max) \[m/s\] the speed loop's feedforward can reach within its shaft's
     /// range.
     pub speed: (f64, f64),
 }
@@ -520,7 +520,7 @@ fn resolve_station(
 }
 
 /// The surge speeds whose feedforward shaft speed lies within the channel's range (and the
-/// PID's output limits) [m/s]; unlimited without a feedforward.
+/// PID's output limits) \[m/s\]; unlimited without a feedforward.
 fn speed_limits(vehicle: &VehicleModel, target: Target, gains: &SpeedGains) -> (f64, f64) {
     let (mut lo, mut hi) = gains.pid.output_limits;
     if let Target::Channel(i) = target {
@@ -626,7 +626,7 @@ impl Autopilot {
         Ok(())
     }
 
-    /// One step of length `dt` [s] from η, ν (earth position/attitude, body velocity; SNAME):
+    /// One step of length `dt` \[s\] from η, ν (earth position/attitude, body velocity; SNAME):
     /// every loop with a set-point writes its output into `commands`; a loop whose set-point is
     /// `None` is disengaged and leaves its output alone.
     pub fn update(
@@ -771,7 +771,7 @@ impl Autopilot {
         l.engaged = true;
     }
 
-    /// The commanded pitch of the depth loop θ_d [rad], while it is engaged.
+    /// The commanded pitch of the depth loop θ_d \[rad\], while it is engaged.
     pub fn pitch_command(&self) -> Option<f64> {
         self.depth
             .as_ref()
@@ -779,7 +779,7 @@ impl Autopilot {
             .map(|l| l.controller.pitch_command)
     }
 
-    /// The heading loop's reference heading ψ_ref [rad], while it is engaged.
+    /// The heading loop's reference heading ψ_ref \[rad\], while it is engaged.
     pub fn heading_reference(&self) -> Option<f64> {
         self.heading
             .as_ref()

@@ -23,11 +23,11 @@ pub const PRESTERO_GAMMA: f64 = -0.772;
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct DepthPitchGains {
-    /// The outer loop: depth error [m] → commanded pitch [rad] (seed: `PidGains::p(γ)`).
+    /// The outer loop: depth error \[m\] → commanded pitch \[rad\] (seed: `PidGains::p(γ)`).
     pub depth: PidGains,
-    /// Largest |θ_d| [rad].
+    /// Largest |θ_d| \[rad\].
     pub max_pitch: f64,
-    /// The inner loop: pitch error [rad] → stern-plane angle [rad] (seed Table 4.4).
+    /// The inner loop: pitch error \[rad\] → stern-plane angle \[rad\] (seed Table 4.4).
     pub pitch: PidGains,
 }
 
@@ -40,7 +40,7 @@ pub const SEED_TABLE_4_4: [(f64, f64, f64, f64); 5] = [
     (-8.729, -4.398, -3.965, 13.51),
 ];
 
-/// Seed 001 Table 4.5 per case: (rise time [s], settling time [s], overshoot [%]).
+/// Seed 001 Table 4.5 per case: (rise time \[s\], settling time \[s\], overshoot [%]).
 pub const SEED_TABLE_4_5: [(f64, f64, f64); 5] = [
     (1.8760, 3.1114, 0.2972),
     (1.1468, 9.8925, 24.7772),
@@ -74,7 +74,7 @@ pub struct DepthPitchCascade {
     pub depth: Pid,
     /// The pitch loop.
     pub pitch: Pid,
-    /// The last commanded pitch θ_d [rad].
+    /// The last commanded pitch θ_d \[rad\].
     pub pitch_command: f64,
 }
 
@@ -92,8 +92,8 @@ impl DepthPitchCascade {
         }
     }
 
-    /// One step of length `dt` [s]: the stern-plane angle [rad] for depth set-point `z_d` [m],
-    /// measured depth `z` [m] and pitch `theta` [rad].
+    /// One step of length `dt` \[s\]: the stern-plane angle \[rad\] for depth set-point `z_d` \[m\],
+    /// measured depth `z` \[m\] and pitch `theta` \[rad\].
     pub fn update(&mut self, z_d: f64, z: f64, theta: f64, dt: f64) -> f64 {
         self.pitch_command = self.depth.update(z_d, z, dt);
         self.pitch.update(self.pitch_command, theta, dt)

@@ -40,11 +40,11 @@ use super::tracking::PlanarModel;
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct GotoTarget {
-    /// North [m].
+    /// North \[m\].
     pub north: f64,
-    /// East [m].
+    /// East \[m\].
     pub east: f64,
-    /// Final heading ψ_g [rad] (0 north, + towards east).
+    /// Final heading ψ_g \[rad\] (0 north, + towards east).
     pub heading: f64,
 }
 
@@ -68,19 +68,19 @@ impl GotoTarget {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct GotoGains {
-    /// Speed gain γ [1/s] (> 0): u_d = γ e cos α.
+    /// Speed gain γ \[1/s\] (> 0): u_d = γ e cos α.
     pub gamma: f64,
-    /// Bearing gain k [1/s] (> 0).
+    /// Bearing gain k \[1/s\] (> 0).
     pub k: f64,
     /// Weight h of the final-heading error θ (> 0).
     pub h: f64,
-    /// Largest surge speed u_max [m/s] (> 0).
+    /// Largest surge speed u_max \[m/s\] (> 0).
     pub max_speed: f64,
-    /// Within this distance the vehicle only turns to the final heading [m] (> 0).
+    /// Within this distance the vehicle only turns to the final heading \[m\] (> 0).
     pub arrival_radius: f64,
-    /// Surge-speed loop bandwidth k_u [1/s] (> 0).
+    /// Surge-speed loop bandwidth k_u \[1/s\] (> 0).
     pub speed_gain: f64,
-    /// Yaw-rate loop bandwidth k_r [1/s] (> 0).
+    /// Yaw-rate loop bandwidth k_r \[1/s\] (> 0).
     pub yaw_rate_gain: f64,
 }
 
@@ -110,15 +110,15 @@ impl GotoGains {
 /// What the go-to-point law asks for in one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GotoCommand {
-    /// Surge force τ_u [N].
+    /// Surge force τ_u \[N\].
     pub tau_u: f64,
-    /// Yaw moment τ_r [N·m].
+    /// Yaw moment τ_r \[N·m\].
     pub tau_r: f64,
-    /// Desired surge speed u_d [m/s].
+    /// Desired surge speed u_d \[m/s\].
     pub u_d: f64,
-    /// Desired yaw rate r_d [rad/s].
+    /// Desired yaw rate r_d \[rad/s\].
     pub r_d: f64,
-    /// Distance to the target e [m].
+    /// Distance to the target e \[m\].
     pub distance: f64,
 }
 
@@ -170,7 +170,7 @@ impl GotoController {
         (u_d, r_d, e)
     }
 
-    /// One step from η = (x, y, ψ) [m, rad] and the surge speed u [m/s] and yaw rate r [rad/s].
+    /// One step from η = (x, y, ψ) [m, rad] and the surge speed u \[m/s\] and yaw rate r \[rad/s\].
     pub fn update(
         &mut self,
         target: &GotoTarget,

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use super::pid::{Pid, PidGains};
 
-/// An angle wrapped to (−π, π] [rad].
+/// An angle wrapped to (−π, π] \[rad\].
 pub fn wrap_angle(a: f64) -> f64 {
     let w = (a + PI).rem_euclid(2.0 * PI) - PI;
     if w == -PI { PI } else { w }
@@ -30,7 +30,7 @@ pub fn wrap_angle(a: f64) -> f64 {
 pub struct HeadingGains {
     /// The PID on the heading error [output unit / rad].
     pub pid: PidGains,
-    /// Largest turn rate of the reference heading [rad/s]; infinite: the set-point at once.
+    /// Largest turn rate of the reference heading \[rad/s\]; infinite: the set-point at once.
     #[serde(
         default = "super::pid::infinite",
         skip_serializing_if = "super::pid::is_infinite"
@@ -45,9 +45,9 @@ pub struct HeadingAutopilot {
     pub gains: HeadingGains,
     /// The PID.
     pub pid: Pid,
-    /// Reference heading ψ_ref [rad]; `None` until the first step (then the measured ψ).
+    /// Reference heading ψ_ref \[rad\]; `None` until the first step (then the measured ψ).
     pub reference: Option<f64>,
-    /// The measured heading, unwrapped [rad].
+    /// The measured heading, unwrapped \[rad\].
     unwrapped: Option<f64>,
 }
 
@@ -62,7 +62,7 @@ impl HeadingAutopilot {
         }
     }
 
-    /// Takes over bumplessly at the measured heading ψ [rad] from the command in force
+    /// Takes over bumplessly at the measured heading ψ \[rad\] from the command in force
     /// `output`: the reference starts at ψ, the first output is `output`.
     pub fn engage(&mut self, psi: f64, output: f64) {
         self.reference = Some(psi);
@@ -70,7 +70,7 @@ impl HeadingAutopilot {
         self.pid.enable_bumpless_parts(0.0, -psi, output);
     }
 
-    /// One step of length `dt` [s] towards the set-point ψ_d [rad] from the measured ψ [rad]:
+    /// One step of length `dt` \[s\] towards the set-point ψ_d \[rad\] from the measured ψ \[rad\]:
     /// the output (rudder angle or yaw moment, per the gains).
     pub fn update(&mut self, psi_d: f64, psi: f64, dt: f64) -> f64 {
         let reference = self.reference.unwrap_or(psi);

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use super::heading::wrap_angle;
 
-/// A waypoint: north, east [m] and depth [m] (+ down).
+/// A waypoint: north, east \[m\] and depth \[m\] (+ down).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct Waypoint(pub f64, pub f64, pub f64);
 
@@ -28,20 +28,20 @@ pub struct Waypoint(pub f64, pub f64, pub f64);
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LosGains {
-    /// Lookahead distance Δ [m] (> 0; Fossen suggests 1.5–2.5 vehicle lengths).
+    /// Lookahead distance Δ \[m\] (> 0; Fossen suggests 1.5–2.5 vehicle lengths).
     pub lookahead: f64,
-    /// Acceptance radius R [m] (> 0).
+    /// Acceptance radius R \[m\] (> 0).
     pub acceptance_radius: f64,
 }
 
 /// What the guidance asks for in one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LosCommand {
-    /// Desired course χ_d [rad].
+    /// Desired course χ_d \[rad\].
     pub heading: f64,
-    /// Desired depth z_d [m].
+    /// Desired depth z_d \[m\].
     pub depth: f64,
-    /// Cross-track error e [m] to the active segment.
+    /// Cross-track error e \[m\] to the active segment.
     pub cross_track: f64,
     /// Index of the waypoint being steered to.
     pub target: usize,
@@ -75,7 +75,7 @@ impl LosGuidance {
         self.target >= self.waypoints.len()
     }
 
-    /// Along-track distance s, cross-track error e [m], α [rad] and segment length L [m] of
+    /// Along-track distance s, cross-track error e \[m\], α \[rad\] and segment length L \[m\] of
     /// (x, y) to the segment ending at waypoint `k`.
     fn segment(&self, k: usize, x: f64, y: f64) -> (f64, f64, f64, f64) {
         let (Waypoint(x0, y0, _), Waypoint(x1, y1, _)) = (self.waypoints[k - 1], self.waypoints[k]);
@@ -86,7 +86,7 @@ impl LosGuidance {
         (s, e, alpha, (x1 - x0).hypot(y1 - y0))
     }
 
-    /// One step at the position (x north, y east) [m].
+    /// One step at the position (x north, y east) \[m\].
     pub fn update(&mut self, x: f64, y: f64) -> LosCommand {
         let n = self.waypoints.len();
         while self.target < n {

@@ -37,9 +37,9 @@ pub enum AntiWindup {
     /// Conditional integration: no integration while the output is limited and the error
     /// pushes it further out.
     Clamping,
-    /// Back-calculation with tracking time constant T_t [s] (Åström & Hägglund 2006 §3.5).
+    /// Back-calculation with tracking time constant T_t \[s\] (Åström & Hägglund 2006 §3.5).
     BackCalculation {
-        /// Tracking time constant T_t [s] (> 0; a common choice is √(Ti·Td)).
+        /// Tracking time constant T_t \[s\] (> 0; a common choice is √(Ti·Td)).
         tracking_time: f64,
     },
 }
@@ -56,11 +56,11 @@ pub struct PidGains {
     /// Derivative gain Kd [output unit · s / error unit].
     #[serde(default)]
     pub kd: f64,
-    /// Derivative filter coefficient N [1/s] (the seed's "filter gain"); the filter is
+    /// Derivative filter coefficient N \[1/s\] (the seed's "filter gain"); the filter is
     /// N/(s + N). Infinite: no filter (a pure backward difference).
     #[serde(default = "infinite", skip_serializing_if = "is_infinite")]
     pub n: f64,
-    /// Set-point weight c of the derivative (0: on the measurement, 1: on the error) [-].
+    /// Set-point weight c of the derivative (0: on the measurement, 1: on the error) \[-\].
     #[serde(default)]
     pub derivative_weight: f64,
     /// Output limits (min, max) [output unit].
@@ -210,7 +210,7 @@ impl Pid {
         self.last_output = Some(output);
     }
 
-    /// One step of length `dt` [s]: the output for this set-point and measurement.
+    /// One step of length `dt` \[s\]: the output for this set-point and measurement.
     pub fn update(&mut self, setpoint: f64, measurement: f64, dt: f64) -> f64 {
         let error = setpoint - measurement;
         let d_input = self.gains.derivative_weight * setpoint - measurement;

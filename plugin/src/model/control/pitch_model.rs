@@ -14,11 +14,11 @@
 pub struct LinearPitchModel {
     /// Numerator b of G1 [1/s²] (δs → q̇).
     pub b: f64,
-    /// Pitch damping a1 [1/s].
+    /// Pitch damping a1 \[1/s\].
     pub a1: f64,
     /// Pitch stiffness a0 [1/s²].
     pub a0: f64,
-    /// Forward speed U [m/s].
+    /// Forward speed U \[m/s\].
     pub u: f64,
 }
 
@@ -47,7 +47,7 @@ impl LinearPitchModel {
         }
     }
 
-    /// State derivative of x = (θ [rad], q [rad/s], z [m]) for stern plane δs [rad].
+    /// State derivative of x = (θ \[rad\], q \[rad/s\], z \[m\]) for stern plane δs \[rad\].
     pub fn derivative(&self, x: [f64; 3], delta_s: f64) -> [f64; 3] {
         let [theta, q, _] = x;
         [
@@ -57,7 +57,7 @@ impl LinearPitchModel {
         ]
     }
 
-    /// One classical Runge–Kutta step of length `h` [s] with δs held.
+    /// One classical Runge–Kutta step of length `h` \[s\] with δs held.
     pub fn step(&self, x: [f64; 3], delta_s: f64, h: f64) -> [f64; 3] {
         let add =
             |a: [f64; 3], k: [f64; 3], s: f64| [a[0] + s * k[0], a[1] + s * k[1], a[2] + s * k[2]];

@@ -43,13 +43,13 @@ impl SpeedController {
         }
     }
 
-    /// The shaft speed the feedforward alone gives for `u_d` [m/s] → [rev/s].
+    /// The shaft speed the feedforward alone gives for `u_d` \[m/s\] → \[rev/s\].
     pub fn feedforward(&self, u_d: f64) -> f64 {
         self.gains.feedforward * u_d
     }
 
-    /// One step of length `dt` [s]: shaft speed [rev/s] for set-point `u_d` and measured `u`
-    /// [m/s], within the output limits of the gains.
+    /// One step of length `dt` \[s\]: shaft speed \[rev/s\] for set-point `u_d` and measured `u`
+    /// \[m/s\], within the output limits of the gains.
     pub fn update(&mut self, u_d: f64, u: f64, dt: f64) -> f64 {
         let (lo, hi) = self.gains.pid.output_limits;
         let ff = self.feedforward(u_d).clamp(lo, hi);

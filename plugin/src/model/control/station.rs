@@ -6,10 +6,10 @@
 //! With Δ = (x_s − x, y_s − y) the station's offset (earth, north-east) and ψ the heading:
 //!
 //! ```text
-//! e_x =  cos ψ Δx + sin ψ Δy          along the heading [m]
-//! e_y = −sin ψ Δx + cos ψ Δy          to starboard [m]
-//! X   = PID_x(e_x)                    surge force [N]
-//! Z   = PID_z(z_s − z)                heave force [N] (+ down)
+//! e_x =  cos ψ Δx + sin ψ Δy          along the heading \[m\]
+//! e_y = −sin ψ Δx + cos ψ Δy          to starboard \[m\]
+//! X   = PID_x(e_x)                    surge force \[N\]
+//! Z   = PID_z(z_s − z)                heave force \[N\] (+ down)
 //! ψ_d = ψ_s + clamp(atan(e_y / L), ±χ_max)   heading set-point for the heading loop
 //! ```
 
@@ -21,13 +21,13 @@ use super::pid::{Pid, PidGains};
 /// A station: where to hold and facing which way.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct Station {
-    /// North [m].
+    /// North \[m\].
     pub north: f64,
-    /// East [m].
+    /// East \[m\].
     pub east: f64,
-    /// Depth [m].
+    /// Depth \[m\].
     pub depth: f64,
-    /// Heading to hold [rad] (into the current).
+    /// Heading to hold \[rad\] (into the current).
     pub heading: f64,
 }
 
@@ -35,26 +35,26 @@ pub struct Station {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct StationGains {
-    /// Along-heading position error [m] → surge force [N].
+    /// Along-heading position error \[m\] → surge force \[N\].
     pub surge: PidGains,
-    /// Depth error [m] → heave force [N].
+    /// Depth error \[m\] → heave force \[N\].
     pub heave: PidGains,
-    /// Distance L over which a cross-track offset turns the heading by 45° [m] (> 0).
+    /// Distance L over which a cross-track offset turns the heading by 45° \[m\] (> 0).
     pub lookahead: f64,
-    /// Largest turn away from the station's heading χ_max [rad] (> 0).
+    /// Largest turn away from the station's heading χ_max \[rad\] (> 0).
     pub max_correction: f64,
 }
 
 /// What the station keeper asks for in one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StationCommand {
-    /// Surge force X [N].
+    /// Surge force X \[N\].
     pub surge: f64,
-    /// Heave force Z [N].
+    /// Heave force Z \[N\].
     pub heave: f64,
-    /// Heading set-point ψ_d [rad].
+    /// Heading set-point ψ_d \[rad\].
     pub heading: f64,
-    /// Horizontal distance to the station [m].
+    /// Horizontal distance to the station \[m\].
     pub distance: f64,
 }
 
@@ -77,7 +77,7 @@ impl StationKeeper {
         }
     }
 
-    /// One step of length `dt` [s] at position (x, y, z) [m] and heading ψ [rad].
+    /// One step of length `dt` \[s\] at position (x, y, z) \[m\] and heading ψ \[rad\].
     pub fn update(
         &mut self,
         station: &Station,

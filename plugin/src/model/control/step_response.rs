@@ -7,15 +7,15 @@ use serde::Serialize;
 /// The figures of one set-point change.
 #[derive(Serialize, Clone, Copy, Debug, PartialEq)]
 pub struct StepFigures {
-    /// Time of the change [s].
+    /// Time of the change \[s\].
     pub t: f64,
     /// Value when it changed [signal unit].
     pub from: f64,
     /// The new set-point [signal unit].
     pub to: f64,
-    /// From 10 % to 90 % of the way [s]; `None` if 90 % is never reached.
+    /// From 10 % to 90 % of the way \[s\]; `None` if 90 % is never reached.
     pub rise_time: Option<f64>,
-    /// From the change until the signal stays within 2 % of the step of the set-point [s];
+    /// From the change until the signal stays within 2 % of the step of the set-point \[s\];
     /// `None` if it is outside at the end.
     pub settling_time: Option<f64>,
     /// Largest excursion beyond the set-point, in per cent of the step [%] (≥ 0).

@@ -110,11 +110,11 @@ use crate::model::vehicle::Hydrodynamics;
 /// The surge/sway/yaw model's constants (seed 003 eqs 36–37).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct TrackingModel {
-    /// m11 = m − X_u̇ [kg].
+    /// m11 = m − X_u̇ \[kg\].
     pub m11: f64,
-    /// m22 = m − Y_v̇ [kg].
+    /// m22 = m − Y_v̇ \[kg\].
     pub m22: f64,
-    /// m33 = I_z − N_ṙ [kg·m²].
+    /// m33 = I_z − N_ṙ \[kg·m²\].
     pub m33: f64,
     /// Surge damping d11 [N·s/m].
     pub d11: f64,
@@ -223,13 +223,13 @@ impl PlanarModel {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Circle {
-    /// Centre, north [m].
+    /// Centre, north \[m\].
     pub north: f64,
-    /// Centre, east [m].
+    /// Centre, east \[m\].
     pub east: f64,
-    /// Radius R [m] (> 0).
+    /// Radius R \[m\] (> 0).
     pub radius: f64,
-    /// Speed along it U [m/s] (> 0).
+    /// Speed along it U \[m/s\] (> 0).
     pub speed: f64,
     /// Clockwise seen from above (turning to starboard, r > 0); otherwise anticlockwise.
     #[serde(default = "yes")]
@@ -241,7 +241,7 @@ fn yes() -> bool {
 }
 
 impl Circle {
-    /// The reference's yaw rate r_r = ±U/R [rad/s].
+    /// The reference's yaw rate r_r = ±U/R \[rad/s\].
     pub fn yaw_rate(&self) -> f64 {
         let s = if self.clockwise { 1.0 } else { -1.0 };
         s * self.speed / self.radius
@@ -275,7 +275,7 @@ pub struct TrackingGains {
     pub k3: f64,
     /// Along-track error gain k5 [N/m] (0 < k5 < d22 k6 / m11).
     pub k5: f64,
-    /// Cross-track error gain k6 [N·s/m] (> 0), times r_r [rad/s].
+    /// Cross-track error gain k6 [N·s/m] (> 0), times r_r \[rad/s\].
     pub k6: f64,
 }
 
@@ -330,7 +330,7 @@ impl TrackingGains {
         Ok(())
     }
 
-    /// k4 = k6 m22 (k3 + k6 + d11 − d22) / (d22 k6 − m11 k5) [kg] (eq 70 corrected).
+    /// k4 = k6 m22 (k3 + k6 + d11 − d22) / (d22 k6 − m11 k5) \[kg\] (eq 70 corrected).
     pub fn k4(&self, m: &TrackingModel) -> f64 {
         self.k6 * m.m22 * (self.k3 + self.k6 + m.d11 - m.d22) / (m.d22 * self.k6 - m.m11 * self.k5)
     }
@@ -341,15 +341,15 @@ impl TrackingGains {
 pub struct CircleReference {
     /// The circle.
     pub circle: Circle,
-    /// Its body velocities u_r, v_r [m/s], r_r [rad/s].
+    /// Its body velocities u_r, v_r \[m/s\], r_r \[rad/s\].
     pub nu: (f64, f64, f64),
-    /// Course at t = 0 [rad].
+    /// Course at t = 0 \[rad\].
     pub course0: f64,
 }
 
 impl CircleReference {
     /// The reference for `circle` on the model, starting where the ray from the centre through
-    /// (x0, y0) [m] meets the circle.
+    /// (x0, y0) \[m\] meets the circle.
     pub fn new(circle: Circle, m: &TrackingModel, (x0, y0): (f64, f64)) -> Self {
         let r = circle.yaw_rate();
         // eq 51 steady: v_r = −m11 u_r r_r / d22, with u_r² + v_r² = U²
@@ -365,7 +365,7 @@ impl CircleReference {
         }
     }
 
-    /// Its pose (x_r, y_r [m], ψ_r [rad]) at time t [s] since it started.
+    /// Its pose (x_r, y_r \[m\], ψ_r \[rad\]) at time t \[s\] since it started.
     pub fn pose(&self, t: f64) -> (f64, f64, f64) {
         let c = &self.circle;
         let (u, v, r) = self.nu;
@@ -383,13 +383,13 @@ impl CircleReference {
 /// What the law asks for and the errors it sees, in one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackingCommand {
-    /// Surge force τ_u [N].
+    /// Surge force τ_u \[N\].
     pub tau_u: f64,
-    /// Yaw moment τ_r [N·m].
+    /// Yaw moment τ_r \[N·m\].
     pub tau_r: f64,
-    /// Body-frame errors x_e, y_e [m], ψ_e [rad] (eqs 41–43).
+    /// Body-frame errors x_e, y_e \[m\], ψ_e \[rad\] (eqs 41–43).
     pub error: (f64, f64, f64),
-    /// Distance from the circle, + outside [m].
+    /// Distance from the circle, + outside \[m\].
     pub radial_error: f64,
 }
 
@@ -402,7 +402,7 @@ pub struct TrackingController {
     pub model: TrackingModel,
     /// The reference, once started.
     pub reference: Option<CircleReference>,
-    /// Time since the reference started [s].
+    /// Time since the reference started \[s\].
     pub t: f64,
 }
 
@@ -417,13 +417,13 @@ impl TrackingController {
         }
     }
 
-    /// Starts (or restarts) the reference on `circle` from position (x, y) [m].
+    /// Starts (or restarts) the reference on `circle` from position (x, y) \[m\].
     pub fn start(&mut self, circle: Circle, position: (f64, f64)) {
         self.reference = Some(CircleReference::new(circle, &self.model, position));
         self.t = 0.0;
     }
 
-    /// One step of length `dt` [s] from η = (x, y, ψ) [m, rad] and ν = (u, v, r) [m/s, rad/s]
+    /// One step of length `dt` \[s\] from η = (x, y, ψ) [m, rad] and ν = (u, v, r) [m/s, rad/s]
     /// (over ground); starts the reference on `circle` if it has none or another circle.
     pub fn update(
         &mut self,
@@ -498,7 +498,7 @@ mod tests {
         }
     }
 
-    /// The plant of eqs 30–35 (corrected), in water moving at (V_N, V_E) [m/s]: the dynamics
+    /// The plant of eqs 30–35 (corrected), in water moving at (V_N, V_E) \[m/s\]: the dynamics
     /// act on the velocity through the water ν_r = ν − Rᵀ(ψ) V (Fossen 2011 §8.3 for an
     /// irrotational constant current), the kinematics on ν over ground.
     struct Plant {
@@ -526,7 +526,7 @@ mod tests {
             [u * c - v * s, u * s + v * c, r, a[0], a[1], a[2]]
         }
 
-        /// One RK4 step of `h` [s] with τ held.
+        /// One RK4 step of `h` \[s\] with τ held.
         fn step(&mut self, tau: (f64, f64), h: f64) {
             let add = |k: &[f64; 6], f: f64| {
                 let mut e = self.eta;
@@ -556,14 +556,14 @@ mod tests {
     }
 
     /// The largest |x_e|, |y_e|, |ψ_e| and |radial error| over [t_from, t_end], and the last time
-    /// the position error exceeded `tol` [m].
+    /// the position error exceeded `tol` \[m\].
     struct Run {
         max: [f64; 4],
         last_out: f64,
     }
 
     /// Runs the closed loop for `seconds`: the controller on `controller_model`, the plant on
-    /// `plant_model`, from 1 m outside the circle and 30° off; noise σ on (x, y) [m], ψ [rad], ν.
+    /// `plant_model`, from 1 m outside the circle and 30° off; noise σ on (x, y) \[m\], ψ \[rad\], ν.
     fn run(
         plant_model: TrackingModel,
         controller_model: TrackingModel,

@@ -7,11 +7,11 @@
 //! ```
 //!
 //! starting in the direction of the nearer turning depth's far side (diving when above the
-//! band's middle). The set-point is the band (z_top, z_bottom) [m].
+//! band's middle). The set-point is the band (z_top, z_bottom) \[m\].
 
 use serde::{Deserialize, Serialize};
 
-/// The commands of the two phases, in the buoyancy engine's channel unit ([m³]).
+/// The commands of the two phases, in the buoyancy engine's channel unit (\[m³\]).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct YoYoGains {
@@ -39,7 +39,7 @@ impl YoYo {
         }
     }
 
-    /// One step: the buoyancy command for the band (`top`, `bottom`) [m] at depth `z` [m].
+    /// One step: the buoyancy command for the band (`top`, `bottom`) \[m\] at depth `z` \[m\].
     pub fn update(&mut self, (top, bottom): (f64, f64), z: f64) -> f64 {
         let mut diving = self.diving.unwrap_or(z < 0.5 * (top + bottom));
         if diving && z >= bottom {

@@ -25,7 +25,7 @@ pub enum AxialDrag {
 pub struct GeometrySpec {
     /// The hull.
     pub hull: HullShape,
-    /// Distance of the body origin aft of the nose tip [m]; by default the centre of volume.
+    /// Distance of the body origin aft of the nose tip \[m\]; by default the centre of volume.
     #[serde(default)]
     pub origin_from_nose: Option<f64>,
     /// The tail fins, if any.
@@ -35,11 +35,11 @@ pub struct GeometrySpec {
     /// run time; their added mass is not counted).
     #[serde(default)]
     pub surfaces: Vec<SurfaceSpec>,
-    /// Water density the dimensional coefficients are computed for [kg/m³].
+    /// Water density the dimensional coefficients are computed for \[kg/m³\].
     pub water_density: f64,
     /// Axial drag.
     pub axial_drag: AxialDrag,
-    /// Hull crossflow drag coefficient c_dc [-] (Hoerner: 1.1 for a cylinder).
+    /// Hull crossflow drag coefficient c_dc \[-\] (Hoerner: 1.1 for a cylinder).
     #[serde(default = "default_cdc")]
     pub crossflow_drag: f64,
     /// How the vehicle is simulated.
@@ -66,31 +66,31 @@ fn default_cdc() -> f64 {
 /// What the geometry gives, beside the coefficient table.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct GeometryFigures {
-    /// Length l [m].
+    /// Length l \[m\].
     pub length: f64,
-    /// Maximum diameter d [m].
+    /// Maximum diameter d \[m\].
     pub diameter: f64,
-    /// Displaced volume ∇ [m³].
+    /// Displaced volume ∇ \[m³\].
     pub volume: f64,
-    /// Centre of volume aft of the nose [m].
+    /// Centre of volume aft of the nose \[m\].
     pub centre_of_volume_from_nose: f64,
-    /// Body origin aft of the nose [m].
+    /// Body origin aft of the nose \[m\].
     pub origin_from_nose: f64,
-    /// Frontal area A_f = π d²/4 [m²].
+    /// Frontal area A_f = π d²/4 \[m²\].
     pub frontal_area: f64,
-    /// Planform area A_p = ∫ 2R dx [m²].
+    /// Planform area A_p = ∫ 2R dx \[m²\].
     pub planform_area: f64,
-    /// Axial drag coefficient used [-].
+    /// Axial drag coefficient used \[-\].
     pub axial_drag_coefficient: f64,
-    /// Blevins α [-].
+    /// Blevins α \[-\].
     pub blevins_alpha: f64,
     /// Hoerner body-lift coefficient c_ydβ [1/rad].
     pub body_lift_coefficient: f64,
-    /// Fin effective aspect ratio ARe [-] (0 without fins).
+    /// Fin effective aspect ratio ARe \[-\] (0 without fins).
     pub fin_aspect_ratio: f64,
     /// Fin lift slope C_Lα [1/rad] (0 without fins).
     pub fin_lift_slope: f64,
-    /// Fin tip radius a_fin = R(x_fin) + b_fin [m] (0 without fins).
+    /// Fin tip radius a_fin = R(x_fin) + b_fin \[m\] (0 without fins).
     pub fin_tip_radius: f64,
 }
 
@@ -103,7 +103,7 @@ pub struct DerivedCoefficients {
     pub figures: GeometryFigures,
 }
 
-/// Lamb's exact transverse added mass m22 [kg] and rotational added inertia m55 [kg·m²] of a
+/// Lamb's exact transverse added mass m22 \[kg\] and rotational added inertia m55 \[kg·m²\] of a
 /// sphere or prolate spheroid about its centre, `None` for other hulls.
 pub fn exact_transverse_added_mass(hull: &HullShape, rho: f64) -> Option<(f64, f64)> {
     let (a, b) = match *hull {
@@ -116,17 +116,17 @@ pub fn exact_transverse_added_mass(hull: &HullShape, rho: f64) -> Option<(f64, f
     Some((k2 * m, kp * m * (a * a + b * b) / 5.0))
 }
 
-/// Lamb's exact transverse added mass of a body of revolution about its centre C (m22 [kg],
-/// m55 [kg·m²]) as the strip moments `[∫m_a dx, ∫x m_a dx, ∫x² m_a dx]` about an origin with C
-/// at body x = `x_c` [m]: `[m22, m22 x_c, m55 + m22 x_c²]`. These are the transverse entries of
+/// Lamb's exact transverse added mass of a body of revolution about its centre C (m22 \[kg\],
+/// m55 \[kg·m²\]) as the strip moments `[∫m_a dx, ∫x m_a dx, ∫x² m_a dx]` about an origin with C
+/// at body x = `x_c` \[m\]: `[m22, m22 x_c, m55 + m22 x_c²]`. These are the transverse entries of
 /// `M_A,O = Hᵀ(r_C) M_A,C H(r_C)`, r_C = (x_c, 0, 0) (Fossen 2011 eq. 3.42 ff.: the velocity of C
 /// is (v + x_c r, w − x_c q)), so the matrix is the same physical one wherever the origin is.
 fn lamb_about_origin(m22: f64, m55: f64, x_c: f64) -> [f64; 3] {
     [m22, m22 * x_c, m55 + m22 * x_c * x_c]
 }
 
-/// Strip-theory transverse added mass m22 = ∫πρR² dx [kg] and m55 = ∫x²πρR² dx [kg·m²] of a
-/// bare hull about the point `origin_from_nose` [m] aft of its nose (Prestero eqs 4.18–4.20).
+/// Strip-theory transverse added mass m22 = ∫πρR² dx \[kg\] and m55 = ∫x²πρR² dx \[kg·m²\] of a
+/// bare hull about the point `origin_from_nose` \[m\] aft of its nose (Prestero eqs 4.18–4.20).
 pub fn strip_transverse_added_mass(
     hull: &HullShape,
     rho: f64,
@@ -176,9 +176,9 @@ struct AddedMass {
 /// The fin set's strip-theory figures, or none.
 #[derive(Clone, Copy)]
 struct FinStrip {
-    /// Body x of the fin section's ends [m].
+    /// Body x of the fin section's ends \[m\].
     x_range: (f64, f64),
-    /// Fin tip radius a_fin [m].
+    /// Fin tip radius a_fin \[m\].
     a_fin: f64,
 }
 
@@ -277,7 +277,7 @@ fn drag(g: &GeometrySpec, body: &Body, fins: Option<&CruciformFins>) -> Drag {
     }
 }
 
-/// Body lift −½ρd²c_ydβ [kg/m], its centre of pressure (body x) [m] and c_ydβ [1/rad]
+/// Body lift −½ρd²c_ydβ [kg/m], its centre of pressure (body x) \[m\] and c_ydβ [1/rad]
 /// (Hoerner, Prestero eqs 4.27–4.36: c_y^β = 0.003 per degree × l/d, given for
 /// 6.7 < l/d < 10 and used here for any l/d ≥ 2; a blunter body gets none).
 pub fn body_lift(g: &GeometrySpec, origin_from_nose: f64) -> (f64, f64, f64) {

@@ -3,29 +3,29 @@
 use serde::{Deserialize, Serialize};
 
 /// Four identical fins in a cruciform at the tail: the vertical pair is the rudder, the
-/// horizontal pair the stern planes. Positions in body axes relative to the body origin [m].
+/// horizontal pair the stern planes. Positions in body axes relative to the body origin \[m\].
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CruciformFins {
     /// Section name, for the record (e.g. "NACA 0012").
     pub section: String,
-    /// Planform area of one fin S_fin [m²].
+    /// Planform area of one fin S_fin \[m²\].
     pub area: f64,
-    /// Span of one fin b_fin, hull to tip [m].
+    /// Span of one fin b_fin, hull to tip \[m\].
     pub span: f64,
-    /// Mean chord c̄ [m].
+    /// Mean chord c̄ \[m\].
     pub mean_chord: f64,
-    /// Body x of the fin post, where the fin forces act, x_fin [m] (negative: aft of the origin).
+    /// Body x of the fin post, where the fin forces act, x_fin \[m\] (negative: aft of the origin).
     pub x_post: f64,
-    /// Body x of the fins' trailing and leading edges at the root [m]: the strip-theory limits
+    /// Body x of the fins' trailing and leading edges at the root \[m\]: the strip-theory limits
     /// of the fin section.
     pub x_range: [f64; 2],
-    /// Hoerner's lift-slope efficiency a [-] (≈ 0.9, Prestero eq 4.37).
+    /// Hoerner's lift-slope efficiency a \[-\] (≈ 0.9, Prestero eq 4.37).
     #[serde(default = "default_efficiency")]
     pub lift_efficiency: f64,
-    /// Crossflow drag coefficient c_df [-] (Whicker & Fehlner: 0.1 + 0.7 × taper ratio).
+    /// Crossflow drag coefficient c_df \[-\] (Whicker & Fehlner: 0.1 + 0.7 × taper ratio).
     pub crossflow_drag: f64,
-    /// Angle of attack at which the section stalls [rad].
+    /// Angle of attack at which the section stalls \[rad\].
     pub stall_angle: f64,
 }
 
@@ -90,7 +90,7 @@ pub enum SurfaceInput {
 pub struct SurfaceSpec {
     /// Section name, for the record.
     pub section: String,
-    /// Where its forces act (its quarter-chord at mid-span), body axes [m].
+    /// Where its forces act (its quarter-chord at mid-span), body axes \[m\].
     pub position: [f64; 3],
     /// Along the span, root to tip; perpendicular to body x (the chord lies along body x at
     /// zero deflection).
@@ -98,31 +98,31 @@ pub struct SurfaceSpec {
     /// The direction the leading edge turns towards for a positive command (perpendicular to
     /// the span and to body x).
     pub lead_direction: [f64; 3],
-    /// Planform area [m²].
+    /// Planform area \[m²\].
     pub area: f64,
-    /// Span [m].
+    /// Span \[m\].
     pub span: f64,
-    /// Mean chord [m].
+    /// Mean chord \[m\].
     pub mean_chord: f64,
-    /// Effective aspect ratio [-]; by default 2 span²/area (mounted on the hull, which acts as
+    /// Effective aspect ratio \[-\]; by default 2 span²/area (mounted on the hull, which acts as
     /// a reflection plane).
     #[serde(default)]
     pub aspect_ratio: Option<f64>,
-    /// Hoerner's lift-slope efficiency a [-].
+    /// Hoerner's lift-slope efficiency a \[-\].
     #[serde(default = "default_efficiency")]
     pub lift_efficiency: f64,
-    /// Drag coefficient broadside to the flow [-].
+    /// Drag coefficient broadside to the flow \[-\].
     pub crossflow_drag: f64,
-    /// Stall angle [rad].
+    /// Stall angle \[rad\].
     pub stall_angle: f64,
-    /// Largest deflection [rad] (the command is clamped to it).
+    /// Largest deflection \[rad\] (the command is clamped to it).
     pub max_deflection: f64,
     /// The command that deflects it.
     pub input: SurfaceInput,
 }
 
 impl SurfaceSpec {
-    /// Effective aspect ratio [-].
+    /// Effective aspect ratio \[-\].
     pub fn effective_aspect_ratio(&self) -> f64 {
         self.aspect_ratio
             .unwrap_or(2.0 * self.span * self.span / self.area)

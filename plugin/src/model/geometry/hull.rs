@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 pub enum EndShape {
     /// A hemisphere of the cylinder's radius.
     Hemisphere,
-    /// Half an ellipsoid of revolution of this length [m].
+    /// Half an ellipsoid of revolution of this length \[m\].
     Ellipsoid(f64),
     /// A flat end.
     Flat,
@@ -19,28 +19,28 @@ pub enum HullShape {
     /// Myring's profile with Prestero's parameters (thesis Table 2.1, eqs 2.1–2.2): elliptic-power
     /// nose, cylinder, cubic tail, with the nose and tail cut short by their offsets.
     Myring {
-        /// Full nose length a [m].
+        /// Full nose length a \[m\].
         a: f64,
-        /// Missing nose length a_offset [m].
+        /// Missing nose length a_offset \[m\].
         a_offset: f64,
-        /// Midbody (cylinder) length b [m].
+        /// Midbody (cylinder) length b \[m\].
         b: f64,
-        /// Full tail length c [m].
+        /// Full tail length c \[m\].
         c: f64,
-        /// Missing tail length c_offset [m].
+        /// Missing tail length c_offset \[m\].
         c_offset: f64,
-        /// Nose exponent n [-].
+        /// Nose exponent n \[-\].
         n: f64,
-        /// Tail half-angle θ [rad].
+        /// Tail half-angle θ \[rad\].
         theta: f64,
-        /// Maximum diameter d [m].
+        /// Maximum diameter d \[m\].
         d: f64,
     },
     /// A cylinder closed by two end shapes.
     Cylinder {
-        /// Overall length, ends included [m].
+        /// Overall length, ends included \[m\].
         length: f64,
-        /// Diameter [m].
+        /// Diameter \[m\].
         diameter: f64,
         /// Nose end.
         nose: EndShape,
@@ -49,14 +49,14 @@ pub enum HullShape {
     },
     /// A sphere.
     Sphere {
-        /// Diameter [m].
+        /// Diameter \[m\].
         diameter: f64,
     },
     /// A prolate spheroid (ellipsoid of revolution about its long axis).
     ProlateSpheroid {
-        /// Length 2a [m].
+        /// Length 2a \[m\].
         length: f64,
-        /// Diameter 2b [m].
+        /// Diameter 2b \[m\].
         diameter: f64,
     },
 }
@@ -84,7 +84,7 @@ fn end_length(shape: EndShape, r: f64) -> f64 {
 }
 
 impl HullShape {
-    /// Overall length l [m].
+    /// Overall length l \[m\].
     pub fn length(&self) -> f64 {
         match *self {
             HullShape::Myring {
@@ -101,7 +101,7 @@ impl HullShape {
         }
     }
 
-    /// Maximum diameter d [m].
+    /// Maximum diameter d \[m\].
     pub fn max_diameter(&self) -> f64 {
         match *self {
             HullShape::Myring { d, .. } => d,
@@ -111,7 +111,7 @@ impl HullShape {
         }
     }
 
-    /// Radius R(x) [m] at distance `x` [m] aft of the nose tip (0 outside the hull).
+    /// Radius R(x) \[m\] at distance `x` \[m\] aft of the nose tip (0 outside the hull).
     pub fn radius(&self, x: f64) -> f64 {
         let l = self.length();
         if !(0.0..=l).contains(&x) {
@@ -172,12 +172,12 @@ impl HullShape {
         integrate(0.0, self.length(), n, |x| f(x, self.radius(x)))
     }
 
-    /// Displaced volume ∇ = ∫ π R² dx [m³].
+    /// Displaced volume ∇ = ∫ π R² dx \[m³\].
     pub fn volume(&self) -> f64 {
         self.integrate(SLICES, |_, r| std::f64::consts::PI * r * r)
     }
 
-    /// Distance of the centre of volume aft of the nose [m].
+    /// Distance of the centre of volume aft of the nose \[m\].
     pub fn centre_of_volume(&self) -> f64 {
         self.integrate(SLICES, |x, r| x * std::f64::consts::PI * r * r) / self.volume()
     }

@@ -15,31 +15,31 @@ pub use super::fins::SurfaceInput as FinInput;
 /// One lifting surface.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fin {
-    /// Where its forces act (mid-span at the fin post), body axes [m].
+    /// Where its forces act (mid-span at the fin post), body axes \[m\].
     pub position: Vector3<f64>,
     /// Unit vector along the span, root to tip.
     pub span: Vector3<f64>,
     /// Unit vector the leading edge turns towards for a positive deflection.
     pub lead: Vector3<f64>,
-    /// Planform area S [m²].
+    /// Planform area S \[m²\].
     pub area: f64,
     /// Lift slope dC_L/dα below stall [1/rad].
     pub lift_slope: f64,
-    /// Effective aspect ratio (induced drag) [-].
+    /// Effective aspect ratio (induced drag) \[-\].
     pub aspect_ratio: f64,
-    /// Stall angle α_s [rad].
+    /// Stall angle α_s \[rad\].
     pub stall_angle: f64,
-    /// Zero-lift drag coefficient [-].
+    /// Zero-lift drag coefficient \[-\].
     pub zero_lift_drag: f64,
-    /// Drag coefficient of the fully stalled fin, flow normal to it (its crossflow drag c_df) [-].
+    /// Drag coefficient of the fully stalled fin, flow normal to it (its crossflow drag c_df) \[-\].
     pub crossflow_drag: f64,
     /// The command that deflects it.
     pub input: FinInput,
-    /// Largest deflection [rad] (∞: only the vehicle's limits apply).
+    /// Largest deflection \[rad\] (∞: only the vehicle's limits apply).
     pub max_deflection: f64,
 }
 
-/// Angle over which the attached-flow lift dies away past the stall angle [rad].
+/// Angle over which the attached-flow lift dies away past the stall angle \[rad\].
 pub const STALL_WIDTH: f64 = 0.1;
 
 /// Section drag at zero lift of a thin symmetric foil (flat-plate turbulent skin friction on both
@@ -47,7 +47,7 @@ pub const STALL_WIDTH: f64 = 0.1;
 pub const ZERO_LIFT_DRAG: f64 = 0.008;
 
 impl Fin {
-    /// Lift coefficient at angle of attack α [rad]: C_Lα·α up to the stall angle α_s; beyond
+    /// Lift coefficient at angle of attack α \[rad\]: C_Lα·α up to the stall angle α_s; beyond
     /// it the attached-flow lift decays within about 0.1 rad (6°) onto the separated-flow lift
     /// of a flat plate, c_df·sin 2α, which is nil broadside. Odd in α; a flow from behind acts
     /// as from ahead.
@@ -67,7 +67,7 @@ impl Fin {
         sign * cl
     }
 
-    /// Drag coefficient [-]: zero-lift drag, induced drag C_L²/(π ARe), and beyond stall a
+    /// Drag coefficient \[-\]: zero-lift drag, induced drag C_L²/(π ARe), and beyond stall a
     /// separated-flow drag growing from 0 at α_s to the fin's crossflow drag c_df at 90° (as
     /// sin²α), so that a fin broadside to the flow has the drag of Prestero's eq 4.8.
     pub fn drag_coefficient(&self, alpha: f64) -> f64 {
@@ -78,8 +78,8 @@ impl Fin {
         self.zero_lift_drag + induced + stalled
     }
 
-    /// Angle of attack [rad] and the fin's velocity through the water in its own plane [m/s] for
-    /// the body velocity relative to the water `nu_r` and deflection `delta` [rad].
+    /// Angle of attack \[rad\] and the fin's velocity through the water in its own plane \[m/s\] for
+    /// the body velocity relative to the water `nu_r` and deflection `delta` \[rad\].
     pub fn local_flow(&self, nu_r: &Vector6<f64>, delta: f64) -> (f64, Vector3<f64>) {
         let v = lin(nu_r) + ang(nu_r).cross(&self.position);
         let v_plane = v - v.dot(&self.span) * self.span;
@@ -88,7 +88,7 @@ impl Fin {
         (v_plane.dot(&normal).atan2(v_plane.dot(&chord)), v_plane)
     }
 
-    /// Force and moment about the body origin [N, N·m] in water of density `rho` [kg/m³].
+    /// Force and moment about the body origin [N, N·m] in water of density `rho` \[kg/m³\].
     pub fn tau(&self, nu_r: &Vector6<f64>, delta: f64, rho: f64) -> Vector6<f64> {
         let (alpha, v) = self.local_flow(nu_r, delta);
         let speed2 = v.norm_squared();
@@ -159,24 +159,24 @@ pub struct SurfaceModel {
     pub m_a: Matrix6<f64>,
     /// Axial drag X_u|u| [kg/m].
     pub axial_drag: f64,
-    /// Hull strips: body x [m] and radius [m].
+    /// Hull strips: body x \[m\] and radius \[m\].
     pub strips: Vec<(f64, f64)>,
-    /// Strip width [m].
+    /// Strip width \[m\].
     pub dx: f64,
-    /// Crossflow drag factor ½ρ c_dc [kg/m³].
+    /// Crossflow drag factor ½ρ c_dc \[kg/m³\].
     pub crossflow: f64,
     /// Body lift −½ρ d² c_ydβ [kg/m] (Y = this · |u| v, Z = this · |u| w at the centre of
     /// pressure).
     pub body_lift: f64,
-    /// Where the body lift acts with the flow from ahead (u > 0), body x [m]: 0.65 l aft of the
+    /// Where the body lift acts with the flow from ahead (u > 0), body x \[m\]: 0.65 l aft of the
     /// nose (Prestero eq 4.33).
     pub x_cp: f64,
-    /// Where it acts with the flow from behind (u < 0), body x [m]: 0.65 l forward of the tail,
+    /// Where it acts with the flow from behind (u < 0), body x \[m\]: 0.65 l forward of the tail,
     /// the end the flow then meets first.
     pub x_cp_astern: f64,
     /// The fins.
     pub fins: Vec<Fin>,
-    /// Water density [kg/m³].
+    /// Water density \[kg/m³\].
     pub density: f64,
 }
 

@@ -1,5 +1,5 @@
 //! Compass: the heading ψ with white noise and a bias, wrapped to (−π, π],
-//! `ψ_m = wrap(ψ + b + σ n)` [rad].
+//! `ψ_m = wrap(ψ + b + σ n)` \[rad\].
 
 use super::noise::{NoiseSpec, NoisyChannel};
 use crate::model::control::wrap_angle;
@@ -11,14 +11,14 @@ pub struct Compass {
 }
 
 impl Compass {
-    /// A compass with this noise [rad] and seed.
+    /// A compass with this noise \[rad\] and seed.
     pub fn new(noise: NoiseSpec, seed: u64) -> Self {
         Self {
             channel: NoisyChannel::new(noise, seed),
         }
     }
 
-    /// The measured heading [rad] for the true heading `psi` [rad].
+    /// The measured heading \[rad\] for the true heading `psi` \[rad\].
     pub fn measure(&mut self, psi: f64) -> f64 {
         wrap_angle(self.channel.measure(psi))
     }

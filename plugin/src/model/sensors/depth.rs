@@ -1,5 +1,5 @@
 //! Pressure depth sensor: the depth of the body origin with white noise and a bias,
-//! `z_m = z + b + σ n` [m] (the pressure p = p_atm + ρ g z read as depth).
+//! `z_m = z + b + σ n` \[m\] (the pressure p = p_atm + ρ g z read as depth).
 
 use super::noise::{NoiseSpec, NoisyChannel};
 
@@ -10,14 +10,14 @@ pub struct DepthSensor {
 }
 
 impl DepthSensor {
-    /// A sensor with this noise [m] and seed.
+    /// A sensor with this noise \[m\] and seed.
     pub fn new(noise: NoiseSpec, seed: u64) -> Self {
         Self {
             channel: NoisyChannel::new(noise, seed),
         }
     }
 
-    /// The measured depth [m] for the true depth `z` [m].
+    /// The measured depth \[m\] for the true depth `z` \[m\].
     pub fn measure(&mut self, z: f64) -> f64 {
         self.channel.measure(z)
     }

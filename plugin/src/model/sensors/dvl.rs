@@ -1,5 +1,5 @@
-//! Doppler velocity log: the velocity over ground at the DVL's point `r` [m] of the body, in
-//! body axes, `v_m = v + ω × r + b + σ n` [m/s], while it has bottom lock — the seabed within its
+//! Doppler velocity log: the velocity over ground at the DVL's point `r` \[m\] of the body, in
+//! body axes, `v_m = v + ω × r + b + σ n` \[m/s\], while it has bottom lock — the seabed within its
 //! maximum altitude along the body's down axis. The altitude comes from a ray cast in the
 //! physics world (Bevy side: [`crate::plugins::sensors`]); without lock there is no reading.
 
@@ -13,13 +13,13 @@ use crate::model::math::{ang, lin};
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct DvlSpec {
-    /// Where it sits: body axes (FRD) from the body origin [m].
+    /// Where it sits: body axes (FRD) from the body origin \[m\].
     #[serde(default)]
     pub position: [f64; 3],
-    /// Velocity noise and bias, each axis [m/s].
+    /// Velocity noise and bias, each axis \[m/s\].
     #[serde(default)]
     pub noise: NoiseSpec,
-    /// Largest range to the seabed at which it locks on, along the body's down axis [m] (> 0).
+    /// Largest range to the seabed at which it locks on, along the body's down axis \[m\] (> 0).
     pub max_altitude: f64,
 }
 
@@ -44,9 +44,9 @@ impl DvlSpec {
 /// One DVL reading with bottom lock.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DvlReading {
-    /// Velocity over ground at the DVL, body axes [m/s].
+    /// Velocity over ground at the DVL, body axes \[m/s\].
     pub velocity: Vector3<f64>,
-    /// Range to the seabed along the body's down axis [m].
+    /// Range to the seabed along the body's down axis \[m\].
     pub altitude: f64,
 }
 
@@ -68,7 +68,7 @@ impl Dvl {
         }
     }
 
-    /// The reading for ν (over ground, at the body origin) with the seabed `altitude` [m] away
+    /// The reading for ν (over ground, at the body origin) with the seabed `altitude` \[m\] away
     /// along the down axis (`None`: nothing within reach): `None` without bottom lock.
     pub fn measure(&mut self, nu: &Vector6<f64>, altitude: Option<f64>) -> Option<DvlReading> {
         let altitude = altitude.filter(|h| *h <= self.spec.max_altitude)?;

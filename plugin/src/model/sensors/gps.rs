@@ -1,4 +1,4 @@
-//! GPS: the horizontal position (north, east) [m] of the body origin (the receiver corrects for
+//! GPS: the horizontal position (north, east) \[m\] of the body origin (the receiver corrects for
 //! its antenna's lever arm), with white noise and a bias on each axis, only while the antenna is
 //! above the free surface. Underwater there is no fix: radio does not reach through water.
 
@@ -11,10 +11,10 @@ use super::noise::{NoiseSpec, NoisyChannel, SplitMix64};
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct GpsSpec {
-    /// The antenna: body axes (FRD) from the body origin [m] (a mast: negative z).
+    /// The antenna: body axes (FRD) from the body origin \[m\] (a mast: negative z).
     #[serde(default)]
     pub antenna: [f64; 3],
-    /// Position noise and bias, each horizontal axis [m].
+    /// Position noise and bias, each horizontal axis \[m\].
     #[serde(default)]
     pub noise: NoiseSpec,
 }
@@ -47,12 +47,12 @@ impl Gps {
         }
     }
 
-    /// Depth of the antenna [m] for the body origin at η with this attitude.
+    /// Depth of the antenna \[m\] for the body origin at η with this attitude.
     pub fn antenna_depth(&self, eta: &Vector6<f64>, attitude: &UnitQuaternion<f64>) -> f64 {
         eta[2] + attitude.transform_vector(&Vector3::from(self.spec.antenna))[2]
     }
 
-    /// The fix (north, east) [m], or `None` with the antenna at or below the `surface` depth.
+    /// The fix (north, east) \[m\], or `None` with the antenna at or below the `surface` depth.
     pub fn measure(
         &mut self,
         eta: &Vector6<f64>,

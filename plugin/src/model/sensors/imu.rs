@@ -1,13 +1,13 @@
 //! Inertial measurement unit: a strapdown accelerometer, a gyro with a drifting bias, and the
-//! roll and pitch of its attitude filter, at a point `r` [m] of the body (FRD).
+//! roll and pitch of its attitude filter, at a point `r` \[m\] of the body (FRD).
 //!
-//! - Accelerometer, the specific force at `r` in body axes [m/s²]:
+//! - Accelerometer, the specific force at `r` in body axes \[m/s²\]:
 //!   `f = v̇ + ω × v + ω̇ × r + ω × (ω × r) − Rᵀ g_n`, `g_n = (0, 0, g)` (NED), plus bias and
 //!   white noise (Fossen 2011 §14.4, eq. 14.92; Farrell 2008 eq. 11.3). At rest and level it reads
 //!   `(0, 0, −g)`: the reaction to gravity, along −z (up).
-//! - Gyro, the body rates [rad/s]: `ω_m = ω + b_k + b₀ + σ n`, with the bias a random walk
+//! - Gyro, the body rates \[rad/s\]: `ω_m = ω + b_k + b₀ + σ n`, with the bias a random walk
 //!   `b_{k+1} = b_k + σ_b √Δt n` (angle random walk σ, rate random walk σ_b [rad/s/√s]).
-//! - Attitude: roll φ and pitch θ [rad] as an AHRS reports them, with white noise and a bias.
+//! - Attitude: roll φ and pitch θ \[rad\] as an AHRS reports them, with white noise and a bias.
 //!
 //! ν̇ is the acceleration the model applied over the last step (the step that led to the state
 //! now measured), so a reading is the mean specific force over that step; in contact with the
@@ -23,20 +23,20 @@ use crate::model::math::{ang, lin};
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct ImuSpec {
-    /// Where it sits: body axes (FRD) from the body origin [m].
+    /// Where it sits: body axes (FRD) from the body origin \[m\].
     #[serde(default)]
     pub position: [f64; 3],
-    /// Accelerometer noise and bias, each axis [m/s²].
+    /// Accelerometer noise and bias, each axis \[m/s²\].
     #[serde(default)]
     pub accelerometer: NoiseSpec,
-    /// Gyro white noise and constant bias, each axis [rad/s].
+    /// Gyro white noise and constant bias, each axis \[rad/s\].
     #[serde(default)]
     pub gyro: NoiseSpec,
     /// Gyro bias random walk σ_b [rad/s/√s] (≥ 0): after T seconds the bias has drifted by
     /// σ_b √T (one σ) on each axis.
     #[serde(default)]
     pub gyro_bias_drift: f64,
-    /// Roll and pitch noise and bias [rad].
+    /// Roll and pitch noise and bias \[rad\].
     #[serde(default)]
     pub attitude: NoiseSpec,
 }
@@ -66,13 +66,13 @@ impl ImuSpec {
 /// One IMU reading.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct ImuReading {
-    /// Specific force at the IMU, body axes [m/s²].
+    /// Specific force at the IMU, body axes \[m/s²\].
     pub accel: Vector3<f64>,
-    /// Body rates (p, q, r) [rad/s].
+    /// Body rates (p, q, r) \[rad/s\].
     pub gyro: Vector3<f64>,
-    /// Roll φ [rad].
+    /// Roll φ \[rad\].
     pub roll: f64,
-    /// Pitch θ [rad].
+    /// Pitch θ \[rad\].
     pub pitch: f64,
 }
 
@@ -85,7 +85,7 @@ pub struct Motion<'a> {
     pub nu: &'a Vector6<f64>,
     /// ν̇ over the last step [m/s², rad/s²].
     pub nu_dot: &'a Vector6<f64>,
-    /// Gravitational acceleration g [m/s²].
+    /// Gravitational acceleration g \[m/s²\].
     pub gravity: f64,
 }
 
@@ -98,7 +98,7 @@ pub struct Imu {
     gyro: [NoisyChannel; 3],
     attitude: [NoisyChannel; 2],
     drift: Gaussian,
-    /// The gyro's drifted bias b_k [rad/s] (on top of the constant one).
+    /// The gyro's drifted bias b_k \[rad/s\] (on top of the constant one).
     pub drifted_bias: Vector3<f64>,
 }
 
@@ -130,7 +130,7 @@ impl Imu {
         a - g_body
     }
 
-    /// One reading, after a step of `dt` [s] (the gyro bias drifts over it).
+    /// One reading, after a step of `dt` \[s\] (the gyro bias drifts over it).
     pub fn measure(&mut self, m: &Motion, dt: f64) -> ImuReading {
         let sigma = self.spec.gyro_bias_drift * dt.max(0.0).sqrt();
         if sigma > 0.0 {

@@ -4,11 +4,11 @@
 //!
 //! | sensor | file | measurement |
 //! |---|---|---|
-//! | pressure depth | [`depth`] | z + b + σ n [m] |
-//! | compass | [`compass`] | wrap(ψ + b + σ n) [rad] |
-//! | IMU | [`imu`] | specific force [m/s²], rates with drifting bias [rad/s], roll, pitch [rad] |
-//! | DVL | [`dvl`] | velocity over ground at its point [m/s], with bottom lock only |
-//! | GPS | [`gps`] | north, east [m], with the antenna above the surface only |
+//! | pressure depth | [`depth`] | z + b + σ n \[m\] |
+//! | compass | [`compass`] | wrap(ψ + b + σ n) \[rad\] |
+//! | IMU | [`imu`] | specific force \[m/s²\], rates with drifting bias \[rad/s\], roll, pitch \[rad\] |
+//! | DVL | [`dvl`] | velocity over ground at its point \[m/s\], with bottom lock only |
+//! | GPS | [`gps`] | north, east \[m\], with the antenna above the surface only |
 //! | noise | [`noise`] | SplitMix64, Box–Muller |
 //! | the suite | [`suite`] | which sensors a vehicle carries, one seed |
 
@@ -28,7 +28,7 @@ pub use imu::{Imu, ImuReading, ImuSpec, Motion};
 pub use noise::{Gaussian, NoiseSpec, NoisyChannel, SplitMix64};
 pub use suite::{SensorStream, SensorsSpec};
 
-/// Checks a sensor's mounting point: finite, within 1 km of the body origin [m].
+/// Checks a sensor's mounting point: finite, within 1 km of the body origin \[m\].
 fn check_position(p: &[f64; 3]) -> Result<(), (String, String)> {
     if p.iter().all(|x| x.is_finite() && x.abs() <= 1e3) {
         return Ok(());

@@ -14,10 +14,10 @@ pub struct SensorsSpec {
     /// Seed of the noise generators.
     #[serde(default)]
     pub seed: u64,
-    /// A pressure depth sensor: noise and bias [m].
+    /// A pressure depth sensor: noise and bias \[m\].
     #[serde(default)]
     pub depth: Option<NoiseSpec>,
-    /// A compass: noise and bias [rad].
+    /// A compass: noise and bias \[rad\].
     #[serde(default)]
     pub compass: Option<NoiseSpec>,
     /// An IMU: accelerometer, gyro (with bias drift), roll and pitch.

@@ -15,7 +15,7 @@ use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 /// One step as Rapier runs it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RapierStepping {
-    /// The step [s].
+    /// The step \[s\].
     pub dt: f64,
     /// Pipeline steps per step (`TimestepMode`'s `substeps`), each refreshing the world inertia.
     pub pipeline_steps: usize,
@@ -25,7 +25,7 @@ pub struct RapierStepping {
 }
 
 impl RapierStepping {
-    /// One pipeline step of `dt` [s] in `solver_substeps` substeps.
+    /// One pipeline step of `dt` \[s\] in `solver_substeps` substeps.
     pub fn single(dt: f64, solver_substeps: usize) -> Self {
         Self {
             dt,
@@ -49,13 +49,13 @@ impl RapierStepping {
         self.pipeline() * self.solver()
     }
 
-    /// Length of one velocity increment [s].
+    /// Length of one velocity increment \[s\].
     pub fn substep(&self) -> f64 {
         self.dt / self.total_substeps() as f64
     }
 }
 
-/// Rapier's rotation over one substep of `h` [s] at world angular velocity `omega` [rad/s]:
+/// Rapier's rotation over one substep of `h` \[s\] at world angular velocity `omega` \[rad/s\]:
 /// `normalize((1, ½ h ω) ⊗ q)` (`RigidBodyVelocity::integrate_linearized`).
 pub fn rotate(attitude: &UnitQuaternion<f64>, omega: &Vector3<f64>, h: f64) -> UnitQuaternion<f64> {
     let half = 0.5 * h * omega;
@@ -64,14 +64,14 @@ pub fn rotate(attitude: &UnitQuaternion<f64>, omega: &Vector3<f64>, h: f64) -> U
     )
 }
 
-/// World inertia about the centre of mass `R I_G Rᵀ` [kg·m²].
+/// World inertia about the centre of mass `R I_G Rᵀ` \[kg·m²\].
 pub fn world_inertia(attitude: &UnitQuaternion<f64>, inertia_cg: &Matrix3<f64>) -> Matrix3<f64> {
     let r = attitude.to_rotation_matrix();
     r.matrix() * inertia_cg * r.matrix().transpose()
 }
 
-/// Attitudes at the start of each pipeline step when ω grows by `alpha` [rad/s²] from `omega`
-/// [rad/s] in every substep.
+/// Attitudes at the start of each pipeline step when ω grows by `alpha` \[rad/s²\] from `omega`
+/// \[rad/s\] in every substep.
 fn pipeline_attitudes(
     attitude: &UnitQuaternion<f64>,
     omega: &Vector3<f64>,
@@ -91,9 +91,9 @@ fn pipeline_attitudes(
     starts
 }
 
-/// The world torque about the centre of mass [N·m] to hold over the step so that Rapier's body
+/// The world torque about the centre of mass \[N·m\] to hold over the step so that Rapier's body
 /// (inertia `inertia_cg` about the centre of mass, gyroscopic term off), at `attitude` and world
-/// angular velocity `omega` [rad/s], gains `alpha · dt` [rad/s] of angular velocity.
+/// angular velocity `omega` \[rad/s\], gains `alpha · dt` \[rad/s\] of angular velocity.
 ///
 /// - One pipeline step: `T = I_w(q₀) α`, exact.
 /// - k pipeline steps: Rapier applies `α_j = I_w(q_j)⁻¹ T` in the j-th, so the step gains
