@@ -12,7 +12,9 @@ Units are SI throughout; states are earth NED positions and Euler angles and bod
 velocities: (x, y, z, phi, theta, psi, u, v, w, p, q, r).
 """
 
+import hashlib
 import os
+import tempfile
 from pathlib import Path
 
 from ._hydro import (
@@ -22,6 +24,7 @@ from ._hydro import (
     Simulator,
     VectorSimulator,
     build_assets_dir,
+    embedded_assets,
 )
 
 __all__ = [
@@ -31,14 +34,45 @@ __all__ = [
     "Simulator",
     "VectorSimulator",
     "assets_dir",
+    "carried_assets_dir",
     "scenario_path",
 ]
 
 
 def assets_dir() -> Path:
     """The project's ``assets/`` folder: ``$BEVY_HYDRO_ASSETS`` if set, else the repository the
-    package was built from."""
-    return Path(os.environ.get("BEVY_HYDRO_ASSETS", build_assets_dir()))
+    package was built from while it is there, else the copy the wheel carries (written once to
+    ``$XDG_CACHE_HOME/bevy_hydro``, by default ``~/.cache/bevy_hydro``)."""
+    if "BEVY_HYDRO_ASSETS" in os.environ:
+        return Path(os.environ["BEVY_HYDRO_ASSETS"])
+    built = Path(build_assets_dir())
+    if (built / "scenarios").is_dir():
+        return built
+    return carried_assets_dir()
+
+
+def carried_assets_dir() -> Path:
+    """The wheel's own copy of ``assets/``, written out on first use to a folder named after
+    its contents (so two versions of the package never share one)."""
+    files = embedded_assets()
+    digest = hashlib.sha256()
+    for name, data in files:
+        digest.update(name.encode() + b"\0" + data)
+    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "bevy_hydro"
+    target = cache / f"assets-{digest.hexdigest()[:16]}"
+    if not target.is_dir():
+        cache.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(dir=cache, prefix=".assets-"))
+        for name, data in files:
+            (staging / name).parent.mkdir(parents=True, exist_ok=True)
+            (staging / name).write_bytes(data)
+        try:
+            staging.rename(target)
+        except OSError:  # another process wrote it first: the same contents
+            import shutil
+
+            shutil.rmtree(staging, ignore_errors=True)
+    return target
 
 
 def scenario_path(name: str) -> Path:

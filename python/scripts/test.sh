@@ -11,5 +11,7 @@ venv=.venv-python
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/pip" install --quiet "./python[test,ray]"
+# the dev profile, which shares the build of `cargo test` (a user's `pip install ./python` builds
+# the release profile, pyproject.toml's)
+MATURIN_PEP517_ARGS="${MATURIN_PEP517_ARGS:---profile dev}" "$venv/bin/pip" install --quiet "./python[test,ray]"
 "$venv/bin/python" -m pytest -q python/tests "$@"

@@ -82,18 +82,16 @@ pub fn channel_ranges(
     out
 }
 
-/// Checks that each value of `action` is finite and within the range (`lo`, `hi`) of its
-/// channel in `names`.
-pub fn check_values(
-    action: &[f64],
-    names: &[String],
-    (lo, hi): (&[f64], &[f64]),
-) -> Result<(), String> {
+/// Checks an action's values: each must be a number. A value outside its channel's range is
+/// not an error: the actuators clamp it, as they do every command from any front end (the
+/// rule is the plugin's, `plugins::control` and `model::actuators`; `ActuatorStates::clamped`
+/// says which were, and the runner's summary counts them).
+pub fn check_values(action: &[f64], names: &[String]) -> Result<(), String> {
     for (i, &a) in action.iter().enumerate() {
-        if !(a.is_finite() && lo[i] <= a && a <= hi[i]) {
+        if !a.is_finite() {
             return Err(format!(
-                "action[{i}] = {a} for `{}` is outside its range [{}, {}]",
-                names[i], lo[i], hi[i]
+                "action[{i}] = {a} for `{}` is not a finite number",
+                names[i]
             ));
         }
     }
@@ -184,8 +182,7 @@ impl Core {
                 names.join(", ")
             ));
         }
-        let (lo, hi) = &self.limits;
-        check_values(action, names, (lo, hi))
+        check_values(action, names)
     }
 
     /// Runs `repeat` steps with `action` on the controlled channels; the divergence, if any.
@@ -227,7 +224,7 @@ impl Core {
         sensor_names(self.sim.loaded.scenario.sensors.as_ref())
     }
 
-    /// The fixed step [s].
+    /// The fixed step \[s\].
     pub fn dt(&self) -> f64 {
         self.sim.loaded.scenario.dt
     }

@@ -162,13 +162,13 @@ impl FleetSimulator {
         PyArray1::from_slice(py, &self.core.limits().1)
     }
 
-    /// The fixed step [s].
+    /// The fixed step \[s\].
     #[getter]
     fn dt(&self) -> f64 {
         self.core.dt()
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     #[getter]
     fn time(&self) -> f64 {
         self.core.sim.time()

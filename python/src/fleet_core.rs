@@ -151,7 +151,7 @@ impl FleetCore {
         self.controlled.iter().all(|c| c.len() == w).then_some(w)
     }
 
-    /// Checks a flat action: each vehicle's values in turn, finite and within range.
+    /// Checks a flat action: each vehicle's values in turn, finite ([`check_values`]).
     pub fn check_action(&self, action: &[f64]) -> Result<(), String> {
         let total = self.offsets[self.vehicle_count()];
         if action.len() != total {
@@ -161,11 +161,9 @@ impl FleetCore {
                 self.vehicle_count()
             ));
         }
-        let (lo, hi) = &self.limits;
         for (i, (m, names)) in self.sim.members.iter().zip(&self.names).enumerate() {
             let own = self.offsets[i]..self.offsets[i + 1];
-            let limits = (&lo[own.clone()], &hi[own.clone()]);
-            check_values(&action[own], names, limits)
+            check_values(&action[own], names)
                 .map_err(|e| format!("vehicle {i} (`{}`): {e}", m.name))?;
         }
         Ok(())
@@ -241,7 +239,7 @@ impl FleetCore {
         sensor_names(self.sim.members[i].loaded.scenario.sensors.as_ref())
     }
 
-    /// The fixed step [s].
+    /// The fixed step \[s\].
     pub fn dt(&self) -> f64 {
         self.sim.scenario.dt
     }

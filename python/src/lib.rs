@@ -26,7 +26,7 @@ mod core;
 mod fleet;
 mod fleet_core;
 
-use hydro_headless::sweep::{RunResult, Sweep, previous_result, results_csv, run_one, save_result};
+use hydro_scenario::sweep::{RunResult, Sweep, previous_result, results_csv, run_one, save_result};
 
 use crate::core::{Core, STATE_LEN};
 
@@ -125,13 +125,13 @@ impl Simulator {
         self.core.sensor_columns()
     }
 
-    /// The fixed step [s].
+    /// The fixed step \[s\].
     #[getter]
     fn dt(&self) -> f64 {
         self.core.dt()
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     #[getter]
     fn time(&self) -> f64 {
         self.core.sim.time()
@@ -393,6 +393,17 @@ fn build_assets_dir() -> String {
     concat!(env!("CARGO_MANIFEST_DIR"), "/../assets").to_string()
 }
 
+mod embedded {
+    include!(concat!(env!("OUT_DIR"), "/assets.rs"));
+}
+
+/// The `assets/` files the wheel carries: (path inside `assets/`, bytes), so that an installed
+/// package finds its scenarios once the clone it was built from is gone.
+#[pyfunction]
+fn embedded_assets() -> Vec<(&'static str, &'static [u8])> {
+    embedded::EMBEDDED_ASSETS.to_vec()
+}
+
 /// The module.
 #[pymodule]
 fn _hydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -402,6 +413,7 @@ fn _hydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DivergedError", m.py().get_type::<DivergedError>())?;
     m.add("STATE_LEN", STATE_LEN)?;
     m.add_function(wrap_pyfunction!(build_assets_dir, m)?)?;
+    m.add_function(wrap_pyfunction!(embedded_assets, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_size, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_table, m)?)?;

@@ -83,8 +83,8 @@ def test_bad_fleets_and_actions_are_clear_errors():
     with pytest.raises(ValueError, match=r"expected \[8\] or \[8, 1\]"):
         sim.step(np.zeros((n, 2)), states)
     bad = np.zeros(n)
-    bad[3] = 2.0
-    with pytest.raises(ValueError, match=r"vehicle 3 \(`grid_0_1`\).*outside its range"):
+    bad[3] = np.nan
+    with pytest.raises(ValueError, match=r"vehicle 3 \(`grid_0_1`\).*not a finite number"):
         sim.step(bad, states)
     with pytest.raises(ValueError, match=r"states has shape \[8, 6\]"):
         sim.step(np.zeros(n), np.empty((n, 6)))
@@ -99,8 +99,8 @@ def test_bad_fleets_and_actions_are_clear_errors():
     # with every channel: the flat index names its vehicle and channel
     full = FleetSimulator(FLEET)
     actions = cruise(full).ravel()
-    actions[3 * 5 + 2] = -1.0
-    wrong = r"vehicle 5 \(`grid_1_0`\): action\[2\] = -1 for `stern_plane`"
+    actions[3 * 5 + 2] = np.nan
+    wrong = r"vehicle 5 \(`grid_1_0`\): action\[2\] = NaN for `stern_plane`"
     with pytest.raises(ValueError, match=wrong):
         full.step(actions, np.empty((n, STATE_LEN)))
     helm = 'fleet.vehicles[0].vehicle_overrides=["actuators[1].ControlSurface.name=\\"helm\\""]'

@@ -36,10 +36,10 @@ def test_controlled_channels_and_bad_actions_are_clear_errors():
     assert np.allclose(sim.low, [-0.5236]) and np.allclose(sim.high, [0.5236])
     with pytest.raises(ValueError, match="1 channels"):
         sim.step(np.array([0.1, 0.2]))
-    with pytest.raises(ValueError, match="outside its range"):
-        sim.step(np.array([2.0]))
-    with pytest.raises(ValueError, match="outside its range"):
+    with pytest.raises(ValueError, match="not a finite number"):
         sim.step(np.array([np.nan]))
+    with pytest.raises(ValueError, match="not a finite number"):
+        sim.step(np.array([np.inf]))
     with pytest.raises(ValueError, match="no channel `elevator`"):
         Simulator(TURN, [], ["elevator"])
     with pytest.raises(ValueError, match="buoyancy"):
@@ -79,10 +79,22 @@ def test_the_vector_steps_each_simulation_as_one_alone_would():
         vec.step(np.zeros((n, 2)), states)
     with pytest.raises(ValueError, match="simulation 2"):
         bad = actions.copy()
-        bad[2, 0] = 9.0
+        bad[2, 0] = np.nan
         vec.step(bad, states)
     with pytest.raises(ValueError, match="out of range"):
         vec.reset(n)
+
+
+def test_a_command_past_its_range_is_clamped_as_in_every_front_end():
+    # the one rule: the actuators clamp a command to its channel's range (Rust, Bevy, the
+    # runner and Python alike); 2 rad of rudder flies as the rudder's limit, 0.5236 rad
+    over, at_limit = Simulator(TURN, [], ["rudder"]), Simulator(TURN, [], ["rudder"])
+    over.step(np.array([2.0]), 200)
+    at_limit.step(np.array([at_limit.high[0]]), 200)
+    assert np.array_equal(over.state(), at_limit.state())
+    within = Simulator(TURN, [], ["rudder"])
+    within.step(np.array([0.1]), 200)
+    assert not np.array_equal(within.state(), at_limit.state())
 
 
 def test_reset_controls_the_same_channels_where_an_override_moves_them(tmp_path):

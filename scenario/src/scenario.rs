@@ -812,7 +812,7 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScenario, FileErr
             &text,
             bad(
                 "fleet",
-                "this scenario holds a fleet of vehicles: run it with `hydro-headless run` or `hydro-headless sweep` (hydro_scenario::fleet::load_any); the Python package takes one vehicle".into(),
+                "this scenario holds a fleet of vehicles: run it with `hydro-headless run` or `hydro-headless sweep` (hydro_scenario::fleet::load_any), or from Python with FleetSimulator".into(),
             ),
         ));
     }
