@@ -300,7 +300,7 @@ mod readme {
 
     #[test]
     fn the_readme_lists_every_key_as_the_help_panel_does() {
-        let readme = include_str!("../../README.md");
+        let readme = include_str!("../README.md");
         for b in BINDINGS {
             let row = format!("| `{}` | {} |", b.label, b.what);
             assert!(readme.contains(&row), "README lacks the row {row}");

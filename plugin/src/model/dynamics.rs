@@ -1,15 +1,39 @@
 //! The Solve step: `ν̇ = M⁻¹ (Σ τ − C_RB(ν) ν + M_A ν̇_c)`.
 
 use nalgebra::{Matrix6, UnitQuaternion, Vector3, Vector6};
+use serde::{Deserialize, Serialize};
 
 use super::actuators::FinDeflections;
 use super::coriolis::c_rb;
 use super::effects::{Effect, EffectContext};
 use super::environment::Environment;
-use super::integrator::Integrator;
 use super::math::{ang, euler_zyx, lin, stack};
 use super::vehicle::{MassMatrices, VehicleModel};
 use super::waterline::Submersion;
+
+/// How the state is advanced over a step.
+///
+/// | | evaluations of the model per step | error over a run |
+/// |---|---|---|
+/// | `Midpoint` (the default) | 2 | O(dt²) |
+/// | `SemiImplicitEuler` | 1 | O(dt) |
+///
+/// The validation against the seeds and Prestero's equations holds for `Midpoint`.
+/// `SemiImplicitEuler` is for arenas that trade accuracy for speed: with the model's two
+/// evaluations halved, a step of 1000 REMUS costs about 17 % fewer instructions
+/// (`docs/performance.md`). Its error is measured in `tests/tests/integrators.rs`: REMUS in pure surge
+/// from rest, u(10 s) against the closed form, is 1.9·10⁻⁴ off at dt = 0.01 s where
+/// `Midpoint` is 3.4·10⁻⁸ off, and halving dt halves it (`Midpoint`'s it quarters); the
+/// steady turning circle is the same to 1.5·10⁻⁶ (both hold still where ν̇ = 0); an undamped
+/// roll keeps its amplitude.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Integrator {
+    /// The explicit midpoint rule (RK2) on the whole state: [`Dynamics::midpoint_step`].
+    #[default]
+    Midpoint,
+    /// Semi-implicit (symplectic) Euler: [`Dynamics::semi_implicit_euler_step`].
+    SemiImplicitEuler,
+}
 
 /// Everything the Solve step needs about one vehicle at the start of a step.
 #[derive(Clone, Copy, Debug)]

@@ -38,9 +38,9 @@ impl Environment {
     }
 
     /// Checks that every value is finite and physical; names the offending field.
-    pub fn validate(&self) -> Result<(), super::vehicle::SpecError> {
+    pub fn validate(&self) -> Result<(), super::spec_error::SpecError> {
         let bad = |field: &str, message: String| {
-            Err(super::vehicle::SpecError {
+            Err(super::spec_error::SpecError {
                 field: field.into(),
                 message,
             })

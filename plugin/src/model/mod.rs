@@ -41,16 +41,17 @@ pub mod math;
 pub mod physical_limits;
 pub mod restoring;
 pub mod sensors;
+pub mod spec_error;
 pub mod vehicle;
 pub mod waterline;
 
 pub use actuators::{ActuatorSet, ActuatorSpec, ActuatorState, FinDeflections};
 pub use coefficients::PresteroCoefficients;
+pub use dynamics::Integrator;
 pub use dynamics::VehicleState;
 pub use dynamics::{BodyState, Dynamics, StepAcceleration};
 pub use effects::{Effect, EffectContext, all_effects};
 pub use environment::Environment;
-pub use integrator::Integrator;
 pub use vehicle::{
     Hydrodynamics, MassMatrices, PhysicalHydrodynamics, SpecError, VehicleModel, VehicleSpec,
 };

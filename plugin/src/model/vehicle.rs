@@ -13,6 +13,8 @@ use super::geometry::{
 };
 use super::math::{from_blocks, smtrx};
 use super::physical_limits;
+pub use super::spec_error::SpecError;
+use super::spec_error::{check_finite, check_non_negative};
 use super::waterline::{HullSlices, WATERLINE_SLICES};
 
 /// Rigid-body mass properties, about the body origin (for REMUS the centre of buoyancy).
@@ -155,25 +157,6 @@ pub struct VehicleSpec {
     pub reference_density: Option<f64>,
 }
 
-/// What is wrong with a vehicle description: the field (dotted path) and why.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("field `{field}`: {message}")]
-pub struct SpecError {
-    /// Dotted path of the offending field, e.g. `rigid_body.mass`.
-    pub field: String,
-    /// What is wrong with it.
-    pub message: String,
-}
-
-impl SpecError {
-    fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
-        Self {
-            field: field.into(),
-            message: message.into(),
-        }
-    }
-}
-
 /// A checked vehicle with its mass matrices prepared.
 #[derive(Clone, Debug)]
 pub struct VehicleModel {
@@ -213,30 +196,6 @@ pub struct MassMatrices {
     pub m_rb: Matrix6<f64>,
     /// (M_RB + M_A)⁻¹.
     pub m_inv: Matrix6<f64>,
-}
-
-fn check_finite(field: &str, values: &[f64]) -> Result<(), SpecError> {
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(i) if values.len() > 1 => Err(SpecError::new(
-            format!("{field}[{i}]"),
-            format!("{} is not a finite number", values[i]),
-        )),
-        Some(i) => Err(SpecError::new(
-            field,
-            format!("{} is not a finite number", values[i]),
-        )),
-        None => Ok(()),
-    }
-}
-
-fn check_non_negative(field: &str, values: &[f64]) -> Result<(), SpecError> {
-    match values.iter().position(|v| *v < 0.0) {
-        Some(i) => Err(SpecError::new(
-            format!("{field}[{i}]"),
-            format!("{} is negative; damping must dissipate (≥ 0)", values[i]),
-        )),
-        None => Ok(()),
-    }
 }
 
 fn is_positive_definite(m: &Matrix6<f64>) -> bool {

@@ -20,7 +20,7 @@ use nalgebra::{DMatrix, DVector, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::{ActuatorSet, spec_error};
-use crate::model::vehicle::SpecError;
+use crate::model::spec_error::SpecError;
 
 /// A degree of freedom.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]

@@ -23,7 +23,7 @@ use super::{
     spec_error,
 };
 use crate::model::restoring::restoring_force;
-use crate::model::vehicle::SpecError;
+use crate::model::spec_error::SpecError;
 use nalgebra::Vector3;
 
 /// Which kind of buoyancy engine.

@@ -83,7 +83,7 @@ use super::{
     unit_vector,
 };
 use crate::model::math::stack;
-use crate::model::vehicle::SpecError;
+use crate::model::spec_error::SpecError;
 
 /// The fewest fixed steps a beat period may span (the sinusoid must be resolved).
 pub const STEPS_PER_PERIOD: f64 = 20.0;

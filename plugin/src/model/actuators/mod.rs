@@ -43,7 +43,7 @@ use serde::{Deserialize, Serialize};
 
 use super::environment::Environment;
 use super::geometry::SurfaceInput;
-use super::vehicle::SpecError;
+use super::spec_error::SpecError;
 use super::waterline::HullSlices;
 
 pub use allocation::{AllocationResult, AllocationSpec, Allocator, Dof};

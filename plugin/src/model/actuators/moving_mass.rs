@@ -16,7 +16,7 @@ use super::{
     spec_error, unit_vector,
 };
 use crate::model::math::stack;
-use crate::model::vehicle::SpecError;
+use crate::model::spec_error::SpecError;
 
 /// A moving mass as its file describes it: `MovingMass(name: "trim_mass", mass: 2.0, ...)`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]

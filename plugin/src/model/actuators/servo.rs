@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::response::Response;
 use super::{Actuator, ChannelSpec, check_range, spec_error};
 use crate::model::geometry::SurfaceInput;
-use crate::model::vehicle::SpecError;
+use crate::model::spec_error::SpecError;
 
 /// A control surface as its file describes it: `ControlSurface(name: "rudder", role: Rudder, ...)`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]

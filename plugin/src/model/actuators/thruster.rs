@@ -21,7 +21,7 @@ use super::{
     unit_vector,
 };
 use crate::model::math::{ang, lin, stack};
-use crate::model::vehicle::SpecError;
+use crate::model::spec_error::SpecError;
 
 /// A thruster as its file describes it: `Thruster(name: "propeller", ...)`.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]

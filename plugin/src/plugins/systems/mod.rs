@@ -22,7 +22,7 @@ use crate::model::Effect;
 
 /// From how many bodies a per-body step runs on Bevy's compute task pool
 /// ([`Query::par_iter_mut`]) rather than in one loop on the schedule's thread. Measured on two
-/// cores (`benches/fleet.rs`, README "Performance"): each parallel step costs ≈ 15–20 µs of
+/// cores (`scenario/benches/fleet.rs`, `docs/performance.md`): each parallel step costs ≈ 15–20 µs of
 /// task hand-off, and the two cores together do the work only ≈ 1.5 times as fast as one, so
 /// 100 REMUS ran 18 % slower in parallel and 1000 7–10 % faster; the break-even is near 250.
 pub const PARALLEL_FROM: usize = 256;

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Behaviour kept: every shipped scenario (assets/scenarios/*.ron, `run`) and sweep
+# (assets/sweeps/*.ron, `sweep`) run by the release `hydro-headless` of REV (default HEAD) and
+# by the working tree's, each into a folder of the same name, then compared byte for byte: the
+# printed summary, telemetry.csv, summary.json, a fleet's fleet.json and vehicles/*, a sweep's
+# results.csv and runs/*/result.json, and the exit codes.
+#
+#   tools/compare-outputs.sh [REV]
+#
+# REV is built in a temporary git worktree sharing this checkout's target/ (its dependencies
+# are built once); about 1 minute a build once warm, 30 s for the runs on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+rev=${1:-HEAD}
+root=$PWD
+work=$(mktemp -d)
+trap 'git worktree remove --force "$work/base" >/dev/null 2>&1 || true; rm -rf "$work"' EXIT
+
+build() { # build DIR → copies DIR's release hydro-headless to $work/$2
+    (cd "$1" && CARGO_TARGET_DIR="$root/target" cargo build -q --release -p hydro_headless)
+    cp "$root/target/release/hydro-headless" "$work/$2"
+}
+run_all() { # run_all BINARY OUT
+    for f in assets/scenarios/*.ron; do
+        n=$(basename "$f" .ron)
+        code=0
+        "$1" run "$f" --out "$work/cur/$n" > "$work/cur/$n.stdout" 2> "$work/cur/$n.stderr" || code=$?
+        echo "$n $code" >> "$work/cur/codes.txt"
+    done
+    for f in assets/sweeps/*.ron; do
+        n=sweep_$(basename "$f" .ron)
+        code=0
+        "$1" sweep "$f" --out "$work/cur/$n" > "$work/cur/$n.stdout" 2> "$work/cur/$n.stderr" || code=$?
+        echo "$n $code" >> "$work/cur/codes.txt"
+    done
+    mv "$work/cur" "$2"
+}
+
+git worktree add -q --detach "$work/base" "$rev"
+build "$work/base" before
+build "$root" after
+mkdir -p "$work/cur"; run_all "$work/before" "$work/out-before"
+mkdir -p "$work/cur"; run_all "$work/after" "$work/out-after"
+if diff -r "$work/out-before" "$work/out-after"; then
+    echo "identical: $(find "$work/out-after" -type f | wc -l) files from $(wc -l < "$work/out-after/codes.txt") runs ($rev against the working tree)"
+else
+    echo "outputs differ ($rev against the working tree)" >&2
+    exit 1
+fi
