@@ -26,3 +26,4 @@ pub mod run;
 pub mod scenario;
 pub mod sensor_telemetry;
 pub mod sweep;
+pub mod telemetry;

@@ -1,34 +1,17 @@
-//! Telemetry rows, the CSV writer and the run summary.
+//! Telemetry rows, the CSV writer and the run summary. (The columns' names and values are
+//! built together in [`crate::telemetry`].)
+
+pub use crate::telemetry::{AUTOPILOT_COLUMNS, STATE_COLUMNS, csv_header};
 
 use std::io::Write;
 
 use std::collections::BTreeMap;
 
-use bevy_hydrodynamics::model::VehicleModel;
 use bevy_hydrodynamics::model::control::{StepFigures, step_figures, wrap_angle};
 
 use crate::scenario::SetpointSchedule;
 use nalgebra::{Matrix3, Vector3, Vector6};
 use serde::Serialize;
-
-/// The CSV columns every run has: time, η, ν.
-pub const STATE_COLUMNS: &str = "t,x,y,z,phi,theta,psi,u,v,w,p,q,r";
-
-/// The CSV header for a vehicle: time, η, ν, then each channel's command (clamped: what
-/// acted over the step that ended at t), each actuator's state (`propeller.n`, `rudder.delta`) and its reported figures
-/// (`propeller.thrust`).
-pub fn csv_header(vehicle: &VehicleModel) -> String {
-    let set = &vehicle.actuators;
-    let mut cols = vec![STATE_COLUMNS.to_string()];
-    cols.extend(set.channel_names().iter().map(|c| c.to_string()));
-    cols.extend(set.state_names().iter().cloned());
-    cols.extend(set.output_names().iter().cloned());
-    cols.join(",")
-}
-
-/// The autopilot's telemetry columns (after [`csv_header`]'s): the set-points in force and the
-/// loops' inner references, `NaN` while a loop is disengaged.
-pub const AUTOPILOT_COLUMNS: &str = "setpoint.depth,setpoint.heading,setpoint.speed,autopilot.pitch_command,autopilot.heading_reference,mission.cross_track,mission.target";
 
 /// One recorded sample.
 #[derive(Clone, Debug, PartialEq)]

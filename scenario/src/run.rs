@@ -6,18 +6,15 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use bevy::prelude::*;
-use bevy_hydrodynamics::nalgebra::{Vector3, Vector6};
+use bevy_hydrodynamics::nalgebra::Vector6;
 use bevy_hydrodynamics::prelude::*;
-use bevy_rapier3d::prelude::{Collider, RigidBody, Velocity};
+use bevy_rapier3d::prelude::{Collider, RigidBody};
 
 use crate::app::{headless_app_with, step_fixed};
 use crate::atomic::write_atomically;
-use crate::record::{
-    AUTOPILOT_COLUMNS, CsvWriter, DivergenceReport, Interrupted, Row, Summary, SummaryBuilder,
-    csv_header,
-};
+use crate::record::{CsvWriter, DivergenceReport, Interrupted, Row, Summary, SummaryBuilder};
 use crate::scenario::{Cursor, LoadedScenario};
-use crate::sensor_telemetry;
+pub use crate::telemetry::{telemetry_header, vehicle_row};
 
 /// A scenario's app, ready to step.
 pub struct Simulation {
@@ -59,44 +56,6 @@ pub fn spawn_vehicle(world: &mut World, loaded: &LoadedScenario) -> Entity {
         insert_sensors(&mut world.commands().entity(vehicle), sensors);
     }
     vehicle
-}
-
-/// The telemetry row of `vehicle` (spawned from `loaded`) at time `t` \[s\]: its state and the
-/// inputs in force.
-pub fn vehicle_row(world: &World, vehicle: Entity, loaded: &LoadedScenario, t: f64) -> Row {
-    let model = &loaded.vehicle;
-    let (eta, nu) = vehicle_state(world, vehicle, &model.r_g);
-    let mut row = Row::of_state(
-        t,
-        eta,
-        nu,
-        world.get::<ActuatorStates>(vehicle).map(|a| &a.0),
-    );
-    // the closed loop's telemetry (AUTOPILOT_COLUMNS with an autopilot), then the sensors'
-    // readings (sensor_telemetry::columns) with sensors
-    if let Some(a) = world.get::<Autopilot>(vehicle) {
-        row.autopilot.extend(autopilot_values(a));
-    }
-    if let Some(suite) = &loaded.scenario.sensors {
-        row.autopilot
-            .extend(sensor_telemetry::values(suite, world, vehicle));
-    }
-    row
-}
-
-/// [`AUTOPILOT_COLUMNS`]' values.
-fn autopilot_values(a: &Autopilot) -> Vec<f64> {
-    let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
-    let s = &a.setpoints;
-    vec![
-        or_nan(s.depth),
-        or_nan(s.heading),
-        or_nan(s.speed),
-        or_nan(a.pilot.pitch_command()),
-        or_nan(a.pilot.heading_reference()),
-        or_nan(a.guidance.map(|g| g.cross_track)),
-        or_nan(a.guidance.map(|g| g.target as f64)),
-    ]
 }
 
 /// The channels of `vehicle` whose command was clamped in the last step.
@@ -234,23 +193,6 @@ impl Simulation {
             reason,
         )
     }
-}
-
-/// η and ν of a vehicle ([`EarthPose::state_or_read`]).
-fn vehicle_state(
-    world: &World,
-    vehicle: Entity,
-    r_g: &Vector3<f64>,
-) -> (Vector6<f64>, Vector6<f64>) {
-    let pose = world.get::<EarthPose>(vehicle).copied().unwrap_or_default();
-    let transform = world.get::<Transform>(vehicle).copied().unwrap_or_default();
-    let velocity = world.get::<Velocity>(vehicle).copied().unwrap_or_default();
-    let origin = world
-        .get_resource::<FloatingOrigin>()
-        .copied()
-        .unwrap_or_default();
-    let s = pose.state_or_read(&transform, &velocity, r_g, &origin);
-    (s.eta(), s.nu)
 }
 
 /// The app of scenario `s` with `plugins`: its divergence limits, what `spawn` puts in the
@@ -410,19 +352,6 @@ pub fn run_until(
     Ok(track
         .summary
         .finish(&sim.loaded.vehicle.spec.name, sim.step, diverged))
-}
-
-/// The telemetry's CSV header for a scenario's vehicle: [`csv_header`], then
-/// [`AUTOPILOT_COLUMNS`] with an autopilot, then the sensors' columns with sensors.
-pub fn telemetry_header(loaded: &LoadedScenario) -> String {
-    let mut header = csv_header(&loaded.vehicle);
-    if loaded.autopilot.is_some() {
-        header = format!("{header},{AUTOPILOT_COLUMNS}");
-    }
-    if let Some(suite) = &loaded.scenario.sensors {
-        header = format!("{header},{}", sensor_telemetry::columns(suite).join(","));
-    }
-    header
 }
 
 /// Runs the scenario and writes `out_dir/telemetry.csv` and `out_dir/summary.json`.

@@ -22,6 +22,7 @@ use crate::plugins::systems::each_body;
 pub(crate) struct Found(Mutex<Vec<(Entity, String, String)>>);
 
 impl Found {
+    /// Records that `entity` (named `who`) diverged, and why.
     pub(crate) fn push(&self, entity: Entity, who: String, reason: String) {
         self.0
             .lock()
@@ -119,14 +120,20 @@ pub fn check_end_of_step(
     let found = Found::default();
     each_body(&mut bodies, |(entity, body, pose, name)| {
         let Some(end) = pose.state else { return };
-        let (eta, nu) = (end.eta(), end.nu);
-        let reason = if all_finite(eta.as_slice()) && all_finite(nu.as_slice()) {
-            past_limits(&nu, "", &settings)
+        let finite = [
+            end.position.as_slice(),
+            end.attitude.coords.as_slice(),
+            end.nu.as_slice(),
+        ]
+        .iter()
+        .all(|xs| all_finite(xs));
+        let reason = if finite {
+            past_limits(&end.nu, "", &settings)
         } else {
             Some(format!(
                 "non-finite state: eta = {:?}, nu = {:?}",
-                eta.as_slice(),
-                nu.as_slice()
+                end.eta().as_slice(),
+                end.nu.as_slice()
             ))
         };
         if let Some(reason) = reason {

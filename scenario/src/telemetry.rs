@@ -1,0 +1,102 @@
+//! The telemetry's columns, their names and their values side by side, so that the two cannot
+//! drift apart: time, η, ν, each channel's command, each actuator's state and reported
+//! figures ([`csv_header`]); with an autopilot its set-points and references
+//! ([`AUTOPILOT_COLUMNS`]); with sensors their readings ([`crate::sensor_telemetry`]). The
+//! whole header of a scenario's run is [`telemetry_header`], a row of it [`vehicle_row`].
+
+use bevy::prelude::*;
+use bevy_hydrodynamics::model::VehicleModel;
+use bevy_hydrodynamics::nalgebra::{Vector3, Vector6};
+use bevy_hydrodynamics::prelude::*;
+use bevy_rapier3d::prelude::Velocity;
+
+use crate::record::Row;
+use crate::scenario::LoadedScenario;
+use crate::sensor_telemetry;
+
+/// The CSV columns every run has: time, η, ν.
+pub const STATE_COLUMNS: &str = "t,x,y,z,phi,theta,psi,u,v,w,p,q,r";
+
+/// The CSV header for a vehicle: time, η, ν, then each channel's command (clamped: what
+/// acted over the step that ended at t), each actuator's state (`propeller.n`, `rudder.delta`) and its reported figures
+/// (`propeller.thrust`).
+pub fn csv_header(vehicle: &VehicleModel) -> String {
+    let set = &vehicle.actuators;
+    let mut cols = vec![STATE_COLUMNS.to_string()];
+    cols.extend(set.channel_names().iter().map(|c| c.to_string()));
+    cols.extend(set.state_names().iter().cloned());
+    cols.extend(set.output_names().iter().cloned());
+    cols.join(",")
+}
+
+/// The autopilot's telemetry columns (after [`csv_header`]'s): the set-points in force and the
+/// loops' inner references, `NaN` while a loop is disengaged.
+pub const AUTOPILOT_COLUMNS: &str = "setpoint.depth,setpoint.heading,setpoint.speed,autopilot.pitch_command,autopilot.heading_reference,mission.cross_track,mission.target";
+
+/// The telemetry's CSV header for a scenario's vehicle: [`csv_header`], then
+/// [`AUTOPILOT_COLUMNS`] with an autopilot, then the sensors' columns with sensors.
+pub fn telemetry_header(loaded: &LoadedScenario) -> String {
+    let mut header = csv_header(&loaded.vehicle);
+    if loaded.autopilot.is_some() {
+        header = format!("{header},{AUTOPILOT_COLUMNS}");
+    }
+    if let Some(suite) = &loaded.scenario.sensors {
+        header = format!("{header},{}", sensor_telemetry::columns(suite).join(","));
+    }
+    header
+}
+
+/// The telemetry row of `vehicle` (spawned from `loaded`) at time `t` \[s\]: its state and the
+/// inputs in force.
+pub fn vehicle_row(world: &World, vehicle: Entity, loaded: &LoadedScenario, t: f64) -> Row {
+    let model = &loaded.vehicle;
+    let (eta, nu) = vehicle_state(world, vehicle, &model.r_g);
+    let mut row = Row::of_state(
+        t,
+        eta,
+        nu,
+        world.get::<ActuatorStates>(vehicle).map(|a| &a.0),
+    );
+    // the closed loop's telemetry (AUTOPILOT_COLUMNS with an autopilot), then the sensors'
+    // readings (sensor_telemetry::columns) with sensors
+    if let Some(a) = world.get::<Autopilot>(vehicle) {
+        row.autopilot.extend(autopilot_values(a));
+    }
+    if let Some(suite) = &loaded.scenario.sensors {
+        row.autopilot
+            .extend(sensor_telemetry::values(suite, world, vehicle));
+    }
+    row
+}
+
+/// [`AUTOPILOT_COLUMNS`]' values.
+fn autopilot_values(a: &Autopilot) -> Vec<f64> {
+    let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+    let s = &a.setpoints;
+    vec![
+        or_nan(s.depth),
+        or_nan(s.heading),
+        or_nan(s.speed),
+        or_nan(a.pilot.pitch_command()),
+        or_nan(a.pilot.heading_reference()),
+        or_nan(a.guidance.map(|g| g.cross_track)),
+        or_nan(a.guidance.map(|g| g.target as f64)),
+    ]
+}
+
+/// η and ν of a vehicle ([`EarthPose::state_or_read`]).
+fn vehicle_state(
+    world: &World,
+    vehicle: Entity,
+    r_g: &Vector3<f64>,
+) -> (Vector6<f64>, Vector6<f64>) {
+    let pose = world.get::<EarthPose>(vehicle).copied().unwrap_or_default();
+    let transform = world.get::<Transform>(vehicle).copied().unwrap_or_default();
+    let velocity = world.get::<Velocity>(vehicle).copied().unwrap_or_default();
+    let origin = world
+        .get_resource::<FloatingOrigin>()
+        .copied()
+        .unwrap_or_default();
+    let s = pose.state_or_read(&transform, &velocity, r_g, &origin);
+    (s.eta(), s.nu)
+}
