@@ -231,7 +231,7 @@ fn run_scenario(path: &std::path::Path, out: &std::path::Path, overrides: &[Stri
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
-    let columns = hydro_scenario::record::csv_header(&loaded.vehicle)
+    let columns = hydro_scenario::telemetry::csv_header(&loaded.vehicle)
         .split(',')
         .count();
     let bytes = loaded.scenario.telemetry_bytes(columns);

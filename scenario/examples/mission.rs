@@ -14,7 +14,7 @@ use hydro_scenario::run::Simulation;
 use hydro_scenario::scenario;
 
 /// The mission's target waypoint among the autopilot's columns (`mission.target`, the last of
-/// `record::AUTOPILOT_COLUMNS`).
+/// `telemetry::AUTOPILOT_COLUMNS`).
 const TARGET: usize = 6;
 
 fn main() -> ExitCode {

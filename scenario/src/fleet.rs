@@ -26,7 +26,7 @@ use bevy_hydrodynamics::prelude::*;
 use bevy_hydrodynamics::spawn::hull_collider;
 use bevy_rapier3d::parry::bounding_volume::BoundingVolume;
 use bevy_rapier3d::parry::math::Pose;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::app::{after_removals, step_fixed};
 use crate::record::{DivergenceReport, Interrupted, Row, Summary};
@@ -34,29 +34,11 @@ use crate::run::{
     Cursors, OutputError, TelemetryFile, Track, apply_inputs, clamped_channels, divergence_report,
     io_error, remove_old, scenario_app, spawn_vehicle, vehicle_row, write_json,
 };
+pub use crate::scenario::{FleetSpec, GridSpec, MAX_VEHICLES, MemberSpec, SpreadSpec};
 use crate::scenario::{
-    AutopilotScenario, InitialSpec, InputStep, LoadedScenario, Scenario, VehicleCache, bad,
-    parse_scenario, resolve, split_overrides,
+    InitialSpec, LoadedScenario, Scenario, VehicleCache, bad, parse_scenario, resolve,
+    split_overrides,
 };
-
-/// The most vehicles a fleet may hold.
-pub const MAX_VEHICLES: usize = 100_000;
-
-/// Many vehicles in one world. Each one starts from the scenario's `vehicle`,
-/// `vehicle_overrides`, `initial`, `inputs` and `autopilot` and changes what it gives.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
-#[serde(deny_unknown_fields)]
-pub struct FleetSpec {
-    /// Vehicles one by one.
-    #[serde(default)]
-    pub vehicles: Vec<MemberSpec>,
-    /// Rectangular grids of vehicles.
-    #[serde(default)]
-    pub grids: Vec<GridSpec>,
-    /// Vehicles spread at random over a box, from a seed.
-    #[serde(default)]
-    pub spreads: Vec<SpreadSpec>,
-}
 
 /// The grid (rows, columns) of the benchmarks' fleet of `n` vehicles (`benches/fleet.rs`,
 /// `examples/fleet_steps.rs`): 1 × 1, 10 × 10 for 100, and 25 × 40 (1000) for any other `n`.
@@ -78,63 +60,6 @@ pub fn bench_grid_overrides(rows: u32, columns: u32) -> Vec<String> {
         "fleet.grids[0].spacing=[20.0,20.0]".to_string(),
         "duration=100000".to_string(),
     ]
-}
-
-/// One vehicle of a fleet (or the template of a pattern's vehicles).
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
-#[serde(deny_unknown_fields)]
-pub struct MemberSpec {
-    /// Its name, unique in the fleet: letters, digits, `_`, `-`, `.` (not first); its
-    /// telemetry goes to `vehicles/<name>/`. A pattern's vehicles add their index to it.
-    pub name: String,
-    /// Vehicle file, relative to the scenario file's folder (default: the scenario's).
-    #[serde(default)]
-    pub vehicle: Option<String>,
-    /// `PATH=VALUE` overrides of its vehicle file, after the scenario's `vehicle_overrides`.
-    #[serde(default)]
-    pub vehicle_overrides: Vec<String>,
-    /// Initial state (default: the scenario's).
-    #[serde(default)]
-    pub initial: Option<InitialSpec>,
-    /// Input schedule (default: the scenario's).
-    #[serde(default)]
-    pub inputs: Option<Vec<InputStep>>,
-    /// Autopilot (default: the scenario's).
-    #[serde(default)]
-    pub autopilot: Option<AutopilotScenario>,
-}
-
-/// A rectangular grid of vehicles, rows along north and columns along east, all with the
-/// same heading: `{name}_{i}_{j}` for row i and column j, counted from 0.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct GridSpec {
-    /// The grid's vehicles; `each.initial.position` is that of `{name}_0_0`.
-    pub each: MemberSpec,
-    /// Rows (along north) and columns (along east).
-    pub count: (u32, u32),
-    /// Distance between neighbours along north and along east \[m\].
-    pub spacing: (f64, f64),
-}
-
-/// Vehicles at positions drawn uniformly from a box (SplitMix64 from `seed`; the same seed,
-/// the same fleet): `{name}_{k}`, k counted from 0.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct SpreadSpec {
-    /// The vehicles; `each.initial` gives all but the position (and the yaw, with `yaw`).
-    pub each: MemberSpec,
-    /// How many.
-    pub count: u32,
-    /// Seed of the draws.
-    pub seed: u64,
-    /// Corner of the box with the smallest (north, east, depth) \[m\].
-    pub min: [f64; 3],
-    /// Corner of the box with the largest (north, east, depth) \[m\].
-    pub max: [f64; 3],
-    /// A range the yaw ψ is drawn from, uniformly \[rad\] (default: `each.initial`'s yaw).
-    #[serde(default)]
-    pub yaw: Option<(f64, f64)>,
 }
 
 /// A member of a fleet before its vehicle is loaded.

@@ -1,8 +1,6 @@
 //! Telemetry rows, the CSV writer and the run summary. (The columns' names and values are
 //! built together in [`crate::telemetry`].)
 
-pub use crate::telemetry::{AUTOPILOT_COLUMNS, STATE_COLUMNS, csv_header};
-
 use std::io::Write;
 
 use std::collections::BTreeMap;
@@ -27,7 +25,7 @@ pub struct Row {
     pub commands: Vec<f64>,
     /// Each actuator's state now, then the actuators' reported figures over the last step.
     pub actuators: Vec<f64>,
-    /// The closed loop: with an autopilot, [`AUTOPILOT_COLUMNS`] (set-points [m, rad, m/s],
+    /// The closed loop: with an autopilot, [`crate::telemetry::AUTOPILOT_COLUMNS`] (set-points [m, rad, m/s],
     /// θ_d \[rad\], ψ_ref \[rad\], the mission's cross-track error \[m\] and target waypoint); then,
     /// with sensors, their readings ([`crate::sensor_telemetry::columns`]); empty without
     /// either.
@@ -78,7 +76,7 @@ pub struct CsvWriter<W: Write> {
 }
 
 impl<W: Write> CsvWriter<W> {
-    /// Starts a CSV with its header ([`csv_header`]).
+    /// Starts a CSV with its header ([`crate::telemetry::csv_header`]).
     pub fn new(mut out: W, header: &str) -> std::io::Result<Self> {
         writeln!(out, "{header}")?;
         Ok(Self { out })

@@ -401,7 +401,7 @@ pub struct Scenario {
     /// `vehicle`, `vehicle_overrides`, `initial`, `inputs` and `autopilot` and changes what
     /// it gives; the scenario's own vehicle is then not spawned.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fleet: Option<crate::fleet::FleetSpec>,
+    pub fleet: Option<FleetSpec>,
 }
 
 /// A scenario with its vehicle loaded and checked.
@@ -899,6 +899,85 @@ pub(crate) fn resolve(
         schedule,
         autopilot,
     })
+}
+
+// The fleet's format (its loading and checks are `crate::fleet`'s): here, beside the scenario
+// that holds it, so that the format depends on nothing of the runner.
+
+/// The most vehicles a fleet may hold.
+pub const MAX_VEHICLES: usize = 100_000;
+
+/// Many vehicles in one world. Each one starts from the scenario's `vehicle`,
+/// `vehicle_overrides`, `initial`, `inputs` and `autopilot` and changes what it gives.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct FleetSpec {
+    /// Vehicles one by one.
+    #[serde(default)]
+    pub vehicles: Vec<MemberSpec>,
+    /// Rectangular grids of vehicles.
+    #[serde(default)]
+    pub grids: Vec<GridSpec>,
+    /// Vehicles spread at random over a box, from a seed.
+    #[serde(default)]
+    pub spreads: Vec<SpreadSpec>,
+}
+
+/// One vehicle of a fleet (or the template of a pattern's vehicles).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct MemberSpec {
+    /// Its name, unique in the fleet: letters, digits, `_`, `-`, `.` (not first); its
+    /// telemetry goes to `vehicles/<name>/`. A pattern's vehicles add their index to it.
+    pub name: String,
+    /// Vehicle file, relative to the scenario file's folder (default: the scenario's).
+    #[serde(default)]
+    pub vehicle: Option<String>,
+    /// `PATH=VALUE` overrides of its vehicle file, after the scenario's `vehicle_overrides`.
+    #[serde(default)]
+    pub vehicle_overrides: Vec<String>,
+    /// Initial state (default: the scenario's).
+    #[serde(default)]
+    pub initial: Option<InitialSpec>,
+    /// Input schedule (default: the scenario's).
+    #[serde(default)]
+    pub inputs: Option<Vec<InputStep>>,
+    /// Autopilot (default: the scenario's).
+    #[serde(default)]
+    pub autopilot: Option<AutopilotScenario>,
+}
+
+/// A rectangular grid of vehicles, rows along north and columns along east, all with the
+/// same heading: `{name}_{i}_{j}` for row i and column j, counted from 0.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// The grid's vehicles; `each.initial.position` is that of `{name}_0_0`.
+    pub each: MemberSpec,
+    /// Rows (along north) and columns (along east).
+    pub count: (u32, u32),
+    /// Distance between neighbours along north and along east \[m\].
+    pub spacing: (f64, f64),
+}
+
+/// Vehicles at positions drawn uniformly from a box (SplitMix64 from `seed`; the same seed,
+/// the same fleet): `{name}_{k}`, k counted from 0.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SpreadSpec {
+    /// The vehicles; `each.initial` gives all but the position (and the yaw, with `yaw`).
+    pub each: MemberSpec,
+    /// How many.
+    pub count: u32,
+    /// Seed of the draws.
+    pub seed: u64,
+    /// Corner of the box with the smallest (north, east, depth) \[m\].
+    pub min: [f64; 3],
+    /// Corner of the box with the largest (north, east, depth) \[m\].
+    pub max: [f64; 3],
+    /// A range the yaw ψ is drawn from, uniformly \[rad\] (default: `each.initial`'s yaw).
+    #[serde(default)]
+    pub yaw: Option<(f64, f64)>,
 }
 
 #[cfg(test)]

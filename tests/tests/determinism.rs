@@ -2,8 +2,9 @@
 
 mod common;
 
-use hydro_scenario::record::{CsvWriter, csv_header};
+use hydro_scenario::record::CsvWriter;
 use hydro_scenario::run::run_with;
+use hydro_scenario::telemetry::csv_header;
 
 fn csv_of(file: &str) -> Vec<u8> {
     let mut out = Vec::new();

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use hydro_scenario::fleet::{self, FleetOutcome, FleetSimulation, Loaded, LoadedFleet};
-use hydro_scenario::record::csv_header;
 use hydro_scenario::run::run_to_dir;
+use hydro_scenario::telemetry::csv_header;
 
 fn fleet_file() -> PathBuf {
     common::assets().join("scenarios/remus_fleet.ron")

@@ -43,6 +43,7 @@ pub mod restoring;
 pub mod sensors;
 pub mod spec_error;
 pub mod vehicle;
+pub mod vehicle_spec;
 pub mod waterline;
 
 pub use actuators::{ActuatorSet, ActuatorSpec, ActuatorState, FinDeflections};

@@ -9,7 +9,7 @@
 use nalgebra::Matrix3;
 
 use super::spec_error::SpecError;
-use super::vehicle::{STANDARD_GRAVITY, VehicleSpec};
+use super::vehicle_spec::{STANDARD_GRAVITY, VehicleSpec};
 
 /// Shortest and longest hull \[m\]: a millimetre to ten kilometres.
 pub const HULL_LENGTH_RANGE: (f64, f64) = (1e-3, 1e4);
