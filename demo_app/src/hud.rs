@@ -326,7 +326,22 @@ fn help_panel(
         egui::Area::new(egui::Id::new("key hint"))
             .anchor(egui::Align2::CENTER_BOTTOM, [0.0, -8.0])
             .interactable(false)
-            .show(ctx, |ui| ui.label(key_hint(&lines)));
+            .show(ctx, |ui| {
+                // one line on a dark band, readable over the bright seabed
+                egui::Frame::new()
+                    .fill(egui::Color32::from_black_alpha(170))
+                    .inner_margin(6.0)
+                    .corner_radius(4.0)
+                    .show(ui, |ui| {
+                        ui.add(
+                            egui::Label::new(
+                                egui::RichText::new(key_hint(&lines))
+                                    .color(egui::Color32::from_gray(230)),
+                            )
+                            .extend(),
+                        )
+                    })
+            });
         return Ok(());
     }
     egui::Window::new("Keys (H to hide)")
