@@ -102,5 +102,9 @@ fn describe(model: &VehicleModel, water: &Environment) {
         .iter()
         .map(|c| format!("{} [{}, {}] {}", c.name, c.min, c.max, c.unit))
         .collect();
-    println!("channels  {}", channels.join(", "));
+    if channels.is_empty() {
+        println!("channels  none (no actuators: it moves under its weight and buoyancy alone)");
+    } else {
+        println!("channels  {}", channels.join(", "));
+    }
 }
