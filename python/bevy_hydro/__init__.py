@@ -14,6 +14,7 @@ velocities: (x, y, z, phi, theta, psi, u, v, w, p, q, r).
 
 import hashlib
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -69,8 +70,6 @@ def carried_assets_dir() -> Path:
         try:
             staging.rename(target)
         except OSError:  # another process wrote it first: the same contents
-            import shutil
-
             shutil.rmtree(staging, ignore_errors=True)
     return target
 

@@ -61,16 +61,10 @@ pub(crate) fn divergence(
     settings: &HydroSettings,
 ) -> Option<String> {
     let (nu, nu_dot, nu_mid) = (&start.nu, &step.nu_dot, &step.nu_mid);
-    let finite = [
-        nu.as_slice(),
-        nu_dot.as_slice(),
-        nu_mid.as_slice(),
-        end.nu.as_slice(),
-        end.position.as_slice(),
-        end.attitude.coords.as_slice(),
-    ]
-    .iter()
-    .all(|xs| all_finite(xs));
+    let finite = [nu.as_slice(), nu_dot.as_slice(), nu_mid.as_slice()]
+        .iter()
+        .all(|xs| all_finite(xs))
+        && state_is_finite(end);
     if !finite {
         return Some(format!(
             "non-finite state: nu = {:?}, nu_dot = {:?}",
@@ -120,14 +114,7 @@ pub fn check_end_of_step(
     let found = Found::default();
     each_body(&mut bodies, |(entity, body, pose, name)| {
         let Some(end) = pose.state else { return };
-        let finite = [
-            end.position.as_slice(),
-            end.attitude.coords.as_slice(),
-            end.nu.as_slice(),
-        ]
-        .iter()
-        .all(|xs| all_finite(xs));
-        let reason = if finite {
+        let reason = if state_is_finite(&end) {
             past_limits(&end.nu, "", &settings)
         } else {
             Some(format!(
@@ -145,6 +132,17 @@ pub fn check_end_of_step(
         }
     });
     found.mark(&mut commands, bodies.iter().map(|b| b.0), count.0);
+}
+
+/// Whether a state's position, attitude and velocity are all finite.
+fn state_is_finite(s: &VehicleState) -> bool {
+    [
+        s.position.as_slice(),
+        s.attitude.coords.as_slice(),
+        s.nu.as_slice(),
+    ]
+    .iter()
+    .all(|xs| all_finite(xs))
 }
 
 /// Whether every one of `xs` is finite, without a branch per value: `x · 0` is ±0 for a finite
