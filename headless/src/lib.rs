@@ -9,3 +9,4 @@
 
 pub mod coefficients;
 pub mod plot;
+pub mod scenario_tests;

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
-use hydro_headless::{coefficients, plot};
+use hydro_headless::{coefficients, plot, scenario_tests};
 use hydro_scenario::{fleet, run, scenario, sweep};
 
 /// Exit code for bad input (unreadable, malformed or physically invalid files).
@@ -63,6 +63,24 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         jobs: usize,
     },
+    /// Run every scenario with expectations (`expect: [...]`) among PATHS (files, or folders
+    /// searched for scenario files) on every core, print each check (measured, expected,
+    /// ok or FAILED) and exit 1 when a check or a run fails (2: a file is malformed).
+    Test {
+        /// Scenario files or folders.
+        #[arg(required = true)]
+        paths: Vec<PathBuf>,
+        /// Also write a JUnit XML report here (one testsuite per scenario, one testcase per
+        /// check).
+        #[arg(long, value_name = "FILE.xml")]
+        junit: Option<PathBuf>,
+        /// Only the scenarios and checks whose `scenario :: check` contains this text.
+        #[arg(long)]
+        filter: Option<String>,
+        /// Threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+    },
     /// Print the coefficient table of a vehicle file (for a geometry vehicle: derived from its
     /// hull and fins).
     Coefficients {
@@ -111,6 +129,12 @@ fn main() -> ExitCode {
             run_scenario(&scenario, &out, &set)
         }
         Command::Sweep { sweep, out, jobs } => run_sweep(&sweep, &out, jobs),
+        Command::Test {
+            paths,
+            junit,
+            filter,
+            jobs,
+        } => run_tests(&paths, junit.as_deref(), filter.as_deref(), jobs),
         Command::Coefficients {
             vehicle,
             format,
@@ -153,12 +177,12 @@ fn draw(
     }
 }
 
-/// A sweep's progress bar on standard error (hidden when it is no terminal).
-fn progress_bar(len: usize) -> indicatif::ProgressBar {
+/// A progress bar of `len` runs on standard error (hidden when it is no terminal).
+fn progress_bar(len: usize, what: &str) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(len as u64);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{bar:40} {pos}/{len} runs  {per_sec}  elapsed {elapsed}  left {eta}",
-    ) {
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+        "{{bar:40}} {{pos}}/{{len}} {what}  {{per_sec}}  elapsed {{elapsed}}  left {{eta}}"
+    )) {
         bar.set_style(style);
     }
     bar
@@ -172,7 +196,7 @@ fn run_sweep(path: &std::path::Path, out: &std::path::Path, jobs: usize) -> Exit
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
-    let bar = progress_bar(loaded.runs.len());
+    let bar = progress_bar(loaded.runs.len(), "runs");
     let outcome = sweep::run_sweep(&loaded, out, jobs, &|| bar.inc(1));
     bar.finish_and_clear();
     match outcome {
@@ -191,6 +215,83 @@ fn run_sweep(path: &std::path::Path, out: &std::path::Path, jobs: usize) -> Exit
             eprintln!("error: {e}");
             ExitCode::from(EXIT_BAD_INPUT)
         }
+    }
+}
+
+/// Exit code for a failed check or run of `test`.
+const EXIT_CHECK_FAILED: u8 = 1;
+
+fn run_tests(
+    paths: &[PathBuf],
+    junit: Option<&std::path::Path>,
+    filter: Option<&str>,
+    jobs: usize,
+) -> ExitCode {
+    let files = match scenario_tests::collect(paths) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    let plan = scenario_tests::plan(&files, filter);
+    for e in &plan.errors {
+        eprintln!("error: {e}");
+    }
+    if !plan.errors.is_empty() {
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
+    for p in plan.without.iter().filter(|p| paths.contains(p)) {
+        eprintln!("note: {} holds no expectations; skipped", p.display());
+    }
+    if plan.scenarios.is_empty() {
+        eprintln!(
+            "error: no scenario with expectations (`expect: [...]`) among the paths given{}",
+            filter
+                .map(|f| format!(" matches `{f}`"))
+                .unwrap_or_default()
+        );
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
+    println!(
+        "running {} scenario(s) ({} without expectations skipped)\n",
+        plan.scenarios.len(),
+        plan.without.len()
+    );
+    catch_signals();
+    let bar = progress_bar(plan.scenarios.len(), "scenarios");
+    let reports = scenario_tests::run(plan.scenarios, jobs, filter, &STOP, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let reports = match reports {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    println!("{}", hydro_scenario::check::Table(&reports));
+    if let Some(path) = junit {
+        let written = scenario_tests::junit(&reports).and_then(|xml| {
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+            }
+            hydro_scenario::atomic::write_bytes_atomically(path, xml.as_bytes())
+                .map_err(|e| e.to_string())
+        });
+        match written {
+            Ok(()) => println!("wrote {}", path.display()),
+            Err(e) => {
+                eprintln!("error: {}: {e}", path.display());
+                return ExitCode::from(EXIT_BAD_INPUT);
+            }
+        }
+    }
+    if STOP.load(Ordering::Relaxed) {
+        return ExitCode::from(EXIT_INTERRUPTED);
+    }
+    match reports.iter().all(|r| r.passed()) {
+        true => ExitCode::SUCCESS,
+        false => ExitCode::from(EXIT_CHECK_FAILED),
     }
 }
 

@@ -29,10 +29,11 @@ use bevy_rapier3d::parry::math::Pose;
 use serde::Serialize;
 
 use crate::app::{after_removals, step_fixed};
+use crate::expect::validate_columns;
 use crate::record::{DivergenceReport, Interrupted, Row, Summary};
 use crate::run::{
     Cursors, OutputError, TelemetryFile, Track, apply_inputs, clamped_channels, divergence_report,
-    io_error, remove_old, scenario_app, spawn_vehicle, vehicle_row, write_json,
+    io_error, remove_old, scenario_app, spawn_vehicle, telemetry_header, vehicle_row, write_json,
 };
 pub use crate::scenario::{FleetSpec, GridSpec, MAX_VEHICLES, MemberSpec, SpreadSpec};
 use crate::scenario::{
@@ -285,6 +286,8 @@ pub fn load_any(path: &Path, overrides: &[String]) -> Result<Loaded, FileError> 
     let mut cache = VehicleCache::new();
     let Some(fleet) = scenario.fleet.take() else {
         let one = resolve(path, &text, scenario, &for_vehicle, &mut cache, &|e| e)?;
+        let header = telemetry_header(&one);
+        validate_columns(&one.scenario.expect, None, &[], &header).map_err(invalid)?;
         return Ok(Loaded::One(Box::new(one)));
     };
     let planned = fleet.expand(&scenario).map_err(invalid)?;
@@ -325,6 +328,11 @@ pub fn load_any(path: &Path, overrides: &[String]) -> Result<Loaded, FileError> 
                 at(&members[a])
             ),
         )));
+    }
+    let names: Vec<&str> = members.iter().map(|m| m.name.as_str()).collect();
+    for m in &members {
+        let header = telemetry_header(&m.loaded);
+        validate_columns(&scenario.expect, Some(&m.name), &names, &header).map_err(invalid)?;
     }
     Ok(Loaded::Fleet(Box::new(LoadedFleet {
         path: path.to_path_buf(),
@@ -555,6 +563,7 @@ fn record_step(
     tracks: &mut [Track],
     out: &mut [Sink],
     steps: &mut [u64],
+    observe: &mut dyn FnMut(usize, &Row),
 ) -> Result<Vec<Option<DivergenceReport>>, OutputError> {
     let mut reports = vec![None; sim.members.len()];
     for (i, m) in sim.members.iter().enumerate() {
@@ -567,7 +576,10 @@ fn record_step(
             None => {
                 let clamped = clamped_channels(sim.app.world(), m.entity);
                 let sink = &mut out[i];
-                let mut write = |r: &Row| sink.write(r);
+                let mut write = |r: &Row| {
+                    observe(i, r);
+                    sink.write(r)
+                };
                 tracks[i]
                     .after_step(sim.step, sim.row(i), &clamped, &m.loaded, &mut write)
                     .map_err(|e| sink.error(e))?;
@@ -599,7 +611,7 @@ pub fn run_fleet_to_dir(
         let dir = out_dir.join(folder(&m.name));
         out.push(Sink(Some(TelemetryFile::create(&dir, &m.loaded)?)));
     }
-    let outcome = run_fleet(fleet, &mut out, stop)?;
+    let outcome = run_fleet(fleet, &mut out, stop, &mut |_, _| {})?;
     for (sink, summary) in out.iter().zip(&outcome.summaries) {
         if let Some(file) = &sink.0 {
             write_json(&file.json_path, summary)?;
@@ -612,8 +624,18 @@ pub fn run_fleet_to_dir(
 /// Runs a fleet keeping no telemetry: only the report and each vehicle's summary (as
 /// [`run_fleet_to_dir`] returns them). Stops before the next step once `stop` is set.
 pub fn run_fleet_with(fleet: LoadedFleet, stop: &AtomicBool) -> Result<FleetOutcome, OutputError> {
+    run_fleet_observed(fleet, stop, &mut |_, _| {})
+}
+
+/// [`run_fleet_with`] that hands every row a file would record (`record.every`, the first and
+/// the last) to `observe`, with the index of its vehicle in the fleet.
+pub fn run_fleet_observed(
+    fleet: LoadedFleet,
+    stop: &AtomicBool,
+    observe: &mut dyn FnMut(usize, &Row),
+) -> Result<FleetOutcome, OutputError> {
     let mut out: Vec<Sink> = fleet.members.iter().map(|_| Sink(None)).collect();
-    run_fleet(fleet, &mut out, stop)
+    run_fleet(fleet, &mut out, stop, observe)
 }
 
 /// Runs a fleet, each vehicle's rows going to its sink in `out` (flushed at the end).
@@ -621,6 +643,7 @@ fn run_fleet(
     fleet: LoadedFleet,
     out: &mut [Sink],
     stop: &AtomicBool,
+    observe: &mut dyn FnMut(usize, &Row),
 ) -> Result<FleetOutcome, OutputError> {
     let scenario_file = fleet.path.display().to_string();
     let total = fleet.scenario.steps();
@@ -628,7 +651,10 @@ fn run_fleet(
     let n = sim.members.len();
     let mut tracks = Vec::with_capacity(n);
     for (i, sink) in out.iter_mut().enumerate() {
-        let mut write = |r: &Row| sink.write(r);
+        let mut write = |r: &Row| {
+            observe(i, r);
+            sink.write(r)
+        };
         let track = Track::start(&sim.members[i].loaded, sim.row(i), &mut write);
         tracks.push(track.map_err(|e| sink.error(e))?);
     }
@@ -639,7 +665,10 @@ fn run_fleet(
             let (step, t) = (sim.step, sim.time());
             for i in (0..n).filter(|&i| sim.members[i].diverged.is_none()) {
                 let sink = &mut out[i];
-                let mut write = |r: &Row| sink.write(r);
+                let mut write = |r: &Row| {
+                    observe(i, r);
+                    sink.write(r)
+                };
                 tracks[i]
                     .interrupt(step, t, &mut write)
                     .map_err(|e| sink.error(e))?;
@@ -648,7 +677,7 @@ fn run_fleet(
             break;
         }
         sim.step();
-        let reports = record_step(&sim, &mut tracks, out, &mut steps)?;
+        let reports = record_step(&sim, &mut tracks, out, &mut steps, observe)?;
         let mut removed = false;
         for (i, report) in reports.into_iter().enumerate() {
             if let Some(r) = report {

@@ -20,6 +20,8 @@
 
 pub mod app;
 pub mod atomic;
+pub mod check;
+pub mod expect;
 pub mod fleet;
 pub mod record;
 pub mod run;

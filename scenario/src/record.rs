@@ -55,6 +55,27 @@ impl Row {
         }
     }
 
+    /// The value of column `i` of the row, in the CSV's order (t, η, ν, commands, actuators,
+    /// closed loop); `None` past its end.
+    pub fn value(&self, i: usize) -> Option<f64> {
+        let parts: [&[f64]; 6] = [
+            std::slice::from_ref(&self.t),
+            self.eta.as_slice(),
+            self.nu.as_slice(),
+            &self.commands,
+            &self.actuators,
+            &self.autopilot,
+        ];
+        let mut i = i;
+        for part in parts {
+            match part.get(i) {
+                Some(&v) => return Some(v),
+                None => i -= part.len(),
+            }
+        }
+        None
+    }
+
     /// The row as a CSV line (shortest round-trip decimal of each f64: same bits, same text).
     pub fn csv_line(&self) -> String {
         let mut cols = vec![self.t];

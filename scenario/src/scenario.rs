@@ -14,6 +14,8 @@ use bevy_hydrodynamics::model::control::{
 use bevy_hydrodynamics::model::math::rzyx;
 pub use bevy_hydrodynamics::model::sensors::SensorsSpec;
 use bevy_hydrodynamics::model::{ActuatorState, Environment, Integrator, SpecError, VehicleModel};
+
+use crate::expect::Expectation;
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
@@ -402,6 +404,10 @@ pub struct Scenario {
     /// it gives; the scenario's own vehicle is then not spawned.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fleet: Option<FleetSpec>,
+    /// Checks of the run ([`crate::expect`]): what `hydro-headless test` and
+    /// [`crate::check::check`] evaluate; a plain run ignores them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub expect: Vec<Expectation>,
 }
 
 /// A scenario with its vehicle loaded and checked.
@@ -601,7 +607,16 @@ impl Scenario {
         if !(d.max_speed > 0.0 && d.max_angular_speed > 0.0) {
             return Err(bad("divergence", "limits must be positive".into()));
         }
-        Ok(())
+        crate::expect::validate_all(&self.expect, self.recording())
+    }
+
+    /// The times of the rows this run records.
+    pub fn recording(&self) -> crate::expect::Recording {
+        crate::expect::Recording {
+            dt: self.dt,
+            every: self.record.every,
+            steps: self.steps(),
+        }
     }
 
     /// Checks that the step resolves what the vehicle's actuators do (an oscillating fin's
