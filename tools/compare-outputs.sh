@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Behaviour kept: every shipped scenario (assets/scenarios/*.ron, `run`) and sweep
 # (assets/sweeps/*.ron, `sweep`) run by the release `hydro-headless` of REV (default HEAD) and
-# by the working tree's, each into a folder of the same name, then compared byte for byte: the
+# by the working tree's (each on its own tree's files), each into a folder of the same name,
+# then compared byte for byte: the
 # printed summary, telemetry.csv, summary.json, a fleet's fleet.json and vehicles/*, a sweep's
 # results.csv and runs/*/result.json, and the exit codes.
 #
@@ -20,7 +21,8 @@ build() { # build DIR → copies DIR's release hydro-headless to $work/$2
     (cd "$1" && CARGO_TARGET_DIR="$root/target" cargo build -q --release -p hydro_headless)
     cp "$root/target/release/hydro-headless" "$work/$2"
 }
-run_all() { # run_all BINARY OUT
+run_all() { # run_all BINARY OUT TREE: TREE's own scenarios and sweeps (each version reads its files)
+    pushd "$3" > /dev/null
     for f in assets/scenarios/*.ron; do
         n=$(basename "$f" .ron)
         code=0
@@ -33,14 +35,15 @@ run_all() { # run_all BINARY OUT
         "$1" sweep "$f" --out "$work/cur/$n" > "$work/cur/$n.stdout" 2> "$work/cur/$n.stderr" || code=$?
         echo "$n $code" >> "$work/cur/codes.txt"
     done
+    popd > /dev/null
     mv "$work/cur" "$2"
 }
 
 git worktree add -q --detach "$work/base" "$rev"
 build "$work/base" before
 build "$root" after
-mkdir -p "$work/cur"; run_all "$work/before" "$work/out-before"
-mkdir -p "$work/cur"; run_all "$work/after" "$work/out-after"
+mkdir -p "$work/cur"; run_all "$work/before" "$work/out-before" "$work/base"
+mkdir -p "$work/cur"; run_all "$work/after" "$work/out-after" "$root"
 if diff -r "$work/out-before" "$work/out-after"; then
     echo "identical: $(find "$work/out-after" -type f | wc -l) files from $(wc -l < "$work/out-after/codes.txt") runs ($rev against the working tree)"
 else

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
-use hydro_headless::{coefficients, plot, scenario_tests};
+use hydro_headless::{coefficients, plot, scenario_tests, validation_report};
 use hydro_scenario::{fleet, run, scenario, sweep};
 
 /// Exit code for bad input (unreadable, malformed or physically invalid files).
@@ -81,6 +81,24 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         jobs: usize,
     },
+    /// Write the validation report (docs/validation.md and its figures, docs/validation/*.png)
+    /// from the runs of the scenarios in a folder: each seed vehicle's checks (expected, ours,
+    /// deviation, pass, source) beside the figures the seeds draw. Exits 1 when a check fails
+    /// (the report is written all the same).
+    Validate {
+        /// The scenarios' folder.
+        #[arg(default_value = "assets/scenarios")]
+        scenarios: PathBuf,
+        /// The report to write (its figures go to the folder of its name beside it).
+        #[arg(long, default_value = "docs/validation.md")]
+        out: PathBuf,
+        /// Where the figures' runs write their telemetry.
+        #[arg(long, default_value = "out/validation")]
+        runs: PathBuf,
+        /// Threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+    },
     /// Print the coefficient table of a vehicle file (for a geometry vehicle: derived from its
     /// hull and fins).
     Coefficients {
@@ -135,6 +153,12 @@ fn main() -> ExitCode {
             filter,
             jobs,
         } => run_tests(&paths, junit.as_deref(), filter.as_deref(), jobs),
+        Command::Validate {
+            scenarios,
+            out,
+            runs,
+            jobs,
+        } => validate(&scenarios, &out, &runs, jobs),
         Command::Coefficients {
             vehicle,
             format,
@@ -293,6 +317,85 @@ fn run_tests(
         true => ExitCode::SUCCESS,
         false => ExitCode::from(EXIT_CHECK_FAILED),
     }
+}
+
+fn validate(
+    scenarios: &std::path::Path,
+    out: &std::path::Path,
+    runs: &std::path::Path,
+    jobs: usize,
+) -> ExitCode {
+    let files = match scenario_tests::collect(&[scenarios.to_path_buf()]) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    let plan = scenario_tests::plan(&files, None);
+    for e in &plan.errors {
+        eprintln!("error: {e}");
+    }
+    if !plan.errors.is_empty() {
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
+    let names: Vec<(String, String)> = plan
+        .scenarios
+        .iter()
+        .map(|p| {
+            let vehicle = match &p.loaded {
+                fleet::Loaded::One(one) => validation_report::stem(&one.vehicle_path),
+                fleet::Loaded::Fleet(f) => f.members.first().map_or_else(String::new, |m| {
+                    validation_report::stem(&m.loaded.vehicle_path)
+                }),
+            };
+            (validation_report::stem(&p.path), vehicle)
+        })
+        .collect();
+    catch_signals();
+    let bar = progress_bar(plan.scenarios.len(), "scenarios");
+    let reports = scenario_tests::run(plan.scenarios, jobs, None, &STOP, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let reports = match reports {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    let failed = reports.iter().any(|r| !r.passed());
+    let entries: Vec<validation_report::Entry> = names
+        .into_iter()
+        .zip(reports)
+        .map(|((name, vehicle), report)| validation_report::Entry {
+            name,
+            vehicle,
+            report,
+        })
+        .collect();
+    let figures_name = validation_report::stem(out);
+    let figures = out.with_file_name(&figures_name);
+    if let Err(e) = validation_report::draw_figures(scenarios, runs, &figures) {
+        eprintln!("error: {e}");
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
+    let md = validation_report::markdown(&entries, &figures_name);
+    if let Err(e) = hydro_scenario::atomic::write_bytes_atomically(out, md.as_bytes()) {
+        eprintln!("error: {}: {e}", out.display());
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
+    println!("wrote {} and {}/*.png", out.display(), figures.display());
+    if STOP.load(Ordering::Relaxed) {
+        return ExitCode::from(EXIT_INTERRUPTED);
+    }
+    if failed {
+        eprintln!(
+            "error: some checks fail (see the report, or run `hydro-headless test {}`)",
+            scenarios.display()
+        );
+        return ExitCode::from(EXIT_CHECK_FAILED);
+    }
+    ExitCode::SUCCESS
 }
 
 fn print_coefficients(

@@ -23,11 +23,12 @@ fn temp_dir(name: &str) -> PathBuf {
 /// Copies the shipped scenario `name` into `dir` (its vehicle file with it), with `change`
 /// applied to its text.
 fn copy(dir: &Path, name: &str, change: impl Fn(String) -> String) -> PathBuf {
-    let text = std::fs::read_to_string(assets().join("scenarios").join(name)).unwrap();
+    let text = std::fs::read_to_string(assets().join("scenarios").join(name))
+        .expect("std::fs::read_to_string(assets().join('scenarios').join(n...");
     let vehicles = assets().join("vehicles");
     let text = text.replace("\"../vehicles/", &format!("\"{}/", vehicles.display()));
     let path = dir.join(name);
-    std::fs::write(&path, change(text)).unwrap();
+    std::fs::write(&path, change(text)).expect("std::fs::write(&path, change(text))");
     path
 }
 
@@ -46,14 +47,17 @@ fn passing_checks_exit_0_with_a_table() {
     let dir = temp_dir("pass");
     copy(&dir, "rov_surge.ron", |t| t);
     copy(&dir, "x4_sphere_straight.ron", |t| t);
-    let (out, stdout) = run(&[dir.to_str().unwrap()]);
+    let (out, stdout) = run(&[dir.to_str().expect("run(&[dir.to_str()")]);
     assert!(
         out.status.success(),
         "{stdout}{}",
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(stdout.contains("running 2 scenario(s)"), "{stdout}");
-    let header = stdout.lines().find(|l| l.starts_with("scenario")).unwrap();
+    let header = stdout
+        .lines()
+        .find(|l| l.starts_with("scenario"))
+        .expect("stdout.lines().find(|l| l.starts_with('scenario'))");
     for column in ["check", "measured", "expected", "kind", "result"] {
         assert!(header.contains(column), "{header}");
     }
@@ -72,7 +76,7 @@ fn a_failing_check_exits_1_naming_scenario_check_and_values() {
     let path = copy(&dir, "rov_surge.ron", |t| {
         t.replace("Near(value: 0.418218,", "Near(value: 0.5,")
     });
-    let (out, stdout) = run(&[path.to_str().unwrap()]);
+    let (out, stdout) = run(&[path.to_str().expect("run(&[path.to_str()")]);
     assert_eq!(out.status.code(), Some(1), "{stdout}");
     let failure = format!(
         "{} :: terminal surge speed: measured 0.418217 m/s, expected 0.5 m/s ± 0.1 % [analytic",
@@ -91,11 +95,15 @@ fn a_bad_expectation_exits_2_with_file_field_and_line() {
     let path = copy(&dir, "rov_surge.ron", |t| {
         t.replace("column: \"u\"", "column: \"speed\"")
     });
-    let (out, _) = run(&[path.to_str().unwrap()]);
+    let (out, _) = run(&[path.to_str().expect("run(&[path.to_str()")]);
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    let text = std::fs::read_to_string(&path).unwrap();
-    let line = text.lines().position(|l| l.contains("\"speed\"")).unwrap() + 1;
+    let text = std::fs::read_to_string(&path).expect("std::fs::read_to_string(&path)");
+    let line = text
+        .lines()
+        .position(|l| l.contains("\"speed\""))
+        .expect("text.lines().position(|l| l.contains(''speed''))")
+        + 1;
     let expected = format!(
         "{}:{line}: field `expect[0].of`: `speed` is not a telemetry column",
         path.display()
@@ -110,8 +118,8 @@ fn a_folder_without_expectations_exits_2() {
         assets().join("vehicles/rrc_rov.ron"),
         dir.join("rrc_rov.ron"),
     )
-    .unwrap();
-    let (out, _) = run(&[dir.to_str().unwrap()]);
+    .expect("copy the vehicle file");
+    let (out, _) = run(&[dir.to_str().expect("run(&[dir.to_str()")]);
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("no scenario with expectations"), "{stderr}");
@@ -122,7 +130,11 @@ fn the_filter_keeps_the_matching_checks() {
     let dir = temp_dir("filter");
     copy(&dir, "rov_surge.ron", |t| t);
     copy(&dir, "rov_yaw.ron", |t| t);
-    let (out, stdout) = run(&[dir.to_str().unwrap(), "--filter", "on the spot"]);
+    let (out, stdout) = run(&[
+        dir.to_str().expect("run(&[dir.to_str()"),
+        "--filter",
+        "on the spot",
+    ]);
     assert!(out.status.success(), "{stdout}");
     assert!(stdout.contains("turns on the spot"));
     assert!(
@@ -196,14 +208,14 @@ fn the_junit_report_is_valid_and_the_same_whatever_the_thread_count() {
         .map(|jobs| {
             let xml = dir.join(format!("report-{jobs}.xml"));
             let (out, stdout) = run(&[
-                dir.to_str().unwrap(),
+                dir.to_str().expect("dir.to_str()"),
                 "--jobs",
                 jobs,
                 "--junit",
-                xml.to_str().unwrap(),
+                xml.to_str().expect("xml.to_str()"),
             ]);
             assert_eq!(out.status.code(), Some(1), "{stdout}");
-            std::fs::read_to_string(xml).unwrap()
+            std::fs::read_to_string(xml).expect("std::fs::read_to_string(xml)")
         })
         .collect();
     assert_eq!(reports[0], reports[1]);

@@ -28,8 +28,14 @@ from ._hydro import (
     embedded_assets,
 )
 
+from .checks import CheckReport, CheckResult, assert_scenario, check  # noqa: E402
+
 __all__ = [
     "STATE_LEN",
+    "CheckReport",
+    "CheckResult",
+    "assert_scenario",
+    "check",
     "DivergedError",
     "FleetSimulator",
     "Simulator",

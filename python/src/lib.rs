@@ -15,6 +15,7 @@
 //! into `PanicException`, and the code here validates shapes and values first.
 
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
 
 use numpy::{
     PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray2, PyUntypedArrayMethods,
@@ -26,6 +27,7 @@ mod core;
 mod fleet;
 mod fleet_core;
 
+use hydro_scenario::check::{CheckError, Table, expectations, prepare, run_checks};
 use hydro_scenario::sweep::{RunResult, Sweep, previous_result, results_csv, run_one, save_result};
 
 use crate::core::{Core, STATE_LEN};
@@ -387,6 +389,25 @@ fn sweep_table(sweep: PathBuf, results: Vec<String>) -> PyResult<String> {
     Ok(results_csv(&s, parsed.iter()))
 }
 
+/// Runs the scenario file `path` and evaluates its expectations (`expect: [...]`) with the GIL
+/// released: (the report as JSON, the table `hydro-headless test` prints). A malformed file, or
+/// one without expectations, is a ValueError naming the file, the field and the line.
+#[pyfunction]
+fn check_scenario(py: Python<'_>, path: PathBuf) -> PyResult<(String, String)> {
+    let prepared = prepare(&path, &[]).map_err(|e| value_error(e.to_string()))?;
+    if expectations(&prepared.loaded).is_empty() {
+        return Err(value_error(
+            CheckError::NoExpectations(path.clone()).to_string(),
+        ));
+    }
+    let report = py
+        .detach(|| run_checks(prepared, &AtomicBool::new(false)))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let json =
+        serde_json::to_string(&report).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok((json, Table(std::slice::from_ref(&report)).to_string()))
+}
+
 /// The repository's `assets/` folder at build time (the package is built from the repository).
 #[pyfunction]
 fn build_assets_dir() -> String {
@@ -419,5 +440,6 @@ fn _hydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_table, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_previous, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_save, m)?)?;
+    m.add_function(wrap_pyfunction!(check_scenario, m)?)?;
     Ok(())
 }

@@ -4,7 +4,7 @@
 //! ```no_run
 //! #[test]
 //! fn my_auv_still_turns_as_it_did() {
-//!     hydro_scenario::check::check("assets/scenarios/my_auv_turn.ron").unwrap();
+//!     hydro_scenario::check::check("assets/scenarios/my_auv_turn.ron").expect("//!     hydro_scenario::check::check('assets/scenarios/my...");
 //! }
 //! ```
 //!
@@ -22,7 +22,10 @@ use std::collections::BTreeMap;
 
 use bevy_hydrodynamics::model::SpecError;
 
-use crate::expect::{CheckKind, Event, Expectation, Expected, Measure, Stat, Tolerance};
+use crate::expect::{
+    CheckKind, Event, Expectation, Expected, Measure, Stat, Tolerance, validate_all,
+    validate_columns,
+};
 use crate::fleet::{Loaded, load_any, run_fleet_observed};
 use crate::record::{Row, Summary};
 use crate::run::{OutputError, run_until, telemetry_header};
@@ -48,6 +51,10 @@ pub struct CheckResult {
     pub measured_text: String,
     /// What was expected, as the report writes it.
     pub expected: String,
+    /// The measured value minus the expected one (a `Near`'s value, a comparison's other
+    /// scenario's figure); `None` for a bound or an event.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deviation: Option<f64>,
     /// Whether the check passed.
     pub passed: bool,
 }
@@ -152,6 +159,7 @@ pub struct Prepared {
 /// error there names this file's check and the other file's own error).
 pub fn prepare(path: &Path, overrides: &[String]) -> Result<Prepared, FileError> {
     let loaded = load_any(path, overrides)?;
+    validate(path, &loaded)?;
     let mut others = BTreeMap::new();
     for (i, e) in expectations(&loaded).iter().enumerate() {
         let Some(other) = e.expected.other_scenario() else {
@@ -195,6 +203,34 @@ pub fn prepare(path: &Path, overrides: &[String]) -> Result<Prepared, FileError>
     })
 }
 
+/// Checks the expectations of `loaded` (from `path`): against the file alone
+/// ([`crate::expect::validate_all`]: names, tolerances, windows) and against each vehicle's
+/// telemetry columns and the fleet's members ([`crate::expect::validate_columns`]).
+fn validate(path: &Path, loaded: &Loaded) -> Result<(), FileError> {
+    if expectations(loaded).is_empty() {
+        return Ok(());
+    }
+    let text = bevy_hydrodynamics::files::read_text(path)?;
+    let invalid = |e| FileError::invalid(path, &text, e);
+    match loaded {
+        Loaded::One(one) => {
+            let expect = &one.scenario.expect;
+            validate_all(expect, one.scenario.recording()).map_err(invalid)?;
+            validate_columns(expect, None, &[], &telemetry_header(one)).map_err(invalid)
+        }
+        Loaded::Fleet(fleet) => {
+            let expect = &fleet.scenario.expect;
+            validate_all(expect, fleet.scenario.recording()).map_err(invalid)?;
+            let names: Vec<&str> = fleet.members.iter().map(|m| m.name.as_str()).collect();
+            for m in &fleet.members {
+                let header = telemetry_header(&m.loaded);
+                validate_columns(expect, Some(&m.name), &names, &header).map_err(invalid)?;
+            }
+            Ok(())
+        }
+    }
+}
+
 /// Runs a prepared scenario keeping no telemetry (and the scenarios it compares with) and
 /// evaluates its expectations, passed or not; stops before the next step once `stop` is set
 /// (the run then fails its `runs to its end`).
@@ -218,7 +254,11 @@ pub fn run_checks(prepared: Prepared, stop: &AtomicBool) -> Result<ScenarioRepor
             let expect = one.scenario.expect.clone();
             let header = telemetry_header(&one);
             let mut probes = Probes::new(&expect, None, &header, one.scenario.duration);
-            let summary = run_until(*one, |row| Ok(probes.add(row)), stop).map_err(io)?;
+            let record = |row: &Row| {
+                probes.add(row);
+                Ok(())
+            };
+            let summary = run_until(*one, record, stop).map_err(io)?;
             probes.finish(&summary, &other_summaries)
         }
         Loaded::Fleet(fleet) => {
@@ -457,6 +497,7 @@ impl Probes {
                 measured: None,
                 measured_text: why,
                 expected: format!("runs to {} s", significant(self.duration, 6)),
+                deviation: None,
                 passed: false,
             });
         }
@@ -544,6 +585,11 @@ fn judge(
             measured.is_some_and(|m| (m > 0.5) == happens),
         ),
     };
+    let reference = match e.expected {
+        Expected::Near { value, .. } => Some(value),
+        Expected::LessThanIn(_) | Expected::GreaterThanIn(_) => other,
+        _ => None,
+    };
     CheckResult {
         name: e.name.clone(),
         vehicle,
@@ -552,6 +598,7 @@ fn judge(
         measured,
         measured_text,
         expected,
+        deviation: reference.zip(measured).map(|(r, m)| m - r),
         passed,
     }
 }

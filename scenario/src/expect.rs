@@ -519,8 +519,18 @@ mod tests {
 
     #[test]
     fn figure_paths_take_any_index() {
-        assert_eq!(figure("setpoint_changes[12].rise_time").unwrap().1, "s");
-        assert_eq!(figure("turning_diameter").unwrap().1, "m");
+        assert_eq!(
+            figure("setpoint_changes[12].rise_time")
+                .expect("figure('setpoint_changes[12].rise_time')")
+                .1,
+            "s"
+        );
+        assert_eq!(
+            figure("turning_diameter")
+                .expect("figure('turning_diameter')")
+                .1,
+            "m"
+        );
         assert!(figure("setpoint_changes[].rise_time").is_none());
         assert!(figure("setpoint_changes[x].rise_time").is_none());
         assert!(figure("turning_radius").is_none());
@@ -535,12 +545,17 @@ mod tests {
         let between_rows = series(Some(2.01), Some(2.05)).validate("e", REC);
         assert!(
             between_rows
-                .unwrap_err()
+                .expect_err("a window between two rows")
                 .message
                 .contains("holds no recorded row")
         );
         let reversed = series(Some(3.0), Some(2.0)).validate("e", REC);
-        assert!(reversed.unwrap_err().message.contains("empty"));
+        assert!(
+            reversed
+                .expect_err("reversed fails")
+                .message
+                .contains("empty")
+        );
         let past_end = series(Some(11.0), Some(12.0)).validate("e", REC);
         assert!(past_end.is_err());
     }
@@ -552,7 +567,9 @@ mod tests {
             value: 1.0,
             tolerance: Tolerance::Rel(-0.1),
         };
-        let err = e.validate("expect[0]", REC).unwrap_err();
+        let err = e
+            .validate("expect[0]", REC)
+            .expect_err("e.validate('expect[0]', REC) fails");
         assert_eq!(err.field, "expect[0].expected");
         assert!(err.message.contains("negative"), "{}", err.message);
         e.expected = Expected::Is(true);
@@ -560,20 +577,26 @@ mod tests {
         e.expected = Expected::Between(2.0, 1.0);
         assert!(
             e.validate("e", REC)
-                .unwrap_err()
+                .expect_err("reversed bounds")
                 .message
                 .contains("reversed")
         );
         e.expected = Expected::AtLeast(0.0);
         e.kind = CheckKind::Validation;
-        assert_eq!(e.validate("e", REC).unwrap_err().field, "e.source");
+        assert_eq!(
+            e.validate("e", REC)
+                .expect_err("e.validate('e', REC) fails")
+                .field,
+            "e.source"
+        );
     }
 
     #[test]
     fn columns_and_members_are_checked() {
         let e = series(None, None);
         assert!(validate_columns(std::slice::from_ref(&e), None, &[], "t,x,y,z").is_ok());
-        let err = validate_columns(std::slice::from_ref(&e), None, &[], "t,x,y").unwrap_err();
+        let err = validate_columns(std::slice::from_ref(&e), None, &[], "t,x,y")
+            .expect_err("validate_columns(std::slice::from_ref(&e), None, &[], 't,... fails");
         assert!(err.message.contains("`z` is not a telemetry column"));
         let mut named = e.clone();
         named.vehicle = Some("b".into());

@@ -29,11 +29,10 @@ use bevy_rapier3d::parry::math::Pose;
 use serde::Serialize;
 
 use crate::app::{after_removals, step_fixed};
-use crate::expect::validate_columns;
 use crate::record::{DivergenceReport, Interrupted, Row, Summary};
 use crate::run::{
     Cursors, OutputError, TelemetryFile, Track, apply_inputs, clamped_channels, divergence_report,
-    io_error, remove_old, scenario_app, spawn_vehicle, telemetry_header, vehicle_row, write_json,
+    io_error, remove_old, scenario_app, spawn_vehicle, vehicle_row, write_json,
 };
 pub use crate::scenario::{FleetSpec, GridSpec, MAX_VEHICLES, MemberSpec, SpreadSpec};
 use crate::scenario::{
@@ -286,8 +285,6 @@ pub fn load_any(path: &Path, overrides: &[String]) -> Result<Loaded, FileError> 
     let mut cache = VehicleCache::new();
     let Some(fleet) = scenario.fleet.take() else {
         let one = resolve(path, &text, scenario, &for_vehicle, &mut cache, &|e| e)?;
-        let header = telemetry_header(&one);
-        validate_columns(&one.scenario.expect, None, &[], &header).map_err(invalid)?;
         return Ok(Loaded::One(Box::new(one)));
     };
     let planned = fleet.expand(&scenario).map_err(invalid)?;
@@ -328,11 +325,6 @@ pub fn load_any(path: &Path, overrides: &[String]) -> Result<Loaded, FileError> 
                 at(&members[a])
             ),
         )));
-    }
-    let names: Vec<&str> = members.iter().map(|m| m.name.as_str()).collect();
-    for m in &members {
-        let header = telemetry_header(&m.loaded);
-        validate_columns(&scenario.expect, Some(&m.name), &names, &header).map_err(invalid)?;
     }
     Ok(Loaded::Fleet(Box::new(LoadedFleet {
         path: path.to_path_buf(),

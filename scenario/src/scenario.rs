@@ -405,7 +405,8 @@ pub struct Scenario {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fleet: Option<FleetSpec>,
     /// Checks of the run ([`crate::expect`]): what `hydro-headless test` and
-    /// [`crate::check::check`] evaluate; a plain run ignores them.
+    /// [`crate::check::check`] evaluate (and check at load, [`crate::check::prepare`]); a plain
+    /// run, with its overrides, ignores them.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub expect: Vec<Expectation>,
 }
@@ -607,7 +608,7 @@ impl Scenario {
         if !(d.max_speed > 0.0 && d.max_angular_speed > 0.0) {
             return Err(bad("divergence", "limits must be positive".into()));
         }
-        crate::expect::validate_all(&self.expect, self.recording())
+        Ok(())
     }
 
     /// The times of the rows this run records.

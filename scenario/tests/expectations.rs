@@ -23,7 +23,7 @@ fn shipped(name: &str) -> PathBuf {
 /// `duration` s, with `expect` (RON, the list's items) and `extra` fields.
 fn scenario(tag: &str, duration: f64, extra: &str, expect: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("hydro_expect_{tag}_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(&dir).expect("std::fs::create_dir_all(&dir)");
     let vehicle = root().join("assets/vehicles/x4_auv_sphere.ron");
     let text = format!(
         r#"Scenario(
@@ -48,13 +48,14 @@ fn scenario(tag: &str, duration: f64, extra: &str, expect: &str) -> PathBuf {
         vehicle.display()
     );
     let path = dir.join("x4.ron");
-    std::fs::write(&path, text).unwrap();
+    std::fs::write(&path, text).expect("std::fs::write(&path, text)");
     path
 }
 
 #[test]
 fn a_shipped_scenario_passes_its_checks_of_each_kind() {
-    let report = check(shipped("x4_circle_tracking.ron")).unwrap();
+    let report =
+        check(shipped("x4_circle_tracking.ron")).expect("check(shipped('x4_circle_tracking.ron'))");
     assert!(report.passed());
     let kinds: BTreeSet<&str> = report.results.iter().map(|r| r.kind).collect();
     assert_eq!(
@@ -65,9 +66,15 @@ fn a_shipped_scenario_passes_its_checks_of_each_kind() {
         .results
         .iter()
         .find(|r| r.name == "tracks the circle")
-        .unwrap();
-    assert!(tracks.source.as_deref().unwrap().contains("seed 003"));
-    assert!(tracks.measured.unwrap() < 0.02);
+        .expect("a check named so");
+    assert!(
+        tracks
+            .source
+            .as_deref()
+            .expect("tracks.source.as_deref()")
+            .contains("seed 003")
+    );
+    assert!(tracks.measured.expect("tracks.measured") < 0.02);
 }
 
 #[test]
@@ -79,13 +86,15 @@ fn a_failing_check_names_the_scenario_the_check_and_both_values() {
         r#"        (name: "too fast", of: Series(column: "u", stat: Max), expected: AtMost(0.1)),
         (name: "moves", of: Series(column: "x", stat: Last), expected: AtLeast(0.5)),"#,
     );
-    let err = check(&path).unwrap_err();
+    let err = check(&path).expect_err("check(&path) fails");
     let CheckError::Failed(report) = &err else {
         panic!("expected a failed check, got {err}");
     };
     let failed: Vec<&str> = report.failures().map(|r| r.name.as_str()).collect();
     assert_eq!(failed, ["too fast"]);
-    let measured = report.results[0].measured.unwrap();
+    let measured = report.results[0]
+        .measured
+        .expect("report.results[0].measured");
     assert!(measured > 0.5, "u reaches {measured} m/s in 5 s");
     // what `unwrap()` in a user's test prints: the table's line and the failure in full
     let message = format!("{err:?}");
@@ -219,7 +228,7 @@ fn an_unexpected_divergence_fails_and_an_expected_one_passes() {
         .results
         .iter()
         .find(|r| r.name == "runs to its end")
-        .unwrap();
+        .expect("a check named so");
     assert!(!end.passed);
     assert!(
         end.measured_text.starts_with("diverged at step"),
@@ -234,7 +243,7 @@ fn an_unexpected_divergence_fails_and_an_expected_one_passes() {
         limits,
         r#"        (name: "stops past 0.2 m/s", of: Event(Diverges), expected: Is(true)),"#,
     );
-    let report = check(&path).unwrap();
+    let report = check(&path).expect("check(&path)");
     assert_eq!(report.results.len(), 1);
     assert_eq!(report.results[0].measured_text, "yes");
 }
@@ -242,15 +251,18 @@ fn an_unexpected_divergence_fails_and_an_expected_one_passes() {
 #[test]
 fn a_scenario_without_expectations_has_nothing_to_check() {
     let dir = std::env::temp_dir().join(format!("hydro_expect_none_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let text = std::fs::read_to_string(shipped("x4_sphere_straight.ron")).unwrap();
-    let start = text.find("    // What a run of it must show").unwrap();
+    std::fs::create_dir_all(&dir).expect("std::fs::create_dir_all(&dir)");
+    let text = std::fs::read_to_string(shipped("x4_sphere_straight.ron"))
+        .expect("std::fs::read_to_string(shipped('x4_sphere_straight.ron'))");
+    let start = text
+        .find("    // What a run of it must show")
+        .expect("text.find('    // What a run of it must show')");
     let bare = format!("{})\n", &text[..start]).replace(
         "\"../vehicles/",
         &format!("\"{}/assets/vehicles/", root().display()),
     );
     let path = dir.join("bare.ron");
-    std::fs::write(&path, bare).unwrap();
+    std::fs::write(&path, bare).expect("std::fs::write(&path, bare)");
     match check(&path) {
         Err(CheckError::NoExpectations(p)) => assert_eq!(p, path),
         other => panic!("expected no expectations, got {other:?}"),
@@ -259,7 +271,7 @@ fn a_scenario_without_expectations_has_nothing_to_check() {
 
 #[test]
 fn a_fleet_check_without_a_vehicle_checks_every_vehicle() {
-    let report = check(shipped("remus_fleet.ron")).unwrap();
+    let report = check(shipped("remus_fleet.ron")).expect("check(shipped('remus_fleet.ron'))");
     let sound: Vec<String> = report
         .results
         .iter()
@@ -277,18 +289,18 @@ fn a_fleet_check_without_a_vehicle_checks_every_vehicle() {
 
 #[test]
 fn the_same_scenario_gives_the_same_report() {
-    let a = check(shipped("hybrid_turn_20.ron")).unwrap();
-    let b = check(shipped("hybrid_turn_20.ron")).unwrap();
+    let a = check(shipped("hybrid_turn_20.ron")).expect("check(shipped('hybrid_turn_20.ron'))");
+    let b = check(shipped("hybrid_turn_20.ron")).expect("check(shipped('hybrid_turn_20.ron'))");
     assert_eq!(
-        serde_json::to_string(&a).unwrap(),
-        serde_json::to_string(&b).unwrap()
+        serde_json::to_string(&a).expect("serde_json::to_string(&a)"),
+        serde_json::to_string(&b).expect("serde_json::to_string(&b)")
     );
     // a comparison with another scenario runs that one too
     let tighter = a
         .results
         .iter()
         .find(|r| r.name == "tighter than at 10°")
-        .unwrap();
+        .expect("a check named so");
     assert!(
         tighter.expected.ends_with("m (hybrid_turn_10.ron)"),
         "{}",
@@ -330,9 +342,15 @@ fn every_figure_of_the_summary_can_be_named_and_no_other() {
         "x4_circle_tracking.ron",
         "remus_mission.ron",
     ] {
-        let loaded = hydro_scenario::scenario::load(&shipped(name), &[]).unwrap();
-        let summary = hydro_scenario::run::run_with(loaded, |_| Ok(())).unwrap();
-        leaves(&serde_json::to_value(&summary).unwrap(), "", &mut found);
+        let loaded = hydro_scenario::scenario::load(&shipped(name), &[])
+            .expect("hydro_scenario::scenario::load(&shipped(name), &[])");
+        let summary = hydro_scenario::run::run_with(loaded, |_| Ok(()))
+            .expect("hydro_scenario::run::run_with(loaded, |_| Ok(()))");
+        leaves(
+            &serde_json::to_value(&summary).expect("leaves(&serde_json::to_value(&summary)"),
+            "",
+            &mut found,
+        );
     }
     // what is not a figure: the divergence report (null in these runs); the clamp counts are
     // a map by channel
