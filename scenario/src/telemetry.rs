@@ -1,7 +1,8 @@
 //! The telemetry's columns, their names and their values side by side, so that the two cannot
 //! drift apart: time, η, ν, each channel's command, each actuator's state and reported
 //! figures ([`csv_header`]); with an autopilot its set-points and references
-//! ([`AUTOPILOT_COLUMNS`]); with sensors their readings ([`crate::sensor_telemetry`]). The
+//! ([`AUTOPILOT_COLUMNS`]); with sensors their readings ([`crate::sensor_telemetry`]); with a
+//! seabed what the contacts did ([`CONTACT_COLUMNS`]). The
 //! whole header of a scenario's run is [`telemetry_header`], a row of it [`vehicle_row`].
 
 use bevy::prelude::*;
@@ -33,8 +34,15 @@ pub fn csv_header(vehicle: &VehicleModel) -> String {
 /// loops' inner references, `NaN` while a loop is disengaged.
 pub const AUTOPILOT_COLUMNS: &str = "setpoint.depth,setpoint.heading,setpoint.speed,autopilot.pitch_command,autopilot.heading_reference,mission.cross_track,mission.target";
 
+/// The contacts' telemetry columns, with a seabed (after the sensors'): what the contacts did
+/// to the body over the step that ended at t ([`ContactForces`]): the force along the contact
+/// normals, pushing the body off \[N\], and the mean contact force in earth axes (NED) \[N\];
+/// all zero in free flight.
+pub const CONTACT_COLUMNS: &str = "contact.normal,contact.fx,contact.fy,contact.fz";
+
 /// The telemetry's CSV header for a scenario's vehicle: [`csv_header`], then
-/// [`AUTOPILOT_COLUMNS`] with an autopilot, then the sensors' columns with sensors.
+/// [`AUTOPILOT_COLUMNS`] with an autopilot, the sensors' columns with sensors, and
+/// [`CONTACT_COLUMNS`] with a seabed.
 pub fn telemetry_header(loaded: &LoadedScenario) -> String {
     let mut header = csv_header(&loaded.vehicle);
     if loaded.autopilot.is_some() {
@@ -42,6 +50,9 @@ pub fn telemetry_header(loaded: &LoadedScenario) -> String {
     }
     if let Some(suite) = &loaded.scenario.sensors {
         header = format!("{header},{}", sensor_telemetry::columns(suite).join(","));
+    }
+    if loaded.scenario.seabed.is_some() {
+        header = format!("{header},{CONTACT_COLUMNS}");
     }
     header
 }
@@ -65,6 +76,14 @@ pub fn vehicle_row(world: &World, vehicle: Entity, loaded: &LoadedScenario, t: f
     if let Some(suite) = &loaded.scenario.sensors {
         row.autopilot
             .extend(sensor_telemetry::values(suite, world, vehicle));
+    }
+    if loaded.scenario.seabed.is_some() {
+        let c = world
+            .get::<ContactForces>(vehicle)
+            .copied()
+            .unwrap_or_default();
+        row.autopilot
+            .extend([c.normal, c.force.x, c.force.y, c.force.z]);
     }
     row
 }

@@ -11,7 +11,6 @@ use bevy_hydrodynamics::nalgebra::{UnitQuaternion, Vector3};
 use hydro_scenario::record::{Row, Summary};
 use hydro_scenario::run::run_with;
 use hydro_scenario::scenario;
-use hydro_scenario::sensor_telemetry;
 
 const FILE: &str = "remus_sensor_suite.ron";
 
@@ -31,7 +30,10 @@ const EXACT: &[&str] = &[
 /// Runs the suite; its summary, rows, and a look-up of a sensor column in a row.
 fn run(overrides: &[&str]) -> (Summary, Vec<Row>, impl Fn(&Row, &str) -> f64) {
     let loaded = common::scenario(FILE, overrides);
-    let cols = sensor_telemetry::columns(loaded.scenario.sensors.as_ref().expect("sensors"));
+    let header: Vec<String> = hydro_scenario::telemetry::telemetry_header(&loaded)
+        .split(',')
+        .map(str::to_string)
+        .collect();
     let mut rows = Vec::new();
     let summary = run_with(loaded, |r| {
         rows.push(r.clone());
@@ -39,10 +41,10 @@ fn run(overrides: &[&str]) -> (Summary, Vec<Row>, impl Fn(&Row, &str) -> f64) {
     })
     .expect("run");
     assert!(summary.diverged.is_none(), "{:?}", summary.diverged);
-    let first = rows[0].autopilot.len() - cols.len();
+    // by the telemetry's column names (a seabed's contact columns follow the sensors')
     let get = move |r: &Row, name: &str| {
-        let k = cols.iter().position(|c| *c == name).expect(name);
-        r.autopilot[first + k]
+        let k = header.iter().position(|c| c == name).expect(name);
+        r.value(k).expect("a value in every column")
     };
     (summary, rows, get)
 }

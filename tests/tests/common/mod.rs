@@ -87,6 +87,7 @@ pub fn custom(
         record: RecordSpec::default(),
         divergence: DivergenceSpec::default(),
         fleet: None,
+        expect: Vec::new(),
     };
     let initial_actuators = scenario
         .initial_actuators(&vehicle)
