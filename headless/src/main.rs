@@ -245,26 +245,49 @@ fn run_sweep(path: &std::path::Path, out: &std::path::Path, jobs: usize) -> Exit
 /// Exit code for a failed check or run of `test`.
 const EXIT_CHECK_FAILED: u8 = 1;
 
+/// The scenarios among `paths` loaded for `test` and `validate` (those `filter` selects);
+/// every file's error printed and exit 2 when one fails to load.
+fn load_plan(paths: &[PathBuf], filter: Option<&str>) -> Result<scenario_tests::Plan, ExitCode> {
+    let files = scenario_tests::collect(paths).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(EXIT_BAD_INPUT)
+    })?;
+    let plan = scenario_tests::plan(&files, filter);
+    for e in &plan.errors {
+        eprintln!("error: {e}");
+    }
+    if !plan.errors.is_empty() {
+        return Err(ExitCode::from(EXIT_BAD_INPUT));
+    }
+    Ok(plan)
+}
+
+/// Runs the planned scenarios' checks with a progress bar, SIGINT and SIGTERM stopping them.
+fn run_plan(
+    plan: Vec<hydro_scenario::check::Prepared>,
+    jobs: usize,
+    filter: Option<&str>,
+) -> Result<Vec<hydro_scenario::check::ScenarioReport>, ExitCode> {
+    catch_signals();
+    let bar = progress_bar(plan.len(), "scenarios");
+    let reports = scenario_tests::run(plan, jobs, filter, &STOP, &|| bar.inc(1));
+    bar.finish_and_clear();
+    reports.map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(EXIT_BAD_INPUT)
+    })
+}
+
 fn run_tests(
     paths: &[PathBuf],
     junit: Option<&std::path::Path>,
     filter: Option<&str>,
     jobs: usize,
 ) -> ExitCode {
-    let files = match scenario_tests::collect(paths) {
-        Ok(f) => f,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(EXIT_BAD_INPUT);
-        }
+    let plan = match load_plan(paths, filter) {
+        Ok(plan) => plan,
+        Err(code) => return code,
     };
-    let plan = scenario_tests::plan(&files, filter);
-    for e in &plan.errors {
-        eprintln!("error: {e}");
-    }
-    if !plan.errors.is_empty() {
-        return ExitCode::from(EXIT_BAD_INPUT);
-    }
     for p in plan.without.iter().filter(|p| paths.contains(p)) {
         eprintln!("note: {} holds no expectations; skipped", p.display());
     }
@@ -282,16 +305,9 @@ fn run_tests(
         plan.scenarios.len(),
         plan.without.len()
     );
-    catch_signals();
-    let bar = progress_bar(plan.scenarios.len(), "scenarios");
-    let reports = scenario_tests::run(plan.scenarios, jobs, filter, &STOP, &|| bar.inc(1));
-    bar.finish_and_clear();
-    let reports = match reports {
+    let reports = match run_plan(plan.scenarios, jobs, filter) {
         Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(EXIT_BAD_INPUT);
-        }
+        Err(code) => return code,
     };
     println!("{}", hydro_scenario::check::Table(&reports));
     if let Some(path) = junit {
@@ -325,20 +341,10 @@ fn validate(
     runs: &std::path::Path,
     jobs: usize,
 ) -> ExitCode {
-    let files = match scenario_tests::collect(&[scenarios.to_path_buf()]) {
-        Ok(f) => f,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(EXIT_BAD_INPUT);
-        }
+    let plan = match load_plan(&[scenarios.to_path_buf()], None) {
+        Ok(plan) => plan,
+        Err(code) => return code,
     };
-    let plan = scenario_tests::plan(&files, None);
-    for e in &plan.errors {
-        eprintln!("error: {e}");
-    }
-    if !plan.errors.is_empty() {
-        return ExitCode::from(EXIT_BAD_INPUT);
-    }
     let names: Vec<(String, String)> = plan
         .scenarios
         .iter()
@@ -352,16 +358,9 @@ fn validate(
             (validation_report::stem(&p.path), vehicle)
         })
         .collect();
-    catch_signals();
-    let bar = progress_bar(plan.scenarios.len(), "scenarios");
-    let reports = scenario_tests::run(plan.scenarios, jobs, None, &STOP, &|| bar.inc(1));
-    bar.finish_and_clear();
-    let reports = match reports {
+    let reports = match run_plan(plan.scenarios, jobs, None) {
         Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(EXIT_BAD_INPUT);
-        }
+        Err(code) => return code,
     };
     let failed = reports.iter().any(|r| !r.passed());
     let entries: Vec<validation_report::Entry> = names

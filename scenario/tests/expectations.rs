@@ -147,55 +147,57 @@ fn bad_expectations_name_the_field_and_the_line() {
         "{message}"
     );
 
-    let (field, _, message) = invalid(
-        "window",
-        r#"        (name: "a", of: Series(column: "z", stat: Max, from: 3.01, to: 3.05), expected: AtMost(1.0)),"#,
-    );
-    assert_eq!(field, "expect[0].of");
-    assert!(message.contains("holds no recorded row"), "{message}");
-
-    let (field, _, message) = invalid(
-        "late",
-        r#"        (name: "a", of: Series(column: "z", stat: Max, from: 6.0), expected: AtMost(1.0)),"#,
-    );
-    assert_eq!(field, "expect[0].of");
-    assert!(message.contains("empty"), "{message}");
-
-    let (field, _, message) = invalid(
-        "tolerance",
-        r#"        (name: "a", of: Figure("steady_u"), expected: Near(value: 1.0, tolerance: Abs(-0.1))),"#,
-    );
-    assert_eq!(field, "expect[0].expected");
-    assert!(message.contains("negative"), "{message}");
-
-    let (field, _, message) = invalid(
-        "source",
-        r#"        (name: "a", of: Figure("steady_u"), expected: AtMost(2.0), kind: Validation),"#,
-    );
-    assert_eq!(field, "expect[0].source");
-    assert!(message.contains("cites"), "{message}");
-
-    let (field, _, message) = invalid(
-        "vehicle",
-        r#"        (name: "a", of: Figure("steady_u"), expected: AtMost(2.0), vehicle: "red"),"#,
-    );
-    assert_eq!(field, "expect[0].vehicle");
-    assert!(message.contains("not a fleet"), "{message}");
-
-    let (field, _, message) = invalid(
-        "other",
-        r#"        (name: "a", of: Figure("steady_u"), expected: LessThanIn("missing.ron")),"#,
-    );
-    assert_eq!(field, "expect[0].expected");
-    assert!(message.contains("cannot load `missing.ron`"), "{message}");
-
-    let (field, _, message) = invalid(
-        "twice",
-        r#"        (name: "a", of: Figure("steady_u"), expected: AtMost(2.0)),
+    // the other mistakes: (tag, the checks, the field blamed, what the message says)
+    let cases = [
+        (
+            "window",
+            r#"        (name: "a", of: Series(column: "z", stat: Max, from: 3.01, to: 3.05), expected: AtMost(1.0)),"#,
+            "expect[0].of",
+            "holds no recorded row",
+        ),
+        (
+            "late",
+            r#"        (name: "a", of: Series(column: "z", stat: Max, from: 6.0), expected: AtMost(1.0)),"#,
+            "expect[0].of",
+            "empty",
+        ),
+        (
+            "tolerance",
+            r#"        (name: "a", of: Figure("steady_u"), expected: Near(value: 1.0, tolerance: Abs(-0.1))),"#,
+            "expect[0].expected",
+            "negative",
+        ),
+        (
+            "source",
+            r#"        (name: "a", of: Figure("steady_u"), expected: AtMost(2.0), kind: Validation),"#,
+            "expect[0].source",
+            "cites",
+        ),
+        (
+            "vehicle",
+            r#"        (name: "a", of: Figure("steady_u"), expected: AtMost(2.0), vehicle: "red"),"#,
+            "expect[0].vehicle",
+            "not a fleet",
+        ),
+        (
+            "other",
+            r#"        (name: "a", of: Figure("steady_u"), expected: LessThanIn("missing.ron")),"#,
+            "expect[0].expected",
+            "cannot load `missing.ron`",
+        ),
+        (
+            "twice",
+            r#"        (name: "a", of: Figure("steady_u"), expected: AtMost(2.0)),
         (name: "a", of: Figure("steady_v"), expected: AtMost(2.0)),"#,
-    );
-    assert_eq!(field, "expect[1].name");
-    assert!(message.contains("two checks"), "{message}");
+            "expect[1].name",
+            "two checks",
+        ),
+    ];
+    for (tag, expect, blamed, says) in cases {
+        let (field, _, message) = invalid(tag, expect);
+        assert_eq!(field, blamed, "{tag}: {message}");
+        assert!(message.contains(says), "{tag}: {message}");
+    }
 }
 
 #[test]
