@@ -110,10 +110,11 @@ pub enum CheckError {
     Failed(ScenarioReport),
 }
 
-// `unwrap()` in a test prints the error's Debug: the table, not a struct dump.
+// `unwrap()` in a test prints the error's Debug: the table (from a line of its own, below
+// the panic's "called `Result::unwrap()` on an `Err` value:"), not a struct dump.
 impl fmt::Debug for CheckError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{self}")
+        write!(f, "\n{self}")
     }
 }
 
