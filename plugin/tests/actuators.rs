@@ -30,6 +30,7 @@ fn ctx<'a>(
         nu_r,
         environment: env,
         submerged: 1.0,
+        depth: 50.0,
     }
 }
 
@@ -344,4 +345,66 @@ fn response_validates_its_numbers() {
         bad.validate("x").expect_err("zero rate").field,
         "x.rate_limit"
     );
+}
+
+#[test]
+fn an_external_bladder_lifts_as_far_as_it_is_under_water() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/vehicles/hybrid_auv.ron");
+    let text = std::fs::read_to_string(&path).expect("vehicle file");
+    let bladder = ["actuators[3].Ballast.design=\"ExternalBladder\"".to_string()];
+    let v = vehicle_from_str(&path, &text, &bladder).unwrap_or_else(|e| panic!("{e}"));
+    let set = &v.actuators;
+    let mut acting = set.initial_state().state;
+    let k = set
+        .state_names()
+        .iter()
+        .position(|n| n == "ballast.volume")
+        .expect("ballast");
+    acting[k] = 0.0008; // the bladder at its largest, 0.4 L beyond the reference
+    let env = Environment {
+        density: 1025.0,
+        ..Environment::default()
+    };
+    let full = 1025.0 * env.gravity * 0.0004; // ρ g ΔV [N]
+    // a sphere of 0.8 L: radius (3V/4π)^(1/3)
+    let a = (3.0 * 0.0008 / (4.0 * std::f64::consts::PI)).cbrt();
+    let q = rzyx(0.0, 0.0, 0.0);
+    let nu = Vector6::zeros();
+    let out_k = set
+        .output_names()
+        .iter()
+        .position(|n| n == "ballast.net_buoyancy")
+        .expect("output");
+    // the bladder's centre (0.45, 0, 0) at the body's depth, level: deep, half a radius above
+    // its centre's surface crossing, at the surface, out of the water
+    for (depth, f) in [
+        (10.0, 1.0),
+        (a / 2.0, 27.0 / 32.0),
+        (0.0, 0.5),
+        (-a / 2.0, 5.0 / 32.0),
+        (-a, 0.0),
+    ] {
+        let ctx = ActuatorContext {
+            attitude: &q,
+            nu_r: &nu,
+            environment: &env,
+            submerged: 1.0,
+            depth,
+        };
+        let tau = set.tau_of_kind("ballast", &acting, &ctx);
+        // up (−z) by f ρ g ΔV at x = 0.45 m: a nose-up moment M = 0.45 f ρ g ΔV
+        let expected = Vector6::new(0.0, 0.0, -f * full, 0.0, 0.45 * f * full, 0.0);
+        assert!(
+            (tau - expected).norm() < 1e-12,
+            "depth {depth}: {tau} vs {expected}"
+        );
+        let mut out = Vec::new();
+        set.outputs(&acting, &ctx, &mut out);
+        assert!(
+            (out[out_k] - f * full).abs() < 1e-12,
+            "depth {depth}: net buoyancy {} vs {}",
+            out[out_k],
+            f * full
+        );
+    }
 }

@@ -46,6 +46,7 @@ impl Still {
             nu_r: &self.nu,
             environment: &self.env,
             submerged: 1.0,
+            depth: 1.0,
         }
     }
 }
@@ -115,6 +116,33 @@ fn the_sampled_thrust_averages_to_t_av_over_a_period() {
         // and it does oscillate by T_osc
         let max = taus.iter().map(|t| t[0]).fold(f64::MIN, f64::max);
         assert!(max > t_av + 0.9 * t_osc, "dt {dt}: max {max}");
+    }
+}
+
+#[test]
+fn with_a_step_that_does_not_divide_the_period_the_mean_is_within_its_bound() {
+    let v = cyberseal();
+    let set = &v.actuators;
+    let (_, tail) = fin(set, "tail_left");
+    let (t_av, t_osc) = tail.thrust_parts(2.0);
+    // 2 Hz at 7 ms: 71.43 steps a period, never a whole number of them
+    let dt = 0.007;
+    // windows of 0.99, 6.3 and 14.01 periods
+    for steps in [71, 450, 1001] {
+        let mut st = set.initial_state();
+        let c = commands(set, 2.0, [0.0; 4], [1.0, 0.0, 0.0, 0.0]);
+        run(set, &mut st, &c, dt, 7);
+        let taus = run(set, &mut st, &c, dt, steps);
+        let mean_x = taus.iter().map(|t| t[0]).sum::<f64>() / steps as f64;
+        // |Σ sin(φ0 + k·2π f dt)| ≤ 1 / sin(π f dt) over any n samples
+        let bound = t_osc / (steps as f64 * (std::f64::consts::PI * 2.0 * dt).sin());
+        let error = (mean_x - t_av).abs();
+        assert!(
+            error <= bound * (1.0 + 1e-9),
+            "{steps} steps: |{mean_x} − {t_av}| > {bound}"
+        );
+        // not exact: the window is no whole number of periods
+        assert!(error > 1e-9 * t_av, "{steps} steps: {error}");
     }
 }
 

@@ -135,6 +135,7 @@ fn a_moving_mass_trims_the_vehicle_to_atan_of_its_shift() {
                 nu_r: &nu,
                 environment: &env,
                 submerged: 1.0,
+                depth: 50.0,
             };
             Restoring.tau(&ctx)[4] + v.actuators.tau_of_kind("moving mass", &acting, &actx)[4]
         };

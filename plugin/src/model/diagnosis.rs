@@ -21,6 +21,7 @@ pub fn terms(dynamics: &Dynamics, state: &BodyState) -> Vec<(String, Vector6<f64
         nu_r: &nu_r,
         environment: env,
         submerged: submersion.fraction,
+        depth: state.depth,
     };
     let set = &vehicle.actuators;
     let mut out = Vec::new();

@@ -66,11 +66,27 @@ pub struct Actuation<'a> {
 }
 
 impl<'a> Actuation<'a> {
-    /// The actuation at the acting states `acting` (one per actuator of `vehicle`) in `env`.
+    /// The actuation at the acting states `acting` (one per actuator of `vehicle`) in `env`,
+    /// every actuator kind taking part.
     pub fn new(vehicle: &VehicleModel, acting: &'a [f64], env: &Environment) -> Self {
+        Self::with_kinds(vehicle, acting, env, None)
+    }
+
+    /// [`Self::new`] with only the actuator kinds `kinds` adding their masses (`None`: all).
+    /// The rule for a kind left out (its plugin disabled, its `ActuatorForces` effect not in
+    /// the list): it adds no force, no weight and no mass; its state, such as the tank's water,
+    /// is kept for when it is enabled again.
+    pub fn with_kinds(
+        vehicle: &VehicleModel,
+        acting: &'a [f64],
+        env: &Environment,
+        kinds: Option<&[&'static str]>,
+    ) -> Self {
         let set = &vehicle.actuators;
         let masses = if set.changes_mass() {
-            set.point_masses(acting, env.density)
+            set.point_masses_of(acting, env.density, |k| {
+                kinds.is_none_or(|kinds| kinds.contains(&k))
+            })
         } else {
             Vec::new()
         };

@@ -182,6 +182,7 @@ impl Effect for ActuatorForces {
             nu_r: ctx.nu_r,
             environment: ctx.environment,
             submerged: ctx.submersion.fraction,
+            depth: ctx.depth,
         };
         actuators.tau_of(list, ctx.actuators, &actx)
     }

@@ -62,6 +62,7 @@ pub fn actuate_kinds(
         nu_r: &nu_r,
         environment: env,
         submerged,
+        depth: body.depth,
     };
     let mut outputs = std::mem::take(&mut actuators.outputs);
     set.outputs(&actuators.acting, &ctx, &mut outputs);
@@ -111,19 +112,12 @@ pub fn step_with(
     dt: f64,
 ) -> Vector6<f64> {
     let (effects, env) = (integration.effects, integration.environment);
-    actuate(
-        vehicle,
-        effects,
-        actuators,
-        commands,
-        &state.body(),
-        env,
-        dt,
-    );
+    let kinds = enabled_kinds(effects);
+    actuate_kinds(vehicle, &kinds, actuators, commands, &state.body(), env, dt);
     let dynamics = Dynamics {
         vehicle,
         effects,
-        actuation: Actuation::new(vehicle, &actuators.acting, env),
+        actuation: Actuation::with_kinds(vehicle, &actuators.acting, env, Some(&kinds)),
         environment: env,
         tau_external: Vector6::zeros(),
     };

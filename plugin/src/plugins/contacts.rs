@@ -32,12 +32,13 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 use std::sync::Arc;
 
 use super::contact_points::{self, BodyShape};
-use super::systems::each_body;
+use super::systems::{each_body, effect_list};
 use crate::components::*;
 use crate::frames::{bevy_to_ned, state_from_bevy};
 use crate::model::VehicleModel;
 use crate::model::contact::{self, ContactBody, ContactPoint, ContactSolution};
 use crate::model::dynamics::{Actuation, Dynamics, VehicleState};
+use crate::model::integrator::enabled_kinds;
 use crate::model::kinematics::world_velocity;
 use crate::model::math::{ang, lin, stack};
 use crate::rapier::hand_over::write_bevy;
@@ -72,7 +73,7 @@ struct Member {
 /// other, or the free end of the plugin's step; every body's state is handed back to
 /// `Transform` and `Velocity`.
 pub fn follow(
-    env: Res<WaterEnvironment>,
+    (env, effects): (Res<WaterEnvironment>, Res<HydroEffects>),
     origin: Res<FloatingOrigin>,
     (context, parked): (ReadRapierContext, Res<RapierParked>),
     time: Res<Time>,
@@ -81,6 +82,7 @@ pub fn follow(
     mut bodies: Query<FollowQuery, Without<Diverged>>,
 ) {
     let origin = origin.ned();
+    let kinds = enabled_kinds(&effect_list(&effects));
     let dt = crate::rapier::timestep::step_length(mode.as_deref(), &time);
     // the room for every body at once (not grown by doubling as they come)
     let mut members: Vec<Member> = Vec::with_capacity(bodies.iter().len());
@@ -119,7 +121,7 @@ pub fn follow(
                         let acting = involved
                             .then(|| bodies.get(m.entity).ok().map(|b| &b.2.acting[..]))
                             .flatten();
-                        contact_body(m, acting, &env)
+                        contact_body(m, acting, &env, &kinds)
                     })
                     .collect();
                 let s = contact::solve_islands(&solve_bodies, &points, dt);
@@ -233,9 +235,14 @@ fn refresh(
 }
 
 /// A body of the contact solve: its inverse mass in earth axes about the centre of mass at the
-/// start pose (with the actuators' acting states `acting`, where it takes part; none: a body
-/// without contacts, left out) and its free end velocity.
-fn contact_body(m: &Member, acting: Option<&[f64]>, env: &WaterEnvironment) -> ContactBody {
+/// start pose (with the actuators' acting states `acting` of the enabled `kinds`, where it
+/// takes part; none: a body without contacts, left out) and its free end velocity.
+fn contact_body(
+    m: &Member,
+    acting: Option<&[f64]>,
+    env: &WaterEnvironment,
+    kinds: &[&'static str],
+) -> ContactBody {
     let model = &m.model;
     let (v, w) = world_velocity(&m.free.attitude, &model.r_g, &m.free.nu);
     let inverse_mass = acting
@@ -243,7 +250,7 @@ fn contact_body(m: &Member, acting: Option<&[f64]>, env: &WaterEnvironment) -> C
             let dynamics = Dynamics {
                 vehicle: model,
                 effects: &[],
-                actuation: Actuation::new(model, acting, env),
+                actuation: Actuation::with_kinds(model, acting, env, Some(kinds)),
                 environment: env,
                 tau_external: Vector6::zeros(),
             };

@@ -7,7 +7,11 @@
 //!   at the tank; the displaced volume stays;
 //! - **external bladder** (`ExternalBladder`): oil is pumped from inside into a bladder
 //!   outside; the mass stays, the displaced volume grows by ΔV at the bladder, so B grows by
-//!   `ρ g ΔV` acting there (r_B moves), scaled by the submerged fraction.
+//!   `f_b ρ g ΔV` acting there (r_B moves), where f_b is the bladder's own immersion: the
+//!   fraction under the free surface of a sphere of the bladder's largest volume centred at
+//!   its position (a spherical cap, `f = s²(3a − s)/(4a³)` with s the depth of its lowest
+//!   point below the surface, between 0 and 2a). Its `net_buoyancy` output is the same
+//!   `f_b ρ g ΔV`, the force that acts.
 //!
 //! ΔV = V − V_ref, where V_ref is the volume at which the file's rigid body and buoyancy hold.
 //! Pumping exchanges no momentum with the hull by itself: the model's ν is continuous and only
@@ -111,7 +115,8 @@ impl Ballast {
         })
     }
 
-    /// Change of the vehicle's net buoyancy B − W at volume V \[m³\] \[N\] (+ = lighter).
+    /// Change of the vehicle's net buoyancy B − W at volume V \[m³\] \[N\] (+ = lighter), the
+    /// bladder fully immersed.
     pub fn net_buoyancy(&self, volume: f64, density: f64, gravity: f64) -> f64 {
         let dv = volume - self.spec.reference_volume;
         match self.spec.design {
@@ -119,6 +124,28 @@ impl Ballast {
             BallastDesign::ExternalBladder => density * gravity * dv,
         }
     }
+
+    /// The fraction of the bladder under water \[-\]: a sphere of its largest volume centred at
+    /// its position, cut by the flat free surface (1 for an internal tank, whose water is
+    /// inside the hull).
+    pub fn immersion(&self, ctx: &ActuatorContext) -> f64 {
+        if self.spec.design == BallastDesign::InternalTank {
+            return 1.0;
+        }
+        let radius = (3.0 * self.spec.volume_range.1 / (4.0 * std::f64::consts::PI)).cbrt();
+        let centre = ctx.depth + (ctx.attitude * self.position).z - ctx.environment.surface;
+        sphere_immersion(centre, radius)
+    }
+}
+
+/// The fraction of a sphere of radius `a` \[m\] whose centre is `depth` \[m\] below a flat
+/// surface that lies under it: the spherical cap of height s = depth + a, `s²(3a − s)/(4a³)`.
+pub fn sphere_immersion(depth: f64, a: f64) -> f64 {
+    if a <= 0.0 {
+        return if depth >= 0.0 { 1.0 } else { 0.0 };
+    }
+    let s = (depth + a).clamp(0.0, 2.0 * a);
+    s * s * (3.0 * a - s) / (4.0 * a * a * a)
 }
 
 impl Actuator for Ballast {
@@ -158,11 +185,11 @@ impl Actuator for Ballast {
             BallastDesign::InternalTank => {
                 restoring_force(ctx.attitude, env.density * env.gravity * dv, 0.0, r, r)
             }
-            // the extra displaced volume's buoyancy at the bladder, while it is under water
+            // the extra displaced volume's buoyancy at the bladder, as far as it is under water
             BallastDesign::ExternalBladder => restoring_force(
                 ctx.attitude,
                 0.0,
-                ctx.submerged * env.density * env.gravity * dv,
+                self.immersion(ctx) * env.density * env.gravity * dv,
                 r,
                 r,
             ),
@@ -173,7 +200,7 @@ impl Actuator for Ballast {
     }
     fn outputs(&self, x: &[f64], ctx: &ActuatorContext, out: &mut Vec<f64>) {
         let env = ctx.environment;
-        out.push(self.net_buoyancy(x[0], env.density, env.gravity));
+        out.push(self.immersion(ctx) * self.net_buoyancy(x[0], env.density, env.gravity));
     }
     fn changes_mass(&self) -> bool {
         self.spec.design == BallastDesign::InternalTank

@@ -13,8 +13,9 @@
 //! of the table's thrust). The phase is part of the actuator's state and is integrated exactly
 //! from the frequency's own response ([`Response::integral`]), so a change of frequency keeps
 //! the thrust continuous. With a fixed step the sinusoid is sampled at mid-step: a period must
-//! span at least 20 steps ([`Actuator::max_step`]); over a whole period the samples then
-//! average to `T_av` exactly.
+//! span at least 20 steps ([`Actuator::max_step`]). When a period is a whole number of steps
+//! the samples over it average to `T_av` exactly; otherwise n consecutive samples average to
+//! `T_av` within `T_osc / (n sin(π f dt))` (the sum of a sampled sinusoid), which falls as 1/n.
 //!
 //! ## Where it acts
 //! The thrust acts at the fin's pivot r (its centre of rotation) along `d(δ) = R(a, δ) d0`: the

@@ -127,6 +127,9 @@ pub struct ActuatorContext<'a> {
     pub environment: &'a Environment,
     /// Submerged volume fraction of the hull \[-\].
     pub submerged: f64,
+    /// Depth of the body origin, earth z \[m\] (an external bladder finds its own immersion
+    /// from it).
+    pub depth: f64,
 }
 
 /// One actuator of a vehicle. Implementations are pure: the state lives outside.
@@ -574,9 +577,21 @@ impl ActuatorSet {
     /// The masses the actuators add to the file's rigid body at state `acting` in water of
     /// density ρ \[kg/m³\].
     pub fn point_masses(&self, acting: &[f64], density: f64) -> Vec<PointMass> {
+        self.point_masses_of(acting, density, |_| true)
+    }
+
+    /// [`Self::point_masses`] of the kinds `enabled` keeps: a kind left out (its plugin
+    /// disabled) adds neither mass nor, its forces being left out with it, weight or moment.
+    pub fn point_masses_of(
+        &self,
+        acting: &[f64],
+        density: f64,
+        enabled: impl Fn(&'static str) -> bool,
+    ) -> Vec<PointMass> {
         self.actuators
             .iter()
             .zip(&self.slots)
+            .filter(|(a, _)| enabled(a.kind()))
             .flat_map(|(a, slots)| a.point_masses(&acting[slots.states.clone()], density))
             .collect()
     }

@@ -4,7 +4,8 @@
 //! vehicle gains m_p at r_0 + s·a and loses it at r_0: r_G moves by m_p s a / m, the inertia by
 //! the parallel-axis terms (Fossen 2011 eq. 3.37), and its weight's moment by
 //! `(s a) × m_p g down`. In the static case the vehicle trims to
-//! `θ = atan(m_p Δx / (m z_G))` for a shift Δx along x. The mass's own motion relative to the
+//! `θ = −atan(m_p Δx / (m z_G))` for a shift Δx along x (forward, Δx > 0: nose down, θ < 0,
+//! with the centre of gravity below the centre of buoyancy, z_G > 0). The mass's own motion relative to the
 //! hull (m_p ṡ, m_p s̈: mm/s) is left out.
 
 use nalgebra::{Vector3, Vector6};

@@ -634,7 +634,8 @@ mod tests {
         // the quadratic damping at the reference's sway speed balances the centripetal term
         let sway = -21.84192292 * u * r - 17.10950629 * v.abs() * v;
         assert!(sway.abs() < 1e-9, "sway balance {sway} N");
-        assert!(v < 0.0, "slips to port, towards the centre: {v}");
+        // r > 0 turns to starboard, so the centre is to starboard: v < 0 slips to port, outwards
+        assert!(v < 0.0, "slips to port, out of the starboard turn: {v}");
         // it starts on the circle, on the ray through the start, heading along it
         let (x, y, psi) = reference.pose(0.0);
         assert!(x.abs() < 1e-12 && (y + 3.0).abs() < 1e-12, "({x}, {y})");

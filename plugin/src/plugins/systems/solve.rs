@@ -6,6 +6,7 @@ use bevy_rapier3d::prelude::*;
 use crate::components::*;
 use crate::model::diagnosis;
 use crate::model::dynamics::{Actuation, Dynamics};
+use crate::model::integrator::enabled_kinds;
 use crate::plugins::systems::divergence::{Found, body_name, divergence};
 use crate::plugins::systems::{each_body, effect_list};
 use crate::rapier::timestep::{Contexts, body_stepping};
@@ -47,6 +48,7 @@ pub fn solve(
     mut bodies: Query<SolveQuery, Without<Diverged>>,
 ) {
     let list = effect_list(&effects);
+    let kinds = enabled_kinds(&list);
     let found = Found::default();
     each_body(
         &mut bodies,
@@ -58,7 +60,7 @@ pub fn solve(
             let dynamics = Dynamics {
                 vehicle: model,
                 effects: &list,
-                actuation: Actuation::new(model, &actuators.acting, &env),
+                actuation: Actuation::with_kinds(model, &actuators.acting, &env, Some(&kinds)),
                 environment: &env,
                 tau_external: tau_ext.0,
             };
