@@ -372,6 +372,10 @@ fn validate(
             report,
         })
         .collect();
+    if STOP.load(Ordering::Relaxed) {
+        eprintln!("error: interrupted: the report and its figures are left as they were");
+        return ExitCode::from(EXIT_INTERRUPTED);
+    }
     let figures_name = validation_report::stem(out);
     let figures = out.with_file_name(&figures_name);
     if let Err(e) = validation_report::draw_figures(scenarios, runs, &figures) {
@@ -384,9 +388,6 @@ fn validate(
         return ExitCode::from(EXIT_BAD_INPUT);
     }
     println!("wrote {} and {}/*.png", out.display(), figures.display());
-    if STOP.load(Ordering::Relaxed) {
-        return ExitCode::from(EXIT_INTERRUPTED);
-    }
     if failed {
         eprintln!(
             "error: some checks fail (see the report, or run `hydro-headless test {}`)",

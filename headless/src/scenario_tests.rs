@@ -66,8 +66,9 @@ pub struct Plan {
     pub errors: Vec<FileError>,
 }
 
-/// Loads every file; a scenario is kept when its path or one of its checks' names contains
-/// `filter`.
+/// Loads every file; a scenario is kept when `filter` is in its path or in one of its checks'
+/// `scenario :: check` (as [`run`] filters the checks; a fleet's check for every vehicle is
+/// matched by its name, those checks then by their `[vehicle]` label).
 pub fn plan(files: &[PathBuf], filter: Option<&str>) -> Plan {
     let mut plan = Plan::default();
     for path in files {
@@ -75,9 +76,15 @@ pub fn plan(files: &[PathBuf], filter: Option<&str>) -> Plan {
             Err(e) => plan.errors.push(e),
             Ok(p) if expectations(&p.loaded).is_empty() => plan.without.push(path.clone()),
             Ok(p) => {
+                // the rule `run` applies to each check: `scenario :: check [vehicle]`
                 let label = path.display().to_string();
                 let selected = filter.is_none_or(|f| {
-                    label.contains(f) || expectations(&p.loaded).iter().any(|e| e.name.contains(f))
+                    label.contains(f)
+                        || expectations(&p.loaded).iter().any(|e| {
+                            let vehicle = e.vehicle.as_ref().map(|v| format!(" [{v}]"));
+                            format!("{label} :: {}{}", e.name, vehicle.unwrap_or_default())
+                                .contains(f)
+                        })
                 });
                 if selected {
                     plan.scenarios.push(p);

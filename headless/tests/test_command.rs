@@ -142,6 +142,14 @@ fn the_filter_keeps_the_matching_checks() {
         "{stdout}"
     );
     assert!(stdout.contains("test result: ok. 1 passed"), "{stdout}");
+    // `scenario :: check`, as the table's failures name it, selects the same check
+    let (out, again) = run(&[
+        dir.to_str().expect("a UTF-8 path"),
+        "--filter",
+        "rov_yaw.ron :: turns on",
+    ]);
+    assert!(out.status.success(), "{again}");
+    assert!(again.contains("test result: ok. 1 passed"), "{again}");
 }
 
 /// The attribute `name` of `node` as a count.

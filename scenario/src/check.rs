@@ -4,7 +4,7 @@
 //! ```no_run
 //! #[test]
 //! fn my_auv_still_turns_as_it_did() {
-//!     hydro_scenario::check::check("assets/scenarios/my_auv_turn.ron").expect("//!     hydro_scenario::check::check('assets/scenarios/my...");
+//!     hydro_scenario::check::check("assets/scenarios/my_auv_turn.ron").unwrap();
 //! }
 //! ```
 //!
@@ -22,8 +22,10 @@ use std::collections::BTreeMap;
 
 use bevy_hydrodynamics::model::SpecError;
 
+use bevy_hydrodynamics::model::control::wrap_angle;
+
 use crate::expect::{
-    CheckKind, Event, Expectation, Expected, Measure, Stat, Tolerance, validate_all,
+    CheckKind, Event, Expectation, Expected, Measure, Stat, Tolerance, column_unit, validate_all,
     validate_columns,
 };
 use crate::fleet::{Loaded, load_any, run_fleet_observed};
@@ -40,7 +42,8 @@ pub struct CheckResult {
     /// In a fleet: the vehicle checked.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub vehicle: Option<String>,
-    /// Validation (a published result) or regression (today's value pinned).
+    /// `validation` (a published result), `analytic` (a closed form) or `regression`
+    /// (today's value pinned).
     pub kind: &'static str,
     /// The citation of the expected value.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -57,6 +60,9 @@ pub struct CheckResult {
     pub deviation: Option<f64>,
     /// Whether the check passed.
     pub passed: bool,
+    /// Its index in the scenario's `expect` (`None` for `runs to its end`).
+    #[serde(skip)]
+    pub check: Option<usize>,
 }
 
 impl CheckResult {
@@ -248,7 +254,10 @@ pub fn run_checks(prepared: Prepared, stop: &AtomicBool) -> Result<ScenarioRepor
     let mut other_summaries = BTreeMap::new();
     for (name, other) in others {
         let summary = run_until(other, |_| Ok(()), stop).map_err(io)?;
-        other_summaries.insert(name, serde_json::to_value(&summary).unwrap_or_default());
+        // a run that diverged or was stopped has no figure to compare with
+        let sound = summary.diverged.is_none() && summary.interrupted.is_none();
+        let json = serde_json::to_value(&summary).unwrap_or_default();
+        other_summaries.insert(name, if sound { json } else { serde_json::Value::Null });
     }
     let results = match loaded {
         Loaded::One(one) => {
@@ -291,9 +300,9 @@ pub fn run_checks(prepared: Prepared, stop: &AtomicBool) -> Result<ScenarioRepor
 /// order, then each vehicle's `runs to its end`.
 fn fleet_order(expect: &[Expectation], per_vehicle: &mut [Vec<CheckResult>]) -> Vec<CheckResult> {
     let mut out = Vec::new();
-    for e in expect {
+    for (i, _) in expect.iter().enumerate() {
         for results in per_vehicle.iter_mut() {
-            if let Some(k) = results.iter().position(|r| r.name == e.name) {
+            if let Some(k) = results.iter().position(|r| r.check == Some(i)) {
                 out.push(results.remove(k));
             }
         }
@@ -307,10 +316,12 @@ fn fleet_order(expect: &[Expectation], per_vehicle: &mut [Vec<CheckResult>]) -> 
 enum Gather {
     /// Nothing: a figure of the summary, or whether the run diverged.
     Nothing,
-    /// A statistic of `column − minus` over the window `[from, to]` \[s\].
+    /// A statistic of `column − minus` (wrapped to (−π, π] for two angles, `angle`) over the
+    /// window `[from, to]` \[s\].
     Series {
         column: usize,
         minus: Option<usize>,
+        angle: bool,
         from: f64,
         to: f64,
         stats: Stats,
@@ -367,7 +378,8 @@ struct Probes {
     vehicle: Option<String>,
     /// The run's planned duration \[s\].
     duration: f64,
-    checks: Vec<(Expectation, Gather)>,
+    /// Each check's index in the scenario's `expect`, the check, what it gathers.
+    checks: Vec<(usize, Expectation, Gather)>,
 }
 
 /// Index of `name` in the telemetry header's columns (checked at load).
@@ -386,8 +398,9 @@ impl Probes {
         let index = |name: &str| column_index(&columns, name);
         let checks = expect
             .iter()
-            .filter(|e| e.vehicle.is_none() || e.vehicle.as_deref() == vehicle)
-            .map(|e| {
+            .enumerate()
+            .filter(|(_, e)| e.vehicle.is_none() || e.vehicle.as_deref() == vehicle)
+            .map(|(i, e)| {
                 let gather = match &e.of {
                     Measure::Figure(_) | Measure::Event(Event::Diverges) => Gather::Nothing,
                     Measure::Series {
@@ -399,6 +412,9 @@ impl Probes {
                     } => Gather::Series {
                         column: index(column),
                         minus: minus.as_deref().map(index),
+                        angle: minus.as_deref().is_some_and(|m| {
+                            column_unit(column) == "rad" && column_unit(m) == "rad"
+                        }),
                         from: from.unwrap_or(f64::NEG_INFINITY),
                         to: to.unwrap_or(f64::INFINITY),
                         stats: Stats::default(),
@@ -412,7 +428,7 @@ impl Probes {
                         max: f64::NEG_INFINITY,
                     },
                 };
-                (e.clone(), gather)
+                (i, e.clone(), gather)
             })
             .collect();
         Self {
@@ -425,12 +441,13 @@ impl Probes {
     /// Takes in one recorded row.
     fn add(&mut self, row: &Row) {
         let value = |i: usize| row.value(i).unwrap_or(f64::NAN);
-        for (_, gather) in &mut self.checks {
+        for (_, _, gather) in &mut self.checks {
             match gather {
                 Gather::Nothing => {}
                 Gather::Series {
                     column,
                     minus,
+                    angle,
                     from,
                     to,
                     stats,
@@ -438,6 +455,8 @@ impl Probes {
                     // a nanosecond of slack: a window written 60.0 holds the row at 60 s
                     let within = row.t >= *from - 1e-9 && row.t <= *to + 1e-9;
                     let v = value(*column) - minus.map_or(0.0, value);
+                    // ψ − ψ_d across ±π is a small error, not 2π
+                    let v = if *angle { wrap_angle(v) } else { v };
                     if within && v.is_finite() {
                         stats.add(v);
                     }
@@ -458,7 +477,7 @@ impl Probes {
         let json = serde_json::to_value(summary).unwrap_or_default();
         let mut divergence_expected = false;
         let mut out: Vec<CheckResult> = Vec::with_capacity(self.checks.len() + 1);
-        for (e, gather) in &self.checks {
+        for (index, e, gather) in &self.checks {
             divergence_expected |= matches!(e.of, Measure::Event(Event::Diverges));
             let measured = match (&e.of, gather) {
                 (Measure::Figure(path), _) => lookup(&json, path),
@@ -476,7 +495,9 @@ impl Probes {
                 }
                 _ => None,
             };
-            out.push(judge(e, self.vehicle.clone(), measured, other));
+            let mut result = judge(e, self.vehicle.clone(), measured, other);
+            result.check = Some(*index);
+            out.push(result);
         }
         let stopped = summary
             .diverged
@@ -500,6 +521,7 @@ impl Probes {
                 expected: format!("runs to {} s", significant(self.duration, 6)),
                 deviation: None,
                 passed: false,
+                check: None,
             });
         }
         out
@@ -553,7 +575,11 @@ fn judge(
             let (text, allowed) = match tolerance {
                 Tolerance::Abs(t) => (with_unit(format!("{} ± {}", plain(value), plain(t))), t),
                 Tolerance::Rel(t) => (
-                    format!("{} ± {} %", with_unit(plain(value)), plain(t * 100.0)),
+                    format!(
+                        "{} ± {} %",
+                        with_unit(plain(value)),
+                        significant(t * 100.0, 6)
+                    ),
                     t * value.abs(),
                 ),
             };
@@ -576,7 +602,8 @@ fn judge(
             let value = other.map_or("no value".into(), |o| with_unit(significant(o, 6)));
             let text = format!("{} {value} ({file})", if less { "<" } else { ">" });
             let holds = match (measured, other) {
-                (Some(m), Some(o)) => (m < o) == less && m != o,
+                (Some(m), Some(o)) if less => m < o,
+                (Some(m), Some(o)) => m > o,
                 _ => false,
             };
             (text, holds)
@@ -601,6 +628,7 @@ fn judge(
         expected,
         deviation: reference.zip(measured).map(|(r, m)| m - r),
         passed,
+        check: None,
     }
 }
 
@@ -618,7 +646,8 @@ fn plain(x: f64) -> String {
     }
 }
 
-/// `x` to `digits` significant digits, trailing zeros dropped (`15.8734`, `0.00123`, `2e-9`).
+/// `x` to `digits` significant digits, trailing zeros dropped (`15.8734`, `0.00123`; very small
+/// or large in exponent form, `2.00e-9`).
 pub fn significant(x: f64, digits: i32) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
@@ -765,6 +794,45 @@ mod tests {
         assert_eq!(s.get(Stat::First), Some(1.0));
         assert_eq!(s.get(Stat::Last), Some(2.0));
         assert_eq!(s.get(Stat::Change), Some(1.0));
+    }
+
+    #[test]
+    fn the_difference_of_two_angles_is_wrapped() {
+        let e = Expectation {
+            name: "heading held".into(),
+            of: Measure::Series {
+                column: "psi".into(),
+                minus: Some("setpoint.heading".into()),
+                stat: Stat::MaxAbs,
+                from: None,
+                to: None,
+            },
+            expected: Expected::AtMost(0.1),
+            kind: CheckKind::Regression,
+            source: None,
+            vehicle: None,
+        };
+        let header = format!("{},setpoint.heading", crate::telemetry::STATE_COLUMNS);
+        let mut probes = Probes::new(std::slice::from_ref(&e), None, &header, 1.0);
+        // ψ = 3.1 rad against a set-point of −3.1 rad: 0.083 rad apart across ±π, not 6.2
+        let mut eta = nalgebra::Vector6::zeros();
+        eta[5] = 3.1;
+        let row = Row {
+            t: 0.0,
+            eta,
+            nu: nalgebra::Vector6::zeros(),
+            commands: Vec::new(),
+            actuators: Vec::new(),
+            autopilot: vec![-3.1],
+        };
+        probes.add(&row);
+        let summary = crate::record::SummaryBuilder::default().finish("v", 0, None);
+        let [result] = &probes.finish(&summary, &BTreeMap::new())[..] else {
+            panic!("one result");
+        };
+        let expected = 2.0 * std::f64::consts::PI - 6.2;
+        assert!((result.measured.expect("a value") - expected).abs() < 1e-12);
+        assert!(result.passed);
     }
 
     fn expectation(expected: Expected) -> Expectation {

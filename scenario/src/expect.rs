@@ -60,6 +60,7 @@ pub struct Expectation {
 
 /// What a check measures.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum Measure {
     /// A figure of the run's summary (`summary.json`), by its path there:
     /// `turning_diameter`, `cross_track.rms`, `setpoint_changes[0].rise_time`
@@ -70,7 +71,8 @@ pub enum Measure {
     Series {
         /// The column, as the CSV's header names it (`z`, `theta`, `propeller.thrust`).
         column: String,
-        /// Another column subtracted from it row by row (`setpoint.depth`: the depth error).
+        /// Another column subtracted from it row by row (`setpoint.depth`: the depth error);
+        /// the difference of two angles (columns in rad) is wrapped to (−π, π].
         #[serde(default, skip_serializing_if = "Option::is_none")]
         minus: Option<String>,
         /// The statistic.
@@ -123,6 +125,7 @@ pub enum Event {
 
 /// What a measured value must be.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum Expected {
     /// Within `tolerance` of `value`.
     Near {
@@ -180,7 +183,7 @@ pub enum CheckKind {
 }
 
 impl CheckKind {
-    /// `validation` or `regression`.
+    /// `validation`, `analytic` or `regression`.
     pub fn label(self) -> &'static str {
         match self {
             CheckKind::Validation => "validation",
@@ -291,11 +294,20 @@ pub struct Recording {
 impl Recording {
     /// Whether a recorded row falls in `[from, to]` \[s\].
     fn has_row_in(&self, from: f64, to: f64) -> bool {
+        let end = self.end();
+        if from > end + 1e-9 {
+            return false;
+        }
         let period = self.dt * self.every as f64;
-        // the first recorded step at or after `from` (a nanosecond of slack for rounding)
-        let k = ((from - 1e-9) / period).ceil().max(0.0) as u64 * self.every as u64;
-        let end = self.steps as f64 * self.dt;
-        (k <= self.steps && k as f64 * self.dt <= to + 1e-9) || (from <= end + 1e-9 && end <= to)
+        // the first recorded step at or after `from` (a nanosecond of slack for rounding, as
+        // the evaluation allows), counted in f64 so that no window overflows
+        let k = ((from - 1e-9) / period).ceil().max(0.0) * self.every as f64;
+        (k <= self.steps as f64 && k * self.dt <= to + 1e-9) || end <= to + 1e-9
+    }
+
+    /// The run's end \[s\].
+    fn end(&self) -> f64 {
+        self.steps as f64 * self.dt
     }
 }
 
@@ -329,8 +341,14 @@ impl Expectation {
                 ),
             )),
             Measure::Series { from, to, .. } => {
-                let end = recording.steps as f64 * recording.dt;
+                let end = recording.end();
                 let (from, to) = (from.unwrap_or(0.0), to.unwrap_or(end));
+                if from.is_finite() && from > end + 1e-9 {
+                    return Err(bad(
+                        field,
+                        format!("the window starts at {from} s, after the run's end ({end} s)"),
+                    ));
+                }
                 if !(from.is_finite() && to.is_finite() && from >= 0.0 && from <= to) {
                     return Err(bad(
                         field,
@@ -430,10 +448,12 @@ pub fn validate_all(expect: &[Expectation], recording: Recording) -> Result<(), 
     for (i, e) in expect.iter().enumerate() {
         let field = format!("expect[{i}]");
         e.validate(&field, recording)?;
-        if expect[..i]
-            .iter()
-            .any(|o| o.name == e.name && o.vehicle == e.vehicle)
-        {
+        // one name, one check: in a fleet a name may repeat only for two different members
+        let clash = |o: &Expectation| {
+            o.name == e.name
+                && (o.vehicle.is_none() || e.vehicle.is_none() || o.vehicle == e.vehicle)
+        };
+        if expect[..i].iter().any(clash) {
             return Err(bad(
                 &format!("{field}.name"),
                 format!("`{}`: two checks have this name", e.name),
@@ -589,6 +609,29 @@ mod tests {
                 .field,
             "e.source"
         );
+    }
+
+    #[test]
+    fn a_misspelt_field_of_a_series_is_refused() {
+        let text = r#"(name: "a", of: Series(column: "z", minsu: "setpoint.depth", stat: Max), expected: AtMost(1.0))"#;
+        let parsed: Result<Expectation, _> =
+            bevy_hydrodynamics::files::ron_options().from_str(text);
+        let err = parsed.expect_err("an unknown field");
+        assert!(err.to_string().contains("minsu"), "{err}");
+    }
+
+    #[test]
+    fn a_name_repeats_only_for_two_members() {
+        let mut a = series(None, None);
+        let mut b = series(None, None);
+        assert!(validate_all(&[a.clone(), b.clone()], REC).is_err());
+        a.vehicle = Some("red".into());
+        assert!(
+            validate_all(&[a.clone(), b.clone()], REC).is_err(),
+            "one for all, one for red"
+        );
+        b.vehicle = Some("blue".into());
+        assert!(validate_all(&[a, b], REC).is_ok());
     }
 
     #[test]

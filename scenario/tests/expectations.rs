@@ -159,7 +159,7 @@ fn bad_expectations_name_the_field_and_the_line() {
             "late",
             r#"        (name: "a", of: Series(column: "z", stat: Max, from: 6.0), expected: AtMost(1.0)),"#,
             "expect[0].of",
-            "empty",
+            "after the run's end (5 s)",
         ),
         (
             "tolerance",
