@@ -11,7 +11,9 @@
 //!   fraction under the free surface of a sphere of the bladder's largest volume centred at
 //!   its position (a spherical cap, `f = s²(3a − s)/(4a³)` with s the depth of its lowest
 //!   point below the surface, between 0 and 2a). Its `net_buoyancy` output is the same
-//!   `f_b ρ g ΔV`, the force that acts.
+//!   `f_b ρ g ΔV`, the force that acts. Only ΔV follows the bladder's immersion: the
+//!   reference volume's buoyancy is the hull's, which follows the hull's submersion (an
+//!   approximation at the surface for a bladder emptied below its reference, ΔV < 0).
 //!
 //! ΔV = V − V_ref, where V_ref is the volume at which the file's rigid body and buoyancy hold.
 //! Pumping exchanges no momentum with the hull by itself: the model's ν is continuous and only
