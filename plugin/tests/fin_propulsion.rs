@@ -94,6 +94,17 @@ fn run(
         .collect()
 }
 
+/// The tail-left fin alone, straight at 2 Hz with steps of `dt` \[s\]: its τ over `steps`
+/// steps once the gate and frequency have settled (ideal responses: one step), and the mean X.
+fn tail_left_beating(set: &ActuatorSet, dt: f64, steps: usize) -> (Vec<Vector6<f64>>, f64) {
+    let mut st = set.initial_state();
+    let c = commands(set, 2.0, [0.0; 4], [1.0, 0.0, 0.0, 0.0]);
+    run(set, &mut st, &c, dt, 7);
+    let taus = run(set, &mut st, &c, dt, steps);
+    let mean_x = taus.iter().map(|t| t[0]).sum::<f64>() / steps as f64;
+    (taus, mean_x)
+}
+
 #[test]
 fn the_sampled_thrust_averages_to_t_av_over_a_period() {
     let v = cyberseal();
@@ -103,12 +114,7 @@ fn the_sampled_thrust_averages_to_t_av_over_a_period() {
     assert!(t_osc > 0.0);
     // one fin alone, straight, 2 Hz: 50 steps a period at 10 ms, 62.5 at 8 ms (two periods)
     for (dt, steps) in [(0.01, 50), (0.008, 125), (0.0125, 40)] {
-        let mut st = set.initial_state();
-        let c = commands(set, 2.0, [0.0; 4], [1.0, 0.0, 0.0, 0.0]);
-        // settle the gate and frequency first (ideal responses: one step)
-        run(set, &mut st, &c, dt, 7);
-        let taus = run(set, &mut st, &c, dt, steps);
-        let mean_x = taus.iter().map(|t| t[0]).sum::<f64>() / steps as f64;
+        let (taus, mean_x) = tail_left_beating(set, dt, steps);
         assert!(
             (mean_x - t_av).abs() < 1e-6,
             "dt {dt}: mean X {mean_x} vs T_av {t_av}"
@@ -129,11 +135,7 @@ fn with_a_step_that_does_not_divide_the_period_the_mean_is_within_its_bound() {
     let dt = 0.007;
     // windows of 0.99, 6.3 and 14.01 periods
     for steps in [71, 450, 1001] {
-        let mut st = set.initial_state();
-        let c = commands(set, 2.0, [0.0; 4], [1.0, 0.0, 0.0, 0.0]);
-        run(set, &mut st, &c, dt, 7);
-        let taus = run(set, &mut st, &c, dt, steps);
-        let mean_x = taus.iter().map(|t| t[0]).sum::<f64>() / steps as f64;
+        let (_, mean_x) = tail_left_beating(set, dt, steps);
         // |Σ sin(φ0 + k·2π f dt)| ≤ 1 / sin(π f dt) over any n samples
         let bound = t_osc / (steps as f64 * (std::f64::consts::PI * 2.0 * dt).sin());
         let error = (mean_x - t_av).abs();
