@@ -166,7 +166,16 @@ pub struct Prepared {
 /// error there names this file's check and the other file's own error).
 pub fn prepare(path: &Path, overrides: &[String]) -> Result<Prepared, FileError> {
     let loaded = load_any(path, overrides)?;
-    validate(path, &loaded)?;
+    if expectations(&loaded).is_empty() {
+        return Ok(Prepared {
+            path: path.to_path_buf(),
+            loaded,
+            others: BTreeMap::new(),
+        });
+    }
+    // the text once, for the line of any error about the expectations
+    let text = bevy_hydrodynamics::files::read_text(path)?;
+    validate(path, &text, &loaded)?;
     let mut others = BTreeMap::new();
     for (i, e) in expectations(&loaded).iter().enumerate() {
         let Some(other) = e.expected.other_scenario() else {
@@ -177,7 +186,6 @@ pub fn prepare(path: &Path, overrides: &[String]) -> Result<Prepared, FileError>
         }
         let file = path.parent().unwrap_or(Path::new(".")).join(other);
         let invalid = |message: String| {
-            let text = bevy_hydrodynamics::files::read_text(path).unwrap_or_default();
             FileError::invalid(
                 path,
                 &text,
@@ -210,15 +218,11 @@ pub fn prepare(path: &Path, overrides: &[String]) -> Result<Prepared, FileError>
     })
 }
 
-/// Checks the expectations of `loaded` (from `path`): against the file alone
-/// ([`crate::expect::validate_all`]: names, tolerances, windows) and against each vehicle's
-/// telemetry columns and the fleet's members ([`crate::expect::validate_columns`]).
-fn validate(path: &Path, loaded: &Loaded) -> Result<(), FileError> {
-    if expectations(loaded).is_empty() {
-        return Ok(());
-    }
-    let text = bevy_hydrodynamics::files::read_text(path)?;
-    let invalid = |e| FileError::invalid(path, &text, e);
+/// Checks the expectations of `loaded` (from `path`, whose text is `text`): against the file
+/// alone ([`crate::expect::validate_all`]: names, tolerances, windows) and against each
+/// vehicle's telemetry columns and the fleet's members ([`crate::expect::validate_columns`]).
+fn validate(path: &Path, text: &str, loaded: &Loaded) -> Result<(), FileError> {
+    let invalid = |e| FileError::invalid(path, text, e);
     match loaded {
         Loaded::One(one) => {
             let expect = &one.scenario.expect;
