@@ -147,7 +147,10 @@ fn engage_at_start(
         };
         let mut entity = commands.entity(entity);
         entity.insert(autopilot);
-        let sensors = plan.scenario.as_ref().and_then(|s| s.scenario.sensors);
+        let sensors = plan
+            .scenario
+            .as_ref()
+            .and_then(|s| s.scenario.sensors.clone());
         if let (PilotMode::Scenario, Some(sensors)) = (pilot.mode, sensors) {
             insert_sensors(&mut entity, &sensors);
         }

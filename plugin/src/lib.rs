@@ -26,7 +26,7 @@ pub mod prelude {
     };
     pub use crate::files::{FileError, load_vehicle};
     pub use crate::model::control::{AutopilotSpec, Setpoints};
-    pub use crate::model::sensors::{DvlSpec, GpsSpec, ImuSpec, NoiseSpec, SensorsSpec};
+    pub use crate::model::sensors::{DvlSpec, GpsSpec, ImuSpec, NoiseSpec};
     pub use crate::model::{ActuatorState, Environment, FinDeflections, VehicleModel};
     pub use crate::plugins::*;
     pub use crate::spawn::{InitialState, hydro_body_bundle};

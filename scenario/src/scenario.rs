@@ -6,13 +6,13 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use bevy_hydrodynamics::InitialState;
+pub use bevy_hydrodynamics::SensorsSpec;
 use bevy_hydrodynamics::files::{self, FileError};
 use bevy_hydrodynamics::model::control::{
     Autopilot, AutopilotSpec, Circle, GotoTarget, LosGains, LosGuidance, Setpoints, Station,
     Waypoint,
 };
 use bevy_hydrodynamics::model::math::rzyx;
-pub use bevy_hydrodynamics::model::sensors::SensorsSpec;
 use bevy_hydrodynamics::model::{ActuatorState, Environment, Integrator, SpecError, VehicleModel};
 
 use crate::expect::Expectation;

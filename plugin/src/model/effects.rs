@@ -4,7 +4,10 @@
 
 use nalgebra::{UnitQuaternion, Vector6};
 
-use super::actuators::{ActuatorContext, FinDeflections};
+use super::actuators::{
+    ActuatorContext, ActuatorKind, BallastSpec, ControlSurfaceSpec, FinDeflections, MovingMassSpec,
+    OscillatingFinSpec, ThrusterSpec,
+};
 use super::coefficients::PresteroCoefficients;
 use super::coriolis::c_a;
 use super::damping::damping_force;
@@ -191,33 +194,33 @@ impl Effect for ActuatorForces {
     }
 }
 
-/// The actuator kinds built in, each with its plugin.
+/// The labels of the actuator kinds built in, each with its plugin.
 pub const ACTUATOR_KINDS: [&str; 5] = [
-    "thruster",
-    "control surface",
-    "ballast",
-    "moving mass",
-    "oscillating fin",
+    ThrusterSpec::KIND,
+    ControlSurfaceSpec::KIND,
+    BallastSpec::KIND,
+    MovingMassSpec::KIND,
+    OscillatingFinSpec::KIND,
 ];
+
+impl ActuatorForces {
+    /// The forces of the actuators of kind `K`.
+    pub fn of<K: ActuatorKind>() -> Self {
+        Self { kind: K::KIND }
+    }
+}
 
 /// Every built-in effect, in the order the plugins register them.
 pub fn all_effects() -> Vec<std::sync::Arc<dyn Effect>> {
-    vec![
+    let mut effects: Vec<std::sync::Arc<dyn Effect>> = vec![
         std::sync::Arc::new(Restoring),
         std::sync::Arc::new(CoefficientModel),
         std::sync::Arc::new(AddedMassCoriolis),
         std::sync::Arc::new(Damping),
         std::sync::Arc::new(Lift),
-        std::sync::Arc::new(ActuatorForces { kind: "thruster" }),
-        std::sync::Arc::new(ActuatorForces {
-            kind: "control surface",
-        }),
-        std::sync::Arc::new(ActuatorForces { kind: "ballast" }),
-        std::sync::Arc::new(ActuatorForces {
-            kind: "moving mass",
-        }),
-        std::sync::Arc::new(ActuatorForces {
-            kind: "oscillating fin",
-        }),
-    ]
+    ];
+    for kind in ACTUATOR_KINDS {
+        effects.push(std::sync::Arc::new(ActuatorForces { kind }));
+    }
+    effects
 }

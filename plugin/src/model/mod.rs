@@ -36,6 +36,7 @@ pub mod effects;
 pub mod environment;
 pub mod geometry;
 pub mod integrator;
+pub mod kind_registry;
 pub mod kinematics;
 pub mod math;
 pub mod physical_limits;

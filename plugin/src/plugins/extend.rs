@@ -1,5 +1,7 @@
-//! The door a user's crate extends the step through: an [`Effect`] registered here is summed by
-//! the solve in every step, exactly as the built-in effects are (they come in the same way).
+//! The doors a user's crate extends the step through: an [`Effect`] registered here is summed by
+//! the solve in every step, an [`ActuatorKind`] registered here can be named by a vehicle file
+//! and is stepped and summed, exactly as the built-in effects and kinds are (they come in the
+//! same way), and a [`SensorKind`] registered here can be carried by a scenario.
 
 use std::sync::Arc;
 
@@ -7,6 +9,9 @@ use bevy::prelude::*;
 
 use crate::components::HydroEffects;
 use crate::model::Effect;
+use crate::model::actuators::{ActuatorKind, register_actuator_kind};
+use crate::model::effects::ActuatorForces;
+use crate::plugins::sensor_suite::{SensorKind, register_sensor_kind};
 
 /// Registering parts of the hydrodynamic step with an [`App`].
 pub trait HydroAppExt {
@@ -28,6 +33,25 @@ pub trait HydroAppExt {
     /// App::new().add_plugins(HydroPlugins::default()).add_hydro_effect(Push(2.0));
     /// ```
     fn add_hydro_effect(&mut self, effect: impl Effect) -> &mut Self;
+
+    /// Registers the actuator kind `K`, so that vehicle files can list `K::NAME(…)`, and adds
+    /// its [`ActuatorForces`] effect: the Actuate step moves the state of its actuators and the
+    /// Solve step sums their forces. `examples/vectored_thruster.rs` adds one.
+    ///
+    /// # Panics
+    ///
+    /// When another type has registered `K::NAME` or `K::KIND` (two crates' kinds under one
+    /// name): a file could not say which it means.
+    fn add_actuator_kind<K: ActuatorKind>(&mut self) -> &mut Self;
+
+    /// Registers the sensor kind `K`, so that a scenario's sensors can list it
+    /// (`others: [K::NAME(…)]`). Its measuring system is the caller's to add, in
+    /// [`HydroSystems::Sense`](crate::HydroSystems::Sense).
+    ///
+    /// # Panics
+    ///
+    /// When another type has registered `K::NAME`.
+    fn add_sensor_kind<K: SensorKind>(&mut self) -> &mut Self;
 }
 
 impl HydroAppExt for App {
@@ -37,6 +61,20 @@ impl HydroAppExt for App {
             .resource_mut::<HydroEffects>()
             .0
             .push(Arc::new(effect));
+        self
+    }
+
+    fn add_actuator_kind<K: ActuatorKind>(&mut self) -> &mut Self {
+        if let Err(clash) = register_actuator_kind::<K>() {
+            panic!("{clash}");
+        }
+        self.add_hydro_effect(ActuatorForces::of::<K>())
+    }
+
+    fn add_sensor_kind<K: SensorKind>(&mut self) -> &mut Self {
+        if let Err(clash) = register_sensor_kind::<K>() {
+            panic!("{clash}");
+        }
         self
     }
 }

@@ -29,6 +29,7 @@ pub mod core;
 pub mod effect_plugins;
 pub mod extend;
 pub mod floating_origin;
+pub mod sensor_suite;
 pub mod sensors;
 pub mod systems;
 
@@ -37,9 +38,12 @@ pub use actuator_plugins::*;
 pub use control::{Autopilot, AutopilotPlugin};
 pub use effect_plugins::*;
 pub use extend::HydroAppExt;
+pub use sensor_suite::{
+    Sensor, SensorKind, SensorSpec, SensorStream, SensorsSpec, insert_sensors, register_sensor_kind,
+};
 pub use sensors::{
     Compass, CompassPlugin, DepthSensor, DepthSensorPlugin, Dvl, DvlPlugin, Gps, GpsPlugin, Imu,
-    ImuPlugin, insert_sensors,
+    ImuPlugin,
 };
 
 /// Every hydrodynamic plugin: the core, one plugin per effect, one per actuator kind, one per

@@ -109,26 +109,6 @@ impl Compass {
     }
 }
 
-/// Gives the entity the sensors of `suite`, each with its stream of the suite's seed.
-pub fn insert_sensors(entity: &mut EntityCommands, suite: &sensors::SensorsSpec) {
-    use sensors::SensorStream as S;
-    if let Some(noise) = suite.depth {
-        entity.insert(DepthSensor::new(noise, suite.seed_of(S::Depth)));
-    }
-    if let Some(noise) = suite.compass {
-        entity.insert(Compass::new(noise, suite.seed_of(S::Compass)));
-    }
-    if let Some(spec) = suite.imu {
-        entity.insert(Imu::new(spec, suite.seed_of(S::Imu)));
-    }
-    if let Some(spec) = suite.dvl {
-        entity.insert(Dvl::new(spec, suite.seed_of(S::Dvl)));
-    }
-    if let Some(spec) = suite.gps {
-        entity.insert(Gps::new(spec, suite.seed_of(S::Gps)));
-    }
-}
-
 /// Defines a sensor plugin running its system in `HydroSystems::Sense`.
 macro_rules! sensor_plugin {
     ($(#[doc = $doc:literal])* $plugin:ident => $system:ident) => {

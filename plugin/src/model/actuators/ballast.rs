@@ -23,6 +23,7 @@
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
 
+use super::ActuatorKind;
 use super::response::Response;
 use super::{
     Actuator, ActuatorContext, ChannelSpec, PointMass, VehicleScale, check_range, position_within,
@@ -62,6 +63,19 @@ pub struct BallastSpec {
     /// How the volume follows its command: the pump rate as `rate_limit` [m³/s].
     #[serde(default)]
     pub response: Response,
+}
+
+/// A buoyancy engine, written `Ballast(…)` in a vehicle file.
+impl ActuatorKind for BallastSpec {
+    const NAME: &'static str = "Ballast";
+    const KIND: &'static str = "ballast";
+    fn build(
+        &self,
+        field: &str,
+        scale: &super::VehicleScale,
+    ) -> Result<std::sync::Arc<dyn Actuator>, SpecError> {
+        Ok(std::sync::Arc::new(Ballast::new(self, field, scale)?))
+    }
 }
 
 /// A checked buoyancy engine.
@@ -152,7 +166,7 @@ pub fn sphere_immersion(depth: f64, a: f64) -> f64 {
 
 impl Actuator for Ballast {
     fn kind(&self) -> &'static str {
-        "ballast"
+        BallastSpec::KIND
     }
     fn name(&self) -> &str {
         &self.spec.name

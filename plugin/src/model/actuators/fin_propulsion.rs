@@ -78,6 +78,7 @@ use std::f64::consts::TAU;
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
+use super::ActuatorKind;
 use super::response::Response;
 use super::{
     Actuator, ActuatorContext, ChannelSpec, VehicleScale, check_range, position_within, spec_error,
@@ -137,6 +138,21 @@ pub struct OscillatingFinSpec {
     /// The on/off gate at the start of a run [0–1] (0: still).
     #[serde(default)]
     pub initial_on: f64,
+}
+
+/// An oscillating fin, written `OscillatingFin(…)` in a vehicle file.
+impl ActuatorKind for OscillatingFinSpec {
+    const NAME: &'static str = "OscillatingFin";
+    const KIND: &'static str = "oscillating fin";
+    fn build(
+        &self,
+        field: &str,
+        scale: &super::VehicleScale,
+    ) -> Result<std::sync::Arc<dyn Actuator>, SpecError> {
+        Ok(std::sync::Arc::new(OscillatingFin::new(
+            self, field, scale,
+        )?))
+    }
 }
 
 /// A checked oscillating fin.
@@ -327,7 +343,7 @@ impl OscillatingFin {
 
 impl Actuator for OscillatingFin {
     fn kind(&self) -> &'static str {
-        "oscillating fin"
+        OscillatingFinSpec::KIND
     }
     fn name(&self) -> &str {
         &self.spec.name

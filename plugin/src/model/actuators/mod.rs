@@ -22,14 +22,18 @@
 //! order in dt; the state then moves on by the whole step. An actuator without dynamics is at
 //! its command over the whole step.
 //!
-//! A kind is one file here (a spec, a type implementing [`Actuator`], one variant of
-//! [`ActuatorSpec`]) and one plugin ([`crate::plugins::actuator_plugins`]) that registers an
-//! [`ActuatorForces`](crate::model::effects::ActuatorForces) effect for it: leaving the plugin
-//! out leaves that kind's actuators at their initial state and takes their forces out.
+//! A kind is one file here: a spec implementing [`ActuatorKind`] (its name in files, its label,
+//! how it builds) and a type implementing [`Actuator`]. [`kinds`] reads `Name(…)` through a
+//! registry of kinds, the built-in ones and a user's alike, and each kind's plugin
+//! ([`crate::plugins::actuator_plugins`]) comes through the door a user's kind takes,
+//! [`HydroAppExt::add_actuator_kind`](crate::HydroAppExt::add_actuator_kind), which adds its
+//! [`ActuatorForces`](crate::model::effects::ActuatorForces) effect: leaving the plugin out
+//! leaves that kind's actuators at their initial state and takes their forces out.
 
 pub mod allocation;
 pub mod ballast;
 pub mod fin_propulsion;
+pub mod kinds;
 pub mod moving_mass;
 pub mod response;
 pub mod servo;
@@ -39,7 +43,6 @@ use std::ops::Range;
 use std::sync::Arc;
 
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
-use serde::{Deserialize, Serialize};
 
 use super::environment::Environment;
 use super::geometry::SurfaceInput;
@@ -49,6 +52,7 @@ use super::waterline::HullSlices;
 pub use allocation::{AllocationResult, AllocationSpec, Allocator, Dof};
 pub use ballast::{Ballast, BallastDesign, BallastSpec};
 pub use fin_propulsion::{OscillatingFin, OscillatingFinSpec};
+pub use kinds::{ActuatorKind, ActuatorSpec, KindClash, actuator_kinds, register_actuator_kind};
 pub use moving_mass::{MovingMass, MovingMassSpec};
 pub use response::Response;
 pub use servo::{ControlSurface, ControlSurfaceSpec};
@@ -139,7 +143,8 @@ pub struct ActuatorContext<'a> {
 /// speed its command, a fin's inclination its command); any further ones are its own (an
 /// oscillating fin's phase).
 pub trait Actuator: std::any::Any + Send + Sync + std::fmt::Debug {
-    /// The kind (`"thruster"`, `"control surface"`, …), which the kind's plugin enables.
+    /// The label of its kind (`"thruster"`, `"control surface"`, …): its [`ActuatorKind::KIND`],
+    /// which the kind's plugin enables.
     fn kind(&self) -> &'static str;
     /// Its name in the file; also its command channel's name when it has one channel.
     fn name(&self) -> &str;
@@ -195,21 +200,6 @@ pub trait Actuator: std::any::Any + Send + Sync + std::fmt::Debug {
     }
 }
 
-/// An actuator as a vehicle file writes it: `Thruster(name: "propeller", ...)`.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-pub enum ActuatorSpec {
-    /// A propeller or thruster ([`thruster`]).
-    Thruster(ThrusterSpec),
-    /// A fin servo ([`servo`]).
-    ControlSurface(ControlSurfaceSpec),
-    /// A buoyancy engine ([`ballast`]).
-    Ballast(BallastSpec),
-    /// A sliding internal mass ([`moving_mass`]).
-    MovingMass(MovingMassSpec),
-    /// An oscillating fin: thrust from flapping ([`fin_propulsion`]).
-    OscillatingFin(OscillatingFinSpec),
-}
-
 /// The vehicle's size and hull, for checking that actuators fit it.
 #[derive(Clone, Copy, Debug)]
 pub struct VehicleScale<'a> {
@@ -219,31 +209,6 @@ pub struct VehicleScale<'a> {
     pub volume: f64,
     /// The hull as discs along x, to tell whether a point is inside it.
     pub hull: &'a HullSlices,
-}
-
-impl ActuatorSpec {
-    /// Checks the spec (`field` is its place in the file, `actuators[i]`) and builds it.
-    pub fn build(&self, field: &str, scale: &VehicleScale) -> Result<Arc<dyn Actuator>, SpecError> {
-        Ok(match self {
-            ActuatorSpec::Thruster(s) => {
-                Arc::new(Thruster::new(s, &format!("{field}.Thruster"), scale)?)
-            }
-            ActuatorSpec::ControlSurface(s) => {
-                Arc::new(ControlSurface::new(s, &format!("{field}.ControlSurface"))?)
-            }
-            ActuatorSpec::Ballast(s) => {
-                Arc::new(Ballast::new(s, &format!("{field}.Ballast"), scale)?)
-            }
-            ActuatorSpec::MovingMass(s) => {
-                Arc::new(MovingMass::new(s, &format!("{field}.MovingMass"), scale)?)
-            }
-            ActuatorSpec::OscillatingFin(s) => Arc::new(OscillatingFin::new(
-                s,
-                &format!("{field}.OscillatingFin"),
-                scale,
-            )?),
-        })
-    }
 }
 
 /// Checks a `(low, high)` range: finite and in order.

@@ -11,6 +11,7 @@
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
+use super::ActuatorKind;
 use super::response::Response;
 use super::{
     Actuator, ActuatorContext, ChannelSpec, PointMass, VehicleScale, check_range, position_within,
@@ -39,6 +40,19 @@ pub struct MovingMassSpec {
     /// How it follows its command: its speed as `rate_limit` \[m/s\].
     #[serde(default)]
     pub response: Response,
+}
+
+/// A sliding internal mass, written `MovingMass(…)` in a vehicle file.
+impl ActuatorKind for MovingMassSpec {
+    const NAME: &'static str = "MovingMass";
+    const KIND: &'static str = "moving mass";
+    fn build(
+        &self,
+        field: &str,
+        scale: &super::VehicleScale,
+    ) -> Result<std::sync::Arc<dyn Actuator>, SpecError> {
+        Ok(std::sync::Arc::new(MovingMass::new(self, field, scale)?))
+    }
 }
 
 /// A checked moving mass.
@@ -108,7 +122,7 @@ impl MovingMass {
 
 impl Actuator for MovingMass {
     fn kind(&self) -> &'static str {
-        "moving mass"
+        MovingMassSpec::KIND
     }
     fn name(&self) -> &str {
         &self.spec.name

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::ActuatorKind;
 use super::response::Response;
 use super::{Actuator, ChannelSpec, check_range, spec_error};
 use crate::model::geometry::SurfaceInput;
@@ -23,6 +24,19 @@ pub struct ControlSurfaceSpec {
     /// How the deflection follows its command: servo rate \[rad/s\] and lag \[s\].
     #[serde(default)]
     pub response: Response,
+}
+
+/// A fin servo, written `ControlSurface(…)` in a vehicle file.
+impl ActuatorKind for ControlSurfaceSpec {
+    const NAME: &'static str = "ControlSurface";
+    const KIND: &'static str = "control surface";
+    fn build(
+        &self,
+        field: &str,
+        _scale: &super::VehicleScale,
+    ) -> Result<std::sync::Arc<dyn Actuator>, SpecError> {
+        Ok(std::sync::Arc::new(ControlSurface::new(self, field)?))
+    }
 }
 
 /// A checked control surface.
@@ -56,7 +70,7 @@ impl ControlSurface {
 
 impl Actuator for ControlSurface {
     fn kind(&self) -> &'static str {
-        "control surface"
+        ControlSurfaceSpec::KIND
     }
     fn name(&self) -> &str {
         &self.spec.name

@@ -15,6 +15,7 @@
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
+use super::ActuatorKind;
 use super::response::Response;
 use super::{
     Actuator, ActuatorContext, ChannelSpec, VehicleScale, check_range, position_within, spec_error,
@@ -61,6 +62,19 @@ pub struct ThrusterSpec {
     /// How the shaft speed follows its command: lag T \[s\] and slew rate \[rev/s²\].
     #[serde(default)]
     pub response: Response,
+}
+
+/// A propeller or thruster, written `Thruster(…)` in a vehicle file.
+impl ActuatorKind for ThrusterSpec {
+    const NAME: &'static str = "Thruster";
+    const KIND: &'static str = "thruster";
+    fn build(
+        &self,
+        field: &str,
+        scale: &super::VehicleScale,
+    ) -> Result<std::sync::Arc<dyn Actuator>, SpecError> {
+        Ok(std::sync::Arc::new(Thruster::new(self, field, scale)?))
+    }
 }
 
 /// A checked thruster.
@@ -226,7 +240,7 @@ impl Thruster {
 
 impl Actuator for Thruster {
     fn kind(&self) -> &'static str {
-        "thruster"
+        ThrusterSpec::KIND
     }
     fn name(&self) -> &str {
         &self.spec.name

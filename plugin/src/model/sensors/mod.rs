@@ -10,7 +10,6 @@
 //! | DVL | [`dvl`] | velocity over ground at its point \[m/s\], with bottom lock only |
 //! | GPS | [`gps`] | north, east \[m\], with the antenna above the surface only |
 //! | noise | [`noise`] | SplitMix64, Box–Muller |
-//! | the suite | [`suite`] | which sensors a vehicle carries, one seed |
 
 pub mod compass;
 pub mod depth;
@@ -18,7 +17,6 @@ pub mod dvl;
 pub mod gps;
 pub mod imu;
 pub mod noise;
-pub mod suite;
 
 pub use compass::Compass;
 pub use depth::DepthSensor;
@@ -26,7 +24,6 @@ pub use dvl::{Dvl, DvlReading, DvlSpec};
 pub use gps::{Gps, GpsSpec};
 pub use imu::{Imu, ImuReading, ImuSpec, Motion};
 pub use noise::{Gaussian, NoiseSpec, NoisyChannel, SplitMix64};
-pub use suite::{SensorStream, SensorsSpec};
 
 /// Checks a sensor's mounting point: finite, within 1 km of the body origin \[m\].
 fn check_position(p: &[f64; 3]) -> Result<(), (String, String)> {

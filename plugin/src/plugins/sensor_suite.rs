@@ -1,0 +1,386 @@
+//! A vehicle's sensor suite as a scenario (or an app) describes it, and the door a user's
+//! sensor comes through.
+//!
+//! Every sensor of a suite, built in or a user's, is a [`Sensor`]: it is checked, put on the
+//! body (its component, seeded from the suite's seed) and read into telemetry through that
+//! trait alone ([`insert_sensors`], [`SensorsSpec::validate`], [`SensorsSpec::columns`],
+//! [`SensorsSpec::readings`]). The built-in sensors have fields of their own in the file
+//! (`depth: (std_dev: 0.01)`); a user's comes in `others: [Name(…)]`, read through the
+//! registry of [`SensorKind`]s ([`register_sensor_kind`], or
+//! [`HydroAppExt::add_sensor_kind`](crate::HydroAppExt::add_sensor_kind) in an app). The
+//! sensor's system, which measures in [`crate::HydroSystems::Sense`], is the user's plugin's.
+
+use std::any::Any;
+use std::fmt;
+
+use bevy::ecs::world::EntityRef;
+use bevy::prelude::*;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use super::sensors::{Compass, DepthSensor, Dvl, Gps, Imu};
+use crate::model::kind_registry::{Entry, KindClash, Kinds, spec_of_kinds};
+use crate::model::sensors::noise::{NoiseSpec, SplitMix64};
+use crate::model::sensors::{DvlSpec, GpsSpec, ImuSpec};
+
+/// A sensor a suite can carry: how it is checked, put on a body and read into telemetry.
+pub trait Sensor: Send + Sync + fmt::Debug {
+    /// Checks it: (field, message), the field relative to the sensor (`gyro.std_dev`).
+    fn validate(&self) -> Result<(), (String, String)> {
+        Ok(())
+    }
+    /// Gives the body `entity` the sensor's component, its noise drawn from `seed` (its own
+    /// stream of the suite's seed).
+    fn insert(&self, entity: &mut EntityCommands, seed: u64);
+    /// Names of its telemetry columns (`imu.ax`); units in the sensor's docs.
+    fn columns(&self) -> Vec<String>;
+    /// Its last reading on `body`, one value per column appended to `out`; `NaN`s while it has
+    /// none (before the first step, a DVL without bottom lock).
+    fn read(&self, body: EntityRef, out: &mut Vec<f64>);
+}
+
+/// A sensor a scenario names, `others: [NAME(…)]`: a [`Sensor`] whose spec a file holds.
+///
+/// `plugin/examples/custom_actuator.rs` adds one (an altimeter) and flies it from a scenario.
+pub trait SensorKind:
+    Sensor + Serialize + DeserializeOwned + Clone + PartialEq + Send + Sync + 'static
+{
+    /// The name a scenario writes it under: `Altimeter` in `others: [Altimeter(…)]`.
+    const NAME: &'static str;
+}
+
+/// The spec of a user's sensor, its type erased.
+trait AnySensor: Sensor + erased_serde::Serialize {
+    fn name(&self) -> &'static str;
+    fn clone_box(&self) -> Box<dyn AnySensor>;
+    fn as_any(&self) -> &dyn Any;
+    fn same(&self, other: &dyn AnySensor) -> bool;
+}
+
+erased_serde::serialize_trait_object!(AnySensor);
+
+impl<K: SensorKind> AnySensor for K {
+    fn name(&self) -> &'static str {
+        K::NAME
+    }
+    fn clone_box(&self) -> Box<dyn AnySensor> {
+        Box::new(self.clone())
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn same(&self, other: &dyn AnySensor) -> bool {
+        other.as_any().downcast_ref::<K>() == Some(self)
+    }
+}
+
+/// A user's sensor as a scenario writes it, of any registered [`SensorKind`].
+pub struct SensorSpec(Box<dyn AnySensor>);
+
+impl SensorSpec {
+    /// The spec of a sensor of kind `K`.
+    pub fn new<K: SensorKind>(spec: K) -> Self {
+        Self(Box::new(spec))
+    }
+
+    /// The name its kind is written under.
+    pub fn name(&self) -> &'static str {
+        self.0.name()
+    }
+
+    /// Its spec, if it is of kind `K`.
+    pub fn get<K: SensorKind>(&self) -> Option<&K> {
+        self.0.as_any().downcast_ref::<K>()
+    }
+}
+
+spec_of_kinds!(SensorSpec, KINDS);
+
+fn entry<K: SensorKind>() -> Entry<dyn AnySensor> {
+    Entry::new::<K>(K::NAME, K::NAME, |d| {
+        erased_serde::deserialize::<K>(d).map(|k| Box::new(k) as Box<dyn AnySensor>)
+    })
+}
+
+/// The user's sensor kinds (the built-in sensors have fields of their own).
+static KINDS: Kinds<dyn AnySensor> = Kinds::new("sensor", "SensorSpec", Vec::new);
+
+/// Registers the sensor kind `K`, so that a scenario can carry it (`others: [K::NAME(…)]`).
+/// Registering it again is harmless; another type under its name is refused.
+pub fn register_sensor_kind<K: SensorKind>() -> Result<(), KindClash> {
+    KINDS.register(entry::<K>())
+}
+
+/// The vehicle's sensors, each optional, with their noise. Controllers read them instead of
+/// the truth ([`crate::plugins::control::measured_state`]).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SensorsSpec {
+    /// Seed of the noise generators.
+    #[serde(default)]
+    pub seed: u64,
+    /// A pressure depth sensor: noise and bias \[m\].
+    #[serde(default)]
+    pub depth: Option<NoiseSpec>,
+    /// A compass: noise and bias \[rad\].
+    #[serde(default)]
+    pub compass: Option<NoiseSpec>,
+    /// An IMU: accelerometer, gyro (with bias drift), roll and pitch.
+    #[serde(default)]
+    pub imu: Option<ImuSpec>,
+    /// A DVL: velocity over ground with bottom lock.
+    #[serde(default)]
+    pub dvl: Option<DvlSpec>,
+    /// A GPS receiver: north and east with the antenna above the surface.
+    #[serde(default)]
+    pub gps: Option<GpsSpec>,
+    /// Sensors of the kinds a crate registered ([`SensorKind`]), in the order written; each
+    /// draws from stream 5 + its index.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub others: Vec<SensorSpec>,
+}
+
+/// The stream index of each built-in sensor in [`SensorsSpec::seed_of`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SensorStream {
+    /// The depth sensor.
+    Depth = 0,
+    /// The compass.
+    Compass = 1,
+    /// The IMU.
+    Imu = 2,
+    /// The DVL.
+    Dvl = 3,
+    /// The GPS receiver.
+    Gps = 4,
+}
+
+/// The first stream of the user's sensors (`others[i]` draws from `OTHERS + i`).
+const OTHERS: u64 = 5;
+
+impl SensorsSpec {
+    /// The seed of a built-in sensor's stream ([`Self::seed_of_stream`]).
+    pub fn seed_of(&self, stream: SensorStream) -> u64 {
+        self.seed_of_stream(stream as u64)
+    }
+
+    /// The seed of stream `k` (SplitMix64 of seed + k: independent streams).
+    pub fn seed_of_stream(&self, k: u64) -> u64 {
+        SplitMix64::new(self.seed.wrapping_add(k)).next_u64()
+    }
+
+    /// Every sensor of the suite with its field name and stream: the built-in ones in the
+    /// order of their fields, then `others`.
+    pub fn sensors(&self) -> Vec<(String, u64, Box<dyn Sensor + '_>)> {
+        let mut list: Vec<(String, u64, Box<dyn Sensor + '_>)> = Vec::new();
+        let mut put = |name: &str, stream: SensorStream, sensor: Option<Box<dyn Sensor>>| {
+            if let Some(s) = sensor {
+                list.push((name.to_string(), stream as u64, s));
+            }
+        };
+        let boxed = |s: Box<dyn Sensor>| s;
+        put(
+            "depth",
+            SensorStream::Depth,
+            self.depth.map(|n| boxed(Box::new(DepthKind(n)))),
+        );
+        put(
+            "compass",
+            SensorStream::Compass,
+            self.compass.map(|n| boxed(Box::new(CompassKind(n)))),
+        );
+        put(
+            "imu",
+            SensorStream::Imu,
+            self.imu.map(|s| boxed(Box::new(s))),
+        );
+        put(
+            "dvl",
+            SensorStream::Dvl,
+            self.dvl.map(|s| boxed(Box::new(s))),
+        );
+        put(
+            "gps",
+            SensorStream::Gps,
+            self.gps.map(|s| boxed(Box::new(s))),
+        );
+        for (i, s) in self.others.iter().enumerate() {
+            let sensor: &dyn Sensor = s.0.as_ref();
+            let field = format!("others[{i}].{}", s.name());
+            list.push((field, OTHERS + i as u64, Box::new(Borrowed(sensor))));
+        }
+        list
+    }
+
+    /// Checks every sensor; the error is (field, message), the field relative to the suite
+    /// (`imu.gyro.std_dev`).
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        for (name, _, sensor) in self.sensors() {
+            sensor
+                .validate()
+                .map_err(|(f, m)| (format!("{name}.{f}"), m))?;
+        }
+        Ok(())
+    }
+
+    /// The telemetry columns of every sensor, in [`Self::sensors`] order: depth \[m\], heading
+    /// \[rad\]; IMU specific force \[m/s²\], rates \[rad/s\], roll and pitch \[rad\]; DVL velocity
+    /// \[m/s\] and altitude \[m\]; GPS north, east \[m\]; then the user's sensors'.
+    pub fn columns(&self) -> Vec<String> {
+        self.sensors()
+            .into_iter()
+            .flat_map(|(_, _, s)| s.columns())
+            .collect()
+    }
+
+    /// Every sensor's last reading on `body`, in [`Self::columns`] order.
+    pub fn readings(&self, body: EntityRef) -> Vec<f64> {
+        let mut out = Vec::new();
+        for (_, _, sensor) in self.sensors() {
+            sensor.read(body, &mut out);
+        }
+        out
+    }
+}
+
+/// Gives the entity the sensors of `suite`, each with its stream of the suite's seed.
+pub fn insert_sensors(entity: &mut EntityCommands, suite: &SensorsSpec) {
+    for (_, stream, sensor) in suite.sensors() {
+        sensor.insert(entity, suite.seed_of_stream(stream));
+    }
+}
+
+/// Appends `reading`'s values, or `n` NaNs without one.
+fn put_reading(out: &mut Vec<f64>, n: usize, reading: Option<impl IntoIterator<Item = f64>>) {
+    match reading {
+        Some(values) => out.extend(values),
+        None => out.extend(std::iter::repeat_n(f64::NAN, n)),
+    }
+}
+
+/// The depth sensor, as a suite holds it: its noise.
+#[derive(Debug)]
+struct DepthKind(NoiseSpec);
+
+/// The compass, as a suite holds it: its noise.
+#[derive(Debug)]
+struct CompassKind(NoiseSpec);
+
+/// A user's sensor, borrowed from its suite.
+#[derive(Debug)]
+struct Borrowed<'a>(&'a dyn Sensor);
+
+impl Sensor for Borrowed<'_> {
+    fn validate(&self) -> Result<(), (String, String)> {
+        self.0.validate()
+    }
+    fn insert(&self, entity: &mut EntityCommands, seed: u64) {
+        self.0.insert(entity, seed);
+    }
+    fn columns(&self) -> Vec<String> {
+        self.0.columns()
+    }
+    fn read(&self, body: EntityRef, out: &mut Vec<f64>) {
+        self.0.read(body, out);
+    }
+}
+
+impl Sensor for DepthKind {
+    fn validate(&self) -> Result<(), (String, String)> {
+        self.0.validate()
+    }
+    fn insert(&self, entity: &mut EntityCommands, seed: u64) {
+        entity.insert(DepthSensor::new(self.0, seed));
+    }
+    fn columns(&self) -> Vec<String> {
+        vec!["sensor.depth".into()]
+    }
+    fn read(&self, body: EntityRef, out: &mut Vec<f64>) {
+        put_reading(
+            out,
+            1,
+            body.get::<DepthSensor>()
+                .and_then(|s| s.reading)
+                .map(|z| [z]),
+        );
+    }
+}
+
+impl Sensor for CompassKind {
+    fn validate(&self) -> Result<(), (String, String)> {
+        self.0.validate()
+    }
+    fn insert(&self, entity: &mut EntityCommands, seed: u64) {
+        entity.insert(Compass::new(self.0, seed));
+    }
+    fn columns(&self) -> Vec<String> {
+        vec!["sensor.heading".into()]
+    }
+    fn read(&self, body: EntityRef, out: &mut Vec<f64>) {
+        put_reading(
+            out,
+            1,
+            body.get::<Compass>()
+                .and_then(|s| s.reading)
+                .map(|psi| [psi]),
+        );
+    }
+}
+
+impl Sensor for ImuSpec {
+    fn validate(&self) -> Result<(), (String, String)> {
+        ImuSpec::validate(self)
+    }
+    fn insert(&self, entity: &mut EntityCommands, seed: u64) {
+        entity.insert(Imu::new(*self, seed));
+    }
+    fn columns(&self) -> Vec<String> {
+        ["ax", "ay", "az", "p", "q", "r", "roll", "pitch"]
+            .map(|c| format!("imu.{c}"))
+            .to_vec()
+    }
+    fn read(&self, body: EntityRef, out: &mut Vec<f64>) {
+        let reading = body.get::<Imu>().and_then(|s| s.reading).map(|r| {
+            let [ax, ay, az] = r.accel.into();
+            let [p, q, rr] = r.gyro.into();
+            [ax, ay, az, p, q, rr, r.roll, r.pitch]
+        });
+        put_reading(out, 8, reading);
+    }
+}
+
+impl Sensor for DvlSpec {
+    fn validate(&self) -> Result<(), (String, String)> {
+        DvlSpec::validate(self)
+    }
+    fn insert(&self, entity: &mut EntityCommands, seed: u64) {
+        entity.insert(Dvl::new(*self, seed));
+    }
+    fn columns(&self) -> Vec<String> {
+        ["u", "v", "w", "altitude"]
+            .map(|c| format!("dvl.{c}"))
+            .to_vec()
+    }
+    fn read(&self, body: EntityRef, out: &mut Vec<f64>) {
+        let reading = body.get::<Dvl>().and_then(|s| s.reading).map(|r| {
+            let [u, v, w] = r.velocity.into();
+            [u, v, w, r.altitude]
+        });
+        put_reading(out, 4, reading);
+    }
+}
+
+impl Sensor for GpsSpec {
+    fn validate(&self) -> Result<(), (String, String)> {
+        GpsSpec::validate(self)
+    }
+    fn insert(&self, entity: &mut EntityCommands, seed: u64) {
+        entity.insert(Gps::new(*self, seed));
+    }
+    fn columns(&self) -> Vec<String> {
+        vec!["gps.x".into(), "gps.y".into()]
+    }
+    fn read(&self, body: EntityRef, out: &mut Vec<f64>) {
+        put_reading(out, 2, body.get::<Gps>().and_then(|s| s.reading));
+    }
+}
