@@ -9,7 +9,9 @@ use crate::model::{ActuatorState, Environment, Integrator, VehicleModel, Vehicle
 
 /// A hydrodynamic body: its model. Put it on an entity with a Rapier `RigidBody::Dynamic`
 /// (see [`crate::spawn::hydro_body_bundle`], which adds the rest).
-#[derive(Component, Clone, Debug)]
+#[derive(Component, Clone, Debug, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Clone)]
 #[require(
     Controls,
     ActuatorStates,
@@ -34,7 +36,8 @@ pub struct HydroBody {
 /// assert_eq!(controls.get("rudder"), Some(0.1));
 /// assert!(controls.set("elevator", 0.1).unwrap_err().to_string().contains("propeller, rudder"));
 /// ```
-#[derive(Component, Clone, Debug, Default, PartialEq)]
+#[derive(Component, Clone, Debug, Default, PartialEq, Reflect)]
+#[reflect(Component, Debug, Default, PartialEq, Clone)]
 pub struct Controls {
     /// The channels' names, in order.
     pub channels: Arc<[String]>,
@@ -102,13 +105,30 @@ impl Controls {
 /// The actuators' state: commands in force (clamped), which were clamped, each actuator's
 /// state (shaft speed, deflection, volume, position) and reported figures (thrust, …); see
 /// [`crate::model::actuators`]. Written by the Actuate step.
-#[derive(Component, Clone, Debug, Default, Deref, DerefMut, PartialEq)]
+#[derive(
+    Component,
+    Clone,
+    Debug,
+    Default,
+    Deref,
+    DerefMut,
+    PartialEq,
+    Reflect,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Default, PartialEq, Clone, Serialize, Deserialize)]
 pub struct ActuatorStates(pub ActuatorState);
 
 /// A desired generalized force for the thrust allocation (the vehicle file's `allocation`):
 /// while `enabled`, the Actuate step turns `tau` into the thrusters' commands in [`Controls`]
 /// and writes back what it could not meet.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(
+    Component, Clone, Copy, Debug, Default, PartialEq, Reflect, serde::Serialize, serde::Deserialize,
+)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Default, PartialEq, Clone, Serialize, Deserialize)]
 pub struct Allocation {
     /// Desired τ [N, N·m], body axes about the body origin; only the allocation's DOFs count.
     pub tau: Vector6<f64>,
@@ -122,11 +142,29 @@ pub struct Allocation {
 
 /// An extra generalized force τ [N, N·m] in body axes about the body origin, held for each
 /// step (for user effects, thrusters written elsewhere, disturbances).
-#[derive(Component, Clone, Copy, Debug, Default, Deref, DerefMut, PartialEq)]
+#[derive(
+    Component,
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    Deref,
+    DerefMut,
+    PartialEq,
+    Reflect,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Default, PartialEq, Clone, Serialize, Deserialize)]
 pub struct ExternalGeneralizedForce(pub Vector6<f64>);
 
 /// The body's state as the model sees it, refreshed every fixed step (read-only for users).
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(
+    Component, Clone, Copy, Debug, Default, PartialEq, Reflect, serde::Serialize, serde::Deserialize,
+)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Default, PartialEq, Clone, Serialize, Deserialize)]
 pub struct HydroState {
     /// η = (x north, y east, z depth \[m\], φ, θ, ψ \[rad\]) of the body origin.
     pub eta: Vector6<f64>,
@@ -142,7 +180,8 @@ pub struct HydroState {
 }
 
 /// Marks a body whose simulation diverged; it gets no more hydrodynamic forces.
-#[derive(Component, Clone, Debug, PartialEq)]
+#[derive(Component, Clone, Debug, PartialEq, Reflect)]
+#[reflect(Component, Debug, PartialEq, Clone)]
 pub struct Diverged {
     /// Fixed step (counted from 1) at which it was detected.
     pub step: u64,
@@ -151,11 +190,26 @@ pub struct Diverged {
 }
 
 /// The water: density, gravity and current.
-#[derive(Resource, Clone, Copy, Debug, Default, Deref, DerefMut, PartialEq)]
+#[derive(
+    Resource,
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    Deref,
+    DerefMut,
+    PartialEq,
+    Reflect,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[reflect(opaque)]
+#[reflect(Resource, Debug, Default, PartialEq, Clone, Serialize, Deserialize)]
 pub struct WaterEnvironment(pub Environment);
 
 /// Limits beyond which a body counts as diverged.
-#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Resource, Debug, Default, PartialEq, Clone)]
 pub struct HydroSettings {
     /// Largest linear speed |ν1| \[m/s\].
     pub max_speed: f64,
@@ -176,7 +230,20 @@ impl Default for HydroSettings {
 /// [`Integrator::Midpoint`], the explicit midpoint rule the validation holds to;
 /// [`Integrator::SemiImplicitEuler`] evaluates the model once per step instead of twice, for
 /// arenas that trade accuracy for speed). Read by [`crate::HydroSystems::Solve`] each step.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(
+    Resource,
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    Reflect,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[reflect(opaque)]
+#[reflect(Resource, Debug, Default, PartialEq, Clone, Serialize, Deserialize)]
 pub struct HydroIntegrator(pub Integrator);
 
 /// Whether Rapier left the hydrodynamic bodies out of its step this fixed step
@@ -189,7 +256,8 @@ pub struct HydroIntegrator(pub Integrator);
 /// [`crate::HydroSystems::Apply`] ([`crate::rapier::parking::decide_parking`]: Apply computes no
 /// forces for parked bodies, and their `ExternalForce` keeps what it last handed Rapier) and
 /// checked again before Rapier's step, which may take the bodies back in.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Resource, Debug, Default, PartialEq, Clone)]
 pub struct RapierParked(pub bool);
 
 /// Whether the plugin may leave the hydrodynamic bodies out of Rapier's step when Rapier has
@@ -197,7 +265,8 @@ pub struct RapierParked(pub bool);
 /// integrate them every step on the forces the plugin hands it: to read Rapier's own end state
 /// of a step, or to have Rapier's scene queries (ray casts, shape casts, intersections) see the
 /// vehicles, which they do not while parked. The bodies' motion is the same either way.
-#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq, Reflect)]
+#[reflect(Resource, Debug, Default, PartialEq, Clone)]
 pub struct ParkInRapier(pub bool);
 
 impl Default for ParkInRapier {
@@ -207,7 +276,8 @@ impl Default for ParkInRapier {
 }
 
 /// Number of hydrodynamic fixed steps run so far.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Resource, Debug, Default, PartialEq, Clone)]
 pub struct HydroStepCount(pub u64);
 
 /// The effects the Solve step sums, one per effect plugin.
@@ -221,7 +291,11 @@ pub struct HydroEffects(pub Vec<Arc<dyn crate::model::Effect>>);
 /// [`crate::spawn::hydro_body_bundle`] sets it from the initial state exactly. A body spawned
 /// without it, or moved by writing its `Transform` or `Velocity` between steps (a teleport), is
 /// read from those (f32) at the next step.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(
+    Component, Clone, Copy, Debug, Default, PartialEq, Reflect, serde::Serialize, serde::Deserialize,
+)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Default, PartialEq, Clone, Serialize, Deserialize)]
 pub struct EarthPose {
     /// The state: origin position (north, east, depth) \[m\], attitude, ν [m/s, rad/s].
     pub state: Option<VehicleState>,
@@ -259,7 +333,11 @@ impl EarthPose {
 
 /// What the contacts did to the body in the last step ([`crate::plugins::contacts`]); zero in
 /// free flight.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(
+    Component, Clone, Copy, Debug, Default, PartialEq, Reflect, serde::Serialize, serde::Deserialize,
+)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Default, PartialEq, Clone, Serialize, Deserialize)]
 pub struct ContactForces {
     /// Mean contact force over the step, earth axes (NED) \[N\].
     pub force: Vector3<f64>,
@@ -284,7 +362,8 @@ pub struct ContactForces {
 /// entity's `Transform` with it, so that contacts are resolved near Rapier's origin wherever
 /// the vehicles are. Depth is never shifted: world Y stays −depth. A world position of an
 /// entity is `FloatingOrigin::ned() + bevy_to_ned(translation)`.
-#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Resource, Debug, Default, PartialEq, Clone)]
 pub struct FloatingOrigin {
     /// North of the world origin \[m\].
     pub north: f64,

@@ -324,7 +324,7 @@ pub fn turned(q: &UnitQuaternion<f64>, omega: &Vector3<f64>, h: f64) -> UnitQuat
 
 /// A vehicle's whole state in the model's terms: where its origin is, how it is turned, how it
 /// moves.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct VehicleState {
     /// Body-origin position (north, east, depth) \[m\].
     pub position: Vector3<f64>,

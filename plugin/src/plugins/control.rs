@@ -18,7 +18,9 @@ use crate::plugins::sensors::{Compass, DepthSensor, Dvl, Gps, Imu};
 /// disengages that loop (its channel is then the user's), and setting it again takes over
 /// bumplessly from the command in force. With a `mission`, its LOS guidance sets the heading
 /// (and, with a depth loop, the depth) set-points every step.
-#[derive(Component, Clone, Debug, Default)]
+#[derive(Component, Clone, Debug, Default, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Default, Clone)]
 pub struct Autopilot {
     /// The resolved loops with their state (see [`crate::model::control::autopilot`]).
     pub pilot: autopilot::Autopilot,
@@ -58,7 +60,8 @@ impl Default for AutopilotPlugin {
 
 impl Plugin for AutopilotPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(self.schedule, run_autopilots.in_set(HydroSystems::Control));
+        app.register_type::<Autopilot>()
+            .add_systems(self.schedule, run_autopilots.in_set(HydroSystems::Control));
     }
 }
 

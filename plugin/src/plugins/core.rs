@@ -58,6 +58,23 @@ impl Plugin for HydroCorePlugin {
             .init_resource::<ParkInRapier>()
             .init_resource::<HydroEffects>()
             .init_resource::<FloatingOrigin>();
+        // what an inspector or Bevy's remote protocol can read of a body and of the plugin
+        app.register_type::<HydroBody>()
+            .register_type::<Controls>()
+            .register_type::<ActuatorStates>()
+            .register_type::<Allocation>()
+            .register_type::<ExternalGeneralizedForce>()
+            .register_type::<HydroState>()
+            .register_type::<EarthPose>()
+            .register_type::<ContactForces>()
+            .register_type::<Diverged>()
+            .register_type::<WaterEnvironment>()
+            .register_type::<HydroSettings>()
+            .register_type::<HydroIntegrator>()
+            .register_type::<HydroStepCount>()
+            .register_type::<RapierParked>()
+            .register_type::<ParkInRapier>()
+            .register_type::<FloatingOrigin>();
         app.configure_sets(
             self.schedule,
             (

@@ -15,7 +15,9 @@ use crate::model::sensors;
 use crate::plugins::HydroSystems;
 
 /// A pressure depth sensor on the body and its last reading \[m\].
-#[derive(Component, Clone, Debug)]
+#[derive(Component, Clone, Debug, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Clone)]
 pub struct DepthSensor {
     /// The sensor.
     pub sensor: sensors::DepthSensor,
@@ -24,7 +26,9 @@ pub struct DepthSensor {
 }
 
 /// A compass on the body and its last reading \[rad\].
-#[derive(Component, Clone, Debug)]
+#[derive(Component, Clone, Debug, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Clone)]
 pub struct Compass {
     /// The sensor.
     pub sensor: sensors::Compass,
@@ -33,7 +37,9 @@ pub struct Compass {
 }
 
 /// An IMU on the body and its last reading.
-#[derive(Component, Clone, Debug)]
+#[derive(Component, Clone, Debug, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Clone)]
 pub struct Imu {
     /// The sensor.
     pub sensor: sensors::Imu,
@@ -42,7 +48,9 @@ pub struct Imu {
 }
 
 /// A DVL on the body and its last reading.
-#[derive(Component, Clone, Debug)]
+#[derive(Component, Clone, Debug, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Clone)]
 pub struct Dvl {
     /// The sensor.
     pub sensor: sensors::Dvl,
@@ -51,7 +59,9 @@ pub struct Dvl {
 }
 
 /// A GPS receiver on the body and its last fix (north, east) \[m\].
-#[derive(Component, Clone, Debug)]
+#[derive(Component, Clone, Debug, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Clone)]
 pub struct Gps {
     /// The sensor.
     pub sensor: sensors::Gps,
@@ -111,7 +121,7 @@ impl Compass {
 
 /// Defines a sensor plugin running its system in `HydroSystems::Sense`.
 macro_rules! sensor_plugin {
-    ($(#[doc = $doc:literal])* $plugin:ident => $system:ident) => {
+    ($(#[doc = $doc:literal])* $plugin:ident => $system:ident, $component:ty) => {
         $(#[doc = $doc])*
         #[derive(Debug, Clone)]
         pub struct $plugin {
@@ -129,7 +139,8 @@ macro_rules! sensor_plugin {
 
         impl Plugin for $plugin {
             fn build(&self, app: &mut App) {
-                app.add_systems(self.schedule, $system.in_set(HydroSystems::Sense));
+                app.register_type::<$component>()
+                    .add_systems(self.schedule, $system.in_set(HydroSystems::Sense));
             }
         }
     };
@@ -137,25 +148,25 @@ macro_rules! sensor_plugin {
 
 sensor_plugin! {
     /// Measures every [`DepthSensor`]. Part of [`crate::HydroPlugins`].
-    DepthSensorPlugin => measure_depth
+    DepthSensorPlugin => measure_depth, DepthSensor
 }
 sensor_plugin! {
     /// Measures every [`Compass`]. Part of [`crate::HydroPlugins`].
-    CompassPlugin => measure_heading
+    CompassPlugin => measure_heading, Compass
 }
 
 sensor_plugin! {
     /// Measures every [`Imu`]. Part of [`crate::HydroPlugins`].
-    ImuPlugin => measure_imu
+    ImuPlugin => measure_imu, Imu
 }
 sensor_plugin! {
     /// Measures every [`Dvl`], casting its beam in the body's Rapier context. Part of
     /// [`crate::HydroPlugins`].
-    DvlPlugin => measure_dvl
+    DvlPlugin => measure_dvl, Dvl
 }
 sensor_plugin! {
     /// Measures every [`Gps`]. Part of [`crate::HydroPlugins`].
-    GpsPlugin => measure_gps
+    GpsPlugin => measure_gps, Gps
 }
 
 /// Sense: depth sensors read the body origin's depth.

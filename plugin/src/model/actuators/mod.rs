@@ -275,7 +275,7 @@ pub(crate) fn position_within(
 
 /// The state of a vehicle's actuators: commands per channel, state variables per actuator
 /// (flattened in file order; [`ActuatorSet::state_range`] says which are whose).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ActuatorState {
     /// The commands that act (clamped to their ranges), one per channel.
     pub commands: Vec<f64>,
