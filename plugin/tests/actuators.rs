@@ -408,3 +408,121 @@ fn an_external_bladder_lifts_as_far_as_it_is_under_water() {
         );
     }
 }
+
+/// A shifted battery takes its part in the rigid body's Coriolis and centripetal forces:
+/// with no force at all, a tumbling hybrid AUV with its moving mass 0.2 m forward accelerates
+/// as Newton–Euler says of the whole rigid body, battery included (Fossen 2011 eq. 3.57 about
+/// the origin: M ν̇ + C_RB(ν) ν = 0, C_RB(ν) ν = [m(ω × v + ω × (ω × r_G));
+/// ω × (I_O ω) + m r_G × (ω × v)]), with m, r_G and I_O of the body and the battery together.
+#[test]
+fn a_shifted_mass_turns_with_the_body_in_the_rigid_body_coriolis_forces() {
+    use bevy_hydrodynamics::model::dynamics::{Actuation, Dynamics, VehicleState};
+    use bevy_hydrodynamics::model::math::smtrx;
+    use nalgebra::{Matrix3, Vector3};
+
+    let v = load("hybrid_auv.ron");
+    // the water the file's numbers are given in: M_A as it stands
+    let env = Environment {
+        density: v.reference_density,
+        ..Environment::default()
+    };
+    let k = v.actuators.channel("moving_mass").expect("moving mass");
+    let mut acting = v.actuators.initial_state().state;
+    acting[v.actuators.follower(k)] = 0.2;
+    // M_RB of the body and the battery: the file's plus each point mass's own
+    let mut m_rb = v.m_rb;
+    for p in v.actuators.point_masses(&acting, env.density) {
+        let (m, r) = (p.mass, p.position);
+        let s = smtrx(&r);
+        let inertia = m * (r.norm_squared() * Matrix3::identity() - r * r.transpose());
+        // Fossen 2011 eq. 3.44: [m I, −m S(r); m S(r), I_O]
+        let mut block = |row: usize, col: usize, add: Matrix3<f64>| {
+            let mut view = m_rb.fixed_view_mut::<3, 3>(row, col);
+            view += add;
+        };
+        block(0, 0, m * Matrix3::identity());
+        block(0, 3, -m * s);
+        block(3, 0, m * s);
+        block(3, 3, inertia);
+    }
+    let m = m_rb[(0, 0)];
+    let m_rg = Vector3::new(m_rb[(5, 1)], m_rb[(3, 2)], m_rb[(4, 0)]);
+    let r_g = m_rg / m;
+    assert!(r_g.x > 0.0, "the battery forward moves r_G forward: {r_g}");
+    let i_o: Matrix3<f64> = m_rb.fixed_view::<3, 3>(3, 3).into();
+    let dynamics = Dynamics {
+        vehicle: &v,
+        effects: &[],
+        actuation: Actuation::new(&v, &acting, &env),
+        environment: &env,
+        tau_external: Vector6::zeros(),
+    };
+    let nu = Vector6::new(1.2, 0.15, -0.1, 0.3, -0.4, 0.5);
+    let state = VehicleState::new(Vector3::new(0.0, 0.0, 50.0), rzyx(0.1, 0.2, 0.3), nu);
+    let nu_dot = dynamics.acceleration(&state.body());
+    let (lin, w) = (
+        nu.fixed_rows::<3>(0).into_owned(),
+        nu.fixed_rows::<3>(3).into_owned(),
+    );
+    let coriolis_lin = m * (w.cross(&lin) + w.cross(&w.cross(&r_g)));
+    let coriolis_ang = w.cross(&(i_o * w)) + m * r_g.cross(&w.cross(&lin));
+    let c_nu = Vector6::new(
+        coriolis_lin.x,
+        coriolis_lin.y,
+        coriolis_lin.z,
+        coriolis_ang.x,
+        coriolis_ang.y,
+        coriolis_ang.z,
+    );
+    let residual = (m_rb + v.m_a) * nu_dot + c_nu;
+    assert!(
+        residual.norm() < 1e-9 * c_nu.norm(),
+        "M ν̇ + C_RB ν = {residual} (C_RB ν = {c_nu})"
+    );
+}
+
+/// The least-squares thrusts within box limits, by projected gradient descent (a reference for
+/// the saturated allocation: convex, so it converges to the optimum): min |B f − τ_d|² with
+/// lo ≤ f ≤ hi.
+fn box_least_squares(
+    b: &DMatrix<f64>,
+    target: &DVector<f64>,
+    limits: &[(f64, f64)],
+) -> DVector<f64> {
+    let step = 1.0 / (b.transpose() * b).symmetric_eigenvalues().max();
+    let mut f = DVector::zeros(b.ncols());
+    for _ in 0..200_000 {
+        let gradient = b.transpose() * (b * &f - target);
+        f -= step * gradient;
+        for (x, (lo, hi)) in f.iter_mut().zip(limits) {
+            *x = x.clamp(*lo, *hi);
+        }
+    }
+    f
+}
+
+/// Under saturation the redistributed allocation meets τ as closely as any thrusts within the
+/// limits can: its residual is the box-constrained least-squares optimum's (the thrusters left
+/// free take up what the clamped ones cannot give).
+#[test]
+fn saturated_allocation_is_as_close_as_the_limits_allow() {
+    let (_, a) = allocator("rrc_rov.ron");
+    let b = a.commanded_rows();
+    let limits = vec![(-30.0, 40.0); 4];
+    for tau in [
+        Vector6::new(60.0, 0.0, 0.0, 0.0, 0.0, -8.0),
+        Vector6::new(75.0, 0.0, 20.0, 0.0, 0.0, 6.0),
+        Vector6::new(-55.0, 0.0, -65.0, 0.0, 0.0, 3.0),
+        Vector6::new(70.0, 0.0, 85.0, 0.0, 0.0, 0.0),
+    ] {
+        let target = DVector::from_iterator(3, a.dofs.iter().map(|d| tau[d.index()]));
+        let r = a.allocate(&tau, &limits);
+        assert!(r.saturated, "{tau}: saturates");
+        let ours = (&b * DVector::from_vec(r.thrusts.clone()) - &target).norm();
+        let best = (&b * box_least_squares(&b, &target, &limits) - &target).norm();
+        assert!(
+            ours <= best + 1e-6,
+            "τ {tau}: residual {ours} where {best} is possible within the limits"
+        );
+    }
+}

@@ -2,7 +2,8 @@
 //! `integrator`), against the default explicit midpoint rule: its order (first, where the
 //! midpoint rule is second), its invariants (a neutral vehicle at rest stays put; an undamped
 //! roll neither grows nor decays, where explicit Euler would grow it every step), the seed's
-//! turning circle and the other seed vehicles' steady manoeuvres, the Bevy + Rapier path
+//! turning circle and the other seed vehicles' steady manoeuvres, the midpoint rule's pose
+//! update on a closed-form circle (position and attitude coupled), the Bevy + Rapier path
 //! following the model alone to the bit, the fleet honouring it, and a clear error for an
 //! unknown integrator.
 
@@ -230,4 +231,76 @@ fn an_unknown_integrator_is_a_clear_error() {
     for needle in ["integrator", "Rk4", "Midpoint", "SemiImplicitEuler"] {
         assert!(err.contains(needle), "`{needle}` missing from: {err}");
     }
+}
+
+/// A side force that holds the body on a circle: exactly the rigid body's Coriolis and
+/// centripetal term C_RB(ν)ν (Fossen 2011 eq. 3.57), so ν̇ = 0 and the body keeps
+/// ν = (u, 0, 0, 0, 0, r).
+struct OnACircle;
+
+impl Effect for OnACircle {
+    fn name(&self) -> &'static str {
+        "on a circle"
+    }
+    fn tau(&self, ctx: &bevy_hydrodynamics::model::EffectContext) -> Vector6<f64> {
+        bevy_hydrodynamics::model::coriolis::c_rb(&ctx.vehicle.m_rb, ctx.nu) * ctx.nu
+    }
+}
+
+/// The largest distance \[m\] from the closed-form circle x = (u/r) sin rt, y = (u/r)(1 − cos rt)
+/// over 30 s of turning at u = 1.5 m/s, r = 0.2 rad/s with steps of `dt` \[s\], and the heading's
+/// error at the end \[rad\].
+fn circle_error(dt: f64) -> (f64, f64) {
+    let vehicle = common::vehicle("sphere.ron", &[]);
+    let env = Environment::default();
+    let actuators = vehicle.actuators.initial_state();
+    let effects: [&dyn Effect; 1] = [&OnACircle];
+    let dynamics = Dynamics {
+        vehicle: &vehicle,
+        effects: &effects,
+        actuation: Actuation::new(&vehicle, &actuators.acting, &env),
+        environment: &env,
+        tau_external: Vector6::zeros(),
+    };
+    let (u, r) = (1.5, 0.2);
+    let start = Vector3::new(0.0, 0.0, 50.0);
+    let mut state = VehicleState::new(
+        start,
+        rzyx(0.0, 0.0, 0.0),
+        Vector6::new(u, 0.0, 0.0, 0.0, 0.0, r),
+    );
+    let steps = (30.0 / dt).round() as usize;
+    let mut worst: f64 = 0.0;
+    for i in 1..=steps {
+        (state, _) = dynamics.step(&state, dt, Integrator::Midpoint);
+        let t = i as f64 * dt;
+        let exact = start + Vector3::new(u / r * (r * t).sin(), u / r * (1.0 - (r * t).cos()), 0.0);
+        worst = worst.max((state.position - exact).norm());
+    }
+    assert_eq!(state.nu, Vector6::new(u, 0.0, 0.0, 0.0, 0.0, r), "ν held");
+    // ψ is wrapped to (−π, π]: the difference from r t, wrapped the same way
+    let pi = std::f64::consts::PI;
+    let heading = ((state.eta()[5] - r * 30.0 + pi).rem_euclid(2.0 * pi) - pi).abs();
+    (worst, heading)
+}
+
+/// The midpoint rule's pose update couples position and attitude: the position moves along the
+/// attitude of the step's middle. On a circle at constant ν the path stays on the closed-form
+/// circle to second order in dt (taking the start's attitude instead would be first order: a
+/// spiral).
+#[test]
+fn a_body_turning_at_a_constant_rate_follows_the_closed_form_circle() {
+    let ((e1, h1), (e2, h2)) = (circle_error(0.04), circle_error(0.02));
+    println!(
+        "distance from the circle: {e1:.3e} m (dt 0.04 s), {e2:.3e} m (0.02 s); heading {h1:.1e}, {h2:.1e} rad"
+    );
+    let order = (e1 / e2).log2();
+    assert!((order - 2.0).abs() < 0.2, "observed order {order}");
+    // the chord u dt against the arc's (2u/r) sin(r dt/2): a radius (u/r)(1 + (r dt)²/24)
+    let radius_error = 1.5 / 0.2 * (0.2_f64 * 0.02).powi(2) / 24.0;
+    assert!(
+        e2 < 3.0 * radius_error,
+        "{e2:e} m against the chord's {radius_error:e} m"
+    );
+    assert!(h2 < 1e-9, "heading off by {h2:e} rad");
 }

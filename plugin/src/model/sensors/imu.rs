@@ -203,6 +203,41 @@ mod tests {
         assert!((f - want).norm() < 1e-12, "{f} vs {want}");
     }
 
+    /// The specific force is the inertial acceleration of the IMU's point, less gravity: with
+    /// ω̇ ≠ 0 and ω not along v it matches a central difference of that point's velocity in
+    /// earth axes, R (v + ω × r), taken back to body axes (the ω̇ × r lever arm included).
+    #[test]
+    fn the_specific_force_is_the_acceleration_of_the_imu_point() {
+        let r = Vector3::new(0.4, -0.1, 0.2);
+        let spec = ImuSpec {
+            position: r.into(),
+            ..ImuSpec::default()
+        };
+        let imu = Imu::new(spec, 3);
+        let nu0 = Vector6::new(1.2, 0.1, -0.05, 0.2, -0.3, 0.25);
+        let nu_dot = Vector6::new(0.3, -0.2, 0.1, 0.5, 0.4, -0.6);
+        let nu_at = |s: f64| nu0 + nu_dot * s;
+        let q0 = UnitQuaternion::from_euler_angles(0.1, -0.2, 0.7);
+        // the attitude s away, turned at the rate halfway there (second order in s)
+        let q_at = |s: f64| q0 * UnitQuaternion::from_scaled_axis(ang(&nu_at(0.5 * s)) * s);
+        let velocity = |s: f64| {
+            let nu = nu_at(s);
+            q_at(s) * (lin(&nu) + ang(&nu).cross(&r))
+        };
+        let h = 1e-4;
+        let fd = q0.inverse_transform_vector(&((velocity(h) - velocity(-h)) / (2.0 * h)));
+        let m = Motion {
+            attitude: &q0,
+            nu: &nu0,
+            nu_dot: &nu_dot,
+            gravity: 0.0,
+        };
+        let f = imu.specific_force(&m);
+        assert!((f - fd).norm() < 1e-6, "{f} against the difference {fd}");
+        // the lever arm is a sizeable part of it
+        assert!(ang(&nu_dot).cross(&r).norm() > 0.1);
+    }
+
     /// The drifted bias is a random walk: after T its spread over many IMUs is σ_b √T, and its
     /// mean stays near zero (standard errors for 400 walks: σ/√400 and σ/√800).
     #[test]
