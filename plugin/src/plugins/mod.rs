@@ -39,7 +39,8 @@ pub use control::{Autopilot, AutopilotPlugin};
 pub use effect_plugins::*;
 pub use extend::HydroAppExt;
 pub use sensor_suite::{
-    Sensor, SensorKind, SensorSpec, SensorStream, SensorsSpec, insert_sensors, register_sensor_kind,
+    Sensor, SensorField, SensorKind, SensorSpec, SensorStream, SensorsSpec, insert_sensors,
+    register_sensor_kind,
 };
 pub use sensors::{
     Compass, CompassPlugin, DepthSensor, DepthSensorPlugin, Dvl, DvlPlugin, Gps, GpsPlugin, Imu,

@@ -4,8 +4,9 @@
 //! Every sensor of a suite, built in or a user's, is a [`Sensor`]: it is checked, put on the
 //! body (its component, seeded from the suite's seed) and read into telemetry through that
 //! trait alone ([`insert_sensors`], [`SensorsSpec::validate`], [`SensorsSpec::columns`],
-//! [`SensorsSpec::readings`]). The built-in sensors have fields of their own in the file
-//! (`depth: (std_dev: 0.01)`); a user's comes in `others: [Name(…)]`, read through the
+//! [`SensorsSpec::readings`], all by [`SensorsSpec::for_each_sensor`]). The built-in sensors
+//! have fields of their own in the file (`depth: (std_dev: 0.01)`); a user's comes in
+//! `others: [Name(…)]`, read through the
 //! registry of [`SensorKind`]s ([`register_sensor_kind`], or
 //! [`HydroAppExt::add_sensor_kind`](crate::HydroAppExt::add_sensor_kind) in an app). The
 //! sensor's system, which measures in [`crate::HydroSystems::Sense`], is the user's plugin's.
@@ -169,85 +170,85 @@ impl SensorsSpec {
         SplitMix64::new(self.seed.wrapping_add(k)).next_u64()
     }
 
-    /// Every sensor of the suite with its field name and stream: the built-in ones in the
-    /// order of their fields, then `others`.
-    pub fn sensors(&self) -> Vec<(String, u64, Box<dyn Sensor + '_>)> {
-        let mut list: Vec<(String, u64, Box<dyn Sensor + '_>)> = Vec::new();
-        let mut put = |name: &str, stream: SensorStream, sensor: Option<Box<dyn Sensor>>| {
-            if let Some(s) = sensor {
-                list.push((name.to_string(), stream as u64, s));
-            }
-        };
-        let boxed = |s: Box<dyn Sensor>| s;
-        put(
-            "depth",
-            SensorStream::Depth,
-            self.depth.map(|n| boxed(Box::new(DepthKind(n)))),
-        );
-        put(
-            "compass",
-            SensorStream::Compass,
-            self.compass.map(|n| boxed(Box::new(CompassKind(n)))),
-        );
-        put(
-            "imu",
-            SensorStream::Imu,
-            self.imu.map(|s| boxed(Box::new(s))),
-        );
-        put(
-            "dvl",
-            SensorStream::Dvl,
-            self.dvl.map(|s| boxed(Box::new(s))),
-        );
-        put(
-            "gps",
-            SensorStream::Gps,
-            self.gps.map(|s| boxed(Box::new(s))),
-        );
-        for (i, s) in self.others.iter().enumerate() {
-            let sensor: &dyn Sensor = s.0.as_ref();
-            let field = format!("others[{i}].{}", s.name());
-            list.push((field, OTHERS + i as u64, Box::new(Borrowed(sensor))));
+    /// Visits every sensor of the suite with its field and stream: the built-in ones in the
+    /// order of their fields, then `others` (nothing is allocated for the visit).
+    pub fn for_each_sensor(&self, mut visit: impl FnMut(SensorField, u64, &dyn Sensor)) {
+        use SensorStream as S;
+        let field = SensorField::BuiltIn;
+        if let Some(n) = self.depth {
+            visit(field("depth"), S::Depth as u64, &DepthKind(n));
         }
-        list
+        if let Some(n) = self.compass {
+            visit(field("compass"), S::Compass as u64, &CompassKind(n));
+        }
+        if let Some(s) = &self.imu {
+            visit(field("imu"), S::Imu as u64, s);
+        }
+        if let Some(s) = &self.dvl {
+            visit(field("dvl"), S::Dvl as u64, s);
+        }
+        if let Some(s) = &self.gps {
+            visit(field("gps"), S::Gps as u64, s);
+        }
+        for (i, s) in self.others.iter().enumerate() {
+            let other = SensorField::Other(i, s.name());
+            visit(other, OTHERS + i as u64, s.0.as_ref());
+        }
     }
 
     /// Checks every sensor; the error is (field, message), the field relative to the suite
     /// (`imu.gyro.std_dev`).
     pub fn validate(&self) -> Result<(), (String, String)> {
-        for (name, _, sensor) in self.sensors() {
-            sensor
-                .validate()
-                .map_err(|(f, m)| (format!("{name}.{f}"), m))?;
-        }
-        Ok(())
+        let mut result = Ok(());
+        self.for_each_sensor(|field, _, sensor| {
+            if result.is_ok() {
+                result = sensor
+                    .validate()
+                    .map_err(|(f, m)| (format!("{field}.{f}"), m));
+            }
+        });
+        result
     }
 
-    /// The telemetry columns of every sensor, in [`Self::sensors`] order: depth \[m\], heading
-    /// \[rad\]; IMU specific force \[m/s²\], rates \[rad/s\], roll and pitch \[rad\]; DVL velocity
-    /// \[m/s\] and altitude \[m\]; GPS north, east \[m\]; then the user's sensors'.
+    /// The telemetry columns of every sensor, in [`Self::for_each_sensor`] order: depth \[m\],
+    /// heading \[rad\]; IMU specific force \[m/s²\], rates \[rad/s\], roll and pitch \[rad\];
+    /// DVL velocity \[m/s\] and altitude \[m\]; GPS north, east \[m\]; then the user's
+    /// sensors'.
     pub fn columns(&self) -> Vec<String> {
-        self.sensors()
-            .into_iter()
-            .flat_map(|(_, _, s)| s.columns())
-            .collect()
+        let mut columns = Vec::new();
+        self.for_each_sensor(|_, _, s| columns.extend(s.columns()));
+        columns
     }
 
     /// Every sensor's last reading on `body`, in [`Self::columns`] order.
     pub fn readings(&self, body: EntityRef) -> Vec<f64> {
         let mut out = Vec::new();
-        for (_, _, sensor) in self.sensors() {
-            sensor.read(body, &mut out);
-        }
+        self.for_each_sensor(|_, _, sensor| sensor.read(body, &mut out));
         out
+    }
+}
+
+/// Where a sensor sits in its suite: a built-in sensor's field (`imu`), or `others[i].Name`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SensorField {
+    /// A built-in sensor's field.
+    BuiltIn(&'static str),
+    /// A user's sensor: its index in `others` and its kind's name.
+    Other(usize, &'static str),
+}
+
+impl fmt::Display for SensorField {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SensorField::BuiltIn(name) => f.write_str(name),
+            SensorField::Other(i, name) => write!(f, "others[{i}].{name}"),
+        }
     }
 }
 
 /// Gives the entity the sensors of `suite`, each with its stream of the suite's seed.
 pub fn insert_sensors(entity: &mut EntityCommands, suite: &SensorsSpec) {
-    for (_, stream, sensor) in suite.sensors() {
-        sensor.insert(entity, suite.seed_of_stream(stream));
-    }
+    suite.for_each_sensor(|_, stream, sensor| sensor.insert(entity, suite.seed_of_stream(stream)));
 }
 
 /// Appends `reading`'s values, or `n` NaNs without one.
@@ -265,25 +266,6 @@ struct DepthKind(NoiseSpec);
 /// The compass, as a suite holds it: its noise.
 #[derive(Debug)]
 struct CompassKind(NoiseSpec);
-
-/// A user's sensor, borrowed from its suite.
-#[derive(Debug)]
-struct Borrowed<'a>(&'a dyn Sensor);
-
-impl Sensor for Borrowed<'_> {
-    fn validate(&self) -> Result<(), (String, String)> {
-        self.0.validate()
-    }
-    fn insert(&self, entity: &mut EntityCommands, seed: u64) {
-        self.0.insert(entity, seed);
-    }
-    fn columns(&self) -> Vec<String> {
-        self.0.columns()
-    }
-    fn read(&self, body: EntityRef, out: &mut Vec<f64>) {
-        self.0.read(body, out);
-    }
-}
 
 impl Sensor for DepthKind {
     fn validate(&self) -> Result<(), (String, String)> {
