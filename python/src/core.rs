@@ -114,14 +114,7 @@ pub fn write_state(row: &Row, out: &mut [f64]) {
 
 /// The names of a sensor suite's readings (none without a suite).
 pub fn sensor_names(suite: Option<&SensorsSpec>) -> Vec<String> {
-    suite
-        .map(|s| {
-            sensor_telemetry::columns(s)
-                .iter()
-                .map(|c| c.to_string())
-                .collect()
-        })
-        .unwrap_or_default()
+    suite.map(sensor_telemetry::columns).unwrap_or_default()
 }
 
 impl Core {
