@@ -19,7 +19,7 @@ use bevy_hydrodynamics::plugins::control::run_autopilots;
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::Velocity;
 
-use crate::keyboard::{Action, held, pressed};
+use crate::key_bindings::{Action, held, pressed};
 use crate::options::StartPlan;
 use crate::simulation::{DemoVehicle, Pilot, PilotMode, SimClock};
 

@@ -7,7 +7,7 @@ use bevy::pbr::{DistanceFog, FogFalloff};
 use bevy::prelude::*;
 use bevy_hydrodynamics::prelude::*;
 
-use crate::keyboard::{Action, held, pressed};
+use crate::key_bindings::{Action, held, pressed};
 use crate::scene::WATER_COLOUR;
 use crate::simulation::DemoVehicle;
 

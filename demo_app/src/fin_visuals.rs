@@ -29,16 +29,7 @@ pub struct FinBlade {
 
 /// Every oscillating fin of `model`: its index and the fin.
 pub fn fins(model: &VehicleModel) -> Vec<(usize, &OscillatingFin)> {
-    model
-        .actuators
-        .actuators
-        .iter()
-        .enumerate()
-        .filter_map(|(i, a)| {
-            let any: &dyn std::any::Any = a.as_ref();
-            any.downcast_ref::<OscillatingFin>().map(|f| (i, f))
-        })
-        .collect()
+    model.actuators.of_type::<OscillatingFin>().collect()
 }
 
 /// The blade's rotation at zero angle: its long side (local X) against the thrust, its

@@ -20,12 +20,14 @@
 
 use bevy::prelude::*;
 use bevy_hydrodynamics::model::VehicleModel;
-use bevy_hydrodynamics::model::actuators::Dof;
+use bevy_hydrodynamics::model::actuators::{
+    ActuatorKind, BallastSpec, Dof, MovingMassSpec, OscillatingFin,
+};
 use bevy_hydrodynamics::model::geometry::SurfaceInput;
 use bevy_hydrodynamics::nalgebra::Vector6;
 
-use crate::keyboard::{Action, held, pressed};
-use crate::simulation::Inputs;
+use crate::inputs::Inputs;
+use crate::key_bindings::{Action, held, pressed};
 
 /// Time a held key takes to move a command from 0 to its channel's reach \[s\].
 pub const FULL_SCALE_SECONDS: f64 = 1.5;
@@ -100,7 +102,7 @@ fn channel_axis(model: &VehicleModel, k: usize, increase: Action, decrease: Acti
 fn fin_channels(model: &VehicleModel) -> [Vec<usize>; 4] {
     let set = &model.actuators;
     let mut out: [Vec<usize>; 4] = Default::default();
-    for (i, fin) in crate::fin_visuals::fins(model) {
+    for (i, fin) in set.of_type::<OscillatingFin>() {
         // channels: inclination, frequency, on (fin_propulsion.rs)
         let c = set.channel_range(i).start;
         out[0].push(c + 1);
@@ -217,8 +219,8 @@ fn channel_keys(
     match (a.kind(), a.deflection(&a.initial_state())) {
         (_, Some((SurfaceInput::Rudder, _))) => Some((Action::RudderLeft, Action::RudderRight)),
         (_, Some((SurfaceInput::SternPlane, _))) => Some((Action::PlanesDive, Action::PlanesClimb)),
-        ("ballast", _) => Some((Action::BallastUp, Action::BallastDown)),
-        ("moving mass", _) => Some((Action::MassForward, Action::MassAft)),
+        (BallastSpec::KIND, _) => Some((Action::BallastUp, Action::BallastDown)),
+        (MovingMassSpec::KIND, _) => Some((Action::MassForward, Action::MassAft)),
         _ => None,
     }
 }
@@ -375,7 +377,7 @@ mod tests {
         let set = &seal.actuators;
         let map = keys(&seal);
         let ch = |name: &str| set.channel(name).expect("channel");
-        let start = crate::simulation::Inputs {
+        let start = crate::inputs::Inputs {
             commands: set.initial_state().commands,
             tau: None,
         };

@@ -14,7 +14,8 @@ use egui_plot::{Line, LineStyle, Plot, PlotPoints};
 use crate::actuator_readout::{ActuatorLine, actuator_lines, allocation_line, with_unit};
 use crate::camera::CameraMode;
 use crate::flight_keys::FlightKeys;
-use crate::keyboard::{BINDINGS, HelpVisible, keys_of};
+use crate::key_bindings::{BINDINGS, keys_of};
+use crate::keyboard::HelpVisible;
 use crate::options::StartPlan;
 use crate::simulation::{
     DemoVehicle, HISTORY_SECONDS, Pilot, PilotMode, SimClock, SimStatus, Telemetry, VehiclePlaced,

@@ -15,12 +15,15 @@ pub mod camera;
 pub mod fin_visuals;
 pub mod flight_keys;
 pub mod hud;
+pub mod inputs;
+pub mod key_bindings;
 pub mod keyboard;
 pub mod options;
 pub mod scene;
 pub mod screenshot;
 pub mod simulation;
 pub mod thruster_visuals;
+pub mod tubes;
 pub mod vehicle_files;
 pub mod vehicle_mesh;
 

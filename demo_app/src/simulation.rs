@@ -13,9 +13,11 @@ use bevy_hydrodynamics::nalgebra::Vector6;
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::{PhysicsSet, Velocity};
 use hydro_scenario::record::Row;
-use hydro_scenario::run::{write_commands, write_tau};
+use hydro_scenario::simulation::{spawn_body, write_commands, write_tau};
+use hydro_scenario::telemetry::autopilot_values;
 
 use crate::flight_keys::FlightKeys;
+use crate::inputs::{Inputs, held_at_start};
 use crate::options::StartPlan;
 use crate::vehicle_files::{CurrentVehicle, VehicleChange};
 
@@ -33,17 +35,6 @@ pub enum PilotMode {
     Manual,
     /// The scenario's input schedule, at the simulation time.
     Scenario,
-}
-
-/// What the next step is given: one command per channel, and the desired τ when the thrust
-/// allocation drives the thrusters (it then overwrites their channels).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Inputs {
-    /// One command per channel of the vehicle, in its unit.
-    pub commands: Vec<f64>,
-    /// Desired τ for the allocation [N, N·m], body axes about the origin; `None`: the
-    /// allocation is left as it is (off unless it was switched on).
-    pub tau: Option<Vector6<f64>>,
 }
 
 /// The commands for the next steps.
@@ -265,9 +256,8 @@ fn record_step(
     let state = pose.state_or_read(transform, velocity, &body.model.r_g, &origin);
     let mut row = Row::of_state(clock.time(), state.eta(), state.nu, Some(actuators));
     if let Some(a) = autopilot {
-        // the holds' set-points, as the runner's first two autopilot columns
-        let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
-        row.autopilot = vec![or_nan(a.setpoints.depth), or_nan(a.setpoints.heading)];
+        // the runner's autopilot columns (the history reads the holds' set-points)
+        row.autopilot = autopilot_values(a);
     }
     telemetry.push(row);
 }
@@ -299,15 +289,6 @@ fn start_of(
             let (initial, actuators) = plan.free_start(model);
             (initial, actuators, PilotMode::Manual)
         }
-    }
-}
-
-/// The inputs held from a vehicle's start: its actuators' commands, and no force yet for a
-/// vehicle flown through its allocation.
-pub fn held_at_start(model: &VehicleModel, actuators: &ActuatorState) -> Inputs {
-    Inputs {
-        commands: actuators.commands.clone(),
-        tau: model.allocator.as_ref().map(|_| Vector6::zeros()),
     }
 }
 
@@ -416,8 +397,8 @@ fn start_row(initial: &InitialState, actuators: &ActuatorState, t: f64) -> Row {
     Row::of_state(t, state.eta(), initial.nu, Some(actuators))
 }
 
-/// Spawns the vehicle as the headless runner does (the body, its actuators' start, an
-/// [`Allocation`] when its file has one), with the demo's marker and its flight keys.
+/// Spawns the vehicle through the scenario crate, as the headless runner does
+/// ([`spawn_body`]), with the demo's marker and its flight keys.
 fn spawn_vehicle(
     commands: &mut Commands,
     model: Arc<VehicleModel>,
@@ -427,16 +408,7 @@ fn spawn_vehicle(
     density: f64,
 ) {
     let keys = FlightKeys::for_model(&model, density);
-    let has_allocation = model.allocator.is_some();
-    let mut vehicle = commands.spawn((
-        hydro_body_bundle(model, initial),
-        DemoVehicle { generation },
-        keys,
-    ));
-    vehicle.insert(ActuatorStates(actuators));
-    if has_allocation {
-        vehicle.insert(Allocation::default());
-    }
+    spawn_body(commands, model, initial, actuators).insert((DemoVehicle { generation }, keys));
 }
 
 /// The demo's vehicle, in the frame it was found to diverge.

@@ -14,7 +14,7 @@ use bevy_hydrodynamics::nalgebra::Vector3;
 use bevy_hydrodynamics::prelude::*;
 
 use crate::simulation::DemoVehicle;
-use crate::vehicle_mesh::tube_between;
+use crate::tubes::tube_between;
 
 /// The drawn rotors turn at this fraction of the real shaft speed, so that a few rev/s stay
 /// visible as rotation at the frame rates the demo draws (25 rev/s would alias to a random

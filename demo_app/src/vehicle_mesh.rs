@@ -18,6 +18,7 @@ use bevy_hydrodynamics::prelude::*;
 use crate::scene::matte;
 use crate::simulation::DemoVehicle;
 use crate::thruster_visuals::spawn_thrusters;
+use crate::tubes::{box_edges, tube_between};
 
 /// The hull's outline: its shape and where the body origin is, aft of the nose \[m\].
 pub fn hull_profile(model: &VehicleModel) -> (HullShape, f64) {
@@ -344,36 +345,6 @@ pub fn frame_size(model: &VehicleModel) -> Option<Vector3<f64>> {
     let hull = &model.spec.hull;
     hull.open_frame
         .map(|(width, height)| Vector3::new(hull.length, width, height))
-}
-
-/// The transform that stretches a unit-height Bevy cylinder (standing along local Y) from `a`
-/// to `b` (body axes \[m\]).
-pub fn tube_between(a: &Vector3<f64>, b: &Vector3<f64>) -> Transform {
-    let (a, b) = (ned_to_bevy(a), ned_to_bevy(b));
-    let along = b - a;
-    Transform::from_translation(0.5 * (a + b))
-        .with_rotation(Quat::from_rotation_arc(
-            Vec3::Y,
-            along.normalize_or(Vec3::Y),
-        ))
-        .with_scale(Vec3::new(1.0, along.length(), 1.0))
-}
-
-/// The twelve edges of a box of `size` centred on `centre` (body axes \[m\]), as pairs of ends.
-pub fn box_edges(centre: &Vector3<f64>, size: &Vector3<f64>) -> Vec<(Vector3<f64>, Vector3<f64>)> {
-    let corner = |i: usize| {
-        let s = |bit: usize| if (i >> bit) & 1 == 1 { 0.5 } else { -0.5 };
-        centre + Vector3::new(s(0) * size.x, s(1) * size.y, s(2) * size.z)
-    };
-    let mut edges = Vec::new();
-    for i in 0..8 {
-        for bit in 0..3 {
-            if (i >> bit) & 1 == 0 {
-                edges.push((corner(i), corner(i | (1 << bit))));
-            }
-        }
-    }
-    edges
 }
 
 /// An open frame: its box of tubes, and a block of buoyancy foam along its top.

@@ -71,7 +71,7 @@ fn remus_turn_10_in_the_demo_matches_the_headless_telemetry() {
 /// The headless runner's rows for the first `steps` steps of a scenario, every step.
 fn headless_rows(path: &Path, steps: u64) -> Vec<Row> {
     let loaded = hydro_scenario::scenario::load(path, &[]).expect("scenario loads");
-    let mut sim = hydro_scenario::run::Simulation::new(loaded);
+    let mut sim = hydro_scenario::simulation::Simulation::new(loaded);
     let mut rows = vec![sim.row()];
     while sim.step < steps {
         assert!(sim.step().is_none(), "diverged");

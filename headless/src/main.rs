@@ -503,7 +503,7 @@ fn catch_signals() {
 /// Runs a fleet: every vehicle to the end (a diverged one stopped, exit code 3 at the end).
 fn run_fleet(loaded: fleet::LoadedFleet, out: &std::path::Path) -> ExitCode {
     catch_signals();
-    let outcome = match fleet::run_fleet_to_dir(loaded, out, &STOP) {
+    let outcome = match hydro_scenario::run::run_fleet_to_dir(loaded, out, &STOP) {
         Ok(o) => o,
         Err(e) => {
             eprintln!("error: cannot write output: {e}");

@@ -1,34 +1,51 @@
-//! The Rust side of one Python simulation: a [`Simulation`] with the channels Python controls,
-//! free of any Python type (so that it can be stepped with the GIL released).
+//! The Rust side of a Python simulation, one vehicle (`Simulator`, each of a
+//! `VectorSimulator`'s) or a fleet's (`FleetSimulator`): a scenario crate [`Simulation`] with the
+//! channels Python controls of each vehicle, free of any Python type (so that it can be stepped
+//! with the GIL released). One rule for both: a vehicle that diverges leaves the world, its
+//! state reads NaN from then on, and the others go on.
 
 use std::path::PathBuf;
 
 use bevy::app::App;
 use bevy_hydrodynamics::model::VehicleModel;
+use hydro_scenario::fleet::{self, Loaded};
 use hydro_scenario::record::{DivergenceReport, Row};
-use hydro_scenario::run::Simulation;
 use hydro_scenario::scenario::{self, SensorsSpec};
 use hydro_scenario::sensor_telemetry;
+use hydro_scenario::simulation::{Member, Simulation};
 
 /// Length of a state: η (6) and ν (6).
 pub const STATE_LEN: usize = 12;
 
-/// A loaded simulation and what Python controls of it.
+/// What a [`Core`] was loaded from: a scenario of one vehicle, or a fleet's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Holds {
+    /// One vehicle (`Simulator`).
+    One,
+    /// A fleet (`FleetSimulator`).
+    Fleet,
+}
+
+/// A loaded simulation and what Python controls of each vehicle.
 pub struct Core {
     /// The simulation.
     pub sim: Simulation,
+    /// One vehicle or a fleet.
+    holds: Holds,
     /// The scenario file.
     path: PathBuf,
     /// The constructor's overrides.
     base: Vec<String>,
-    /// Their indices among the vehicle's channels.
-    controlled: Vec<usize>,
-    /// The controlled channels' names.
-    names: Vec<String>,
-    /// The controlled channels' (lower, upper) limits.
+    /// The channel names the constructor asked for (`None`: every channel of each vehicle).
+    requested: Option<Vec<String>>,
+    /// For each vehicle, the indices of its controlled channels.
+    controlled: Vec<Vec<usize>>,
+    /// Where each vehicle's values start in a flat action; the last entry is its length.
+    offsets: Vec<usize>,
+    /// Each vehicle's controlled channels' names.
+    names: Vec<Vec<String>>,
+    /// Every controlled channel's (lower, upper) limits, flat in the order of an action.
     limits: (Vec<f64>, Vec<f64>),
-    /// Why the run diverged, once it has.
-    pub diverged: Option<String>,
 }
 
 // SAFETY: a headless `App` is `!Send`/`!Sync` only for its runner (`run_once` or the schedule
@@ -41,7 +58,7 @@ unsafe impl Send for Core {}
 unsafe impl Sync for Core {}
 
 /// Refuses a world holding `!Send` data, which another thread must not touch.
-pub fn no_non_send_data(app: &App) -> Result<(), String> {
+fn no_non_send_data(app: &App) -> Result<(), String> {
     let n = app.world().storages().non_sends.len();
     if n == 0 {
         return Ok(());
@@ -52,7 +69,7 @@ pub fn no_non_send_data(app: &App) -> Result<(), String> {
 }
 
 /// The indices of the channels `names` among `vehicle`'s (`None`: every channel).
-pub fn controlled_channels(
+fn controlled_channels(
     vehicle: &VehicleModel,
     names: Option<&[String]>,
 ) -> Result<Vec<usize>, String> {
@@ -66,27 +83,11 @@ pub fn controlled_channels(
     }
 }
 
-/// The names and (lower, upper) limits of `vehicle`'s channels `controlled`.
-pub fn channel_ranges(
-    vehicle: &VehicleModel,
-    controlled: &[usize],
-) -> (Vec<String>, Vec<f64>, Vec<f64>) {
-    let set = &vehicle.actuators;
-    let mut out = (Vec::new(), Vec::new(), Vec::new());
-    for &k in controlled {
-        let c = &set.channels[k];
-        out.0.push(c.name.clone());
-        out.1.push(c.min);
-        out.2.push(c.max);
-    }
-    out
-}
-
 /// Checks an action's values: each must be a number. A value outside its channel's range is
 /// not an error: the actuators clamp it, as they do every command from any front end (the
 /// rule is the plugin's, `plugins::control` and `model::actuators`; `ActuatorStates::clamped`
 /// says which were, and the runner's summary counts them).
-pub fn check_values(action: &[f64], names: &[String]) -> Result<(), String> {
+fn check_values(action: &[f64], names: &[String]) -> Result<(), String> {
     for (i, &a) in action.iter().enumerate() {
         if !a.is_finite() {
             return Err(format!(
@@ -99,7 +100,7 @@ pub fn check_values(action: &[f64], names: &[String]) -> Result<(), String> {
 }
 
 /// What Python is told of a divergence.
-pub fn diverged_message(d: &DivergenceReport) -> String {
+fn diverged_message(d: &DivergenceReport) -> String {
     format!(
         "vehicle `{}` diverged at step {} (t = {} s): {}",
         d.vehicle, d.step, d.t, d.reason
@@ -107,118 +108,258 @@ pub fn diverged_message(d: &DivergenceReport) -> String {
 }
 
 /// Writes a telemetry row's η, ν into `out` (length [`STATE_LEN`]).
-pub fn write_state(row: &Row, out: &mut [f64]) {
+fn write_state(row: &Row, out: &mut [f64]) {
     out[..6].copy_from_slice(row.eta.as_slice());
     out[6..STATE_LEN].copy_from_slice(row.nu.as_slice());
 }
 
 /// The names of a sensor suite's readings (none without a suite).
-pub fn sensor_names(suite: Option<&SensorsSpec>) -> Vec<String> {
+fn sensor_names(suite: Option<&SensorsSpec>) -> Vec<String> {
     suite.map(sensor_telemetry::columns).unwrap_or_default()
 }
 
 impl Core {
-    /// Loads the scenario with `overrides`; `controlled` names the channels Python commands
-    /// (`None`: every channel).
+    /// Loads the scenario of one vehicle, or of a fleet (`holds`), with `overrides`;
+    /// `controlled` names the channels Python commands on every vehicle (`None`: each
+    /// vehicle's every channel).
     pub fn load(
+        holds: Holds,
         path: PathBuf,
         overrides: Vec<String>,
         controlled: Option<Vec<String>>,
     ) -> Result<Self, String> {
-        let loaded = scenario::load(&path, &overrides).map_err(|e| e.to_string())?;
-        let controlled = controlled_channels(&loaded.vehicle, controlled.as_deref())?;
-        let (names, lo, hi) = channel_ranges(&loaded.vehicle, &controlled);
-        let sim = Simulation::new(loaded);
+        let sim = match holds {
+            Holds::One => {
+                let loaded = scenario::load(&path, &overrides).map_err(|e| e.to_string())?;
+                Simulation::new(loaded)
+            }
+            Holds::Fleet => match fleet::load_any(&path, &overrides).map_err(|e| e.to_string())? {
+                Loaded::Fleet(f) => Simulation::fleet(*f),
+                Loaded::One(_) => {
+                    return Err(format!(
+                        "{}: the scenario holds one vehicle (it has no `fleet`); step it with Simulator",
+                        path.display()
+                    ));
+                }
+            },
+        };
         no_non_send_data(&sim.app)?;
-        Ok(Self {
+        let mut core = Self {
             sim,
+            holds,
             path,
             base: overrides,
-            controlled,
-            names,
-            limits: (lo, hi),
-            diverged: None,
-        })
+            requested: controlled,
+            controlled: Vec::new(),
+            offsets: vec![0],
+            names: Vec::new(),
+            limits: (Vec::new(), Vec::new()),
+        };
+        core.take_channels()?;
+        Ok(core)
     }
 
-    /// Reloads the scenario with the constructor's overrides and `extra`, controlling the
-    /// same channels by name (an override may put them at other places among the vehicle's).
+    /// Finds each vehicle's controlled channels, their place in a flat action and limits.
+    fn take_channels(&mut self) -> Result<(), String> {
+        let fleet = self.holds == Holds::Fleet;
+        for m in &self.sim.members {
+            let vehicle = &m.loaded.vehicle;
+            let channels =
+                controlled_channels(vehicle, self.requested.as_deref()).map_err(|e| {
+                    if fleet {
+                        format!("vehicle `{}`: {e}", m.name)
+                    } else {
+                        e
+                    }
+                })?;
+            self.offsets
+                .push(self.offsets[self.offsets.len() - 1] + channels.len());
+            let mut names = Vec::with_capacity(channels.len());
+            for &k in &channels {
+                let c = &vehicle.actuators.channels[k];
+                names.push(c.name.clone());
+                self.limits.0.push(c.min);
+                self.limits.1.push(c.max);
+            }
+            self.names.push(names);
+            self.controlled.push(channels);
+        }
+        Ok(())
+    }
+
+    /// Reloads the scenario with the constructor's overrides and `extra`, controlling the same
+    /// channels by name (an override may put them at other places among a vehicle's); refused
+    /// when the overrides change which vehicles or channels an action and a state mean.
     pub fn reset(&mut self, extra: &[String]) -> Result<(), String> {
         let mut overrides = self.base.clone();
         overrides.extend_from_slice(extra);
-        let fresh = Self::load(self.path.clone(), overrides, Some(self.names.clone()))?;
-        // all but the constructor's overrides anew: the simulation, the channels' indices and
-        // limits (a vehicle override may change a limit)
+        let fresh = Self::load(
+            self.holds,
+            self.path.clone(),
+            overrides,
+            self.requested.clone(),
+        )?;
+        if let Some(change) = self.layout_change(&fresh) {
+            let what = match self.holds {
+                Holds::One => "the vehicle's channels",
+                Holds::Fleet => "the fleet's vehicles or channels",
+            };
+            return Err(format!(
+                "the overrides {extra:?} change {what} ({change}); make a new simulator"
+            ));
+        }
+        // all but the constructor's overrides anew (a vehicle override may change a limit)
         let base = std::mem::take(&mut self.base);
         *self = Self { base, ..fresh };
         Ok(())
     }
 
-    /// The controlled channels' names.
-    pub fn channel_names(&self) -> &[String] {
+    /// How `fresh` lays out its actions and states otherwise than this simulation, if it does:
+    /// a vehicle's name or its controlled channels' names (and so their number) at the same
+    /// place, or the number of vehicles. The caller's arrays would still fit a layout with the
+    /// same counts, but their rows and columns would mean other vehicles and channels.
+    fn layout_change(&self, fresh: &Self) -> Option<String> {
+        let (old, new) = (&self.sim.members, &fresh.sim.members);
+        if old.len() != new.len() {
+            return Some(format!("{} vehicles, not {}", new.len(), old.len()));
+        }
+        let rows = old.iter().zip(new).zip(self.names.iter().zip(&fresh.names));
+        rows.enumerate().find_map(|(i, ((a, b), (ca, cb)))| {
+            (a.name != b.name && self.holds == Holds::Fleet)
+                .then(|| format!("vehicle {i} is `{}`, not `{}`", b.name, a.name))
+                .or_else(|| {
+                    (ca != cb)
+                        .then(|| format!("vehicle {i} (`{}`) controls {cb:?}, not {ca:?}", a.name))
+                })
+        })
+    }
+
+    /// The number of vehicles.
+    pub fn vehicle_count(&self) -> usize {
+        self.sim.members.len()
+    }
+
+    /// Where each vehicle's values start in a flat action; the last entry is its length.
+    pub fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+
+    /// Each vehicle's controlled channels' names.
+    pub fn channel_names(&self) -> &[Vec<String>] {
         &self.names
     }
 
-    /// The controlled channels' (lower, upper) limits.
+    /// Every controlled channel's (lower, upper) limits, flat in the order of an action.
     pub fn limits(&self) -> &(Vec<f64>, Vec<f64>) {
         &self.limits
     }
 
-    /// Checks an action: one finite value per controlled channel, within its range.
-    pub fn check_action(&self, action: &[f64]) -> Result<(), String> {
-        let names = &self.names;
-        if action.len() != names.len() {
-            return Err(format!(
-                "an action has {} values; this simulation controls {} channels ({})",
-                action.len(),
-                names.len(),
-                names.join(", ")
-            ));
-        }
-        check_values(action, names)
+    /// The number of controlled channels every vehicle has, if they all have the same.
+    pub fn common_width(&self) -> Option<usize> {
+        let w = self.controlled.first().map_or(0, Vec::len);
+        self.controlled.iter().all(|c| c.len() == w).then_some(w)
     }
 
-    /// Runs `repeat` steps with `action` on the controlled channels; the divergence, if any.
-    pub fn step(&mut self, action: &[f64], repeat: usize) -> Result<(), String> {
-        if let Some(d) = &self.diverged {
-            return Err(format!("{d}; reset() the simulation"));
-        }
-        for _ in 0..repeat {
-            let controlled = &self.controlled;
-            let report = self.sim.step_with(|commands| {
-                for (&k, &a) in controlled.iter().zip(action) {
-                    commands[k] = a;
-                }
+    /// Checks a flat action: each vehicle's values in turn, finite ([`check_values`]).
+    pub fn check_action(&self, action: &[f64]) -> Result<(), String> {
+        let total = self.offsets[self.vehicle_count()];
+        if action.len() != total {
+            return Err(match self.holds {
+                Holds::One => format!(
+                    "an action has {} values; this simulation controls {total} channels ({})",
+                    action.len(),
+                    self.names[0].join(", ")
+                ),
+                Holds::Fleet => format!(
+                    "an action has {} values; this fleet controls {total} channels over {} vehicles",
+                    action.len(),
+                    self.vehicle_count()
+                ),
             });
-            if let Some(d) = report {
-                let why = diverged_message(&d);
-                self.diverged = Some(why.clone());
-                return Err(why);
-            }
+        }
+        for (i, (m, names)) in self.sim.members.iter().zip(&self.names).enumerate() {
+            let own = &action[self.offsets[i]..self.offsets[i + 1]];
+            check_values(own, names).map_err(|e| match self.holds {
+                Holds::One => e,
+                Holds::Fleet => format!("vehicle {i} (`{}`): {e}", m.name),
+            })?;
         }
         Ok(())
     }
 
-    /// Writes η, ν into `out` (length [`STATE_LEN`]).
-    pub fn state(&self, out: &mut [f64]) {
-        write_state(&self.sim.row(), out);
-    }
-
-    /// The sensors' readings.
-    pub fn sensors(&self) -> Vec<f64> {
-        match &self.sim.loaded.scenario.sensors {
-            Some(suite) => sensor_telemetry::values(suite, self.sim.app.world(), self.sim.vehicle),
-            None => Vec::new(),
+    /// Runs `repeat` steps (fewer once every vehicle has diverged) with the flat `action` on
+    /// each running vehicle's controlled channels. A vehicle that diverges leaves the world
+    /// (the others go on); returns which vehicles have diverged.
+    pub fn step(&mut self, action: &[f64], repeat: usize) -> Vec<bool> {
+        for _ in 0..repeat {
+            if self.sim.running() == 0 {
+                break;
+            }
+            let (controlled, offsets) = (&self.controlled, &self.offsets);
+            self.sim.step_each(|i, commands| {
+                let values = &action[offsets[i]..offsets[i + 1]];
+                for (&k, &a) in controlled[i].iter().zip(values) {
+                    commands[k] = a;
+                }
+            });
+            self.sim.remove_diverged();
         }
+        self.sim
+            .members
+            .iter()
+            .map(|m| m.diverged.is_some())
+            .collect()
     }
 
-    /// The sensor readings' names.
-    pub fn sensor_columns(&self) -> Vec<String> {
-        sensor_names(self.sim.loaded.scenario.sensors.as_ref())
+    /// [`Self::step`] for one vehicle: the divergence as an error, also on every step after
+    /// it (until a reset).
+    pub fn step_alone(&mut self, action: &[f64], repeat: usize) -> Result<(), String> {
+        if let Some(d) = self.diverged_of(0) {
+            return Err(format!("{d}; reset() the simulation"));
+        }
+        self.step(action, repeat);
+        self.diverged_of(0).map_or(Ok(()), Err)
+    }
+
+    /// Why vehicle `i` diverged, if it did.
+    pub fn diverged_of(&self, i: usize) -> Option<String> {
+        self.sim.members[i].diverged.as_ref().map(diverged_message)
+    }
+
+    /// Why each vehicle diverged (`None`: it did not).
+    pub fn diverged(&self) -> Vec<Option<String>> {
+        let why = |m: &Member| m.diverged.as_ref().map(diverged_message);
+        self.sim.members.iter().map(why).collect()
+    }
+
+    /// Writes vehicle `i`'s η, ν into `out` (length [`STATE_LEN`]); NaN once it diverged.
+    pub fn state(&self, i: usize, out: &mut [f64]) {
+        if self.sim.members[i].diverged.is_some() {
+            out[..STATE_LEN].fill(f64::NAN);
+            return;
+        }
+        write_state(&self.sim.row_of(i), out);
+    }
+
+    /// Vehicle `i`'s sensor readings (NaN: none, or it diverged).
+    pub fn sensors(&self, i: usize) -> Vec<f64> {
+        let m = &self.sim.members[i];
+        let Some(suite) = &m.loaded.scenario.sensors else {
+            return Vec::new();
+        };
+        if m.diverged.is_some() {
+            return vec![f64::NAN; sensor_telemetry::columns(suite).len()];
+        }
+        sensor_telemetry::values(suite, self.sim.app.world(), m.entity)
+    }
+
+    /// Vehicle `i`'s sensor readings' names.
+    pub fn sensor_columns(&self, i: usize) -> Vec<String> {
+        sensor_names(self.sim.members[i].loaded.scenario.sensors.as_ref())
     }
 
     /// The fixed step \[s\].
     pub fn dt(&self) -> f64 {
-        self.sim.loaded.scenario.dt
+        self.sim.scenario.dt
     }
 }

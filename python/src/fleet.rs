@@ -6,14 +6,13 @@ use std::path::PathBuf;
 use numpy::{PyArray1, PyReadonlyArrayDyn, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use crate::core::STATE_LEN;
-use crate::fleet_core::FleetCore;
+use crate::core::{Core, Holds, STATE_LEN};
 use crate::value_error;
 
 /// A fleet scenario stepped from Python: every vehicle in one world.
 #[pyclass(name = "FleetSimulator", module = "bevy_hydro._hydro")]
 pub struct FleetSimulator {
-    core: FleetCore,
+    core: Core,
 }
 
 impl FleetSimulator {
@@ -63,7 +62,8 @@ impl FleetSimulator {
         overrides: Vec<String>,
         controlled: Option<Vec<String>>,
     ) -> PyResult<Self> {
-        let core = FleetCore::load(scenario, overrides, controlled).map_err(value_error)?;
+        let core =
+            Core::load(Holds::Fleet, scenario, overrides, controlled).map_err(value_error)?;
         Ok(Self { core })
     }
 

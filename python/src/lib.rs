@@ -25,12 +25,11 @@ use pyo3::prelude::*;
 
 mod core;
 mod fleet;
-mod fleet_core;
 
 use hydro_scenario::check::{CheckError, Table, expectations, prepare, run_checks};
 use hydro_scenario::sweep::{RunResult, Sweep, previous_result, results_csv, run_one, save_result};
 
-use crate::core::{Core, STATE_LEN};
+use crate::core::{Core, Holds, STATE_LEN};
 
 pyo3::create_exception!(
     _hydro,
@@ -58,7 +57,7 @@ impl Simulator {
         overrides: Vec<String>,
         controlled: Option<Vec<String>>,
     ) -> PyResult<Self> {
-        let core = Core::load(scenario, overrides, controlled).map_err(value_error)?;
+        let core = Core::load(Holds::One, scenario, overrides, controlled).map_err(value_error)?;
         Ok(Self { core })
     }
 
@@ -85,7 +84,7 @@ impl Simulator {
             .to_vec();
         self.core.check_action(&action).map_err(value_error)?;
         let core = &mut self.core;
-        py.detach(move || core.step(&action, repeat))
+        py.detach(move || core.step_alone(&action, repeat))
             .map(|()| false)
             .map_err(DivergedError::new_err)
     }
@@ -94,19 +93,19 @@ impl Simulator {
     /// body FRD.
     fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let mut out = [0.0; STATE_LEN];
-        self.core.state(&mut out);
+        self.core.state(0, &mut out);
         PyArray1::from_slice(py, &out)
     }
 
     /// The sensors' last readings, in the order of `sensor_columns` (NaN: none).
     fn sensors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.core.sensors())
+        PyArray1::from_vec(py, self.core.sensors(0))
     }
 
     /// The controlled channels' names.
     #[getter]
     fn channels(&self) -> Vec<String> {
-        self.core.channel_names().to_vec()
+        self.core.channel_names()[0].clone()
     }
 
     /// Each controlled channel's lower limit, in its unit.
@@ -124,7 +123,7 @@ impl Simulator {
     /// The sensor readings' names.
     #[getter]
     fn sensor_columns(&self) -> Vec<String> {
-        self.core.sensor_columns()
+        self.core.sensor_columns(0)
     }
 
     /// The fixed step \[s\].
@@ -142,7 +141,7 @@ impl Simulator {
     /// Why the run diverged, if it did.
     #[getter]
     fn diverged(&self) -> Option<String> {
-        self.core.diverged.clone()
+        self.core.diverged_of(0)
     }
 }
 
@@ -181,7 +180,10 @@ impl VectorSimulator {
             return Err(value_error("n must be at least 1".into()));
         }
         let cores = (0..n)
-            .map(|_| Core::load(scenario.clone(), overrides.clone(), controlled.clone()))
+            .map(|_| {
+                let (path, over) = (scenario.clone(), overrides.clone());
+                Core::load(Holds::One, path, over, controlled.clone())
+            })
             .collect::<Result<Vec<_>, _>>()
             .map_err(value_error)?;
         let pool = rayon::ThreadPoolBuilder::new()
@@ -211,7 +213,7 @@ impl VectorSimulator {
         repeat: usize,
     ) -> PyResult<Vec<bool>> {
         let n = self.cores.len();
-        let channels = self.cores[0].channel_names().len();
+        let channels = self.cores[0].channel_names()[0].len();
         let shape = actions.shape().to_vec();
         if shape != [n, channels] {
             return Err(value_error(format!(
@@ -242,9 +244,8 @@ impl VectorSimulator {
                     .zip(actions.par_chunks(channels))
                     .zip(states.par_chunks_mut(STATE_LEN))
                     .map(|((core, action), out)| {
-                        let diverged =
-                            core.diverged.is_some() || core.step(action, repeat).is_err();
-                        core.state(out);
+                        let diverged = core.step(action, repeat)[0];
+                        core.state(0, out);
                         diverged
                     })
                     .collect()
@@ -256,21 +257,21 @@ impl VectorSimulator {
     fn state<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let core = self.core(index)?;
         let mut out = [0.0; STATE_LEN];
-        core.state(&mut out);
+        core.state(0, &mut out);
         Ok(PyArray1::from_slice(py, &out))
     }
 
     /// Simulation `index`'s sensor readings (NaN: none).
     fn sensors<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let core = self.core(index)?;
-        Ok(PyArray1::from_vec(py, core.sensors()))
+        Ok(PyArray1::from_vec(py, core.sensors(0)))
     }
 
     /// Writes every simulation's sensor readings into its row of `out` (n × sensors; NaN:
     /// no reading), without allocating.
     fn sensors_into(&self, mut out: PyReadwriteArray2<'_, f64>) -> PyResult<()> {
         let n = self.cores.len();
-        let width = self.cores[0].sensor_columns().len();
+        let width = self.cores[0].sensor_columns(0).len();
         let shape = out.shape().to_vec();
         if shape != [n, width] {
             return Err(value_error(format!(
@@ -279,7 +280,7 @@ impl VectorSimulator {
         }
         let out = out.as_slice_mut().map_err(|e| value_error(e.to_string()))?;
         for (core, row) in self.cores.iter().zip(out.chunks_mut(width.max(1))) {
-            row.copy_from_slice(&core.sensors());
+            row.copy_from_slice(&core.sensors(0));
         }
         Ok(())
     }
@@ -287,13 +288,13 @@ impl VectorSimulator {
     /// The sensor readings' names.
     #[getter]
     fn sensor_columns(&self) -> Vec<String> {
-        self.cores[0].sensor_columns()
+        self.cores[0].sensor_columns(0)
     }
 
     /// The controlled channels' names.
     #[getter]
     fn channels(&self) -> Vec<String> {
-        self.cores[0].channel_names().to_vec()
+        self.cores[0].channel_names()[0].clone()
     }
 
     /// Each controlled channel's lower limit, in its unit.
@@ -322,7 +323,7 @@ impl VectorSimulator {
     /// Why each simulation diverged (`None`: it did not).
     #[getter]
     fn diverged(&self) -> Vec<Option<String>> {
-        self.cores.iter().map(|c| c.diverged.clone()).collect()
+        self.cores.iter().map(|c| c.diverged_of(0)).collect()
     }
 
     /// The number of simulations.

@@ -11,31 +11,32 @@ use std::path::Path;
 use bevy_hydrodynamics::prelude::HydroBody;
 use divan::Bencher;
 use divan::counter::ItemsCount;
-use hydro_scenario::fleet::{self, FleetSimulation, Loaded};
+use hydro_scenario::fleet::{self, Loaded};
+use hydro_scenario::simulation::Simulation;
 
 fn main() {
     divan::main();
 }
 
 /// `rows` × `columns` REMUS in one world with the scenario's `overrides` besides, start-up run.
-pub fn grid(rows: u32, columns: u32, overrides: &[&str]) -> FleetSimulation {
+pub fn grid(rows: u32, columns: u32, overrides: &[&str]) -> Simulation {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/remus_fleet.ron");
     let mut all = fleet::bench_grid_overrides(rows, columns);
     all.extend(overrides.iter().map(|o| o.to_string()));
     match fleet::load_any(&path, &all) {
-        Ok(Loaded::Fleet(f)) => FleetSimulation::new(*f),
+        Ok(Loaded::Fleet(f)) => Simulation::fleet(*f),
         Ok(Loaded::One(_)) => panic!("remus_fleet.ron holds a fleet"),
         Err(e) => panic!("{e}"),
     }
 }
 
 /// N REMUS in the grid of [`grid`]: 1, 100 (10 × 10) or 1000 (25 × 40).
-fn fleet_of(n: usize) -> FleetSimulation {
+fn fleet_of(n: usize) -> Simulation {
     fleet_with(n, &[])
 }
 
 /// [`fleet_of`] with the scenario's `overrides`.
-fn fleet_with(n: usize, overrides: &[&str]) -> FleetSimulation {
+fn fleet_with(n: usize, overrides: &[&str]) -> Simulation {
     let (rows, columns) = fleet::bench_grid_shape(n);
     let sim = grid(rows, columns, overrides);
     assert_eq!(sim.members.len(), n);

@@ -10,8 +10,8 @@ use bevy_hydrodynamics::model::dynamics::{Dynamics, VehicleState};
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{Effect, Environment, all_effects};
 use divan::{Bencher, black_box};
-use hydro_scenario::run::Simulation;
 use hydro_scenario::scenario;
+use hydro_scenario::simulation::Simulation;
 use nalgebra::{Vector3, Vector6};
 
 fn main() {
@@ -79,11 +79,19 @@ fn remus_step_bevy_rapier(bencher: Bencher) {
 #[divan::bench]
 fn remus_step_whole_update(bencher: Bencher) {
     let mut sim = Simulation::new(turn_scenario());
-    let mut cursors = hydro_scenario::run::Cursors::default();
+    let mut cursors = hydro_scenario::simulation::Cursors::default();
     bencher.bench_local(|| {
-        let (t, vehicle) = (sim.time(), sim.vehicle);
+        let (t, vehicle) = (sim.time(), sim.vehicle());
+        let member = &sim.members[0];
         let world = sim.app.world_mut();
-        hydro_scenario::run::apply_inputs(world, vehicle, &sim.loaded, &mut cursors, t, |_| {});
+        hydro_scenario::simulation::apply_inputs(
+            world,
+            vehicle,
+            &member.loaded,
+            &mut cursors,
+            t,
+            |_| {},
+        );
         sim.app.update();
         sim.step += 1;
     });

@@ -1,5 +1,5 @@
 //! Many vehicles in one world: `assets/scenarios/remus_fleet.ron` (a grid of six REMUS and two,
-//! `red` and `blue`, meeting nose to nose), stepped together with `fleet::FleetSimulation`. The
+//! `red` and `blue`, meeting nose to nose), stepped together with `simulation::Simulation::fleet`. The
 //! contact between `red` and `blue` is solved with both vehicles' full mass matrices (added
 //! mass included); the example prints their distance and speeds through the collision.
 //!
@@ -10,7 +10,8 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use hydro_scenario::fleet::{self, FleetSimulation, Loaded};
+use hydro_scenario::fleet::{self, Loaded};
+use hydro_scenario::simulation::Simulation;
 
 fn main() -> ExitCode {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/remus_fleet.ron");
@@ -32,11 +33,11 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     };
     println!("{} vehicles: {}", names.len(), names.join(", "));
-    let mut sim = FleetSimulation::new(fleet);
+    let mut sim = Simulation::fleet(fleet);
     for step in 1..=800u64 {
         sim.step();
         if step % 50 == 0 {
-            let (a, b) = (sim.row(red), sim.row(blue));
+            let (a, b) = (sim.row_of(red), sim.row_of(blue));
             let gap = ((a.eta[0] - b.eta[0]).powi(2) + (a.eta[1] - b.eta[1]).powi(2)).sqrt();
             println!(
                 "t = {:4.1} s: red and blue {gap:6.3} m apart, speeds {:.3} and {:.3} m/s",

@@ -17,7 +17,8 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use hydro_scenario::fleet::{self, FleetSimulation, Loaded};
+use hydro_scenario::fleet::{self, Loaded};
+use hydro_scenario::simulation::Simulation;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -41,11 +42,11 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let mut sim = FleetSimulation::new(fleet);
+    let mut sim = Simulation::fleet(fleet);
     for _ in 0..steps {
         sim.step();
     }
-    let row = sim.row(0);
+    let row = sim.row_of(0);
     println!(
         "{} after {} steps: eta = {:?}",
         sim.members[0].name,

@@ -1,6 +1,6 @@
 //! An autopilot mission through the scenario runner: REMUS 100 flies the lawn-mower of
 //! `assets/scenarios/remus_mission.ron` (four legs under LOS guidance, depth and speed held by
-//! the autopilot), stepped with `run::Simulation`; the example prints each waypoint as the
+//! the autopilot), stepped with `simulation::Simulation`; the example prints each waypoint as the
 //! guidance switches to it (past the last one the mission is done), then the summary's cross-track error.
 //!
 //! ```text
@@ -10,8 +10,8 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use hydro_scenario::run::Simulation;
 use hydro_scenario::scenario;
+use hydro_scenario::simulation::Simulation;
 
 /// The mission's target waypoint among the autopilot's columns (`mission.target`, the last of
 /// `telemetry::AUTOPILOT_COLUMNS`).

@@ -28,10 +28,11 @@ use crate::expect::{
     CheckKind, Event, Expectation, Expected, Measure, Stat, Tolerance, column_unit, validate_all,
     validate_columns,
 };
-use crate::fleet::{Loaded, load_any, run_fleet_observed};
+use crate::fleet::{Loaded, load_any};
 use crate::record::{Row, Summary};
-use crate::run::{OutputError, run_until, telemetry_header};
+use crate::run::{OutputError, run_fleet_observed, run_until};
 use crate::scenario::LoadedScenario;
+use crate::telemetry::telemetry_header;
 
 /// The outcome of one check (of one vehicle, in a fleet).
 #[derive(Serialize, Clone, Debug, PartialEq)]

@@ -21,11 +21,13 @@
 pub mod app;
 pub mod atomic;
 pub mod check;
+pub mod controllers;
 pub mod expect;
 pub mod fleet;
 pub mod record;
 pub mod run;
 pub mod scenario;
 pub mod sensor_telemetry;
+pub mod simulation;
 pub mod sweep;
 pub mod telemetry;

@@ -1,236 +1,30 @@
-//! Running a loaded scenario step by step.
+//! Running a scenario to its end, one vehicle or a fleet's, through one loop, recording it:
+//!
+//! ```text
+//! OUT/telemetry.csv                   one vehicle: its time series
+//! OUT/summary.json                    and its figures
+//! OUT/fleet.json                      a fleet: every vehicle, its files, the divergences
+//! OUT/vehicles/<name>/telemetry.csv   the same columns as a one-vehicle run
+//! OUT/vehicles/<name>/summary.json    the same figures as a one-vehicle run
+//! ```
+//!
+//! A vehicle that diverges is stopped (its body taken out of the world, its telemetry ending
+//! with its last good row, its summary saying why); a fleet's others run on to the end, and the
+//! CLI then exits with 3.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use bevy::prelude::*;
-use bevy_hydrodynamics::nalgebra::Vector6;
-use bevy_hydrodynamics::prelude::*;
-use bevy_rapier3d::prelude::{Collider, RigidBody};
+use serde::Serialize;
 
-use crate::app::{headless_app_with, step_fixed};
 use crate::atomic::write_atomically;
+use crate::fleet::LoadedFleet;
 use crate::record::{CsvWriter, DivergenceReport, Interrupted, Row, Summary, SummaryBuilder};
-use crate::scenario::{Cursor, LoadedScenario};
-pub use crate::telemetry::{telemetry_header, vehicle_row};
-
-/// A scenario's app, ready to step.
-pub struct Simulation {
-    /// The Bevy app.
-    pub app: App,
-    /// The vehicle's entity.
-    pub vehicle: Entity,
-    /// What is being run.
-    pub loaded: LoadedScenario,
-    /// Steps run so far.
-    pub step: u64,
-    /// Where the input and set-point schedules stand.
-    cursors: Cursors,
-}
-
-/// Spawns a scenario's vehicle into `world`: its body, its actuators at their initial state,
-/// its allocation and autopilot if it has them, its sensors (queued: they are inserted at the
-/// next `app.update()`).
-pub fn spawn_vehicle(world: &mut World, loaded: &LoadedScenario) -> Entity {
-    let s = &loaded.scenario;
-    let vehicle = world
-        .spawn(hydro_body_bundle(
-            loaded.vehicle.clone(),
-            &s.initial_state(),
-        ))
-        .insert(ActuatorStates(loaded.initial_actuators.clone()))
-        .id();
-    if loaded.vehicle.allocator.is_some() {
-        world.entity_mut(vehicle).insert(Allocation::default());
-    }
-    if let Some(a) = &loaded.autopilot {
-        world.entity_mut(vehicle).insert(Autopilot {
-            pilot: a.pilot.clone(),
-            mission: a.mission.clone(),
-            ..Autopilot::default()
-        });
-    }
-    if let Some(sensors) = &s.sensors {
-        insert_sensors(&mut world.commands().entity(vehicle), sensors);
-    }
-    vehicle
-}
-
-/// The channels of `vehicle` whose command was clamped in the last step.
-pub fn clamped_channels(world: &World, vehicle: Entity) -> Vec<usize> {
-    world
-        .get::<ActuatorStates>(vehicle)
-        .map(|a| (0..a.clamped.len()).filter(|&i| a.clamped[i]).collect())
-        .unwrap_or_default()
-}
-
-/// Where a vehicle's input and set-point schedules stand.
-pub type Cursors = (Cursor, Cursor);
-
-/// Writes the inputs `loaded` schedules at time `t` \[s\] into `vehicle`'s components (the
-/// commands changed by `change` first; an engaged autopilot still overrides the channels it
-/// flies), ready for the next step.
-pub fn apply_inputs(
-    world: &mut World,
-    vehicle: Entity,
-    loaded: &LoadedScenario,
-    cursors: &mut Cursors,
-    t: f64,
-    change: impl FnOnce(&mut [f64]),
-) {
-    let (commands, tau) = loaded.schedule.at_cursor(t, &mut cursors.0);
-    if let Some(mut c) = world.get_mut::<Controls>(vehicle) {
-        write_commands(&mut c, commands, change);
-    }
-    if let Some(pilot) = &loaded.autopilot
-        && let Some(mut a) = world.get_mut::<Autopilot>(vehicle)
-    {
-        a.setpoints = pilot.schedule.at_cursor(t, &mut cursors.1);
-    }
-    if let Some(tau) = tau
-        && let Some(mut a) = world.get_mut::<Allocation>(vehicle)
-    {
-        write_tau(&mut a, tau);
-    }
-}
-
-/// Writes one step's commands into a vehicle's [`Controls`], one per channel in its unit,
-/// changed by `change` first (Python's or a player's). The rule is the plugin's, the same for
-/// every front end: a value past its channel's range is clamped by the actuators, and
-/// [`ActuatorStates`] says which were (the summary counts them).
-pub fn write_commands(controls: &mut Controls, commands: &[f64], change: impl FnOnce(&mut [f64])) {
-    controls.values.clear();
-    controls.values.extend_from_slice(commands);
-    change(&mut controls.values);
-}
-
-/// Writes a desired τ [N, N·m] (body axes about the origin) into a vehicle's [`Allocation`],
-/// which switches the allocation on: from then on it drives the thrusters.
-pub fn write_tau(allocation: &mut Allocation, tau: Vector6<f64>) {
-    allocation.tau = tau;
-    allocation.enabled = true;
-}
-
-/// A divergence of `vehicle` (its name) at `step` of `dt` \[s\].
-pub fn divergence_report(vehicle: &str, step: u64, dt: f64, reason: String) -> DivergenceReport {
-    DivergenceReport {
-        vehicle: vehicle.to_string(),
-        step,
-        t: step as f64 * dt,
-        reason,
-    }
-}
-
-impl Simulation {
-    /// Builds the app, spawns the vehicle and runs start-up (no step yet).
-    pub fn new(loaded: LoadedScenario) -> Self {
-        Self::with_plugins(loaded, HydroPlugins::default().build())
-    }
-
-    /// [`Self::new`] with a chosen set of hydrodynamic plugins.
-    pub fn with_plugins(loaded: LoadedScenario, plugins: bevy::app::PluginGroupBuilder) -> Self {
-        let (app, vehicle) = scenario_app(&loaded.scenario, plugins, |world| {
-            spawn_vehicle(world, &loaded)
-        });
-        Self {
-            app,
-            vehicle,
-            loaded,
-            step: 0,
-            cursors: Default::default(),
-        }
-    }
-
-    /// Simulated time \[s\].
-    pub fn time(&self) -> f64 {
-        self.step as f64 * self.loaded.scenario.dt
-    }
-
-    /// The current state and the inputs in force now.
-    pub fn row(&self) -> Row {
-        vehicle_row(self.app.world(), self.vehicle, &self.loaded, self.time())
-    }
-
-    /// Channels whose command was clamped in the last step.
-    pub fn clamped(&self) -> Vec<usize> {
-        clamped_channels(self.app.world(), self.vehicle)
-    }
-
-    /// Sets the scheduled inputs and runs one fixed step. Returns the divergence, if any.
-    pub fn step(&mut self) -> Option<DivergenceReport> {
-        self.step_with(|_| {})
-    }
-
-    /// [`Self::step`] with the scheduled commands changed by `commands` first (one per
-    /// channel, in the vehicle's channel order; an engaged autopilot still overrides the
-    /// channels it flies).
-    pub fn step_with(&mut self, change: impl FnOnce(&mut [f64])) -> Option<DivergenceReport> {
-        let t = self.time();
-        apply_inputs(
-            self.app.world_mut(),
-            self.vehicle,
-            &self.loaded,
-            &mut self.cursors,
-            t,
-            change,
-        );
-        step_fixed(&mut self.app);
-        self.step += 1;
-        self.app
-            .world()
-            .get::<Diverged>(self.vehicle)
-            .map(|d| self.report(d.step, d.reason.clone()))
-    }
-
-    /// A divergence of this run's vehicle at `step`.
-    pub fn report(&self, step: u64, reason: String) -> DivergenceReport {
-        divergence_report(
-            &self.loaded.vehicle.spec.name,
-            step,
-            self.loaded.scenario.dt,
-            reason,
-        )
-    }
-}
-
-/// The app of scenario `s` with `plugins`: its divergence limits, what `spawn` puts in the
-/// world (the vehicles), then its seabed, start-up run (no step yet).
-pub fn scenario_app<T>(
-    s: &crate::scenario::Scenario,
-    plugins: bevy::app::PluginGroupBuilder,
-    spawn: impl FnOnce(&mut World) -> T,
-) -> (App, T) {
-    let mut app = headless_app_with(s.dt, s.environment, plugins);
-    app.insert_resource(HydroSettings {
-        max_speed: s.divergence.max_speed,
-        max_angular_speed: s.divergence.max_angular_speed,
-    });
-    app.insert_resource(HydroIntegrator(s.integrator));
-    let spawned = spawn(app.world_mut());
-    if let Some(depth) = s.seabed {
-        let start = s.initial.position;
-        spawn_seabed(app.world_mut(), depth, (start[0], start[1]));
-    }
-    app.update();
-    (app, spawned)
-}
-
-/// Half the side of the square seabed \[m\].
-const SEABED_HALF_SIZE: f32 = 20_000.0;
-
-/// A flat seabed at `depth` \[m\]: a fixed box 2 m thick, its top at that depth, centred under
-/// `(north, east)` \[m\] (the start; the floating origin moves it with the world).
-pub fn spawn_seabed(world: &mut World, depth: f64, (north, east): (f64, f64)) {
-    let top = -(depth as f32);
-    world.spawn((
-        Name::new("seabed"),
-        RigidBody::Fixed,
-        Collider::cuboid(SEABED_HALF_SIZE, 1.0, SEABED_HALF_SIZE),
-        Transform::from_xyz(east as f32, top - 1.0, -north as f32),
-    ));
-}
+use crate::scenario::LoadedScenario;
+use crate::simulation::{Simulation, clamped_channels};
+use crate::telemetry::telemetry_header;
 
 /// What a finished (or stopped) run produced.
 #[derive(Debug, Clone)]
@@ -333,25 +127,83 @@ pub fn run_until(
     mut on_row: impl FnMut(&Row) -> std::io::Result<()>,
     stop: &AtomicBool,
 ) -> std::io::Result<Summary> {
-    let total = loaded.scenario.steps();
-    let mut sim = Simulation::new(loaded);
-    let mut track = Track::start(&sim.loaded, sim.row(), &mut on_row)?;
-    let mut diverged = None;
-    while sim.step < total {
-        if stop.load(Ordering::Relaxed) {
-            track.interrupt(sim.step, sim.time(), &mut on_row)?;
-            break;
-        }
-        diverged = sim.step();
-        if diverged.is_some() {
-            break;
-        }
-        let (row, clamped) = (sim.row(), sim.clamped());
-        track.after_step(sim.step, row, &clamped, &sim.loaded, &mut on_row)?;
+    let ran = run_members(Simulation::new(loaded), &mut |_, row| on_row(row), stop);
+    let mut ran = ran.map_err(|(_, e)| e)?;
+    Ok(ran.summaries.remove(0))
+}
+
+/// What [`run_members`] leaves: the simulation where it stopped, each vehicle's summary and
+/// the steps it ran, and where a signal stopped the run, if one did.
+struct Ran {
+    sim: Simulation,
+    summaries: Vec<Summary>,
+    steps: Vec<u64>,
+    interrupted: Option<Interrupted>,
+}
+
+/// A row that could not be written: the vehicle's index, and why.
+type RowError = (usize, std::io::Error);
+
+/// The one runner loop, for one vehicle or a fleet's: steps `sim` to its scenario's end, or
+/// until no vehicle runs, or before the next step once `stop` is set (the last state of each
+/// running vehicle is then recorded whatever `record.every` says). Vehicle `i`'s rows a file
+/// would record (`record.every`, the first and the last) go to `on_row(i, row)`. A vehicle
+/// that diverges is stopped: its rows end with its last sound one, its summary says why, its
+/// body leaves the world; the others run on.
+fn run_members(
+    mut sim: Simulation,
+    on_row: &mut dyn FnMut(usize, &Row) -> std::io::Result<()>,
+    stop: &AtomicBool,
+) -> Result<Ran, RowError> {
+    let total = sim.scenario.steps();
+    let n = sim.members.len();
+    let mut tracks = Vec::with_capacity(n);
+    for i in 0..n {
+        let track = Track::start(&sim.members[i].loaded, sim.row_of(i), &mut |r| on_row(i, r));
+        tracks.push(track.map_err(|e| (i, e))?);
     }
-    Ok(track
-        .summary
-        .finish(&sim.loaded.vehicle.spec.name, sim.step, diverged))
+    let mut steps = vec![0; n];
+    let mut interrupted = None;
+    while sim.step < total && sim.running() > 0 {
+        if stop.load(Ordering::Relaxed) {
+            let (step, t) = (sim.step, sim.time());
+            for i in (0..n).filter(|&i| sim.members[i].diverged.is_none()) {
+                let mut write = |r: &Row| on_row(i, r);
+                tracks[i]
+                    .interrupt(step, t, &mut write)
+                    .map_err(|e| (i, e))?;
+            }
+            interrupted = Some(Interrupted { step, t });
+            break;
+        }
+        sim.step();
+        for (i, m) in sim.members.iter().enumerate() {
+            if !m.in_world() {
+                continue;
+            }
+            steps[i] = sim.step;
+            if m.diverged.is_none() {
+                let (row, clamped) = (sim.row_of(i), clamped_channels(sim.app.world(), m.entity));
+                let mut write = |r: &Row| on_row(i, r);
+                tracks[i]
+                    .after_step(sim.step, row, &clamped, &m.loaded, &mut write)
+                    .map_err(|e| (i, e))?;
+            }
+        }
+        sim.remove_diverged();
+    }
+    let summaries = tracks
+        .into_iter()
+        .zip(&sim.members)
+        .zip(&steps)
+        .map(|((t, m), &s)| t.summary.finish(&m.name, s, m.diverged.clone()))
+        .collect();
+    Ok(Ran {
+        sim,
+        summaries,
+        steps,
+        interrupted,
+    })
 }
 
 /// Runs the scenario and writes `out_dir/telemetry.csv` and `out_dir/summary.json`.
@@ -424,4 +276,169 @@ pub fn run_to_dir_until(
     out.csv.flush().map_err(&io)?;
     write_json(&out.json_path, &summary)?;
     Ok(RunOutcome { summary })
+}
+
+/// One vehicle's entry in `fleet.json`.
+#[derive(Serialize, Clone, Debug, PartialEq)]
+pub struct FleetEntry {
+    /// Its name in the fleet.
+    pub name: String,
+    /// The name its vehicle file gives.
+    pub vehicle: String,
+    /// Its telemetry, relative to the output folder (none from a run that writes no files,
+    /// [`run_fleet_with`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub telemetry: Option<String>,
+    /// Its summary, relative to the output folder (none from a run that writes no files).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub summary: Option<String>,
+    /// Steps it ran (up to its divergence).
+    pub steps: u64,
+    /// Whether it diverged (its summary says where and why).
+    pub diverged: bool,
+}
+
+/// What a fleet run wrote to `fleet.json`.
+#[derive(Serialize, Clone, Debug, PartialEq)]
+pub struct FleetReport {
+    /// The scenario file.
+    pub scenario: String,
+    /// Steps run.
+    pub steps: u64,
+    /// Simulated time reached \[s\].
+    pub duration: f64,
+    /// Every vehicle, in the fleet's order.
+    pub vehicles: Vec<FleetEntry>,
+    /// The divergences, in the fleet's order.
+    pub diverged: Vec<DivergenceReport>,
+    /// Present when a signal stopped the run before its end.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interrupted: Option<Interrupted>,
+}
+
+/// What a fleet run produced.
+#[derive(Clone, Debug)]
+pub struct FleetOutcome {
+    /// `fleet.json`'s content.
+    pub report: FleetReport,
+    /// Each vehicle's summary, in the fleet's order.
+    pub summaries: Vec<Summary>,
+}
+
+/// Where one vehicle's rows go: its telemetry file, or nowhere (a fleet run that keeps no
+/// telemetry, such as a sweep's run without it).
+struct Sink(Option<TelemetryFile>);
+
+impl Sink {
+    /// Writes `row` to the file, if there is one.
+    fn write(&mut self, row: &Row) -> std::io::Result<()> {
+        match &mut self.0 {
+            Some(file) => file.csv.write(row),
+            None => Ok(()),
+        }
+    }
+
+    /// `source` as an [`OutputError`] about the file (there is none without a file); called
+    /// only when writing failed, so that a step copies no path.
+    fn error(&self, source: std::io::Error) -> OutputError {
+        io_error(self.0.as_ref().map_or(Path::new(""), |f| &f.csv_path))(source)
+    }
+}
+
+/// The folder of member `name`'s files, relative to the output folder.
+fn folder(name: &str) -> String {
+    format!("vehicles/{name}")
+}
+
+/// Runs a fleet and writes `out_dir/fleet.json` and, for each vehicle,
+/// `out_dir/vehicles/<name>/telemetry.csv` and `summary.json` (its `vehicle` is the member's
+/// name). Stops before the next step once `stop` is set.
+pub fn run_fleet_to_dir(
+    fleet: LoadedFleet,
+    out_dir: &Path,
+    stop: &AtomicBool,
+) -> Result<FleetOutcome, OutputError> {
+    std::fs::create_dir_all(out_dir).map_err(io_error(out_dir))?;
+    let report_path = out_dir.join("fleet.json");
+    remove_old(&report_path)?;
+    let mut out = Vec::with_capacity(fleet.members.len());
+    for m in &fleet.members {
+        let dir = out_dir.join(folder(&m.name));
+        out.push(Sink(Some(TelemetryFile::create(&dir, &m.loaded)?)));
+    }
+    let outcome = run_fleet(fleet, &mut out, stop, &mut |_, _| {})?;
+    for (sink, summary) in out.iter().zip(&outcome.summaries) {
+        if let Some(file) = &sink.0 {
+            write_json(&file.json_path, summary)?;
+        }
+    }
+    write_json(&report_path, &outcome.report)?;
+    Ok(outcome)
+}
+
+/// Runs a fleet keeping no telemetry: only the report and each vehicle's summary (as
+/// [`run_fleet_to_dir`] returns them). Stops before the next step once `stop` is set.
+pub fn run_fleet_with(fleet: LoadedFleet, stop: &AtomicBool) -> Result<FleetOutcome, OutputError> {
+    run_fleet_observed(fleet, stop, &mut |_, _| {})
+}
+
+/// [`run_fleet_with`] that hands every row a file would record (`record.every`, the first and
+/// the last) to `observe`, with the index of its vehicle in the fleet.
+pub fn run_fleet_observed(
+    fleet: LoadedFleet,
+    stop: &AtomicBool,
+    observe: &mut dyn FnMut(usize, &Row),
+) -> Result<FleetOutcome, OutputError> {
+    let mut out: Vec<Sink> = fleet.members.iter().map(|_| Sink(None)).collect();
+    run_fleet(fleet, &mut out, stop, observe)
+}
+
+/// Runs a fleet ([`run_members`]), each vehicle's rows going to its sink in `out` (flushed at
+/// the end) and to `observe`.
+fn run_fleet(
+    fleet: LoadedFleet,
+    out: &mut [Sink],
+    stop: &AtomicBool,
+    observe: &mut dyn FnMut(usize, &Row),
+) -> Result<FleetOutcome, OutputError> {
+    let scenario_file = fleet.path.display().to_string();
+    let mut on_row = |i: usize, r: &Row| {
+        observe(i, r);
+        out[i].write(r)
+    };
+    let ran = run_members(Simulation::fleet(fleet), &mut on_row, stop);
+    let ran = ran.map_err(|(i, e)| out[i].error(e))?;
+    let mut entries = Vec::with_capacity(out.len());
+    for (i, sink) in out.iter_mut().enumerate() {
+        if let Some(file) = &mut sink.0 {
+            file.csv.flush().map_err(io_error(&file.csv_path))?;
+        }
+        let written = sink.0.is_some();
+        let m = &ran.sim.members[i];
+        entries.push(FleetEntry {
+            name: m.name.clone(),
+            vehicle: m.loaded.vehicle.spec.name.clone(),
+            telemetry: written.then(|| format!("{}/telemetry.csv", folder(&m.name))),
+            summary: written.then(|| format!("{}/summary.json", folder(&m.name))),
+            steps: ran.steps[i],
+            diverged: m.diverged.is_some(),
+        });
+    }
+    let report = FleetReport {
+        scenario: scenario_file,
+        steps: ran.sim.step,
+        duration: ran.sim.time(),
+        vehicles: entries,
+        diverged: ran
+            .sim
+            .members
+            .iter()
+            .filter_map(|m| m.diverged.clone())
+            .collect(),
+        interrupted: ran.interrupted,
+    };
+    Ok(FleetOutcome {
+        report,
+        summaries: ran.summaries,
+    })
 }

@@ -5,7 +5,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use bevy_hydrodynamics::InitialState;
 pub use bevy_hydrodynamics::SensorsSpec;
 use bevy_hydrodynamics::files::{self, FileError};
 use bevy_hydrodynamics::model::control::{
@@ -14,6 +13,7 @@ use bevy_hydrodynamics::model::control::{
 };
 use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::{ActuatorState, Environment, Integrator, SpecError, VehicleModel};
+use bevy_hydrodynamics::{ControllerSpec, InitialState};
 
 use crate::expect::Expectation;
 use nalgebra::{Vector3, Vector6};
@@ -377,6 +377,12 @@ pub struct Scenario {
     /// Controllers and their set-points (closed loop), if any.
     #[serde(default)]
     pub autopilot: Option<AutopilotScenario>,
+    /// Controllers of the user's kinds ([`ControllerKind`](bevy_hydrodynamics::ControllerKind),
+    /// registered by their crate), `controllers: [SpeedHold(…)]`, each checked against the
+    /// vehicle at load and put on its body at spawn; they run after the autopilot in
+    /// `HydroSystems::Control` and their columns follow its columns in the telemetry.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub controllers: Vec<ControllerSpec>,
     /// Sensors, if any.
     #[serde(default)]
     pub sensors: Option<SensorsSpec>,
@@ -906,6 +912,14 @@ pub(crate) fn resolve(
     )
     .map_err(invalid)?;
     let autopilot = scenario.resolve_autopilot(&vehicle).map_err(invalid)?;
+    for (i, c) in scenario.controllers.iter().enumerate() {
+        let field = |f: String| match f.is_empty() {
+            true => format!("controllers[{i}]"),
+            false => format!("controllers[{i}].{}.{f}", c.name()),
+        };
+        (c.controller().validate(&vehicle))
+            .map_err(|(f, m)| invalid(bad(&field(f), format!("{}: {m}", c.name()))))?;
+    }
     Ok(LoadedScenario {
         path: path.to_path_buf(),
         scenario,

@@ -19,9 +19,9 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::atomic::write_bytes_atomically;
-use crate::fleet::{self, FleetOutcome, Loaded, LoadedFleet, run_fleet_to_dir, run_fleet_with};
+use crate::fleet::{self, Loaded, LoadedFleet};
 use crate::record::Summary;
-use crate::run::{run_to_dir, run_with};
+use crate::run::{FleetOutcome, run_fleet_to_dir, run_fleet_with, run_to_dir, run_with};
 
 /// The most runs one sweep may hold.
 pub const MAX_RUNS: usize = 1_000_000;

@@ -40,13 +40,16 @@ pub const AUTOPILOT_COLUMNS: &str = "setpoint.depth,setpoint.heading,setpoint.sp
 /// all zero in free flight.
 pub const CONTACT_COLUMNS: &str = "contact.normal,contact.fx,contact.fy,contact.fz";
 
-/// The telemetry's CSV header for a scenario's vehicle: [`csv_header`], then
-/// [`AUTOPILOT_COLUMNS`] with an autopilot, the sensors' columns with sensors, and
+/// The telemetry's CSV header for a scenario's vehicle: [`csv_header`], then its controllers'
+/// columns ([`AUTOPILOT_COLUMNS`] with an autopilot, then the user's controllers'), the
+/// sensors' columns with sensors, and
 /// [`CONTACT_COLUMNS`] with a seabed.
 pub fn telemetry_header(loaded: &LoadedScenario) -> String {
     let mut header = csv_header(&loaded.vehicle);
-    if loaded.autopilot.is_some() {
-        header = format!("{header},{AUTOPILOT_COLUMNS}");
+    for c in loaded.controllers() {
+        for column in c.columns() {
+            header = format!("{header},{column}");
+        }
     }
     if let Some(suite) = &loaded.scenario.sensors {
         header = format!("{header},{}", sensor_telemetry::columns(suite).join(","));
@@ -68,10 +71,11 @@ pub fn vehicle_row(world: &World, vehicle: Entity, loaded: &LoadedScenario, t: f
         nu,
         world.get::<ActuatorStates>(vehicle).map(|a| &a.0),
     );
-    // the closed loop's telemetry (AUTOPILOT_COLUMNS with an autopilot), then the sensors'
-    // readings (sensor_telemetry::columns) with sensors
-    if let Some(a) = world.get::<Autopilot>(vehicle) {
-        row.autopilot.extend(autopilot_values(a));
+    // the controllers' telemetry (AUTOPILOT_COLUMNS with an autopilot, then the user's), then
+    // the sensors' readings (sensor_telemetry::columns) with sensors
+    let body = world.entity(vehicle);
+    for c in loaded.controllers() {
+        c.read(body, &mut row.autopilot);
     }
     if let Some(suite) = &loaded.scenario.sensors {
         row.autopilot
@@ -88,8 +92,8 @@ pub fn vehicle_row(world: &World, vehicle: Entity, loaded: &LoadedScenario, t: f
     row
 }
 
-/// [`AUTOPILOT_COLUMNS`]' values.
-fn autopilot_values(a: &Autopilot) -> Vec<f64> {
+/// [`AUTOPILOT_COLUMNS`]' values (NaN for a loop that is off).
+pub fn autopilot_values(a: &Autopilot) -> Vec<f64> {
     let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
     let s = &a.setpoints;
     vec![

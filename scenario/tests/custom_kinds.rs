@@ -1,5 +1,6 @@
 //! The typed doors, tested from outside the plugin crate with the `custom_actuator` example's
-//! own kinds: a vectored thruster (an actuator kind) and an altimeter (a sensor kind).
+//! own kinds: a vectored thruster (an actuator kind), an altimeter (a sensor kind) and a speed
+//! hold (a controller kind).
 
 #[path = "../examples/custom_actuator/kinds.rs"]
 mod kinds;
@@ -8,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 use bevy::prelude::PluginGroup;
 use bevy_hydrodynamics::prelude::*;
-use hydro_scenario::run::Simulation;
 use hydro_scenario::scenario::{self, LoadedScenario};
+use hydro_scenario::simulation::Simulation;
 
 fn example(file: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -41,14 +42,15 @@ fn fly(loaded: LoadedScenario, steps: u64) -> Vec<[f64; 12]> {
         .collect()
 }
 
-/// The example's scenario without its autopilot, the nozzle held at `angle` \[rad\].
+/// The example's scenario without its autopilot and its speed hold, the nozzle held at `angle`
+/// \[rad\].
 fn open_loop(angle: f64) -> LoadedScenario {
     let commands = format!(
         "inputs=[{{\"t\": 0.0, \"commands\": {{\"propeller\": 25.0, \"propeller_angle\": {angle}, \"stern_plane\": 0.0}}}}]"
     );
     load(
         &example("vectored_turn.ron"),
-        &["autopilot=null", &commands],
+        &["autopilot=null", "controllers=[]", &commands],
     )
 }
 
@@ -61,6 +63,7 @@ fn the_vectored_thruster_unswivelled_flies_bit_for_bit_as_the_built_in_thruster(
         &[
             "vehicle=../../../assets/vehicles/remus100.ron",
             "autopilot=null",
+            "controllers=[]",
             "inputs=[{\"t\": 0.0, \"commands\": {\"propeller\": 25.0, \"rudder\": 0.0, \"stern_plane\": 0.0}}]",
         ],
     );
@@ -116,7 +119,7 @@ fn the_altimeter_reads_the_height_above_the_seabed_and_is_recorded() {
         &example("vectored_turn.ron"),
         &["sensors.others[0].Altimeter.noise.std_dev=0"],
     );
-    let columns = hydro_scenario::run::telemetry_header(&loaded);
+    let columns = hydro_scenario::telemetry::telemetry_header(&loaded);
     // the sensors' columns, then the seabed's contact columns
     let tail = ",sensor.depth,altimeter.altitude,contact.normal,contact.fx,contact.fy,contact.fz";
     assert!(columns.ends_with(tail), "{columns}");
@@ -136,7 +139,7 @@ fn the_altimeter_reads_the_height_above_the_seabed_and_is_recorded() {
         let reading = sim
             .app
             .world()
-            .get::<kinds::Altimeter>(sim.vehicle)
+            .get::<kinds::Altimeter>(sim.vehicle())
             .and_then(|a| a.reading);
         let truth = 70.0 - depth_before;
         let got = reading.expect("the seabed is in range");
@@ -144,7 +147,12 @@ fn the_altimeter_reads_the_height_above_the_seabed_and_is_recorded() {
             (got - truth).abs() < 1e-3,
             "altimeter {got} m, seabed 70 m − depth = {truth} m"
         );
-        let row = hydro_scenario::run::vehicle_row(sim.app.world(), sim.vehicle, &sim.loaded, 0.0);
+        let row = hydro_scenario::telemetry::vehicle_row(
+            sim.app.world(),
+            sim.vehicle(),
+            sim.loaded(),
+            0.0,
+        );
         let recorded = row.autopilot[row.autopilot.len() - 5];
         assert_eq!(recorded, got, "the telemetry's altimeter column");
         depth_before = sim.row().eta[2];
@@ -213,6 +221,122 @@ fn a_user_kind_is_named_in_the_errors_as_a_built_in_one_is() {
     );
     let err = scenario::load(&dir.join("vectored_turn.ron"), &[]).expect_err("a typo");
     assert!(err.to_string().contains("max_angel"), "{err}");
+}
+
+/// The speed hold, a user's controller, flies the propeller from the scenario file: spawned and
+/// recorded through the same door as the built-in autopilot (whose columns come first), it
+/// brings the surge speed through the water from 1.5 m/s to its 1.3 m/s and holds it there
+/// through the turn; its column is speed − u_r.
+#[test]
+fn a_user_controller_flies_its_channel_and_is_recorded_after_the_autopilot() {
+    let loaded = load(&example("vectored_turn.ron"), &[]);
+    let header = hydro_scenario::telemetry::telemetry_header(&loaded);
+    let columns: Vec<&str> = header.split(',').collect();
+    let at = |name: &str| columns.iter().position(|c| *c == name).expect(name);
+    assert_eq!(
+        at("speed_hold.error"),
+        at("mission.target") + 1,
+        "after the autopilot's"
+    );
+    assert!(
+        at("speed_hold.error") < at("sensor.depth"),
+        "before the sensors'"
+    );
+    let plugins = HydroPlugins::default()
+        .build()
+        .add(kinds::CustomKindsPlugin);
+    let mut sim = Simulation::with_plugins(loaded, plugins);
+    let error = at("speed_hold.error") - (columns.len() - sim.row().autopilot.len());
+    let mut worst: f64 = 0.0;
+    let mut propeller = Vec::new();
+    // the hold reads the state at the step's start: the last row's
+    let mut before = sim.row().nu[0];
+    while sim.step < 6000 {
+        assert!(sim.step().is_none(), "no divergence");
+        let row = sim.row();
+        let e = row.autopilot[error];
+        assert_eq!(e, 1.3 - before, "speed − u_r in still water");
+        before = row.nu[0];
+        propeller.push(row.commands[0]);
+        if sim.step >= 4000 {
+            worst = worst.max((row.nu[0] - 1.3).abs());
+        }
+    }
+    assert!(worst < 0.02, "u within {worst} m/s of 1.3 m/s over 40–60 s");
+    // it moved the shaft off the schedule's 25 rev/s, and within its range
+    assert!(propeller.iter().all(|n| (-25.0..=25.0).contains(n)));
+    assert!(propeller[3000] < 24.0, "{}", propeller[3000]);
+    // without it, the schedule's 25 rev/s flies the vehicle at about 1.5 m/s
+    let free = load(&example("vectored_turn.ron"), &["controllers=[]"]);
+    let plugins = HydroPlugins::default()
+        .build()
+        .add(kinds::CustomKindsPlugin);
+    let mut sim = Simulation::with_plugins(free, plugins);
+    while sim.step < 6000 {
+        assert!(sim.step().is_none());
+    }
+    assert!(sim.row().nu[0] > 1.4, "{}", sim.row().nu[0]);
+}
+
+/// A controller is checked against its vehicle at load: a channel the vehicle lacks, a gain
+/// that is not a number, a kind nobody registered, each named with the file, the field and
+/// the line.
+#[test]
+fn a_user_controller_is_checked_against_its_vehicle_at_load() {
+    kinds::register_kinds();
+    let path = example("vectored_turn.ron");
+    let text = std::fs::read_to_string(&path).expect("the example");
+    let line = text
+        .lines()
+        .position(|l| l.contains("SpeedHold("))
+        .expect("a speed hold")
+        + 1;
+    let err = scenario::load(
+        &path,
+        &["controllers[0].SpeedHold.channel=\"rudder\"".into()],
+    )
+    .expect_err("no rudder on the vectored REMUS")
+    .to_string();
+    assert!(
+        err.contains("field `controllers[0].SpeedHold.channel`")
+            && err.contains("no channel `rudder`")
+            && err.contains("propeller_angle"),
+        "{err}"
+    );
+    let err = scenario::load(&path, &["controllers[0].SpeedHold.kp=1e999".into()])
+        .expect_err("an infinite gain")
+        .to_string();
+    assert!(err.contains("controllers[0].SpeedHold.kp"), "{err}");
+    let dir = tempdir();
+    std::fs::copy(
+        example("vectored_remus.ron"),
+        dir.join("vectored_remus.ron"),
+    )
+    .expect("copy");
+    let unknown = dir.join("unknown_controller.ron");
+    std::fs::write(&unknown, text.replace("SpeedHold(", "DepthKeeper(")).expect("a scratch file");
+    let err = scenario::load(&unknown, &[])
+        .expect_err("no DepthKeeper kind")
+        .to_string();
+    assert!(
+        err.contains(&format!("unknown_controller.ron:{line}"))
+            && err.contains("DepthKeeper")
+            && err.contains("SpeedHold"),
+        "{err}"
+    );
+    let bad = dir.join("bad_channel.ron");
+    std::fs::write(
+        &bad,
+        text.replace(
+            "channel: \"propeller\", speed",
+            "channel: \"rudder\", speed",
+        ),
+    )
+    .expect("a scratch file");
+    let err = scenario::load(&bad, &[])
+        .expect_err("no rudder")
+        .to_string();
+    assert!(err.contains(&format!("bad_channel.ron:{line}")), "{err}");
 }
 
 /// A scratch folder of its own for each test binary run.

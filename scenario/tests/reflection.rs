@@ -9,8 +9,8 @@ use bevy::prelude::*;
 use bevy::reflect::serde::ReflectSerializer;
 use bevy::reflect::{GetPath, TypeRegistry};
 use bevy_hydrodynamics::prelude::*;
-use hydro_scenario::run::Simulation;
 use hydro_scenario::scenario;
+use hydro_scenario::simulation::Simulation;
 
 /// REMUS with its sensor suite and autopilot, 1 s into its dive.
 fn flying() -> Simulation {
@@ -58,12 +58,12 @@ fn a_vehicles_components_and_the_plugins_resources_read_through_the_type_registr
     let sim = flying();
     let world = sim.app.world();
     let registry = world.resource::<AppTypeRegistry>().read();
-    let state = world.get::<HydroState>(sim.vehicle).expect("a body");
+    let state = world.get::<HydroState>(sim.vehicle()).expect("a body");
     // the state, as serde writes nalgebra's vectors: ν's six numbers, bit for bit
     let json = as_json(
         world,
         &registry,
-        sim.vehicle,
+        sim.vehicle(),
         "bevy_hydrodynamics::components::HydroState",
     );
     let nu: Vec<f64> = serde_json::from_value(json["nu"].clone()).expect("ν as numbers");
@@ -74,7 +74,7 @@ fn a_vehicles_components_and_the_plugins_resources_read_through_the_type_registr
         .expect("Controls registered");
     let controls = reg.data::<ReflectComponent>().expect("a component");
     let controls = controls
-        .reflect(world.entity(sim.vehicle))
+        .reflect(world.entity(sim.vehicle()))
         .expect("controls");
     let propeller = controls.reflect_path("values[0]").expect("a first value");
     assert_eq!(propeller.try_downcast_ref::<f64>(), Some(&25.0));
@@ -82,14 +82,14 @@ fn a_vehicles_components_and_the_plugins_resources_read_through_the_type_registr
     let water = as_json(
         world,
         &registry,
-        sim.vehicle,
+        sim.vehicle(),
         "bevy_hydrodynamics::components::WaterEnvironment",
     );
     assert_eq!(water["density"], serde_json::json!(1030.0), "{water}");
     let steps = as_json(
         world,
         &registry,
-        sim.vehicle,
+        sim.vehicle(),
         "bevy_hydrodynamics::components::HydroStepCount",
     );
     assert_eq!(steps, serde_json::json!(100));
@@ -108,7 +108,7 @@ fn a_vehicles_components_and_the_plugins_resources_read_through_the_type_registr
         let json = as_json(
             world,
             &registry,
-            sim.vehicle,
+            sim.vehicle(),
             &format!("bevy_hydrodynamics::{path}"),
         );
         assert!(!json.is_null(), "{path}: {json}");
@@ -135,7 +135,7 @@ fn a_vehicles_components_and_the_plugins_resources_read_through_the_type_registr
             .data::<ReflectComponent>()
             .expect("a component");
         let value = component
-            .reflect(world.entity(sim.vehicle))
+            .reflect(world.entity(sim.vehicle()))
             .unwrap_or_else(|| panic!("the vehicle has a {path}"));
         assert!(!format!("{value:?}").is_empty());
     }

@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use hydro_scenario::fleet::{Loaded, load_any, run_fleet_with};
+use hydro_scenario::fleet::{Loaded, load_any};
+use hydro_scenario::run::run_fleet_with;
 use hydro_scenario::sweep::{RunResult, Sweep, SweepOutcome, run_sweep};
 
 fn assets() -> PathBuf {

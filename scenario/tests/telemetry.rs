@@ -5,7 +5,8 @@
 use std::path::Path;
 
 use hydro_scenario::fleet::{Loaded, load_any};
-use hydro_scenario::run::{Simulation, telemetry_header};
+use hydro_scenario::simulation::Simulation;
+use hydro_scenario::telemetry::telemetry_header;
 
 #[test]
 fn every_scenarios_header_names_each_value_of_its_rows() {

@@ -10,7 +10,7 @@ use bevy_hydrodynamics::model::math::rzyx;
 use bevy_hydrodynamics::model::waterline::Submersion;
 use bevy_hydrodynamics::model::{Effect, EffectContext, Environment};
 use bevy_hydrodynamics::prelude::*;
-use hydro_scenario::run::Simulation;
+use hydro_scenario::simulation::Simulation;
 use nalgebra::Vector6;
 
 #[test]
@@ -58,13 +58,14 @@ fn ballast_water_is_accelerated_with_the_hull() {
         );
         let model = loaded.vehicle.clone();
         let mut sim = Simulation::new(loaded);
+        let vehicle = sim.vehicle();
         sim.app
             .world_mut()
-            .get_mut::<ExternalGeneralizedForce>(sim.vehicle)
+            .get_mut::<ExternalGeneralizedForce>(vehicle)
             .expect("force")
             .0 = Vector6::new(10.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         assert!(sim.step().is_none());
-        let u = sim.row().nu[0] / sim.loaded.scenario.dt;
+        let u = sim.row().nu[0] / sim.loaded().scenario.dt;
         (u, model.mass(), model.m_a[(0, 0)])
     };
     let (full, m, x_ud) = accel(0.0008);

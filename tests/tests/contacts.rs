@@ -13,7 +13,7 @@ use bevy::prelude::*;
 use bevy_hydrodynamics::nalgebra::Vector6;
 use bevy_hydrodynamics::prelude::*;
 use bevy_rapier3d::prelude::{Collider, ColliderMassProperties, GravityScale, RigidBody, Velocity};
-use hydro_scenario::run::Simulation;
+use hydro_scenario::simulation::Simulation;
 
 /// Rapier's default friction coefficient, on the hull and on the seabed (combined: their mean).
 const MU: f64 = 0.5;
@@ -22,7 +22,7 @@ const MU: f64 = 0.5;
 fn contacts(sim: &Simulation) -> ContactForces {
     *sim.app
         .world()
-        .get::<ContactForces>(sim.vehicle)
+        .get::<ContactForces>(sim.vehicle())
         .expect("forces")
 }
 
@@ -41,7 +41,7 @@ fn a_seabed_out_of_reach_changes_no_bit_of_the_flight() {
 fn a_vehicle_on_the_seabed_presses_with_its_whole_net_weight() {
     let loaded = common::scenario("remus_on_seabed.ron", &[]);
     let net = loaded.vehicle.mass() * 9.81 - loaded.vehicle.spec.buoyancy.force;
-    let mut sim = hydro_scenario::run::Simulation::new(loaded);
+    let mut sim = hydro_scenario::simulation::Simulation::new(loaded);
     let (mut impulse, mut free_steps, mut seconds) = (0.0, 0, 0.0);
     while sim.step < 3000 {
         assert!(sim.step().is_none(), "diverged");
@@ -108,9 +108,10 @@ fn friction_holds_below_mu_n_and_slips_above_it() {
         }
         let before = sim.row().eta;
         let force = Vector6::new(push * MU * net, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let vehicle = sim.vehicle();
         sim.app
             .world_mut()
-            .entity_mut(sim.vehicle)
+            .entity_mut(vehicle)
             .insert(ExternalGeneralizedForce(force));
         let (mut friction, mut normal) = (0.0, 0.0);
         while sim.step < 1300 {
@@ -311,13 +312,13 @@ fn rapier_leaves_the_vehicles_out_until_a_movable_body_appears_and_no_bit_change
             Ok(hydro_scenario::fleet::Loaded::Fleet(f)) => *f,
             _ => panic!("remus_fleet.ron holds a fleet"),
         };
-        let mut sim = hydro_scenario::fleet::FleetSimulation::new(fleet);
+        let mut sim = hydro_scenario::simulation::Simulation::fleet(fleet);
         sim.app.insert_resource(ParkInRapier(park));
         let mut rows = Vec::new();
         while sim.step < 600 {
             sim.step();
             assert_eq!(sim.app.world().resource::<RapierParked>().0, park);
-            rows.extend((0..sim.members.len()).map(|i| sim.row(i)));
+            rows.extend((0..sim.members.len()).map(|i| sim.row_of(i)));
         }
         rows
     };
@@ -445,7 +446,7 @@ fn two_vehicles_meeting_head_on_push_each_other_equally_and_add_no_energy() {
     else {
         panic!("remus_fleet.ron holds a fleet");
     };
-    let mut sim = hydro_scenario::fleet::FleetSimulation::new(*fleet);
+    let mut sim = hydro_scenario::simulation::Simulation::fleet(*fleet);
     let (red, blue) = (sim.members[0].entity, sim.members[1].entity);
     let mut touching = 0;
     while sim.step < 600 {

@@ -2,7 +2,7 @@
 
 mod common;
 
-use hydro_scenario::run::Simulation;
+use hydro_scenario::simulation::Simulation;
 
 #[test]
 fn a_neutral_vehicle_at_rest_stays_put() {

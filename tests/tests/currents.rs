@@ -7,7 +7,7 @@
 mod common;
 
 use bevy_hydrodynamics::model::math::rzyx;
-use hydro_scenario::run::Simulation;
+use hydro_scenario::simulation::Simulation;
 use nalgebra::Vector3;
 
 /// Largest difference in position (m, relative to the drifting water) and in ν_r over 30 s of a
@@ -35,7 +35,7 @@ fn drift_vs_still(vehicle: &str, current: [f64; 3], dt: f64) -> (f64, f64, f64) 
     }
     let (mut a, mut b) = (Simulation::new(still), Simulation::new(moving));
     let (mut dx, mut dnu, mut travelled) = (0.0f64, 0.0f64, 0.0f64);
-    let steps = a.loaded.scenario.steps();
+    let steps = a.scenario.steps();
     while a.step < steps {
         assert!(a.step().is_none() && b.step().is_none());
         let (ra, rb) = (a.row(), b.row());

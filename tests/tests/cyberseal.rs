@@ -99,7 +99,7 @@ fn the_fins_through_bevy_agree_with_the_model_alone() {
 fn without_fin_propulsion_the_vehicle_stays_put() {
     use bevy::app::PluginGroup;
     use bevy_hydrodynamics::prelude::*;
-    use hydro_scenario::run::Simulation;
+    use hydro_scenario::simulation::Simulation;
     let run = |plugins: bevy::app::PluginGroupBuilder| {
         let mut sim = Simulation::with_plugins(
             common::scenario("cyberseal_case1.ron", &["duration=3"]),

@@ -6,8 +6,10 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use hydro_scenario::fleet::{self, FleetOutcome, FleetSimulation, Loaded, LoadedFleet};
+use hydro_scenario::fleet::{self, Loaded, LoadedFleet};
+use hydro_scenario::run::FleetOutcome;
 use hydro_scenario::run::run_to_dir;
+use hydro_scenario::simulation::Simulation;
 use hydro_scenario::telemetry::csv_header;
 
 fn fleet_file() -> PathBuf {
@@ -34,7 +36,7 @@ fn temp_dir(name: &str) -> PathBuf {
 }
 
 fn run(overrides: &[&str], dir: &Path) -> FleetOutcome {
-    fleet::run_fleet_to_dir(load_fleet(overrides), dir, &AtomicBool::new(false))
+    hydro_scenario::run::run_fleet_to_dir(load_fleet(overrides), dir, &AtomicBool::new(false))
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -149,8 +151,8 @@ fn lone_member_against_one_vehicle(name: &str, overrides: &[&str]) -> PathBuf {
 #[test]
 fn step_with_commands_each_member_on_its_own() {
     let (mut plain, mut changed) = (
-        FleetSimulation::new(load_fleet(&[])),
-        FleetSimulation::new(load_fleet(&[])),
+        Simulation::fleet(load_fleet(&[])),
+        Simulation::fleet(load_fleet(&[])),
     );
     let turner = changed
         .members
@@ -165,14 +167,14 @@ fn step_with_commands_each_member_on_its_own() {
         .expect("REMUS has a rudder");
     for _ in 0..300 {
         plain.step();
-        changed.step_with(|i, commands| {
+        changed.step_each(|i, commands| {
             if i == turner {
                 commands[rudder] = 0.2;
             }
         });
     }
     for i in 0..plain.members.len() {
-        let (a, b) = (plain.row(i), changed.row(i));
+        let (a, b) = (plain.row_of(i), changed.row_of(i));
         if i == turner {
             // a positive rudder turns to port (r < 0): harder than under the schedule's
             // amidships rudder, which already yaws REMUS a little (r ≈ −0.08 rad/s at 3 s)
@@ -340,8 +342,9 @@ fn a_diverged_vehicle_stops_alone() {
 #[test]
 fn an_interrupted_fleet_says_so_for_every_vehicle() {
     let dir = temp_dir("stop");
-    let outcome = fleet::run_fleet_to_dir(load_fleet(&[]), &dir, &AtomicBool::new(true))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let outcome =
+        hydro_scenario::run::run_fleet_to_dir(load_fleet(&[]), &dir, &AtomicBool::new(true))
+            .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(outcome.report.steps, 0);
     assert!(outcome.report.interrupted.is_some());
     for (v, s) in outcome.report.vehicles.iter().zip(&outcome.summaries) {

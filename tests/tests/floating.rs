@@ -2,8 +2,8 @@
 
 mod common;
 
-use hydro_scenario::run::Simulation;
 use hydro_scenario::scenario::InputSchedule;
+use hydro_scenario::simulation::Simulation;
 
 fn sphere_sim(density_ratio: f64, depth: f64, seconds: f64) -> Simulation {
     // sphere.ron: r = 0.1 m, neutrally buoyant; a lighter sphere has less mass (and inertia)

@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 
 use bevy_hydrodynamics::files::{FileError, load_vehicle};
-use hydro_scenario::run::Simulation;
+use hydro_scenario::simulation::Simulation;
 use proptest::prelude::*;
 use proptest::test_runner::Config;
 
@@ -235,7 +235,7 @@ fn try_scenario(bytes: &[u8], overrides: &[String]) {
             }
         }
         Ok(hydro_scenario::fleet::Loaded::Fleet(fleet)) => {
-            let mut sim = hydro_scenario::fleet::FleetSimulation::new(*fleet);
+            let mut sim = hydro_scenario::simulation::Simulation::fleet(*fleet);
             for _ in 0..3 {
                 sim.step();
             }

@@ -6,8 +6,9 @@ mod common;
 use bevy_hydrodynamics::prelude::Controls;
 use hydro_scenario::record::Row;
 use hydro_scenario::record::Summary;
-use hydro_scenario::run::{Simulation, run_with};
+use hydro_scenario::run::run_with;
 use hydro_scenario::scenario::InputSchedule;
+use hydro_scenario::simulation::Simulation;
 
 fn rows_of(loaded: hydro_scenario::scenario::LoadedScenario) -> (Vec<Row>, Summary) {
     let mut rows = vec![];
@@ -124,7 +125,7 @@ fn a_multi_step_schedule_drives_the_vehicle() {
         let c = sim
             .app
             .world()
-            .get::<Controls>(sim.vehicle)
+            .get::<Controls>(sim.vehicle())
             .expect("controls")
             .clone();
         let (rudder, stern, prop) = match t {

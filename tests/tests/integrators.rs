@@ -75,7 +75,7 @@ fn a_neutral_vehicle_at_rest_stays_put() {
     );
     assert_eq!(loaded.scenario.integrator, Integrator::SemiImplicitEuler);
     let start = loaded.scenario.initial.position;
-    let mut sim = hydro_scenario::run::Simulation::new(loaded);
+    let mut sim = hydro_scenario::simulation::Simulation::new(loaded);
     while sim.step < 1000 {
         assert!(sim.step().is_none());
     }

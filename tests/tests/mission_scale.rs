@@ -58,7 +58,7 @@ fn a_vehicle_resting_on_the_seabed_100_km_out_rests_as_it_does_at_home() {
             "remus_on_seabed.ron",
             &[&format!("initial.position=[{north:.1}, 0.0, 59.5]")],
         );
-        let mut sim = hydro_scenario::run::Simulation::new(loaded);
+        let mut sim = hydro_scenario::simulation::Simulation::new(loaded);
         let mut push = 0.0;
         while sim.step < 1000 {
             assert!(sim.step().is_none(), "diverged");
@@ -66,7 +66,7 @@ fn a_vehicle_resting_on_the_seabed_100_km_out_rests_as_it_does_at_home() {
                 let forces = sim
                     .app
                     .world()
-                    .get::<ContactForces>(sim.vehicle)
+                    .get::<ContactForces>(sim.vehicle())
                     .expect("forces");
                 push -= forces.force.z / 100.0;
             }

@@ -229,7 +229,7 @@ fn the_dvl_sees_another_vehicle_below_it() {
         let loaded = common::scenario(FILE, EXACT);
         let start = loaded.scenario.initial.position;
         let other = below.then(|| (loaded.vehicle.clone(), start));
-        let mut sim = hydro_scenario::run::Simulation::new(loaded);
+        let mut sim = hydro_scenario::simulation::Simulation::new(loaded);
         if let Some((model, [north, east, depth])) = other {
             let initial = InitialState {
                 position: Vector3::new(north, east, depth + 8.0),
@@ -250,7 +250,7 @@ fn the_dvl_sees_another_vehicle_below_it() {
                 "the vehicles stay in Rapier"
             );
         }
-        let dvl = world.get::<Dvl>(sim.vehicle).expect("dvl");
+        let dvl = world.get::<Dvl>(sim.vehicle()).expect("dvl");
         dvl.reading.map(|r| r.altitude)
     };
     assert_eq!(altitude(false), None, "the seabed is out of reach");

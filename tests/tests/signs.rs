@@ -3,7 +3,7 @@
 
 mod common;
 
-use hydro_scenario::run::Simulation;
+use hydro_scenario::simulation::Simulation;
 
 fn run(overrides: &[&str], seconds: f64) -> hydro_scenario::record::Row {
     let mut sim = Simulation::new(common::scenario("remus_straight_neutral.ron", overrides));

@@ -7,8 +7,8 @@
 mod common;
 
 use bevy_hydrodynamics::model::sensors::SplitMix64;
-use hydro_scenario::run::Simulation;
 use hydro_scenario::scenario::InputStep;
+use hydro_scenario::simulation::Simulation;
 
 /// A simulated minute (in `cargo test`) and an hour (`--ignored`) \[s\].
 const MINUTE: f64 = 60.0;

@@ -3,7 +3,7 @@
 mod common;
 
 use bevy_hydrodynamics::HydroStepCount;
-use hydro_scenario::run::Simulation;
+use hydro_scenario::simulation::Simulation;
 
 #[test]
 fn each_update_is_exactly_one_fixed_step() {
@@ -28,7 +28,7 @@ fn each_update_is_exactly_one_fixed_step() {
 /// with their noise, the ROV's allocation.
 #[test]
 fn the_fixed_schedule_alone_steps_like_a_whole_update() {
-    use hydro_scenario::run::{Cursors, apply_inputs};
+    use hydro_scenario::simulation::{Cursors, apply_inputs};
     for file in [
         "remus_turn_10.ron",
         "remus_mission.ron",
@@ -41,11 +41,11 @@ fn the_fixed_schedule_alone_steps_like_a_whole_update() {
         for k in 1..=400u64 {
             fast.step();
             let t = whole.time();
-            let vehicle = whole.vehicle;
+            let vehicle = whole.vehicle();
             apply_inputs(
                 whole.app.world_mut(),
                 vehicle,
-                &whole.loaded,
+                &whole.members[0].loaded,
                 &mut cursors,
                 t,
                 |_| {},

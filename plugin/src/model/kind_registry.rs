@@ -1,6 +1,6 @@
 //! Kinds a file names, registered by name: what lets a user's crate add an actuator kind
-//! ([`crate::model::actuators::kinds`]) or a sensor ([`crate::plugins::sensor_suite`]) that a
-//! file writes `Name(…)`, read exactly as the built-in ones are. A registry maps each name to
+//! ([`crate::model::actuators::kinds`]), a sensor ([`crate::plugins::sensor_suite`]) or a
+//! controller ([`crate::plugins::controller_kinds`]) that a file writes `Name(…)`, read exactly as the built-in ones are. A registry maps each name to
 //! the function that reads that kind's spec, its type erased (`erased_serde`), so that the
 //! file's own deserializer (RON with its line numbers, or the JSON tree overrides go through,
 //! with its field paths) reads the spec's fields.
@@ -253,3 +253,68 @@ macro_rules! spec_of_kinds {
 }
 
 pub(crate) use spec_of_kinds;
+
+/// A spec of registered kinds for a trait whose kinds carry only a `NAME` (a sensor, a
+/// controller): the type-erased trait `$any` over `$base`, implemented for every `$kind`; the
+/// spec `pub struct $spec(Box<dyn $any>)` with `new`, `name`, `get` and [`spec_of_kinds`]'s
+/// impls, read through the registry `$kinds`; and `fn entry<K: $kind>()`, the registry's
+/// entry of `K`.
+macro_rules! named_spec_of_kinds {
+    ($(#[$doc:meta])* $spec:ident($any:ident: $base:ident), $kind:ident, $kinds:ident) => {
+        /// The spec of a registered kind, its type erased.
+        trait $any: $base + erased_serde::Serialize {
+            fn name(&self) -> &'static str;
+            fn clone_box(&self) -> Box<dyn $any>;
+            fn as_any(&self) -> &dyn std::any::Any;
+            fn same(&self, other: &dyn $any) -> bool;
+        }
+
+        erased_serde::serialize_trait_object!($any);
+
+        impl<K: $kind> $any for K {
+            fn name(&self) -> &'static str {
+                K::NAME
+            }
+            fn clone_box(&self) -> Box<dyn $any> {
+                Box::new(self.clone())
+            }
+            fn as_any(&self) -> &dyn std::any::Any {
+                self
+            }
+            fn same(&self, other: &dyn $any) -> bool {
+                other.as_any().downcast_ref::<K>() == Some(self)
+            }
+        }
+
+        $(#[$doc])*
+        pub struct $spec(Box<dyn $any>);
+
+        impl $spec {
+            /// The spec of kind `K`.
+            pub fn new<K: $kind>(spec: K) -> Self {
+                Self(Box::new(spec))
+            }
+
+            /// The name its kind is written under.
+            pub fn name(&self) -> &'static str {
+                self.0.name()
+            }
+
+            /// Its spec, if it is of kind `K`.
+            pub fn get<K: $kind>(&self) -> Option<&K> {
+                self.0.as_any().downcast_ref::<K>()
+            }
+        }
+
+        $crate::model::kind_registry::spec_of_kinds!($spec, $kinds);
+
+        /// The registry's entry of kind `K`.
+        fn entry<K: $kind>() -> $crate::model::kind_registry::Entry<dyn $any> {
+            $crate::model::kind_registry::Entry::new::<K>(K::NAME, K::NAME, |d| {
+                erased_serde::deserialize::<K>(d).map(|k| Box::new(k) as Box<dyn $any>)
+            })
+        }
+    };
+}
+
+pub(crate) use named_spec_of_kinds;

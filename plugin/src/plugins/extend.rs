@@ -1,7 +1,8 @@
 //! The doors a user's crate extends the step through: an [`Effect`] registered here is summed by
 //! the solve in every step, an [`ActuatorKind`] registered here can be named by a vehicle file
 //! and is stepped and summed, exactly as the built-in effects and kinds are (they come in the
-//! same way), and a [`SensorKind`] registered here can be carried by a scenario.
+//! same way), and a [`SensorKind`] or a [`ControllerKind`] registered here can be carried by a
+//! scenario.
 
 use std::sync::Arc;
 
@@ -11,6 +12,7 @@ use crate::components::HydroEffects;
 use crate::model::Effect;
 use crate::model::actuators::{ActuatorKind, register_actuator_kind};
 use crate::model::effects::ActuatorForces;
+use crate::plugins::controller_kinds::{ControllerKind, register_controller_kind};
 use crate::plugins::sensor_suite::{SensorKind, register_sensor_kind};
 
 /// Registering parts of the hydrodynamic step with an [`App`].
@@ -52,6 +54,15 @@ pub trait HydroAppExt {
     ///
     /// When another type has registered `K::NAME`.
     fn add_sensor_kind<K: SensorKind>(&mut self) -> &mut Self;
+
+    /// Registers the controller kind `K`, so that a scenario can list it
+    /// (`controllers: [K::NAME(…)]`). Its system, which writes the vehicle's commands, is the
+    /// caller's to add, in [`HydroSystems::Control`](crate::HydroSystems::Control).
+    ///
+    /// # Panics
+    ///
+    /// When another type has registered `K::NAME`.
+    fn add_controller_kind<K: ControllerKind>(&mut self) -> &mut Self;
 }
 
 impl HydroAppExt for App {
@@ -73,6 +84,13 @@ impl HydroAppExt for App {
 
     fn add_sensor_kind<K: SensorKind>(&mut self) -> &mut Self {
         if let Err(clash) = register_sensor_kind::<K>() {
+            panic!("{clash}");
+        }
+        self
+    }
+
+    fn add_controller_kind<K: ControllerKind>(&mut self) -> &mut Self {
+        if let Err(clash) = register_controller_kind::<K>() {
             panic!("{clash}");
         }
         self

@@ -7,6 +7,13 @@
 //! whole metres) and every root entity's `Transform` moves back by the same amount, in north
 //! and east only (world Y stays −depth). A hydrodynamic body's `Transform` is rewritten from
 //! its f64 state, so the shift loses nothing.
+//!
+//! Why not [big_space](https://crates.io/crates/big_space) (0.13 is the bevy 0.19 release,
+//! weighed in round 3): it places entities in integer grid cells with an f32 offset and
+//! propagates its own transforms, which the plugin does not need (its state is f64, 1 µm out
+//! to 10⁹ m) and bevy_rapier 0.36 does not know: Rapier would see each cell change as every
+//! body teleported, and its sets would still be one f32 world. Moving the origin of that one
+//! world, in step with Rapier, takes the 60 lines here.
 
 use bevy::prelude::*;
 use nalgebra::Vector3;

@@ -25,6 +25,7 @@ pub mod actuator_plugins;
 pub mod contact_points;
 pub mod contacts;
 pub mod control;
+pub mod controller_kinds;
 pub mod core;
 pub mod effect_plugins;
 pub mod extend;
@@ -36,6 +37,7 @@ pub mod systems;
 pub use self::core::{HydroCorePlugin, HydroSystems};
 pub use actuator_plugins::*;
 pub use control::{Autopilot, AutopilotPlugin};
+pub use controller_kinds::{Controller, ControllerKind, ControllerSpec, register_controller_kind};
 pub use effect_plugins::*;
 pub use extend::HydroAppExt;
 pub use sensor_suite::{

@@ -11,7 +11,6 @@
 //! [`HydroAppExt::add_sensor_kind`](crate::HydroAppExt::add_sensor_kind) in an app). The
 //! sensor's system, which measures in [`crate::HydroSystems::Sense`], is the user's plugin's.
 
-use std::any::Any;
 use std::fmt;
 
 use bevy::ecs::world::EntityRef;
@@ -20,7 +19,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use super::sensors::{Compass, DepthSensor, Dvl, Gps, Imu};
-use crate::model::kind_registry::{Entry, KindClash, Kinds, spec_of_kinds};
+use crate::model::kind_registry::{KindClash, Kinds, named_spec_of_kinds};
 use crate::model::sensors::noise::{NoiseSpec, SplitMix64};
 use crate::model::sensors::{DvlSpec, GpsSpec, ImuSpec};
 
@@ -50,58 +49,12 @@ pub trait SensorKind:
     const NAME: &'static str;
 }
 
-/// The spec of a user's sensor, its type erased.
-trait AnySensor: Sensor + erased_serde::Serialize {
-    fn name(&self) -> &'static str;
-    fn clone_box(&self) -> Box<dyn AnySensor>;
-    fn as_any(&self) -> &dyn Any;
-    fn same(&self, other: &dyn AnySensor) -> bool;
-}
-
-erased_serde::serialize_trait_object!(AnySensor);
-
-impl<K: SensorKind> AnySensor for K {
-    fn name(&self) -> &'static str {
-        K::NAME
-    }
-    fn clone_box(&self) -> Box<dyn AnySensor> {
-        Box::new(self.clone())
-    }
-    fn as_any(&self) -> &dyn Any {
-        self
-    }
-    fn same(&self, other: &dyn AnySensor) -> bool {
-        other.as_any().downcast_ref::<K>() == Some(self)
-    }
-}
-
-/// A user's sensor as a scenario writes it, of any registered [`SensorKind`].
-pub struct SensorSpec(Box<dyn AnySensor>);
-
-impl SensorSpec {
-    /// The spec of a sensor of kind `K`.
-    pub fn new<K: SensorKind>(spec: K) -> Self {
-        Self(Box::new(spec))
-    }
-
-    /// The name its kind is written under.
-    pub fn name(&self) -> &'static str {
-        self.0.name()
-    }
-
-    /// Its spec, if it is of kind `K`.
-    pub fn get<K: SensorKind>(&self) -> Option<&K> {
-        self.0.as_any().downcast_ref::<K>()
-    }
-}
-
-spec_of_kinds!(SensorSpec, KINDS);
-
-fn entry<K: SensorKind>() -> Entry<dyn AnySensor> {
-    Entry::new::<K>(K::NAME, K::NAME, |d| {
-        erased_serde::deserialize::<K>(d).map(|k| Box::new(k) as Box<dyn AnySensor>)
-    })
-}
+named_spec_of_kinds!(
+    /// A user's sensor as a scenario writes it, of any registered [`SensorKind`].
+    SensorSpec(AnySensor: Sensor),
+    SensorKind,
+    KINDS
+);
 
 /// The user's sensor kinds (the built-in sensors have fields of their own).
 static KINDS: Kinds<dyn AnySensor> = Kinds::new("sensor", "SensorSpec", Vec::new);

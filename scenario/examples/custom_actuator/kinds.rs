@@ -1,14 +1,17 @@
-//! The two kinds this example adds from outside the plugin crate, each through its typed door:
+//! The three kinds this example adds from outside the plugin crate, each through its typed door:
 //!
 //! - an actuator kind, [`VectoredThrusterSpec`]: a propeller whose nozzle swivels about the
 //!   body z axis, so that it steers as well as pushes (a vehicle file writes
 //!   `VectoredThruster(…)` among its `actuators`);
 //! - a sensor kind, [`AltimeterSpec`]: the height above whatever lies straight below the body,
 //!   found by a ray cast in Rapier (a scenario writes `Altimeter(…)` among its sensors'
-//!   `others`).
+//!   `others`);
+//! - a controller kind, [`SpeedHoldSpec`]: a PI loop holding the surge speed with one channel
+//!   (a scenario writes `SpeedHold(…)` among its `controllers`).
 //!
-//! [`CustomKindsPlugin`] registers both with an app and adds the altimeter's system; a program
-//! that reads files before it builds its app registers them first ([`register_kinds`]).
+//! [`CustomKindsPlugin`] registers them with an app and adds the altimeter's and the speed
+//! hold's systems; a program that reads files before it builds its app registers them first
+//! ([`register_kinds`]).
 
 use std::sync::Arc;
 
@@ -207,19 +210,133 @@ pub fn measure_altitude(
     }
 }
 
-/// Registers both kinds, so that files naming them can be read (before any app exists).
+/// A speed hold as a scenario writes it: `SpeedHold(channel: "propeller", speed: 1.5, kp: 30.0,
+/// ki: 3.0)`. Command = trim + kp e + ki ∫e dt with e = speed − u (PI, the integral clamped
+/// so that the command stays in the channel's range: no wind-up).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedHoldSpec {
+    /// The channel it drives (a propeller's shaft speed, in the channel's unit).
+    pub channel: String,
+    /// The surge speed it holds, u through the water's frame of the body \[m/s\].
+    pub speed: f64,
+    /// The command at zero error (in the channel's unit).
+    #[serde(default)]
+    pub trim: f64,
+    /// Proportional gain (channel unit per m/s).
+    pub kp: f64,
+    /// Integral gain (channel unit per m).
+    #[serde(default)]
+    pub ki: f64,
+}
+
+impl Controller for SpeedHoldSpec {
+    fn validate(&self, vehicle: &VehicleModel) -> Result<(), (String, String)> {
+        if vehicle.actuators.channel(&self.channel).is_none() {
+            let valid = vehicle.actuators.channel_names().join(", ");
+            let message = format!("no channel `{}`; the vehicle's are {valid}", self.channel);
+            return Err(("channel".into(), message));
+        }
+        for (field, v) in [
+            ("speed", self.speed),
+            ("trim", self.trim),
+            ("kp", self.kp),
+            ("ki", self.ki),
+        ] {
+            if !v.is_finite() {
+                return Err((field.into(), format!("{v} is not a finite number")));
+            }
+        }
+        Ok(())
+    }
+    fn insert(&self, entity: &mut EntityCommands, vehicle: &VehicleModel) {
+        let channel = vehicle.actuators.channel(&self.channel).unwrap_or_default();
+        let c = &vehicle.actuators.channels[channel];
+        entity.insert(SpeedHold {
+            spec: self.clone(),
+            channel,
+            range: (c.min, c.max),
+            integral: 0.0,
+            error: f64::NAN,
+        });
+    }
+    fn columns(&self) -> Vec<String> {
+        vec!["speed_hold.error".into()]
+    }
+    fn read(&self, body: EntityRef, out: &mut Vec<f64>) {
+        out.push(body.get::<SpeedHold>().map_or(f64::NAN, |s| s.error));
+    }
+}
+
+impl ControllerKind for SpeedHoldSpec {
+    const NAME: &'static str = "SpeedHold";
+}
+
+/// A speed hold on a body: its spec, its channel and its state.
+#[derive(Component, Debug)]
+pub struct SpeedHold {
+    /// What the scenario asked for.
+    pub spec: SpeedHoldSpec,
+    /// Index of its channel among the vehicle's.
+    pub channel: usize,
+    /// The channel's (lower, upper) range.
+    pub range: (f64, f64),
+    /// ∫e dt \[m\].
+    pub integral: f64,
+    /// The last error speed − u \[m/s\] (NaN before the first step).
+    pub error: f64,
+}
+
+/// Control: each speed hold's PI command into its channel (after the scenario's schedule was
+/// written, so that it overrides the scheduled command), from the body's ν relative to the
+/// water.
+pub fn hold_speed(
+    time: Res<Time>,
+    mut bodies: Query<(&HydroState, &mut SpeedHold, &mut Controls), Without<Diverged>>,
+) {
+    let dt = time.delta_secs_f64();
+    for (state, mut hold, mut controls) in &mut bodies {
+        let SpeedHoldSpec {
+            speed,
+            trim,
+            kp,
+            ki,
+            ..
+        } = hold.spec;
+        let e = speed - state.nu_r[0];
+        let (lo, hi) = hold.range;
+        let integral = hold.integral + e * dt;
+        // no wind-up: the integral moves only while the command is inside the range
+        if (lo..=hi).contains(&(trim + kp * e + ki * integral)) {
+            hold.integral = integral;
+        }
+        controls.values[hold.channel] = (trim + kp * e + ki * hold.integral).clamp(lo, hi);
+        hold.error = e;
+    }
+}
+
+/// Registers the three kinds, so that files naming them can be read (before any app exists).
 pub fn register_kinds() {
     register_actuator_kind::<VectoredThrusterSpec>().expect("VectoredThruster is ours");
     register_sensor_kind::<AltimeterSpec>().expect("Altimeter is ours");
+    register_controller_kind::<SpeedHoldSpec>().expect("SpeedHold is ours");
 }
 
-/// Both kinds in an app: the vectored thruster's forces, the altimeter and its system.
+/// The three kinds in an app: the vectored thruster's forces, the altimeter and its system,
+/// the speed hold and its system (after the autopilot's).
 pub struct CustomKindsPlugin;
 
 impl Plugin for CustomKindsPlugin {
     fn build(&self, app: &mut App) {
         app.add_actuator_kind::<VectoredThrusterSpec>()
             .add_sensor_kind::<AltimeterSpec>()
-            .add_systems(FixedUpdate, measure_altitude.in_set(HydroSystems::Sense));
+            .add_controller_kind::<SpeedHoldSpec>()
+            .add_systems(FixedUpdate, measure_altitude.in_set(HydroSystems::Sense))
+            .add_systems(
+                FixedUpdate,
+                hold_speed
+                    .in_set(HydroSystems::Control)
+                    .after(bevy_hydrodynamics::plugins::control::run_autopilots),
+            );
     }
 }

@@ -79,6 +79,7 @@ pub fn custom(
         environment: Environment::default(),
         inputs,
         autopilot: None,
+        controllers: Vec::new(),
         sensors: None,
         seabed: None,
         duration,
@@ -294,7 +295,7 @@ pub fn bevy_against_model(file: &str, overrides: &[&str]) -> (f64, f64) {
 /// Rapier another way).
 pub fn bevy_against_model_with(
     loaded: LoadedScenario,
-    setup: impl FnOnce(&mut hydro_scenario::run::Simulation),
+    setup: impl FnOnce(&mut hydro_scenario::simulation::Simulation),
 ) -> Comparison {
     use bevy_hydrodynamics::model::integrator;
     use bevy_hydrodynamics::model::{Effect, VehicleState, all_effects};
@@ -307,7 +308,7 @@ pub fn bevy_against_model_with(
     let schedule = loaded.schedule.clone();
     let effects = all_effects();
     let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
-    let mut sim = hydro_scenario::run::Simulation::new(loaded);
+    let mut sim = hydro_scenario::simulation::Simulation::new(loaded);
     setup(&mut sim);
     let mut c = Comparison {
         worst: 0.0,
@@ -393,7 +394,7 @@ pub fn surge_from_rest_with(
     let mut loaded = custom(v, at([0.0, 0.0, 50.0], [0.0; 6]), inputs, 10.0, dt);
     loaded.scenario.integrator = integrator;
     let steps = loaded.scenario.steps();
-    let mut sim = hydro_scenario::run::Simulation::new(loaded);
+    let mut sim = hydro_scenario::simulation::Simulation::new(loaded);
     let mut worst: f64 = 0.0;
     while sim.step < steps {
         assert!(sim.step().is_none());

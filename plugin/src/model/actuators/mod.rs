@@ -404,6 +404,15 @@ impl ActuatorSet {
         self.actuators.iter().position(|a| a.name() == name)
     }
 
+    /// Every actuator of type `A` (a built-in kind's, `OscillatingFin`, or a user's), with its
+    /// index, in order.
+    pub fn of_type<A: Actuator>(&self) -> impl Iterator<Item = (usize, &A)> {
+        self.actuators.iter().enumerate().filter_map(|(i, a)| {
+            let any: &dyn std::any::Any = a.as_ref();
+            any.downcast_ref::<A>().map(|a| (i, a))
+        })
+    }
+
     /// Every channel's name, in order.
     pub fn channel_names(&self) -> Vec<&str> {
         self.channels.iter().map(|c| c.name.as_str()).collect()
