@@ -39,10 +39,10 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
-        /// Override the scenario's step \[s\].
+        /// Override the scenario's step (s).
         #[arg(long, allow_negative_numbers = true)]
         dt: Option<f64>,
-        /// Override the scenario's duration \[s\].
+        /// Override the scenario's duration (s).
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Override any scenario field, PATH=VALUE (e.g. `inputs[0].commands.rudder=0.2`); a PATH starting

@@ -15,9 +15,9 @@ use hydro_scenario::scenario::LoadedScenario;
 /// What to draw.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Figure {
-    /// The horizontal track: north x against east y \[m\].
+    /// The horizontal track: north x against east y (m).
     Track,
-    /// Depth z \[m\] and pitch θ \[deg\] against time \[s\].
+    /// Depth z (m) and pitch θ (deg) against time (s).
     Depth,
 }
 

@@ -229,7 +229,8 @@ impl Default for HydroSettings {
 /// How the plugin advances every hydrodynamic body's state over a step (default
 /// [`Integrator::Midpoint`], the explicit midpoint rule the validation holds to;
 /// [`Integrator::SemiImplicitEuler`] evaluates the model once per step instead of twice, for
-/// arenas that trade accuracy for speed). Read by [`crate::HydroSystems::Solve`] each step.
+/// arenas that trade accuracy for speed; [`Integrator::Rk4`] four times, fourth order, for
+/// validation runs). Read by [`crate::HydroSystems::Solve`] each step.
 #[derive(
     Resource,
     Clone,

@@ -38,9 +38,9 @@ DIVERGED_REWARD = -100.0
 def integrator_overrides(integrator: str) -> list[str]:
     """The scenario override that steps the physics by ``integrator``: ``"Midpoint"`` (the
     default: the explicit midpoint rule, two evaluations of the model per physics step, the one
-    the validation holds to) or ``"SemiImplicitEuler"`` (one evaluation: first order, for
-    training that trades accuracy for speed). Another name raises ``ValueError`` when the
-    simulation loads."""
+    the validation holds to), ``"SemiImplicitEuler"`` (one evaluation: first order, for
+    training that trades accuracy for speed) or ``"Rk4"`` (four evaluations, fourth order).
+    Another name raises ``ValueError`` when the simulation loads."""
     return [] if integrator == "Midpoint" else [f"integrator={integrator}"]
 
 

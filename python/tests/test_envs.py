@@ -98,9 +98,9 @@ def test_one_evaluation_per_step_is_a_keyword():
         out.append(vec.step(np.array([[0.3]], dtype=np.float32))[0][0])
     assert np.array_equal(np.stack(out), euler)
     vec.close()
-    choices = "unknown variant `Rk4`, expected `Midpoint` or `SemiImplicitEuler`"
+    choices = "unknown variant `Rk45`, expected one of `Midpoint`, `SemiImplicitEuler`, `Rk4`"
     with pytest.raises(ValueError, match=choices):
-        gym.make("BevyHydro/RemusDepth-v0", integrator="Rk4")
+        gym.make("BevyHydro/RemusDepth-v0", integrator="Rk45")
 
 
 class _NarrowPlanes(RemusDepthEnv):

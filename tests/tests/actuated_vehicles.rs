@@ -317,3 +317,58 @@ fn x4_ellipsoid_is_directionally_unstable_without_control() {
     assert!(heading(&sphere) < 1e-3);
     assert!(heading(&ellipsoid) > 0.5);
 }
+
+/// Seed 003 VII: the modified X4-AUV's ellipsoid body was made "to reduce the drag forces
+/// against a stream". Checked two ways on the shipped hulls: pushed by the same four thrusters
+/// at 30 rev/s straight ahead for 30 s, the ellipsoid is the faster (1.43 m/s and still
+/// gaining, against the sphere's terminal 1.06 m/s), and at the same surge speed through the
+/// water its drag (the damping effect's surge force) is the lower.
+#[test]
+fn x4_ellipsoid_has_less_drag_than_the_sphere_as_seed_003_says() {
+    let last_u = |file: &str| common::run_rows(file, &[]).0.last().expect("rows").nu[0];
+    let (u_s, u_e) = (
+        last_u("x4_sphere_straight.ron"),
+        last_u("x4_ellipsoid_straight.ron"),
+    );
+    println!("surge speed after 30 s at 30 rev/s: sphere {u_s:.4} m/s, ellipsoid {u_e:.4} m/s");
+    assert!(u_e > 1.2 * u_s, "ellipsoid {u_e} against sphere {u_s}");
+    // the drag of each at 1 m/s, from the surge damping of its file (X_u, X_u|u|)
+    let drag = |file: &str| {
+        use bevy_hydrodynamics::model::{EffectContext, all_effects};
+        let v = common::vehicle(file, &[]);
+        let env = bevy_hydrodynamics::model::Environment::default();
+        let nu = nalgebra::Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let actuators = v.actuators.initial_state();
+        let dynamics = bevy_hydrodynamics::model::dynamics::Dynamics {
+            vehicle: &v,
+            effects: &[],
+            actuation: bevy_hydrodynamics::model::dynamics::Actuation::new(
+                &v,
+                &actuators.acting,
+                &env,
+            ),
+            environment: &env,
+            tau_external: nalgebra::Vector6::zeros(),
+        };
+        let state = bevy_hydrodynamics::model::VehicleState::new(
+            nalgebra::Vector3::new(0.0, 0.0, 10.0),
+            bevy_hydrodynamics::model::math::rzyx(0.0, 0.0, 0.0),
+            nu,
+        )
+        .body();
+        let submersion = v
+            .slices
+            .submersion(&state.attitude, state.depth, env.surface);
+        let ctx: EffectContext = dynamics.context(&state, &nu, &submersion);
+        let effects = all_effects();
+        let damping: Vec<_> = effects
+            .iter()
+            .filter(|e| e.name().contains("damping"))
+            .collect();
+        assert!(!damping.is_empty(), "a damping effect");
+        -damping.iter().map(|e| e.tau(&ctx)[0]).sum::<f64>()
+    };
+    let (d_s, d_e) = (drag("x4_auv_sphere.ron"), drag("x4_auv_ellipsoid.ron"));
+    println!("surge drag at 1 m/s: sphere {d_s:.3} N, ellipsoid {d_e:.3} N");
+    assert!(d_e < d_s, "ellipsoid {d_e} N against sphere {d_s} N");
+}

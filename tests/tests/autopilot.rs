@@ -466,3 +466,74 @@ fn the_hybrid_auv_holds_depth_and_heading_in_thrust_mode() {
     );
     assert!(dpsi < 0.5f64.to_radians(), "{dpsi} rad");
 }
+
+/// Every row of `remus_depth_step_1m.ron` (REMUS at 10 m) with its set-points replaced by
+/// `setpoints` (JSON) and the recording at every step.
+fn engaged(setpoints: &str, duration: f64) -> Vec<Row> {
+    let set = format!("autopilot.setpoints={setpoints}");
+    let duration = format!("duration={duration}");
+    let overrides = [set.as_str(), duration.as_str(), "record.every=1"];
+    run("remus_depth_step_1m.ron", &overrides).1
+}
+
+/// Engaging with a set-point away from the state is a step to fly: the depth loop engaged at
+/// t = 0 with z_d = 11 m while REMUS is at 10 m flies the same 1 m step as the loop engaged
+/// at 10 m and given 11 m one step later, one step earlier (to 1 mm over 30 s). (The old
+/// take-over, bumpless against the whole initial error, flew 0.27 m away from that step here;
+/// with seed 001's case-4 gains at 50 m it had come 0.85 m of a 1 m step after 60 s.)
+#[test]
+fn a_set_point_given_at_engagement_is_a_step_to_fly() {
+    let at_once = engaged(r#"[{"t": 0.0, "depth": 11.0, "heading": 0.0}]"#, 30.0);
+    let later = engaged(
+        r#"[{"t": 0.0, "depth": 10.0, "heading": 0.0}, {"t": 0.01, "depth": 11.0}]"#,
+        30.01,
+    );
+    let mut worst: f64 = 0.0;
+    for (k, row) in at_once.iter().enumerate() {
+        worst = worst.max((row.eta[2] - later[k + 1].eta[2]).abs());
+    }
+    let z_at = |t: f64| at_once[(t / 0.01).round() as usize].eta[2];
+    println!(
+        "engaged at 11 m: z(10 s) = {:.3} m, z(30 s) = {:.3} m; against the later step ≤ {worst:.2e} m",
+        z_at(10.0),
+        z_at(30.0)
+    );
+    assert!(
+        worst < 1e-3,
+        "{worst} m from the step given one step after engagement"
+    );
+    assert!(
+        z_at(30.0) > 10.9,
+        "it flies the step: z(30 s) = {}",
+        z_at(30.0)
+    );
+}
+
+/// Engaging at the state is bumpless: engaged at 0.5 s with z_d the depth then, the loop's
+/// first command is the one in force (the stern planes at 0.1 rad from the input schedule),
+/// and it flies on from there.
+#[test]
+fn engaging_at_the_state_keeps_the_command_in_force() {
+    let inputs = r#"inputs=[{"t": 0.0, "commands": {"propeller": 25.0, "stern_plane": 0.1, "rudder": 0.0}}]"#;
+    let fly = |setpoints: &str| {
+        let set = format!("autopilot.setpoints={setpoints}");
+        run(
+            "remus_depth_step_1m.ron",
+            &[&set, inputs, "duration=2", "record.every=1"],
+        )
+        .1
+    };
+    // where the planes have taken it by 0.5 s, flown open-loop
+    let open = fly(r#"[{"t": 1.0e3, "depth": 10.0}]"#);
+    let (z, psi) = (open[50].eta[2], open[50].eta[5]);
+    let rows = fly(&format!(
+        r#"[{{"t": 0.5, "depth": {z:?}, "heading": {psi:?}}}]"#
+    ));
+    // the stern planes' command, the vehicle's channel 2 (propeller, rudder, stern_plane)
+    let at = |t: f64| rows[(t / 0.01).round() as usize].commands[2];
+    assert_eq!(at(0.5), 0.1, "the schedule's until the loop engages");
+    assert_eq!(rows[50].eta, open[50].eta, "the same flight until then");
+    // engaged in the step from 0.5 s at the state: its first output is the command in force
+    assert_eq!(at(0.51), 0.1, "first output");
+    assert!((at(2.0) - 0.1).abs() > 1e-3, "then it flies: {}", at(2.0));
+}

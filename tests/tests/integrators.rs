@@ -1,5 +1,6 @@
 //! The one-evaluation integrator, `Integrator::SemiImplicitEuler` (a scenario's
-//! `integrator`), against the default explicit midpoint rule: its order (first, where the
+//! `integrator`), and the four-evaluation `Integrator::Rk4` (fourth order; each REMUS scenario
+//! at its step within 10⁻⁷ of its step over 16), against the default explicit midpoint rule: its order (first, where the
 //! midpoint rule is second), its invariants (a neutral vehicle at rest stays put; an undamped
 //! roll neither grows nor decays, where explicit Euler would grow it every step), the seed's
 //! turning circle and the other seed vehicles' steady manoeuvres, the midpoint rule's pose
@@ -224,11 +225,17 @@ fn every_seed_vehicles_steady_manoeuvre_with_one_evaluation_per_step() {
 #[test]
 fn an_unknown_integrator_is_a_clear_error() {
     let path = common::assets().join("scenarios/remus_turn_10.ron");
-    let err = hydro_scenario::scenario::load(&path, &["integrator=Rk4".to_string()])
-        .expect_err("Rk4 is no integrator")
+    let err = hydro_scenario::scenario::load(&path, &["integrator=Rk45".to_string()])
+        .expect_err("Rk45 is no integrator")
         .to_string();
     println!("{err}");
-    for needle in ["integrator", "Rk4", "Midpoint", "SemiImplicitEuler"] {
+    for needle in [
+        "integrator",
+        "Rk45",
+        "Midpoint",
+        "SemiImplicitEuler",
+        "Rk4`",
+    ] {
         assert!(err.contains(needle), "`{needle}` missing from: {err}");
     }
 }
@@ -251,6 +258,11 @@ impl Effect for OnACircle {
 /// over 30 s of turning at u = 1.5 m/s, r = 0.2 rad/s with steps of `dt` \[s\], and the heading's
 /// error at the end \[rad\].
 fn circle_error(dt: f64) -> (f64, f64) {
+    circle_error_with(Integrator::Midpoint, dt)
+}
+
+/// [`circle_error`] stepped by `integrator`.
+fn circle_error_with(integrator: Integrator, dt: f64) -> (f64, f64) {
     let vehicle = common::vehicle("sphere.ron", &[]);
     let env = Environment::default();
     let actuators = vehicle.actuators.initial_state();
@@ -272,12 +284,13 @@ fn circle_error(dt: f64) -> (f64, f64) {
     let steps = (30.0 / dt).round() as usize;
     let mut worst: f64 = 0.0;
     for i in 1..=steps {
-        (state, _) = dynamics.step(&state, dt, Integrator::Midpoint);
+        (state, _) = dynamics.step(&state, dt, integrator);
         let t = i as f64 * dt;
         let exact = start + Vector3::new(u / r * (r * t).sin(), u / r * (1.0 - (r * t).cos()), 0.0);
         worst = worst.max((state.position - exact).norm());
     }
-    assert_eq!(state.nu, Vector6::new(u, 0.0, 0.0, 0.0, 0.0, r), "ν held");
+    let held = Vector6::new(u, 0.0, 0.0, 0.0, 0.0, r);
+    assert!((state.nu - held).norm() < 1e-12, "ν held: {}", state.nu);
     // ψ is wrapped to (−π, π]: the difference from r t, wrapped the same way
     let pi = std::f64::consts::PI;
     let heading = ((state.eta()[5] - r * 30.0 + pi).rem_euclid(2.0 * pi) - pi).abs();
@@ -303,4 +316,148 @@ fn a_body_turning_at_a_constant_rate_follows_the_closed_form_circle() {
         "{e2:e} m against the chord's {radius_error:e} m"
     );
     assert!(h2 < 1e-9, "heading off by {h2:e} rad");
+}
+
+/// [`surge_error`] by the model alone, at exactly `dt` (the Bevy path steps by Rapier's f32
+/// dt, whose 10⁻⁸ is below the midpoint rule's error but not RK4's).
+fn surge_error_alone(integrator: Integrator, dt: f64) -> f64 {
+    use bevy_hydrodynamics::model::integrator::{Integration, step_with};
+    let overrides = [
+        "buoyancy.force=299.0",
+        "rigid_body.r_g=[0,0,0]",
+        "actuators[0].Thruster.torque_coefficient=0",
+    ];
+    let vehicle = common::vehicle("remus100.ron", &overrides);
+    let env = Environment::default();
+    let effects = all_effects();
+    let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
+    let integration = Integration {
+        effects: &list,
+        environment: &env,
+        integrator,
+    };
+    let mut state = VehicleState::new(
+        Vector3::new(0.0, 0.0, 50.0),
+        rzyx(0.0, 0.0, 0.0),
+        Vector6::zeros(),
+    );
+    let mut actuators = vehicle.actuators.initial_state();
+    let commands: Vec<f64> = vehicle
+        .actuators
+        .channel_names()
+        .iter()
+        .map(|c| if *c == "propeller" { 25.0 } else { 0.0 })
+        .collect();
+    let steps = (10.0 / dt).round() as u32;
+    for _ in 0..steps {
+        step_with(
+            &integration,
+            &vehicle,
+            &mut state,
+            &mut actuators,
+            &commands,
+            dt,
+        );
+    }
+    let exact = common::surge_closed_form(vehicle.mass(), 25.0, f64::from(steps) * dt);
+    ((state.nu[0] - exact) / exact).abs()
+}
+
+/// RK4 is fourth order: in pure surge from rest (u(10 s) against the closed form tanh) and on
+/// the closed-form circle (position and attitude together, the quaternion normalised at each
+/// stage), halving the step divides the error by 2⁴.
+#[test]
+fn rk4_is_fourth_order() {
+    let (a, b) = (
+        surge_error_alone(Integrator::Rk4, 0.4),
+        surge_error_alone(Integrator::Rk4, 0.2),
+    );
+    let ((c, _), (d, h)) = (
+        circle_error_with(Integrator::Rk4, 0.4),
+        circle_error_with(Integrator::Rk4, 0.2),
+    );
+    println!(
+        "RK4: u(10 s) relative error {a:.3e} (dt 0.4 s), {b:.3e} (0.2 s); circle {c:.3e} m, {d:.3e} m, heading {h:.1e} rad"
+    );
+    for (what, order) in [("surge", (a / b).log2()), ("circle", (c / d).log2())] {
+        assert!((order - 4.0).abs() < 0.3, "{what}: observed order {order}");
+    }
+    // through Bevy + Rapier, the model alone to the bit
+    let rk4 = ["integrator=Rk4"];
+    let (worst, distance) = common::bevy_against_model("remus_turn_10.ron", &rk4);
+    assert!(distance > 50.0, "the vehicle really moved: {distance} m");
+    assert_eq!(
+        worst, 0.0,
+        "position difference {worst} m over {distance} m"
+    );
+    // at the same step far below the midpoint rule's
+    let m = surge_error_alone(Integrator::Midpoint, 0.2);
+    assert!(b < 1e-2 * m, "RK4 {b:e} against midpoint {m:e}");
+}
+
+/// The model alone (as the plugin integrates a body in free flight) over a shipped scenario's
+/// first `seconds` \[s\] by `integrator` at the scenario's step divided by `split`: the last
+/// position \[m\] and the distance run \[m\].
+fn model_alone(
+    file: &str,
+    integrator: Integrator,
+    split: u32,
+    seconds: f64,
+) -> (Vector3<f64>, f64) {
+    use bevy_hydrodynamics::model::integrator::{Integration, step_with};
+    let loaded = common::scenario(file, &[]);
+    let s = &loaded.scenario;
+    let dt = s.dt / f64::from(split);
+    let init = s.initial_state();
+    let mut state = VehicleState::new(init.position, init.attitude, init.nu);
+    let mut actuators = loaded.initial_actuators.clone();
+    let effects = all_effects();
+    let list: Vec<&dyn Effect> = effects.iter().map(|e| e.as_ref()).collect();
+    let integration = Integration {
+        effects: &list,
+        environment: &s.environment,
+        integrator,
+    };
+    let mut distance = 0.0;
+    for k in 0..(seconds / dt).round() as u64 {
+        // the schedule's commands of the scenario's own step (its changes fall on those)
+        let t = (k / u64::from(split)) as f64 * s.dt;
+        let commands = loaded.schedule.at(t).to_vec();
+        let before = state.position;
+        step_with(
+            &integration,
+            &loaded.vehicle,
+            &mut state,
+            &mut actuators,
+            &commands,
+            dt,
+        );
+        distance += (state.position - before).norm();
+    }
+    (state.position, distance)
+}
+
+/// Every REMUS scenario at its dt = 0.01 s by RK4 is within 10⁻⁷ (relative to the distance
+/// run) of its own run at dt/16, over the first 20 s (the transients, where the error is
+/// made); the midpoint rule, for comparison, is 10⁻⁵–10⁻⁴ off.
+#[test]
+fn rk4_at_the_scenarios_step_is_within_1e7_of_its_step_over_16() {
+    let files = [
+        "remus_straight.ron",
+        "remus_turn_10.ron",
+        "remus_turn_20.ron",
+        "remus_dive.ron",
+        "remus_straight_neutral.ron",
+        "remus_turn_10_neutral.ron",
+        "remus_turn_20_neutral.ron",
+        "remus_dive_neutral.ron",
+    ];
+    for file in files {
+        let (fine, distance) = model_alone(file, Integrator::Rk4, 16, 20.0);
+        let error =
+            |integrator| (model_alone(file, integrator, 1, 20.0).0 - fine).norm() / distance;
+        let (rk4, midpoint) = (error(Integrator::Rk4), error(Integrator::Midpoint));
+        println!("{file}: {distance:.2} m run; RK4 {rk4:.2e}, midpoint {midpoint:.2e} of it");
+        assert!(rk4 < 1e-7, "{file}: RK4 {rk4:e}");
+    }
 }

@@ -7,7 +7,9 @@
 
 mod common;
 
+use bevy::prelude::Transform;
 use bevy_hydrodynamics::nalgebra::{UnitQuaternion, Vector3};
+use bevy_hydrodynamics::{ContactForces, Imu};
 use hydro_scenario::record::{Row, Summary};
 use hydro_scenario::run::run_with;
 use hydro_scenario::scenario;
@@ -55,8 +57,8 @@ fn attitude(r: &Row) -> UnitQuaternion<f64> {
 
 /// The row at t holds the readings the controllers used in the step that ended at t: taken
 /// from the state at t − dt. Gyro, roll and pitch are that state's; the accelerometer reads
-/// the specific force of the ν̇ applied over the step before (Fossen 2011 eq. 14.92), which
-/// the finite difference of ν recovers to the f32 precision of Rapier's velocities.
+/// the specific force (Fossen 2011 eq. 14.92) of the acceleration the body had over the step
+/// before, the finite difference of ν (contacts included: the tests below).
 #[test]
 fn the_imu_reads_the_rates_attitude_and_specific_force_of_the_last_state() {
     let (_, rows, get) = run(EXACT);
@@ -78,9 +80,103 @@ fn the_imu_reads_the_rates_attitude_and_specific_force_of_the_last_state() {
         worst_f = worst_f.max((got - want).norm());
     }
     println!("accelerometer against the finite difference of ν: ≤ {worst_f:.2e} m/s²");
-    // f32 velocities: 1.5 m/s × 6e-8 / 0.01 s ≈ 1e-5 m/s² per component, plus the O(dt) of
-    // a first difference against the midpoint ν̇ in the dive's transients
-    assert!(worst_f < 2e-3, "{worst_f}");
+    // the same difference, rounded twice (2e-14 here; in this flight, which touches nothing,
+    // the free step's ν̇ that the IMU read before differs from it by up to 4e-9)
+    assert!(worst_f < 1e-10, "{worst_f}");
+}
+
+/// An IMU on `file`'s vehicle, noise off, over `steps` steps (the simulation changed by `setup`
+/// first): for each step its reading (taken at the step's start), the state at the step's
+/// start, and what the contacts did in the step.
+fn imu_flight(
+    file: &str,
+    steps: u64,
+    setup: impl FnOnce(&mut hydro_scenario::simulation::Simulation),
+) -> Vec<(Vector3<f64>, Row, ContactForces)> {
+    let loaded = common::scenario(file, &["sensors={\"imu\": {}}"]);
+    let mut sim = hydro_scenario::simulation::Simulation::new(loaded);
+    setup(&mut sim);
+    let mut out = Vec::new();
+    while sim.step < steps {
+        let before = sim.row();
+        assert!(sim.step().is_none(), "diverged");
+        let world = sim.app.world();
+        let imu = world.get::<Imu>(sim.vehicle()).expect("an IMU");
+        let contacts = *world.get::<ContactForces>(sim.vehicle()).expect("contacts");
+        out.push((imu.reading.expect("a reading").accel, before, contacts));
+    }
+    out
+}
+
+/// REMUS 99 N heavy at rest on the seabed (`remus_on_seabed.ron`): its accelerometer reads the
+/// reaction of the seabed, (0, 0, −g) in body axes, as an IMU at rest on a table does. (Fed the
+/// free step's ν̇, in which the seabed does not push, it read f_z ≈ −8.3 m/s²: the body falling
+/// with its net weight over its mass and added mass.)
+#[test]
+fn the_imu_at_rest_on_the_seabed_reads_minus_g() {
+    let readings = imu_flight("remus_on_seabed.ron", 3000, |_| {});
+    let mut worst: f64 = 0.0;
+    for (f, row, _) in &readings[2000..] {
+        let g_body = attitude(row).inverse_transform_vector(&Vector3::new(0.0, 0.0, 9.81));
+        worst = worst.max((f + g_body).norm());
+        assert!(
+            (f - Vector3::new(0.0, 0.0, -9.81)).norm() < 1e-3,
+            "t = {}: {f}",
+            row.t
+        );
+    }
+    println!("at rest: |f + g_body| ≤ {worst:.2e} m/s²");
+}
+
+/// REMUS at 1.5 m/s into a fixed wall 2 m ahead: in the step after the contact the
+/// accelerometer shows the impact, f_x = Δu/dt + (ω × v)_x − g_x, where Δu is the contact
+/// impulse over the surge mass m − X_u̇ (the contacts act on the full M); the free step's ν̇,
+/// which the IMU read before, shows only the propeller against the drag.
+#[test]
+fn the_imu_shows_a_wall_impact() {
+    let loaded = common::scenario("remus_straight_neutral.ron", &[]);
+    let nose = loaded.scenario.initial.position[0] + loaded.vehicle.spec.hull.origin();
+    let depth = loaded.scenario.initial.position[2] as f32;
+    let surge_mass = loaded.vehicle.m_rb[(0, 0)] + loaded.vehicle.m_a[(0, 0)].abs();
+    let mut impact = None;
+    let readings = imu_flight("remus_straight_neutral.ron", 400, |sim| {
+        // a 10 m × 10 m × 1 m slab across the track (Bevy: north is −Z, down is −Y)
+        sim.app.world_mut().spawn((
+            bevy_rapier3d::prelude::RigidBody::Fixed,
+            bevy_rapier3d::prelude::Collider::cuboid(5.0, 5.0, 0.5),
+            Transform::from_xyz(0.0, -depth, -(nose + 2.0 + 0.5) as f32),
+        ));
+    });
+    // the step whose start shows the largest change of u from the step before
+    for k in 1..readings.len() {
+        let du = readings[k].1.nu[0] - readings[k - 1].1.nu[0];
+        if impact.is_none_or(|(_, d): (usize, f64)| du < d) {
+            impact = Some((k, du));
+        }
+    }
+    let (k, du) = impact.expect("steps");
+    let (f, row, _) = &readings[k];
+    let dt = 0.01;
+    println!("t = {}: Δu = {du:.4} m/s, f_x = {:.2} m/s²", row.t, f.x);
+    assert!(du < -0.5, "the wall stops the vehicle: Δu = {du}");
+    let (v, w) = (row.nu.fixed_rows::<3>(0), row.nu.fixed_rows::<3>(3));
+    let g_body = attitude(row).inverse_transform_vector(&Vector3::new(0.0, 0.0, 9.81));
+    let want = du / dt + w.cross(&v)[0] - g_body.x;
+    assert!(
+        (f.x - want).abs() < 1e-9 * want.abs(),
+        "{} against {want}",
+        f.x
+    );
+    assert!(f.x < -50.0, "a spike of {} m/s², more than 5 g", f.x);
+    // the spike is the impulse over the surge mass: u fell by J/(m − X_u̇) in the step before
+    // (heading north: the contact's earth north is body x), and little else acted in it
+    let impulse = -readings[k - 1].2.force.x * dt;
+    let by_impulse = -impulse / surge_mass;
+    println!("J = {impulse:.3} N·s, −J/(m − X_u̇) = {by_impulse:.4} m/s");
+    assert!(
+        (du - by_impulse).abs() < 0.005 * du.abs(),
+        "Δu {du} against {by_impulse}"
+    );
 }
 
 /// The DVL 0.3 m ahead and 5 cm below the origin: velocity v + ω × r of the last state, range

@@ -43,6 +43,50 @@ fn the_x4_follows_a_circle_with_surge_and_yaw_only() {
     );
 }
 
+/// The same law on the X4's ellipsoidal hull, where m11 ≠ m22 (its sway added mass is larger than
+/// its surge's), so that the law's Coriolis compensation, −(m11 − m22)(u v − u_r v_r) in τ_r
+/// (seed 003 eq 63), is at work: from the same start it closes on the circle and stays on it.
+/// With that term's sign flipped the yaw loop fights a moment it should cancel: the radial
+/// error is four times as large and the vehicle reaches the circle twice as late (the sphere,
+/// m11 = m22, cannot tell).
+#[test]
+fn the_x4_ellipsoid_follows_the_circle_with_its_unequal_masses_compensated() {
+    let x4 = common::vehicle("x4_auv_ellipsoid.ron", &[]);
+    let p = PlanarModel::of_vehicle(&x4).expect("physical");
+    println!(
+        "ellipsoid: m11 {:.3} kg, m22 {:.3} kg",
+        p.mass[0], p.mass[1]
+    );
+    assert!((p.mass[1] - p.mass[0]).abs() > 0.1 * p.mass[0], "{p:?}");
+    let (summary, rows) = run(
+        "x4_circle_tracking.ron",
+        &["vehicle=../vehicles/x4_auv_ellipsoid.ron"],
+    );
+    let e = summary.circle_error.expect("circle figures");
+    let radial = |r: &Row| r.eta[0].hypot(r.eta[1]) - 3.0;
+    let last_out = rows
+        .iter()
+        .rposition(|r| radial(r).abs() >= 0.05)
+        .map_or(0.0, |k| rows[k].t);
+    println!(
+        "ellipsoid on R = 3 m: second half RMS {:.2e} m, max {:.2e} m; within 5 cm from {last_out:.1} s; yaw rate {:.5} rad/s",
+        e.rms_second_half, e.max_second_half, summary.steady_yaw_rate
+    );
+    // measured: RMS 4.0 mm, max 12.4 mm, within 5 cm from 48 s (the flipped sign: 18.4 mm,
+    // 51.2 mm, 100.5 s); the hull's heave and pitch, which the planar law does not see, keep
+    // it from the sphere's micrometres
+    assert!(
+        e.rms_second_half < 0.01 && e.max_second_half < 0.025,
+        "{e:?}"
+    );
+    assert!(last_out < 80.0, "within 5 cm only from {last_out} s");
+    assert!(
+        (summary.steady_yaw_rate - 0.1).abs() < 1e-4,
+        "{}",
+        summary.steady_yaw_rate
+    );
+}
+
 /// In a 0.05 m/s current (a sixth of the speed) the law, which has no integral action, leaves
 /// a radial error that comes round with the lap but does not grow: the drag the current adds or
 /// takes away (≈ 0.45 N at the front and back of the lap) against the along-track gain k5 =

@@ -1,6 +1,6 @@
 //! The Solve step: `ν̇ = M⁻¹ (Σ τ − C_RB(ν) ν + M_A ν̇_c)`.
 
-use nalgebra::{Matrix6, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::actuators::FinDeflections;
@@ -17,6 +17,7 @@ use super::waterline::Submersion;
 /// |---|---|---|
 /// | `Midpoint` (the default) | 2 | O(dt²) |
 /// | `SemiImplicitEuler` | 1 | O(dt) |
+/// | `Rk4` | 4 | O(dt⁴) |
 ///
 /// The validation against the seeds and Prestero's equations holds for `Midpoint`.
 /// `SemiImplicitEuler` is for arenas that trade accuracy for speed: with the model's two
@@ -33,6 +34,10 @@ pub enum Integrator {
     Midpoint,
     /// Semi-implicit (symplectic) Euler: [`Dynamics::semi_implicit_euler_step`].
     SemiImplicitEuler,
+    /// The classical fourth-order Runge–Kutta method on the whole state, four evaluations of
+    /// the model per step ([`Dynamics::rk4_step`]): for validation runs that compare with
+    /// MATLAB's or scipy's and want the integration error out of the way.
+    Rk4,
 }
 
 /// Everything the Solve step needs about one vehicle at the start of a step.
@@ -284,7 +289,47 @@ impl Dynamics<'_> {
         match integrator {
             Integrator::Midpoint => self.midpoint_step(state, dt),
             Integrator::SemiImplicitEuler => self.semi_implicit_euler_step(state, dt),
+            Integrator::Rk4 => self.rk4_step(state, dt),
         }
+    }
+
+    /// One step of `dt` \[s\] of the classical Runge–Kutta method (RK4) on the whole state,
+    /// η and ν together: the rates of (p, q, ν) are `ṗ = R(q) ν1`, `q̇ = ½ q ⊗ (0, ν2)` (Fossen
+    /// 2011 eq 2.83, the quaternion as a 4-vector) and `ν̇ = f(η, ν)`; four stages at the
+    /// start, twice at the middle and at the end (Hairer, Nørsett & Wanner 1993, table 1.2),
+    /// the quaternion normalised at each stage (which keeps the fourth order). Every
+    /// pose-dependent force is evaluated at each stage's pose. Returns the state at the end and
+    /// the acceleration applied, `ν̇ = (k1 + 2 k2 + 2 k3 + k4)/6`, with the first midpoint's ν.
+    pub fn rk4_step(&self, state: &VehicleState, dt: f64) -> (VehicleState, StepAcceleration) {
+        let rates = |s: &VehicleState| {
+            let q_dot = 0.5 * (s.attitude.quaternion() * Quaternion::from_imag(ang(&s.nu)));
+            let p_dot = s.attitude.transform_vector(&lin(&s.nu));
+            (p_dot, q_dot, self.acceleration(&s.body()))
+        };
+        let advance = |(p_dot, q_dot, nu_dot): &(Vector3<f64>, Quaternion<f64>, Vector6<f64>),
+                       h: f64| VehicleState {
+            position: state.position + h * p_dot,
+            attitude: UnitQuaternion::new_normalize(state.attitude.quaternion() + q_dot * h),
+            nu: state.nu + h * nu_dot,
+        };
+        let half = 0.5 * dt;
+        let k1 = rates(state);
+        let s2 = advance(&k1, half);
+        let k2 = rates(&s2);
+        let k3 = rates(&advance(&k2, half));
+        let k4 = rates(&advance(&k3, dt));
+        let mean = (
+            (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0) / 6.0,
+            (k1.1 + k2.1 * 2.0 + k3.1 * 2.0 + k4.1) / 6.0,
+            (k1.2 + 2.0 * k2.2 + 2.0 * k3.2 + k4.2) / 6.0,
+        );
+        (
+            advance(&mean, dt),
+            StepAcceleration {
+                nu_dot: mean.2,
+                nu_mid: s2.nu,
+            },
+        )
     }
 
     /// One step of `dt` \[s\] of semi-implicit (symplectic) Euler, one evaluation of the model:

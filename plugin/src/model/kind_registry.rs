@@ -197,6 +197,13 @@ impl<B: ?Sized + 'static> Visitor<'_> for KindName<B> {
         let registry = self.0.read();
         match registry.entries.iter().find(|e| e.name == name) {
             Some(entry) => Ok(*entry),
+            // serde would say "there are no variants": say who registers them
+            None if registry.names.is_empty() => Err(E::custom(format_args!(
+                "unknown {what} kind `{name}`: no {what} kind is registered in this program \
+                 (`hydro-headless` knows only the built-in ones; a program of your own registers \
+                 its kinds with `register_{what}_kind::<K>()` before it reads the file)",
+                what = self.0.what
+            ))),
             None => Err(E::unknown_variant(name, registry.names)),
         }
     }

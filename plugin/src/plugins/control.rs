@@ -15,8 +15,9 @@ use crate::plugins::HydroSystems;
 use crate::plugins::sensors::{Compass, DepthSensor, Dvl, Gps, Imu};
 
 /// A vehicle's autopilot and its set-points. Change `setpoints` to steer; a `None` set-point
-/// disengages that loop (its channel is then the user's), and setting it again takes over
-/// bumplessly from the command in force. With a `mission`, its LOS guidance sets the heading
+/// disengages that loop (its channel is then the user's), and setting it again takes over at
+/// the measured state from the command in force: a set-point at the state leaves the command
+/// where it was, one away from it is a step to fly (docs/autopilots.md, "Engaging a loop"). With a `mission`, its LOS guidance sets the heading
 /// (and, with a depth loop, the depth) set-points every step.
 #[derive(Component, Clone, Debug, Default, Reflect)]
 #[reflect(opaque)]

@@ -73,3 +73,22 @@ static KINDS: Kinds<dyn AnyController> = Kinds::new("controller", "ControllerSpe
 pub fn register_controller_kind<K: ControllerKind>() -> Result<(), KindClash> {
     KINDS.register(entry::<K>())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With no controller kind registered (the plugin's own tests register none), a file
+    /// naming one says who registers kinds, rather than serde's "there are no variants".
+    #[test]
+    fn a_kind_nobody_registered_is_refused_with_how_to_register_one() {
+        let err =
+            ron::from_str::<ControllerSpec>("SpeedHold(kp: 1.0)").expect_err("none registered");
+        let message = err.to_string();
+        assert!(
+            message.contains("unknown controller kind `SpeedHold`")
+                && message.contains("register_controller_kind"),
+            "{message}"
+        );
+    }
+}

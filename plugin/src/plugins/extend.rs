@@ -18,7 +18,9 @@ use crate::plugins::sensor_suite::{SensorKind, register_sensor_kind};
 /// Registering parts of the hydrodynamic step with an [`App`].
 pub trait HydroAppExt {
     /// Adds `effect` to the forces the Solve step sums for every hydrodynamic body (after
-    /// those registered before it; the order of a sum of floats decides its last bits).
+    /// those registered before it; the order of a sum of floats decides its last bits). An
+    /// effect meant for some vehicles only returns zero for the others (its context has the
+    /// vehicle's model: test its name or a field).
     ///
     /// ```no_run
     /// use bevy::prelude::*;
@@ -38,7 +40,7 @@ pub trait HydroAppExt {
 
     /// Registers the actuator kind `K`, so that vehicle files can list `K::NAME(…)`, and adds
     /// its [`ActuatorForces`] effect: the Actuate step moves the state of its actuators and the
-    /// Solve step sums their forces. `examples/vectored_thruster.rs` adds one.
+    /// Solve step sums their forces. The scenario crate's `custom_actuator` example adds one.
     ///
     /// # Panics
     ///

@@ -45,6 +45,9 @@ pub struct Imu {
     pub sensor: sensors::Imu,
     /// The last reading; `None` before the first step.
     pub reading: Option<sensors::ImuReading>,
+    /// ν at the last reading [m/s, rad/s], from which the next one takes the acceleration the
+    /// body had over the step, contacts included.
+    pub last_nu: Option<nalgebra::Vector6<f64>>,
 }
 
 /// A DVL on the body and its last reading.
@@ -75,6 +78,7 @@ impl Imu {
         Self {
             sensor: sensors::Imu::new(spec, seed),
             reading: None,
+            last_nu: None,
         }
     }
 }
@@ -185,7 +189,10 @@ pub fn measure_heading(mut bodies: Query<(&HydroState, &mut Compass), Without<Di
     }
 }
 
-/// Sense: IMUs read the specific force of the last step's ν̇, the rates and roll and pitch.
+/// Sense: IMUs read the rates, roll and pitch, and the specific force of the acceleration the
+/// body had over the last step, (ν − ν_prev)/dt: what Rapier's contacts did included, where
+/// the model's own ν̇ (`HydroState::nu_dot`, the free step's) knows no contact. The first
+/// reading, with no step behind it, takes the model's ν̇.
 pub fn measure_imu(
     time: Res<Time>,
     env: Res<WaterEnvironment>,
@@ -196,14 +203,20 @@ pub fn measure_imu(
         let Some(attitude) = pose.state.map(|p| p.attitude) else {
             continue;
         };
+        let nu_dot = match s.last_nu {
+            // the body's actual change of ν over the step it just ended
+            Some(before) if dt > 0.0 => (state.nu - before) / dt,
+            _ => state.nu_dot,
+        };
         let motion = sensors::Motion {
             attitude: &attitude,
             nu: &state.nu,
-            nu_dot: &state.nu_dot,
+            nu_dot: &nu_dot,
             gravity: env.gravity,
         };
         let reading = s.sensor.measure(&motion, dt);
         s.reading = Some(reading);
+        s.last_nu = Some(state.nu);
     }
 }
 

@@ -197,7 +197,9 @@ pub enum Target {
 }
 
 /// The set-points; `None` leaves that loop disengaged (its output untouched). Engaging a loop
-/// takes over bumplessly from the command in force.
+/// takes over at the measured state from the command in force (no jump when the set-point is
+/// the state), and acts on a set-point away from the state as on a step given at that moment:
+/// the seed's depth step engaged at t = 0 flies as the same step given later does.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, Default, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Setpoints {
@@ -645,10 +647,7 @@ impl Autopilot {
         if let Some(l) = &mut self.depth {
             run_loop(l, setpoints.depth, commands, |c, z_d, engage, current| {
                 if engage {
-                    let pitch_cmd = c.depth.update(z_d, z, dt);
-                    c.pitch.enable_bumpless(pitch_cmd, theta, current);
-                    c.pitch_command = pitch_cmd;
-                    return c.pitch.update(pitch_cmd, theta, dt);
+                    c.engage(z, theta, current);
                 }
                 c.update(z_d, z, theta, dt)
             });
@@ -669,8 +668,7 @@ impl Autopilot {
         if let Some(l) = &mut self.speed {
             run_loop(l, setpoints.speed, commands, |c, u_d, engage, current| {
                 if engage {
-                    let ff = c.feedforward(u_d);
-                    c.pid.enable_bumpless(u_d, u, current - ff);
+                    c.engage(u, current);
                 }
                 c.update(u_d, u, dt)
             });

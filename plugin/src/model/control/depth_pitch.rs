@@ -92,6 +92,18 @@ impl DepthPitchCascade {
         }
     }
 
+    /// Takes over at the measured state, depth `z` \[m\] and pitch θ \[rad\], from the command in
+    /// force `output`: each loop as if its set-point were what it measures (no error), the
+    /// depth loop's integral holding θ (its pitch command), the pitch loop's `output`. The next
+    /// [`Self::update`] then acts on the whole depth error, as on a step given at that moment:
+    /// a set-point away from the state at engagement is a step to fly, and one at the state
+    /// leaves the command where it was.
+    pub fn engage(&mut self, z: f64, theta: f64, output: f64) {
+        self.depth.enable_bumpless(z, z, theta);
+        self.pitch.enable_bumpless(theta, theta, output);
+        self.pitch_command = theta;
+    }
+
     /// One step of length `dt` \[s\]: the stern-plane angle \[rad\] for depth set-point `z_d` \[m\],
     /// measured depth `z` \[m\] and pitch `theta` \[rad\].
     pub fn update(&mut self, z_d: f64, z: f64, theta: f64, dt: f64) -> f64 {

@@ -48,6 +48,14 @@ impl SpeedController {
         self.gains.feedforward * u_d
     }
 
+    /// Takes over at the measured speed `u` \[m/s\] from the shaft speed in force `output`
+    /// \[rev/s\]: as if the set-point were `u` (no error: the feedforward of `u` and the integral
+    /// make `output`); the next [`Self::update`] acts on the whole step to its set-point.
+    pub fn engage(&mut self, u: f64, output: f64) {
+        let ff = self.feedforward(u);
+        self.pid.enable_bumpless(u, u, output - ff);
+    }
+
     /// One step of length `dt` \[s\]: shaft speed \[rev/s\] for set-point `u_d` and measured `u`
     /// \[m/s\], within the output limits of the gains.
     pub fn update(&mut self, u_d: f64, u: f64, dt: f64) -> f64 {
