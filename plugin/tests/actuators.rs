@@ -264,7 +264,7 @@ proptest! {
         }
         // and through the shaft speeds, with the thrusters' real limits
         let mut commands = vec![0.0; v.actuators.channels.len()];
-        let r = a.command(&v.actuators, &tau, 1030.0, &mut commands);
+        let r = a.command(&v.actuators, &tau, 1030.0, &Vector6::zeros(), &mut commands);
         let env = Environment::default();
         let (q, nu) = (rzyx(0.0, 0.0, 0.0), Vector6::zeros());
         let total: Vector6<f64> = v.actuators.actuators.iter().zip(&commands)
@@ -525,4 +525,108 @@ fn saturated_allocation_is_as_close_as_the_limits_allow() {
             "τ {tau}: residual {ours} where {best} is possible within the limits"
         );
     }
+}
+
+/// The ROV with `overrides` and its allocation.
+fn rov_with(overrides: &[&str]) -> (VehicleModel, Allocator) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/vehicles/rrc_rov.ron");
+    let text = std::fs::read_to_string(&path).expect("vehicle file");
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let v = vehicle_from_str(&path, &text, &overrides).unwrap_or_else(|e| panic!("{e}"));
+    let a = v.allocator.clone().expect("an allocation");
+    (v, a)
+}
+
+/// The generalized force the thrusters apply at shaft speeds `commands` with the body moving
+/// at `nu_r` (each thruster's own τ: thrust along d, its moment, its reaction torque Q d).
+fn applied(v: &VehicleModel, commands: &[f64], nu_r: &Vector6<f64>) -> Vector6<f64> {
+    let env = Environment::default();
+    let q = rzyx(0.0, 0.0, 0.0);
+    v.actuators
+        .actuators
+        .iter()
+        .zip(commands)
+        .map(|(t, &n)| t.tau(&[n], &ctx(nu_r, &env, &q)))
+        .sum()
+}
+
+/// The ROV's vertical pair counter-rotates (K_Q ±0.05), so equal thrusts cancel their reaction
+/// torques in yaw; weighted 1 : 4 they push unequally, and their torques differ by Q/T = D K_Q/K_T
+/// = 1.25 cm times the difference of their thrusts. The allocation takes the torques out of τ_d
+/// and lets the lateral pair (arms ±0.35 m) cancel them: what the thrusters apply, torques
+/// included, is τ_d on every commanded DOF, and nothing is reported unmet. Turning the thrusts
+/// into speeds without that (the allocation alone) leaves the yaw 0.375 N·m off.
+#[test]
+fn the_allocation_meets_tau_with_the_thrusters_reaction_torques() {
+    let (v, a) = rov_with(&["allocation.weights=[1.0, 1.0, 1.0, 4.0]"]);
+    let tau = Vector6::new(10.0, 0.0, 50.0, 0.0, 0.0, 0.5);
+    let nu_r = Vector6::zeros();
+    let mut commands = vec![0.0; v.actuators.channels.len()];
+    let r = a.command(&v.actuators, &tau, 1030.0, &nu_r, &mut commands);
+    let got = applied(&v, &commands, &nu_r);
+    for d in [Dof::Surge, Dof::Heave, Dof::Yaw] {
+        let (g, w) = (got[d.index()], tau[d.index()]);
+        assert!((g - w).abs() < 1e-6, "{d:?}: {g} against {w}");
+    }
+    assert!(r.unmet.norm() < 1e-6 && !r.saturated, "{r:?}");
+    assert!(
+        (r.thrusts[2] - r.thrusts[3]).abs() > 20.0,
+        "unequal pair: {:?}",
+        r.thrusts
+    );
+    // the thrusts alone, turned into speeds by the bollard law: the pair's torques leak
+    let limits: Vec<(f64, f64)> = a
+        .thrusters
+        .iter()
+        .map(|&i| {
+            v.actuators.actuators[i]
+                .as_thruster()
+                .expect("a thruster")
+                .thrust_range(1030.0)
+        })
+        .collect();
+    let alone = a.allocate(&tau, &limits);
+    let mut naive = vec![0.0; v.actuators.channels.len()];
+    for (&i, f) in a.thrusters.iter().zip(&alone.thrusts) {
+        let t = v.actuators.actuators[i].as_thruster().expect("a thruster");
+        naive[v.actuators.channel_range(i).start] = t.speed_for_thrust(*f, 1030.0);
+    }
+    let leak = applied(&v, &naive, &nu_r)[5] - tau[5];
+    println!(
+        "yaw: {:.3e} N·m off with the torques allocated, {leak:.3} N·m without",
+        got[5] - tau[5]
+    );
+    assert!(leak.abs() > 0.2, "the torques do leak without: {leak}");
+}
+
+/// Under way the thrust falls with the inflow (K_T(J) = K_T0 + α J, here α = −0.2 on the
+/// lateral pair): the allocation inverts the thrust law with each thruster's inflow, so at
+/// 1.5 m/s ahead the surge the thrusters give is the one commanded (within 1 %; exactly, to
+/// rounding), where the bollard law's speeds give 28 % less (43.3 N for 60 N).
+#[test]
+fn under_way_the_commanded_thrust_is_the_thrust_that_acts() {
+    let (v, a) = rov_with(&[
+        "actuators[0].Thruster.advance_coefficient=-0.2",
+        "actuators[1].Thruster.advance_coefficient=-0.2",
+    ]);
+    let tau = Vector6::new(60.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let nu_r = Vector6::new(1.5, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut commands = vec![0.0; v.actuators.channels.len()];
+    let r = a.command(&v.actuators, &tau, 1030.0, &nu_r, &mut commands);
+    let got = applied(&v, &commands, &nu_r);
+    println!("surge {:.6} N for {} N commanded", got[0], tau[0]);
+    assert!(((got[0] - tau[0]) / tau[0]).abs() < 0.01, "{} N", got[0]);
+    assert!(
+        (got[0] - tau[0]).abs() < 1e-6 && r.unmet.norm() < 1e-6,
+        "{r:?}"
+    );
+    // the bollard law's speeds for the same thrusts
+    let mut bollard = commands.clone();
+    for (&i, f) in a.thrusters.iter().zip(&r.thrusts) {
+        let t = v.actuators.actuators[i].as_thruster().expect("a thruster");
+        bollard[v.actuators.channel_range(i).start] = t.speed_for_thrust(*f, 1030.0);
+    }
+    let short = applied(&v, &bollard, &nu_r)[0];
+    println!("with the bollard law's speeds: {short:.3} N");
+    assert!(short < 0.95 * tau[0], "{short} N");
 }

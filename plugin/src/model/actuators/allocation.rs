@@ -9,17 +9,25 @@
 //! thruster less). Saturation is handled by redistribution: thrusters beyond their limits are
 //! clamped there, and the rest of τ_d is allocated again over the others, until none exceeds
 //! its limits; what cannot be met is reported ([`AllocationResult::unmet`]). Thrust is turned
-//! into shaft speed by the inverse of each thruster's bollard law.
+//! into shaft speed by the inverse of each thruster's thrust law with its inflow, K_T(J)
+//! included, so that the thrust commanded is the thrust that acts under way. Each thruster's
+//! reaction torque about its axis, Q = ρ D⁵ K_Q |n| n at that speed (Fossen 2011 eq. 12.3),
+//! is taken out of τ_d and the thrusts allocated again, a few fixed-point passes
+//! ([`Allocator::command`]): a weight, one saturated thruster or a non-cancelling pair would
+//! otherwise put Q into yaw (an ROV's vertical pair) or roll. The torque stays out of B, whose
+//! redistribution under saturation would otherwise ask a pair for a moment through its small
+//! Q/T lever (a few centimetres) rather than through the thrusters that have the arm.
 //!
 //! Hand-written on nalgebra rather than a QP crate: the problem is a handful of columns, the
 //! unsaturated answer is exact, and redistribution is deterministic and allocation-free enough
 //! for every step (a constrained QP solver would add a dependency for the saturated corner
 //! only).
 
-use nalgebra::{DMatrix, DVector, Vector6};
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::{ActuatorSet, spec_error};
+use crate::model::math::stack;
 use crate::model::spec_error::SpecError;
 
 /// A degree of freedom.
@@ -248,12 +256,22 @@ impl Allocator {
     }
 
     /// Writes the shaft-speed commands that give the desired τ into `commands` (one per
-    /// channel of `set`) in water of density ρ \[kg/m³\], and returns the allocation.
+    /// channel of `set`) in water of density ρ \[kg/m³\] with the body moving at ν_r through
+    /// it \[m/s, rad/s\] (each thruster's inflow), and returns the allocation.
+    ///
+    /// The thrusts are allocated ([`Self::allocate`], within each thruster's range at its
+    /// inflow) and turned into shaft speeds by the thrust law with the inflow
+    /// ([`super::Thruster::speed_for_thrust_at`]); the reaction torques Q of those speeds are
+    /// taken out of τ_d and the thrusts allocated again, until the torques no longer change (at
+    /// most [`PASSES`] passes; each takes the remainder down by the ratio of Q/T to the thrusters'
+    /// arms). `unmet` is what the thrusts and torques then applied leave of τ_d on the
+    /// commanded DOFs.
     pub fn command(
         &self,
         set: &ActuatorSet,
         tau: &Vector6<f64>,
         density: f64,
+        nu_r: &Vector6<f64>,
         commands: &mut [f64],
     ) -> AllocationResult {
         let thrusters: Vec<_> = self
@@ -261,17 +279,57 @@ impl Allocator {
             .iter()
             .filter_map(|&i| set.actuators[i].as_thruster().map(|t| (i, t)))
             .collect();
+        let inflow: Vec<f64> = thrusters
+            .iter()
+            .map(|(_, t)| t.advance_speed(nu_r))
+            .collect();
         let limits: Vec<(f64, f64)> = thrusters
             .iter()
-            .map(|(_, t)| t.thrust_range(density))
+            .zip(&inflow)
+            .map(|((_, t), &va)| t.thrust_range_at(va, density))
             .collect();
-        let result = self.allocate(tau, &limits);
-        for ((i, t), thrust) in thrusters.iter().zip(&result.thrusts) {
-            commands[set.channel_range(*i).start] = t.speed_for_thrust(*thrust, density);
+        let mut torques = Vector6::zeros();
+        let mut result = self.allocate(tau, &limits);
+        let mut speeds = vec![0.0; thrusters.len()];
+        for pass in 0..PASSES {
+            let (mut applied, mut now) = (Vector6::zeros(), Vector6::zeros());
+            for (k, ((_, t), &thrust)) in thrusters.iter().zip(&result.thrusts).enumerate() {
+                speeds[k] = t.speed_for_thrust_at(thrust, inflow[k], density);
+                let q = stack(
+                    &Vector3::zeros(),
+                    &(t.torque(speeds[k], density) * t.direction),
+                );
+                applied += thrust * t.column() + q;
+                now += q;
+            }
+            result.unmet = self.commanded(&(tau - applied));
+            let settled = (now - torques).norm() <= 1e-9 * (1.0 + tau.norm());
+            if settled || pass + 1 == PASSES {
+                break;
+            }
+            torques = now;
+            result = self.allocate(&(tau - torques), &limits);
+        }
+        for ((i, _), n) in thrusters.iter().zip(&speeds) {
+            commands[set.channel_range(*i).start] = *n;
         }
         result
     }
+
+    /// `v` on the commanded DOFs, zero on the others.
+    fn commanded(&self, v: &Vector6<f64>) -> Vector6<f64> {
+        let mut out = Vector6::zeros();
+        for d in &self.dofs {
+            out[d.index()] = v[d.index()];
+        }
+        out
+    }
 }
+
+/// The most passes of [`Allocator::command`] over the reaction torques (Q/T is a few
+/// centimetres, the thrusters' arms tens of centimetres: each pass takes the remainder down by
+/// that ratio).
+pub const PASSES: usize = 8;
 
 fn thruster_indices(spec: &AllocationSpec, set: &ActuatorSet) -> Result<Vec<usize>, SpecError> {
     match &spec.thrusters {

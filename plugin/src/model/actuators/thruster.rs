@@ -217,19 +217,42 @@ impl Thruster {
 
     /// The bollard thrust range (at its speed limits, no inflow) \[N\].
     pub fn thrust_range(&self, density: f64) -> (f64, f64) {
+        self.thrust_range_at(0.0, density)
+    }
+
+    /// The thrust range at its speed limits with inflow V_a \[m/s\] \[N\] (the K_T(J) slope
+    /// takes some thrust away under way).
+    pub fn thrust_range_at(&self, advance_speed: f64, density: f64) -> (f64, f64) {
         let (lo, hi) = self.spec.speed_range;
-        (self.thrust(lo, 0.0, density), self.thrust(hi, 0.0, density))
+        let at = |n| self.thrust(n, advance_speed, density);
+        (at(lo), at(hi))
     }
 
     /// The shaft speed \[rev/s\] that gives thrust T \[N\] without inflow (the inverse of the
     /// bollard law; 0 where the direction has no thrust).
     pub fn speed_for_thrust(&self, thrust: f64, density: f64) -> f64 {
-        let k = self.k_t(thrust) * density * self.spec.diameter.powi(4);
-        if k == 0.0 {
-            0.0
-        } else {
-            thrust.signum() * (thrust.abs() / k).sqrt()
+        self.speed_for_thrust_at(thrust, 0.0, density)
+    }
+
+    /// The shaft speed \[rev/s\] that gives thrust T \[N\] with inflow V_a \[m/s\]: the inverse
+    /// of `T = ρ D⁴ K_T0 |n| n + α ρ D³ V_a |n|` (Fossen 2011 eq. 9.6–9.7), ahead (n ≥ 0) for
+    /// T ≥ 0 and astern for T < 0, the root of `a n² + b n − T = 0` with a = ρD⁴K_T0, b = αρD³V_a
+    /// (astern: n = −m, `a m² − b m + T = 0`); without inflow `√(T/a)`. 0 where the direction
+    /// has no thrust.
+    pub fn speed_for_thrust_at(&self, thrust: f64, advance_speed: f64, density: f64) -> f64 {
+        let d = self.spec.diameter;
+        let a = self.k_t(thrust) * density * d.powi(4);
+        let b = self.spec.advance_coefficient * density * d.powi(3) * advance_speed;
+        if a == 0.0 {
+            return 0.0;
         }
+        if b == 0.0 {
+            return thrust.signum() * (thrust.abs() / a).sqrt();
+        }
+        // a n² + s b n = |T| with n ≥ 0 the speed's magnitude and s = ±1 its direction
+        let s = if thrust < 0.0 { -1.0 } else { 1.0 };
+        let root = (-s * b + (b * b + 4.0 * a * thrust.abs()).sqrt()) / (2.0 * a);
+        s * root.max(0.0)
     }
 
     /// The column of the configuration matrix, `[d; r × d]` (seed 003 eq. 25).

@@ -4,6 +4,7 @@ use bevy::prelude::*;
 use bevy_rapier3d::prelude::*;
 
 use crate::components::*;
+use crate::model::dynamics::current_body;
 use crate::model::integrator;
 use crate::plugins::systems::{each_body, effect_list};
 use crate::rapier::timestep::rapier_step;
@@ -50,10 +51,13 @@ pub fn actuate(
                 if controls.values.len() < model.actuators.channels.len() {
                     *controls = Controls::for_model(model);
                 }
+                let body = pose.body();
+                let nu_r = body.nu - current_body(&body.attitude, &env);
                 let result = allocator.command(
                     &model.actuators,
                     &wanted.tau,
                     env.density,
+                    &nu_r,
                     &mut controls.values,
                 );
                 wanted.unmet = result.unmet;
