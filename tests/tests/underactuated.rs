@@ -8,6 +8,15 @@ use bevy_hydrodynamics::model::control::{PlanarModel, wrap_angle};
 use common::{load_error_at as load_error, run};
 use hydro_scenario::record::Row;
 
+/// The last time \[s\] the vehicle was 5 cm or more off the circle of radius 3 m about the
+/// origin (0 if never).
+fn last_off_the_circle(rows: &[Row]) -> f64 {
+    let radial = |r: &Row| r.eta[0].hypot(r.eta[1]) - 3.0;
+    rows.iter()
+        .rposition(|r| radial(r).abs() >= 0.05)
+        .map_or(0.0, |k| rows[k].t)
+}
+
 /// From 1 m outside the circle (R = 3 m, 0.3 m/s) and 30° off, the X4-AUV closes on the circle
 /// and stays on it; its steady sideslip and yaw rate are the reference's (v_r = −0.176 m/s
 /// from the sway balance m11 u r = −d22(v) v, r_r = U/R = 0.1 rad/s).
@@ -15,11 +24,7 @@ use hydro_scenario::record::Row;
 fn the_x4_follows_a_circle_with_surge_and_yaw_only() {
     let (summary, rows) = run("x4_circle_tracking.ron", &[]);
     let e = summary.circle_error.expect("circle figures");
-    let radial = |r: &Row| r.eta[0].hypot(r.eta[1]) - 3.0;
-    let last_out = rows
-        .iter()
-        .rposition(|r| radial(r).abs() >= 0.05)
-        .map_or(0.0, |k| rows[k].t);
+    let last_out = last_off_the_circle(&rows);
     println!(
         "circle R = 3 m: radial error RMS {:.4} m, max {:.3} m; second half RMS {:.4} m, max {:.4} m; within 5 cm from {last_out:.1} s; steady u {:.4}, v {:.4} m/s, r {:.5} rad/s",
         e.rms,
@@ -63,11 +68,7 @@ fn the_x4_ellipsoid_follows_the_circle_with_its_unequal_masses_compensated() {
         &["vehicle=../vehicles/x4_auv_ellipsoid.ron"],
     );
     let e = summary.circle_error.expect("circle figures");
-    let radial = |r: &Row| r.eta[0].hypot(r.eta[1]) - 3.0;
-    let last_out = rows
-        .iter()
-        .rposition(|r| radial(r).abs() >= 0.05)
-        .map_or(0.0, |k| rows[k].t);
+    let last_out = last_off_the_circle(&rows);
     println!(
         "ellipsoid on R = 3 m: second half RMS {:.2e} m, max {:.2e} m; within 5 cm from {last_out:.1} s; yaw rate {:.5} rad/s",
         e.rms_second_half, e.max_second_half, summary.steady_yaw_rate
