@@ -630,3 +630,36 @@ fn under_way_the_commanded_thrust_is_the_thrust_that_acts() {
     println!("with the bollard law's speeds: {short:.3} N");
     assert!(short < 0.95 * tau[0], "{short} N");
 }
+
+/// Thrusters that cannot reverse (speeds 0–10 rev/s), in a strong inflow (α = −0.3, 2 m/s
+/// along their axes): full speed ahead pushes the lateral pair less than stopped does, so the
+/// ends of each range are ordered, the allocation does not panic, and what it reports unmet is
+/// what the thrusts that act at the commanded speeds (as the actuators clamp them) leave of
+/// τ_d.
+#[test]
+fn a_strong_inflow_on_thrusters_that_cannot_reverse_is_reported_not_a_panic() {
+    let mut overrides = Vec::new();
+    for i in 0..4 {
+        overrides.push(format!("actuators[{i}].Thruster.speed_range=[0.0, 10.0]"));
+        overrides.push(format!("actuators[{i}].Thruster.advance_coefficient=-0.3"));
+    }
+    let overrides: Vec<&str> = overrides.iter().map(String::as_str).collect();
+    let (v, a) = rov_with(&overrides);
+    let nu_r = Vector6::new(2.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let t = v.actuators.actuators[0].as_thruster().expect("a thruster");
+    let (lo, hi) = t.thrust_range_at(t.advance_speed(&nu_r), 1030.0);
+    assert!(lo <= hi && hi <= 0.0, "({lo}, {hi}): no thrust ahead left");
+    let tau = Vector6::new(20.0, 0.0, 10.0, 0.0, 0.0, 0.0);
+    let mut commands = vec![0.0; v.actuators.channels.len()];
+    let r = a.command(&v.actuators, &tau, 1030.0, &nu_r, &mut commands);
+    let acting: Vec<f64> = commands.iter().map(|n| n.clamp(0.0, 10.0)).collect();
+    let got = applied(&v, &acting, &nu_r);
+    for d in [Dof::Surge, Dof::Heave, Dof::Yaw] {
+        let (missing, said) = (tau[d.index()] - got[d.index()], r.unmet[d.index()]);
+        assert!(
+            (missing - said).abs() < 1e-9,
+            "{d:?}: {missing} missing, {said} reported"
+        );
+    }
+    assert!(r.unmet[0] >= 20.0, "the surge cannot be met: {}", r.unmet);
+}

@@ -193,12 +193,12 @@ impl Core {
     pub fn reset(&mut self, extra: &[String]) -> Result<(), String> {
         let mut overrides = self.base.clone();
         overrides.extend_from_slice(extra);
-        let fresh = Self::load(
-            self.holds,
-            self.path.clone(),
-            overrides,
-            self.requested.clone(),
-        )?;
+        // one vehicle: the same channels by name (an override may put them elsewhere)
+        let requested = match self.holds {
+            Holds::One => Some(self.names[0].clone()),
+            Holds::Fleet => self.requested.clone(),
+        };
+        let fresh = Self::load(self.holds, self.path.clone(), overrides, requested)?;
         if let Some(change) = self.layout_change(&fresh) {
             let what = match self.holds {
                 Holds::One => "the vehicle's channels",

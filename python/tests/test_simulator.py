@@ -113,6 +113,11 @@ def test_reset_controls_the_same_channels_where_an_override_moves_them(tmp_path)
     fresh = Simulator(TURN, [reordered], wanted)
     assert sim.channels == fresh.channels == wanted
     assert np.array_equal(sim.low, fresh.low) and np.array_equal(sim.high, fresh.high)
+    # every channel (no `controlled`): the same names, in the constructor's order
+    every = Simulator(TURN)
+    names = every.channels
+    every.reset([reordered])
+    assert every.channels == names
     for k in range(3):
         action = np.array([0.1 * k, 25.0])
         sim.step(action, 50)

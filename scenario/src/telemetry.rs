@@ -75,7 +75,13 @@ pub fn vehicle_row(world: &World, vehicle: Entity, loaded: &LoadedScenario, t: f
     // the sensors' readings (sensor_telemetry::columns) with sensors
     let body = world.entity(vehicle);
     for c in loaded.controllers() {
+        let before = row.autopilot.len();
         c.read(body, &mut row.autopilot);
+        debug_assert_eq!(
+            row.autopilot.len() - before,
+            c.columns().len(),
+            "{c:?} read a value for each of its columns"
+        );
     }
     if let Some(suite) = &loaded.scenario.sensors {
         row.autopilot

@@ -62,7 +62,7 @@ fn attitude(r: &Row) -> UnitQuaternion<f64> {
 #[test]
 fn the_imu_reads_the_rates_attitude_and_specific_force_of_the_last_state() {
     let (_, rows, get) = run(EXACT);
-    let dt = 0.01;
+    let dt = 0.01_f32 as f64; // the step the plugin integrates, Rapier's
     let mut worst_f = 0.0f64;
     for k in 2..rows.len() {
         let (now, prev, before) = (&rows[k], &rows[k - 1], &rows[k - 2]);
@@ -156,7 +156,7 @@ fn the_imu_shows_a_wall_impact() {
     }
     let (k, du) = impact.expect("steps");
     let (f, row, _) = &readings[k];
-    let dt = 0.01;
+    let dt = 0.01_f32 as f64; // the step the plugin integrates, Rapier's
     println!("t = {}: Δu = {du:.4} m/s, f_x = {:.2} m/s²", row.t, f.x);
     assert!(du < -0.5, "the wall stops the vehicle: Δu = {du}");
     let (v, w) = (row.nu.fixed_rows::<3>(0), row.nu.fixed_rows::<3>(3));

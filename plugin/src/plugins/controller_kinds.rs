@@ -35,8 +35,8 @@ pub trait Controller: Send + Sync + fmt::Debug {
     fn columns(&self) -> Vec<String> {
         Vec::new()
     }
-    /// Its state on `body`, one value per column appended to `out` (`NaN` for a loop that is
-    /// off).
+    /// Its state on `body`, exactly one value per column appended to `out` (`NaN` for a loop
+    /// that is off), whatever the body holds: the telemetry's later columns follow them.
     fn read(&self, _body: EntityRef, _out: &mut Vec<f64>) {}
 }
 

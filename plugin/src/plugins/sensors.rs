@@ -6,13 +6,14 @@
 use bevy::ecs::intern::Interned;
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
-use bevy_rapier3d::prelude::{QueryFilter, ReadRapierContext};
+use bevy_rapier3d::prelude::{QueryFilter, ReadRapierContext, TimestepMode};
 use nalgebra::Vector3;
 
 use crate::components::{Diverged, EarthPose, HydroState, WaterEnvironment};
 use crate::frames::ned_to_bevy;
 use crate::model::sensors;
 use crate::plugins::HydroSystems;
+use crate::rapier::timestep::step_length;
 
 /// A pressure depth sensor on the body and its last reading \[m\].
 #[derive(Component, Clone, Debug, Reflect)]
@@ -192,13 +193,17 @@ pub fn measure_heading(mut bodies: Query<(&HydroState, &mut Compass), Without<Di
 /// Sense: IMUs read the rates, roll and pitch, and the specific force of the acceleration the
 /// body had over the last step, (ν − ν_prev)/dt: what Rapier's contacts did included, where
 /// the model's own ν̇ (`HydroState::nu_dot`, the free step's) knows no contact. The first
-/// reading, with no step behind it, takes the model's ν̇.
+/// reading, with no step behind it, takes the model's ν̇. The step is the one the plugin
+/// integrated (Rapier's timestep mode's). A velocity written by a user between steps (a
+/// teleport) reads as the acceleration that change would take over the step, as a real IMU
+/// would feel an impulse.
 pub fn measure_imu(
     time: Res<Time>,
+    mode: Option<Res<TimestepMode>>,
     env: Res<WaterEnvironment>,
     mut bodies: Query<(&HydroState, &EarthPose, &mut Imu), Without<Diverged>>,
 ) {
-    let dt = time.delta_secs_f64();
+    let dt = step_length(mode.as_deref(), &time);
     for (state, pose, mut s) in &mut bodies {
         let Some(attitude) = pose.state.map(|p| p.attitude) else {
             continue;

@@ -295,11 +295,12 @@ impl Allocator {
             let (mut applied, mut now) = (Vector6::zeros(), Vector6::zeros());
             for (k, ((_, t), &thrust)) in thrusters.iter().zip(&result.thrusts).enumerate() {
                 speeds[k] = t.speed_for_thrust_at(thrust, inflow[k], density);
-                let q = stack(
-                    &Vector3::zeros(),
-                    &(t.torque(speeds[k], density) * t.direction),
-                );
-                applied += thrust * t.column() + q;
+                // what acts at that speed, as the actuator clamps it (the inverse may not
+                // reach the allocated thrust)
+                let (lo, hi) = t.spec.speed_range;
+                let n = speeds[k].clamp(lo.min(hi), hi.max(lo));
+                let q = stack(&Vector3::zeros(), &(t.torque(n, density) * t.direction));
+                applied += t.thrust(n, inflow[k], density) * t.column() + q;
                 now += q;
             }
             result.unmet = self.commanded(&(tau - applied));

@@ -220,12 +220,16 @@ impl Thruster {
         self.thrust_range_at(0.0, density)
     }
 
-    /// The thrust range at its speed limits with inflow V_a \[m/s\] \[N\] (the K_T(J) slope
-    /// takes some thrust away under way).
+    /// The thrust range (least, most) at its speed limits with inflow V_a \[m/s\] \[N\] (the
+    /// K_T(J) slope takes some thrust away under way; a strong inflow can make full speed ahead
+    /// push less than stopped, so the two ends are ordered).
     pub fn thrust_range_at(&self, advance_speed: f64, density: f64) -> (f64, f64) {
         let (lo, hi) = self.spec.speed_range;
-        let at = |n| self.thrust(n, advance_speed, density);
-        (at(lo), at(hi))
+        let (a, b) = (
+            self.thrust(lo, advance_speed, density),
+            self.thrust(hi, advance_speed, density),
+        );
+        (a.min(b), a.max(b))
     }
 
     /// The shaft speed \[rev/s\] that gives thrust T \[N\] without inflow (the inverse of the
@@ -244,7 +248,12 @@ impl Thruster {
         let a = self.k_t(thrust) * density * d.powi(4);
         let b = self.spec.advance_coefficient * density * d.powi(3) * advance_speed;
         if a == 0.0 {
-            return 0.0;
+            // T = b |n|: any speed of the magnitude T/b, where that has b's sign
+            return if b != 0.0 && thrust / b > 0.0 {
+                thrust.signum() * thrust / b
+            } else {
+                0.0
+            };
         }
         if b == 0.0 {
             return thrust.signum() * (thrust.abs() / a).sqrt();

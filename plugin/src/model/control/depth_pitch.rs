@@ -97,11 +97,14 @@ impl DepthPitchCascade {
     /// depth loop's integral holding θ (its pitch command), the pitch loop's `output`. The next
     /// [`Self::update`] then acts on the whole depth error, as on a step given at that moment:
     /// a set-point away from the state at engagement is a step to fly, and one at the state
-    /// leaves the command where it was.
+    /// leaves the command where it was. Pitched beyond `max_pitch`, the pitch command starts at
+    /// the limit (the depth loop's output range), and the loop brings the pitch back to it.
     pub fn engage(&mut self, z: f64, theta: f64, output: f64) {
-        self.depth.enable_bumpless(z, z, theta);
-        self.pitch.enable_bumpless(theta, theta, output);
-        self.pitch_command = theta;
+        let (lo, hi) = self.depth.gains.output_limits;
+        let command = theta.clamp(lo, hi);
+        self.depth.enable_bumpless(z, z, command);
+        self.pitch.enable_bumpless(command, theta, output);
+        self.pitch_command = command;
     }
 
     /// One step of length `dt` \[s\]: the stern-plane angle \[rad\] for depth set-point `z_d` \[m\],

@@ -52,7 +52,10 @@ impl SpeedController {
     /// \[rev/s\]: as if the set-point were `u` (no error: the feedforward of `u` and the integral
     /// make `output`); the next [`Self::update`] acts on the whole step to its set-point.
     pub fn engage(&mut self, u: f64, output: f64) {
-        let ff = self.feedforward(u);
+        // the feedforward and the PID's share of the range as `update` takes them
+        let (lo, hi) = self.gains.pid.output_limits;
+        let ff = self.feedforward(u).clamp(lo, hi);
+        self.pid.gains.output_limits = (lo - ff, hi - ff);
         self.pid.enable_bumpless(u, u, output - ff);
     }
 
