@@ -12,7 +12,7 @@ use hydro_scenario::fleet::{self, Loaded};
 use hydro_scenario::record::{DivergenceReport, Row};
 use hydro_scenario::scenario::{self, SensorsSpec};
 use hydro_scenario::sensor_telemetry;
-use hydro_scenario::simulation::{Member, Simulation};
+use hydro_scenario::simulation::Simulation;
 
 /// Length of a state: η (6) and ν (6).
 pub const STATE_LEN: usize = 12;
@@ -328,8 +328,9 @@ impl Core {
 
     /// Why each vehicle diverged (`None`: it did not).
     pub fn diverged(&self) -> Vec<Option<String>> {
-        let why = |m: &Member| m.diverged.as_ref().map(diverged_message);
-        self.sim.members.iter().map(why).collect()
+        (0..self.vehicle_count())
+            .map(|i| self.diverged_of(i))
+            .collect()
     }
 
     /// Writes vehicle `i`'s η, ν into `out` (length [`STATE_LEN`]); NaN once it diverged.

@@ -23,7 +23,7 @@ use crate::atomic::write_atomically;
 use crate::fleet::LoadedFleet;
 use crate::record::{CsvWriter, DivergenceReport, Interrupted, Row, Summary, SummaryBuilder};
 use crate::scenario::LoadedScenario;
-use crate::simulation::{Simulation, clamped_channels};
+use crate::simulation::Simulation;
 use crate::telemetry::telemetry_header;
 
 /// What a finished (or stopped) run produced.
@@ -183,7 +183,7 @@ fn run_members(
             }
             steps[i] = sim.step;
             if m.diverged.is_none() {
-                let (row, clamped) = (sim.row_of(i), clamped_channels(sim.app.world(), m.entity));
+                let (row, clamped) = (sim.row_of(i), sim.clamped_of(i));
                 let mut write = |r: &Row| on_row(i, r);
                 tracks[i]
                     .after_step(sim.step, row, &clamped, &m.loaded, &mut write)

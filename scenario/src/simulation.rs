@@ -133,9 +133,15 @@ impl Simulation {
         vehicle_row(self.app.world(), m.entity, &m.loaded, self.time())
     }
 
-    /// The first vehicle's channels whose command was clamped in the last step.
+    /// The first vehicle's channels whose command was clamped in the last step
+    /// ([`Self::clamped_of`]).
     pub fn clamped(&self) -> Vec<usize> {
-        clamped_channels(self.app.world(), self.vehicle())
+        self.clamped_of(0)
+    }
+
+    /// Vehicle `i`'s channels whose command was clamped in the last step.
+    pub fn clamped_of(&self, i: usize) -> Vec<usize> {
+        clamped_channels(self.app.world(), self.members[i].entity)
     }
 
     /// How many vehicles have not diverged.
@@ -155,7 +161,9 @@ impl Simulation {
     pub fn step_with(&mut self, change: impl FnOnce(&mut [f64])) -> Option<DivergenceReport> {
         let mut change = Some(change);
         self.step_each(|i, commands| {
-            if let Some(change) = change.take().filter(|_| i == 0) {
+            if i == 0
+                && let Some(change) = change.take()
+            {
                 change(commands);
             }
         })

@@ -298,7 +298,7 @@ impl Allocator {
                 // what acts at that speed, as the actuator clamps it (the inverse may not
                 // reach the allocated thrust)
                 let (lo, hi) = t.spec.speed_range;
-                let n = speeds[k].clamp(lo.min(hi), hi.max(lo));
+                let n = speeds[k].clamp(lo, hi);
                 let q = stack(&Vector3::zeros(), &(t.torque(n, density) * t.direction));
                 applied += t.thrust(n, inflow[k], density) * t.column() + q;
                 now += q;

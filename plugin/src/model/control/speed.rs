@@ -52,21 +52,23 @@ impl SpeedController {
     /// \[rev/s\]: as if the set-point were `u` (no error: the feedforward of `u` and the integral
     /// make `output`); the next [`Self::update`] acts on the whole step to its set-point.
     pub fn engage(&mut self, u: f64, output: f64) {
-        // the feedforward and the PID's share of the range as `update` takes them
-        let (lo, hi) = self.gains.pid.output_limits;
-        let ff = self.feedforward(u).clamp(lo, hi);
-        self.pid.gains.output_limits = (lo - ff, hi - ff);
+        let ff = self.split_range(u);
         self.pid.enable_bumpless(u, u, output - ff);
+    }
+
+    /// The feedforward for set-point `u_d`, within the output limits, with the PID's limits set
+    /// to what it leaves of the range, so that its anti-windup sees the shaft's limits.
+    fn split_range(&mut self, u_d: f64) -> f64 {
+        let (lo, hi) = self.gains.pid.output_limits;
+        let ff = self.feedforward(u_d).clamp(lo, hi);
+        self.pid.gains.output_limits = (lo - ff, hi - ff);
+        ff
     }
 
     /// One step of length `dt` \[s\]: shaft speed \[rev/s\] for set-point `u_d` and measured `u`
     /// \[m/s\], within the output limits of the gains.
     pub fn update(&mut self, u_d: f64, u: f64, dt: f64) -> f64 {
-        let (lo, hi) = self.gains.pid.output_limits;
-        let ff = self.feedforward(u_d).clamp(lo, hi);
-        // the PID's limits leave the feedforward's part of the range, so that its anti-windup
-        // sees the shaft's limits
-        self.pid.gains.output_limits = (lo - ff, hi - ff);
+        let ff = self.split_range(u_d);
         ff + self.pid.update(u_d, u, dt)
     }
 }
