@@ -318,13 +318,26 @@ pub fn vehicle_from_str(
     text: &str,
     overrides: &[String],
 ) -> Result<VehicleModel, FileError> {
-    let invalid = |e| FileError::invalid(path, text, e);
     let file: VehicleSpec = parse(path, text)?;
+    vehicle_with_overrides(path, text, file, overrides)
+}
+
+/// The vehicle `file` (read from `path`, its text `text` for the lines of errors; `""` where
+/// there is none, as for a spec a model already holds) with `overrides` applied, built: what a
+/// training environment's domain randomisation draws an episode's vehicle with, without
+/// reading the file again. `neutral: true` is a claim about the file's own numbers: checked on
+/// them, and dropped when an override changes B or m (a sweep over the buoyancy makes no such
+/// claim).
+pub fn vehicle_with_overrides(
+    path: &Path,
+    text: &str,
+    file: VehicleSpec,
+    overrides: &[String],
+) -> Result<VehicleModel, FileError> {
+    let invalid = |e| FileError::invalid(path, text, e);
     if overrides.is_empty() {
         return VehicleModel::new(file).map_err(invalid);
     }
-    // `neutral: true` is a claim about the file's own numbers: checked on them, and dropped
-    // when an override changes B or m (a sweep over the buoyancy makes no such claim)
     physical_limits::check_neutral(&file).map_err(invalid)?;
     let (b, m) = (file.buoyancy.force, file.rigid_body.mass);
     let mut spec = apply_overrides(path, text, file, overrides)?;

@@ -1,18 +1,22 @@
 //! The Rust side of a Python simulation, one vehicle (`Simulator`, each of a
-//! `VectorSimulator`'s) or a fleet's (`FleetSimulator`): a scenario crate [`Simulation`] with the
-//! channels Python controls of each vehicle, free of any Python type (so that it can be stepped
-//! with the GIL released). One rule for both: a vehicle that diverges leaves the world, its
-//! state reads NaN from then on, and the others go on.
+//! `VectorSimulator`'s) or a fleet's (`FleetSimulator`), with the channels Python controls of
+//! each vehicle, free of any Python type (so that it can be stepped with the GIL released). One
+//! vehicle flies in the arena core ([`Arena`]: no Bevy world) where the arena serves its
+//! scenario, with the same bits as through Bevy (`tests/tests/arena.rs`), and in a scenario
+//! crate [`Simulation`] (a Bevy world with Rapier) otherwise: a seabed, a user's controllers, a
+//! fleet ([`Engine`]). One rule for all: a vehicle that diverges leaves the world, its state
+//! reads NaN from then on, and the others go on.
 
 use std::path::PathBuf;
 
 use bevy::app::App;
 use bevy_hydrodynamics::model::VehicleModel;
+use hydro_scenario::arena::Arena;
 use hydro_scenario::fleet::{self, Loaded};
 use hydro_scenario::record::{DivergenceReport, Row};
-use hydro_scenario::scenario::{self, SensorsSpec};
+use hydro_scenario::scenario::{self, LoadedScenario, SensorsSpec};
 use hydro_scenario::sensor_telemetry;
-use hydro_scenario::simulation::Simulation;
+use hydro_scenario::simulation::{Simulation, divergence_report};
 
 /// Length of a state: η (6) and ν (6).
 pub const STATE_LEN: usize = 12;
@@ -26,10 +30,52 @@ pub enum Holds {
     Fleet,
 }
 
+/// Which engine steps a one-vehicle scenario.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EngineChoice {
+    /// The arena core where it serves the scenario, Bevy otherwise.
+    Auto,
+    /// The arena core; a scenario it does not serve is refused, naming the field.
+    Arena,
+    /// A Bevy world with Rapier.
+    Bevy,
+}
+
+impl EngineChoice {
+    /// The choice of its name (`auto`, `arena`, `bevy`).
+    pub fn from_name(name: &str) -> Result<Self, String> {
+        match name {
+            "auto" => Ok(Self::Auto),
+            "arena" => Ok(Self::Arena),
+            "bevy" => Ok(Self::Bevy),
+            _ => Err(format!(
+                "engine `{name}`: the engines are auto, arena and bevy"
+            )),
+        }
+    }
+}
+
+/// What steps the vehicles.
+pub enum Engine {
+    /// A Bevy world with Rapier (fleets, seabeds, a user's controllers).
+    Bevy(Box<Simulation>),
+    /// The arena core, one vehicle.
+    Arena {
+        /// The arena.
+        arena: Box<Arena>,
+        /// The scenario.
+        loaded: Box<LoadedScenario>,
+        /// Why the vehicle diverged, once it did.
+        diverged: Option<DivergenceReport>,
+    },
+}
+
 /// A loaded simulation and what Python controls of each vehicle.
 pub struct Core {
-    /// The simulation.
-    pub sim: Simulation,
+    /// What steps it.
+    pub engine: Engine,
+    /// The engine asked for.
+    choice: EngineChoice,
     /// One vehicle or a fleet.
     holds: Holds,
     /// The scenario file.
@@ -128,13 +174,24 @@ impl Core {
         overrides: Vec<String>,
         controlled: Option<Vec<String>>,
     ) -> Result<Self, String> {
-        let sim = match holds {
+        Self::load_on(holds, EngineChoice::Auto, path, overrides, controlled)
+    }
+
+    /// [`Self::load`] on the engine `choice` asks for (a fleet: Bevy whatever the choice).
+    pub fn load_on(
+        holds: Holds,
+        choice: EngineChoice,
+        path: PathBuf,
+        overrides: Vec<String>,
+        controlled: Option<Vec<String>>,
+    ) -> Result<Self, String> {
+        let engine = match holds {
             Holds::One => {
                 let loaded = scenario::load(&path, &overrides).map_err(|e| e.to_string())?;
-                Simulation::new(loaded)
+                one_vehicle(loaded, choice)?
             }
             Holds::Fleet => match fleet::load_any(&path, &overrides).map_err(|e| e.to_string())? {
-                Loaded::Fleet(f) => Simulation::fleet(*f),
+                Loaded::Fleet(f) => Engine::Bevy(Box::new(Simulation::fleet(*f))),
                 Loaded::One(_) => {
                     return Err(format!(
                         "{}: the scenario holds one vehicle (it has no `fleet`); step it with Simulator",
@@ -143,9 +200,12 @@ impl Core {
                 }
             },
         };
-        no_non_send_data(&sim.app)?;
+        if let Engine::Bevy(sim) = &engine {
+            no_non_send_data(&sim.app)?;
+        }
         let mut core = Self {
-            sim,
+            engine,
+            choice,
             holds,
             path,
             base: overrides,
@@ -156,18 +216,23 @@ impl Core {
             limits: (Vec::new(), Vec::new()),
         };
         core.take_channels()?;
+        if let Engine::Arena { arena, .. } = &mut core.engine {
+            // the controlled channels are Python's; the schedule gives the others
+            arena.control(0, &core.controlled[0]);
+        }
         Ok(core)
     }
 
     /// Finds each vehicle's controlled channels, their place in a flat action and limits.
     fn take_channels(&mut self) -> Result<(), String> {
         let fleet = self.holds == Holds::Fleet;
-        for m in &self.sim.members {
-            let vehicle = &m.loaded.vehicle;
+        for i in 0..self.vehicle_count() {
+            let (name, loaded) = self.member(i);
+            let (name, vehicle) = (name.to_string(), loaded.vehicle.clone());
             let channels =
-                controlled_channels(vehicle, self.requested.as_deref()).map_err(|e| {
+                controlled_channels(&vehicle, self.requested.as_deref()).map_err(|e| {
                     if fleet {
-                        format!("vehicle `{}`: {e}", m.name)
+                        format!("vehicle `{name}`: {e}")
                     } else {
                         e
                     }
@@ -198,7 +263,13 @@ impl Core {
             Holds::One => Some(self.names[0].clone()),
             Holds::Fleet => self.requested.clone(),
         };
-        let fresh = Self::load(self.holds, self.path.clone(), overrides, requested)?;
+        let fresh = Self::load_on(
+            self.holds,
+            self.choice,
+            self.path.clone(),
+            overrides,
+            requested,
+        )?;
         if let Some(change) = self.layout_change(&fresh) {
             let what = match self.holds {
                 Holds::One => "the vehicle's channels",
@@ -219,24 +290,48 @@ impl Core {
     /// place, or the number of vehicles. The caller's arrays would still fit a layout with the
     /// same counts, but their rows and columns would mean other vehicles and channels.
     fn layout_change(&self, fresh: &Self) -> Option<String> {
-        let (old, new) = (&self.sim.members, &fresh.sim.members);
-        if old.len() != new.len() {
-            return Some(format!("{} vehicles, not {}", new.len(), old.len()));
+        let (old, new) = (self.vehicle_count(), fresh.vehicle_count());
+        if old != new {
+            return Some(format!("{new} vehicles, not {old}"));
         }
-        let rows = old.iter().zip(new).zip(self.names.iter().zip(&fresh.names));
-        rows.enumerate().find_map(|(i, ((a, b), (ca, cb)))| {
-            (a.name != b.name && self.holds == Holds::Fleet)
-                .then(|| format!("vehicle {i} is `{}`, not `{}`", b.name, a.name))
+        let names = self.names.iter().zip(&fresh.names);
+        names.enumerate().find_map(|(i, (ca, cb))| {
+            let (a, b) = (self.member(i).0, fresh.member(i).0);
+            (a != b && self.holds == Holds::Fleet)
+                .then(|| format!("vehicle {i} is `{b}`, not `{a}`"))
                 .or_else(|| {
-                    (ca != cb)
-                        .then(|| format!("vehicle {i} (`{}`) controls {cb:?}, not {ca:?}", a.name))
+                    (ca != cb).then(|| format!("vehicle {i} (`{a}`) controls {cb:?}, not {ca:?}"))
                 })
         })
     }
 
     /// The number of vehicles.
     pub fn vehicle_count(&self) -> usize {
-        self.sim.members.len()
+        match &self.engine {
+            Engine::Bevy(sim) => sim.members.len(),
+            Engine::Arena { .. } => 1,
+        }
+    }
+
+    /// Vehicle `i`'s name and scenario.
+    pub fn member(&self, i: usize) -> (&str, &LoadedScenario) {
+        match &self.engine {
+            Engine::Bevy(sim) => (&sim.members[i].name, &sim.members[i].loaded),
+            Engine::Arena { loaded, .. } => (&loaded.vehicle.spec.name, loaded),
+        }
+    }
+
+    /// Whether the arena core steps it (else a Bevy world).
+    pub fn on_arena(&self) -> bool {
+        matches!(self.engine, Engine::Arena { .. })
+    }
+
+    /// Simulated time \[s\].
+    pub fn time(&self) -> f64 {
+        match &self.engine {
+            Engine::Bevy(sim) => sim.time(),
+            Engine::Arena { arena, .. } => arena.time(),
+        }
     }
 
     /// Where each vehicle's values start in a flat action; the last entry is its length.
@@ -277,11 +372,11 @@ impl Core {
                 ),
             });
         }
-        for (i, (m, names)) in self.sim.members.iter().zip(&self.names).enumerate() {
+        for (i, names) in self.names.iter().enumerate() {
             let own = &action[self.offsets[i]..self.offsets[i + 1]];
             check_values(own, names).map_err(|e| match self.holds {
                 Holds::One => e,
-                Holds::Fleet => format!("vehicle {i} (`{}`): {e}", m.name),
+                Holds::Fleet => format!("vehicle {i} (`{}`): {e}", self.member(i).0),
             })?;
         }
         Ok(())
@@ -291,24 +386,47 @@ impl Core {
     /// each running vehicle's controlled channels. A vehicle that diverges leaves the world
     /// (the others go on); returns which vehicles have diverged.
     pub fn step(&mut self, action: &[f64], repeat: usize) -> Vec<bool> {
-        for _ in 0..repeat {
-            if self.sim.running() == 0 {
-                break;
-            }
-            let (controlled, offsets) = (&self.controlled, &self.offsets);
-            self.sim.step_each(|i, commands| {
-                let values = &action[offsets[i]..offsets[i + 1]];
-                for (&k, &a) in controlled[i].iter().zip(values) {
-                    commands[k] = a;
+        let (controlled, offsets) = (&self.controlled, &self.offsets);
+        match &mut self.engine {
+            Engine::Bevy(sim) => {
+                for _ in 0..repeat {
+                    if sim.running() == 0 {
+                        break;
+                    }
+                    sim.step_each(|i, commands| {
+                        let values = &action[offsets[i]..offsets[i + 1]];
+                        for (&k, &a) in controlled[i].iter().zip(values) {
+                            commands[k] = a;
+                        }
+                    });
+                    sim.remove_diverged();
                 }
-            });
-            self.sim.remove_diverged();
+                sim.members.iter().map(|m| m.diverged.is_some()).collect()
+            }
+            Engine::Arena {
+                arena,
+                loaded,
+                diverged,
+            } => {
+                for _ in 0..repeat {
+                    if diverged.is_some() {
+                        break;
+                    }
+                    // each step, as Simulation writes them (an autopilot loop that flew one
+                    // of them and let go leaves it to the action again)
+                    for (&k, &a) in controlled[0].iter().zip(action) {
+                        arena.commands_mut(0)[k] = a;
+                    }
+                    arena.step();
+                    if let Some(d) = arena.diverged(0) {
+                        // Bevy counts the fixed steps from 1
+                        let (name, dt) = (&loaded.vehicle.spec.name, loaded.scenario.dt);
+                        *diverged = Some(divergence_report(name, d.step + 1, dt, d.reason.clone()));
+                    }
+                }
+                vec![diverged.is_some()]
+            }
         }
-        self.sim
-            .members
-            .iter()
-            .map(|m| m.diverged.is_some())
-            .collect()
     }
 
     /// [`Self::step`] for one vehicle: the divergence as an error, also on every step after
@@ -323,7 +441,11 @@ impl Core {
 
     /// Why vehicle `i` diverged, if it did.
     pub fn diverged_of(&self, i: usize) -> Option<String> {
-        self.sim.members[i].diverged.as_ref().map(diverged_message)
+        let report = match &self.engine {
+            Engine::Bevy(sim) => sim.members[i].diverged.as_ref(),
+            Engine::Arena { diverged, .. } => diverged.as_ref(),
+        };
+        report.map(diverged_message)
     }
 
     /// Why each vehicle diverged (`None`: it did not).
@@ -335,32 +457,78 @@ impl Core {
 
     /// Writes vehicle `i`'s η, ν into `out` (length [`STATE_LEN`]); NaN once it diverged.
     pub fn state(&self, i: usize, out: &mut [f64]) {
-        if self.sim.members[i].diverged.is_some() {
+        if self.diverged_of(i).is_some() {
             out[..STATE_LEN].fill(f64::NAN);
             return;
         }
-        write_state(&self.sim.row_of(i), out);
+        match &self.engine {
+            Engine::Bevy(sim) => write_state(&sim.row_of(i), out),
+            Engine::Arena { arena, .. } => {
+                let s = &arena.states()[0];
+                out[..6].copy_from_slice(s.eta().as_slice());
+                out[6..STATE_LEN].copy_from_slice(s.nu.as_slice());
+            }
+        }
     }
 
     /// Vehicle `i`'s sensor readings (NaN: none, or it diverged).
     pub fn sensors(&self, i: usize) -> Vec<f64> {
-        let m = &self.sim.members[i];
-        let Some(suite) = &m.loaded.scenario.sensors else {
+        let (_, loaded) = self.member(i);
+        let Some(suite) = &loaded.scenario.sensors else {
             return Vec::new();
         };
-        if m.diverged.is_some() {
-            return vec![f64::NAN; sensor_telemetry::columns(suite).len()];
+        let width = sensor_telemetry::columns(suite).len();
+        if self.diverged_of(i).is_some() {
+            return vec![f64::NAN; width];
         }
-        sensor_telemetry::values(suite, self.sim.app.world(), m.entity)
+        match &self.engine {
+            Engine::Bevy(sim) => {
+                sensor_telemetry::values(suite, sim.app.world(), sim.members[i].entity)
+            }
+            Engine::Arena { arena, .. } => {
+                let mut out = vec![f64::NAN; width];
+                if let Some(s) = arena.sensors(0) {
+                    s.read(&mut out);
+                }
+                out
+            }
+        }
     }
 
     /// Vehicle `i`'s sensor readings' names.
     pub fn sensor_columns(&self, i: usize) -> Vec<String> {
-        sensor_names(self.sim.members[i].loaded.scenario.sensors.as_ref())
+        sensor_names(self.member(i).1.scenario.sensors.as_ref())
+    }
+
+    /// The names of the vehicles, in order.
+    pub fn vehicle_names(&self) -> Vec<String> {
+        (0..self.vehicle_count())
+            .map(|i| self.member(i).0.to_string())
+            .collect()
     }
 
     /// The fixed step \[s\].
     pub fn dt(&self) -> f64 {
-        self.sim.scenario.dt
+        match &self.engine {
+            Engine::Bevy(sim) => sim.scenario.dt,
+            Engine::Arena { loaded, .. } => loaded.scenario.dt,
+        }
+    }
+}
+
+/// The engine of a one-vehicle scenario: the arena where `choice` allows and it serves the
+/// scenario, a Bevy world otherwise; `Arena` asked for and refused: the arena's reason.
+fn one_vehicle(loaded: LoadedScenario, choice: EngineChoice) -> Result<Engine, String> {
+    if choice == EngineChoice::Bevy {
+        return Ok(Engine::Bevy(Box::new(Simulation::new(loaded))));
+    }
+    match Arena::from_scenario(&loaded, 1) {
+        Ok(arena) => Ok(Engine::Arena {
+            arena: Box::new(arena),
+            loaded: Box::new(loaded),
+            diverged: None,
+        }),
+        Err(e) if choice == EngineChoice::Arena => Err(e.to_string()),
+        Err(_) => Ok(Engine::Bevy(Box::new(Simulation::new(loaded)))),
     }
 }

@@ -130,12 +130,7 @@ impl FleetSimulator {
     /// The vehicles' names, in the fleet's order.
     #[getter]
     fn names(&self) -> Vec<String> {
-        self.core
-            .sim
-            .members
-            .iter()
-            .map(|m| m.name.clone())
-            .collect()
+        self.core.vehicle_names()
     }
 
     /// Each vehicle's controlled channels' names.
@@ -171,7 +166,7 @@ impl FleetSimulator {
     /// Simulated time \[s\].
     #[getter]
     fn time(&self) -> f64 {
-        self.core.sim.time()
+        self.core.time()
     }
 
     /// Why each vehicle diverged (`None`: it did not).

@@ -1,14 +1,18 @@
 //! Python bindings of bevy_hydrodynamics: the module `bevy_hydro._hydro`.
 //!
-//! - `Simulator(scenario, overrides=[], controlled=None)`: a scenario as `hydro-headless`
-//!   runs it, stepped from Python with commands for the `controlled` channels (default: all),
-//!   the other channels following the scenario's schedule.
+//! - `Simulator(scenario, overrides=[], controlled=None, engine="auto")`: a scenario as
+//!   `hydro-headless` runs it (the same bits), stepped from Python with commands for the
+//!   `controlled` channels (default: all), the other channels following the scenario's
+//!   schedule; in the arena core where it serves the scenario, else in a Bevy world.
 //! - `VectorSimulator(scenario, n, ...)`: `n` of them stepped in parallel on every core
 //!   (rayon) with the GIL released, reading actions from and writing states into numpy arrays
 //!   the caller owns (no per-step allocation).
 //! - `FleetSimulator(scenario, overrides=[], controlled=None)`: a fleet scenario, every vehicle
 //!   in one world (colliding through Rapier), stepped with each vehicle's commands; the
 //!   per-body steps run on every core with the GIL released.
+//! - `TaskEnvs(env_id, scenario, num_envs, ...)`: a training task's sub-environments on one
+//!   arena (no Bevy world), with their observations, rewards, randomisation and autoreset in
+//!   Rust: what the gymnasium environments step.
 //!
 //! Bad input raises `ValueError` with the runner's message (file, field, line); a step of a
 //! diverged simulation raises `DivergedError`. No panic crosses into Python: pyo3 turns one
@@ -25,11 +29,12 @@ use pyo3::prelude::*;
 
 mod core;
 mod fleet;
+mod tasks;
 
 use hydro_scenario::check::{CheckError, Table, expectations, prepare, run_checks};
 use hydro_scenario::sweep::{RunResult, Sweep, previous_result, results_csv, run_one, save_result};
 
-use crate::core::{Core, Holds, STATE_LEN};
+use crate::core::{Core, EngineChoice, Holds, STATE_LEN};
 
 pyo3::create_exception!(
     _hydro,
@@ -51,14 +56,28 @@ struct Simulator {
 #[pymethods]
 impl Simulator {
     #[new]
-    #[pyo3(signature = (scenario, overrides = Vec::new(), controlled = None))]
+    #[pyo3(signature = (scenario, overrides = Vec::new(), controlled = None, engine = "auto"))]
     fn new(
         scenario: PathBuf,
         overrides: Vec<String>,
         controlled: Option<Vec<String>>,
+        engine: &str,
     ) -> PyResult<Self> {
-        let core = Core::load(Holds::One, scenario, overrides, controlled).map_err(value_error)?;
+        let choice = EngineChoice::from_name(engine).map_err(value_error)?;
+        let core = Core::load_on(Holds::One, choice, scenario, overrides, controlled)
+            .map_err(value_error)?;
         Ok(Self { core })
+    }
+
+    /// What steps it: `"arena"` (the arena core, no Bevy world) or `"bevy"` (a Bevy world with
+    /// Rapier: a scenario the arena does not serve, or `engine="bevy"`).
+    #[getter]
+    fn engine(&self) -> &'static str {
+        if self.core.on_arena() {
+            "arena"
+        } else {
+            "bevy"
+        }
     }
 
     /// Starts again from the scenario's initial state, with `overrides` added to the
@@ -135,7 +154,7 @@ impl Simulator {
     /// Simulated time \[s\].
     #[getter]
     fn time(&self) -> f64 {
-        self.core.sim.time()
+        self.core.time()
     }
 
     /// Why the run diverged, if it did.
@@ -156,7 +175,7 @@ impl VectorSimulator {
 }
 
 /// Lower and upper limits of the controlled channels, as numpy arrays.
-type Limits<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+pub(crate) type Limits<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// `n` simulations of one scenario stepped in parallel.
 #[pyclass(name = "VectorSimulator", module = "bevy_hydro._hydro")]
@@ -168,21 +187,25 @@ struct VectorSimulator {
 #[pymethods]
 impl VectorSimulator {
     #[new]
-    #[pyo3(signature = (scenario, n, overrides = Vec::new(), controlled = None, threads = 0))]
+    #[pyo3(signature = (
+        scenario, n, overrides = Vec::new(), controlled = None, threads = 0, engine = "auto"
+    ))]
     fn new(
         scenario: PathBuf,
         n: usize,
         overrides: Vec<String>,
         controlled: Option<Vec<String>>,
         threads: usize,
+        engine: &str,
     ) -> PyResult<Self> {
         if n == 0 {
             return Err(value_error("n must be at least 1".into()));
         }
+        let choice = EngineChoice::from_name(engine).map_err(value_error)?;
         let cores = (0..n)
             .map(|_| {
                 let (path, over) = (scenario.clone(), overrides.clone());
-                Core::load(Holds::One, path, over, controlled.clone())
+                Core::load_on(Holds::One, choice, path, over, controlled.clone())
             })
             .collect::<Result<Vec<_>, _>>()
             .map_err(value_error)?;
@@ -330,6 +353,16 @@ impl VectorSimulator {
     fn __len__(&self) -> usize {
         self.cores.len()
     }
+
+    /// What steps them: `"arena"` or `"bevy"` (as `Simulator.engine`).
+    #[getter]
+    fn engine(&self) -> &'static str {
+        if self.cores[0].on_arena() {
+            "arena"
+        } else {
+            "bevy"
+        }
+    }
 }
 
 /// The number of runs in a sweep file (refused as `hydro-headless sweep` refuses it).
@@ -432,6 +465,7 @@ fn _hydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Simulator>()?;
     m.add_class::<VectorSimulator>()?;
     m.add_class::<fleet::FleetSimulator>()?;
+    m.add_class::<tasks::PyTaskEnvs>()?;
     m.add("DivergedError", m.py().get_type::<DivergedError>())?;
     m.add("STATE_LEN", STATE_LEN)?;
     m.add_function(wrap_pyfunction!(build_assets_dir, m)?)?;

@@ -1,13 +1,15 @@
 """The gymnasium environments: each passes gymnasium's own checker, is reproducible from its
-seed, refuses bad actions, and the vector environment agrees with the single one."""
+seed, draws every quantity it lists, refuses bad input with clear exceptions, and the vector
+environment (one arena in Rust) agrees with the single one in each autoreset mode."""
 
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from gymnasium.vector import AutoresetMode
 
-import bevy_hydro  # noqa: F401  (registers the environments)
-from bevy_hydro.envs import ENVIRONMENTS, RemusDepthEnv
+import bevy_hydro
+from bevy_hydro.envs import DIVERGED_REWARD, ENVIRONMENTS
 from bevy_hydro.vector import HydroVectorEnv
 
 IDS = [f"BevyHydro/{name}" for name in ENVIRONMENTS]
@@ -40,31 +42,103 @@ def test_an_episode_repeats_from_its_seed(env_id):
     assert a[0] != c[0]
 
 
-def test_bad_actions_are_value_errors():
+@pytest.mark.parametrize("env_id", IDS)
+def test_each_episode_draws_mass_buoyancy_a_coefficient_and_the_current(env_id):
+    env = gym.make(env_id)
+    draws = [env.reset(seed=s)[1]["overrides"] for s in range(5)]
+    paths = [[o.split("=")[0] for o in d] for d in draws]
+    assert paths[0][0] == "vehicle.rigid_body.mass"
+    assert paths[0][1] == "vehicle.buoyancy.force"
+    assert paths[0][2].startswith("vehicle.hydrodynamics.")
+    assert paths[0][3] == "environment.current"
+    assert all(p == paths[0] for p in paths)
+    # each draw differs from seed to seed
+    for k in range(4):
+        assert len({d[k] for d in draws}) == 5, [d[k] for d in draws]
+    # without randomisation: the scenario's vehicle and water
+    plain = gym.make(env_id, randomize=False)
+    assert plain.reset(seed=0)[1]["overrides"] == [plain.unwrapped.core.episode_overrides(0)[-1]]
+
+
+def test_bad_actions_are_clear_exceptions():
     env = gym.make("BevyHydro/RovStation-v0")
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="shape"):
+    with pytest.raises(ValueError, match=r"shape \[3\]; expected \[1, 4\]"):
         env.step(np.zeros(3, dtype=np.float32))
-    with pytest.raises(ValueError, match=r"outside \[-1, 1\]"):
+    with pytest.raises(ValueError, match=r"action\[3\] = 1.5 is outside \[-1, 1\]"):
         env.step(np.array([0, 0, 0, 1.5], dtype=np.float32))
+    with pytest.raises(ValueError, match=r"= NaN is outside"):
+        env.step(np.array([0, np.nan, 0, 0], dtype=np.float32))
+    with pytest.raises(TypeError, match="dtype int64.*float32 or float64"):
+        env.step(np.zeros(4, dtype=np.int64))
+    with pytest.raises(TypeError, match="numpy array"):
+        env.unwrapped.core.step("full ahead")
+    # the environment goes on after each refusal
+    env.step(np.zeros(4, dtype=np.float32))
 
 
-def test_the_vector_environment_matches_the_single_one():
+def test_too_many_environments_are_refused_before_allocating():
+    with pytest.raises(ValueError, match=r"1099511627776 environments need about .* GB"):
+        HydroVectorEnv(num_envs=2**40)
+    with pytest.raises(ValueError, match="at least 1"):
+        HydroVectorEnv(num_envs=0)
+    with pytest.raises(ValueError, match="no environment 'RemusDepth-v9'"):
+        HydroVectorEnv(num_envs=2, env="RemusDepth-v9")
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_the_vector_environment_matches_the_single_one(env_id):
     n = 3
-    vec = gym.make_vec("BevyHydro/RemusDepth-v0", num_envs=n, vectorization_mode="vector_entry_point")
+    vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
     obs, _ = vec.reset(seed=10)
-    singles = [gym.make("BevyHydro/RemusDepth-v0") for _ in range(n)]
+    singles = [gym.make(env_id) for _ in range(n)]
     single_obs = [e.reset(seed=10 + i)[0] for i, e in enumerate(singles)]
     assert np.array_equal(obs, np.stack(single_obs))
-    actions = np.array([[-0.5], [0.0], [0.5]], dtype=np.float32)
-    for _ in range(10):
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        actions = rng.uniform(-1, 1, vec.action_space.shape).astype(np.float32)
         obs, rewards, term, trunc, _ = vec.step(actions)
         expected = [e.step(actions[i]) for i, e in enumerate(singles)]
         assert np.array_equal(obs, np.stack([x[0] for x in expected]))
-        assert np.allclose(rewards, [x[1] for x in expected], rtol=0, atol=0)
+        assert np.array_equal(rewards, [x[1] for x in expected])
+        assert np.array_equal(term, [x[2] for x in expected])
+    bad = np.zeros(vec.action_space.shape, dtype=np.float32)
+    bad[1, 0] = 1.5
     with pytest.raises(ValueError, match=r"environment 1: .* outside \[-1, 1\]"):
-        vec.step(np.array([[0.0], [1.5], [0.0]], dtype=np.float32))
+        vec.step(bad)
     vec.close()
+
+
+def test_autoreset_in_each_mode():
+    """An episode truncated at 5 steps: NEXT_STEP returns the next episode's first observation
+    one step later with reward 0; SAME_STEP returns it at once, the last one in
+    info["final_obs"]; DISABLED goes on until reset with a mask."""
+
+    def make(mode):
+        v = HydroVectorEnv(num_envs=2, max_episode_steps=5, autoreset_mode=mode)
+        v.reset(seed=0)
+        return v
+
+    a = np.zeros((2, 1), dtype=np.float32)
+    nxt, same, off = (make(m) for m in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP, AutoresetMode.DISABLED))
+    for _ in range(4):
+        for v in (nxt, same, off):
+            v.step(a)
+    o_next, r_next, _, trunc_next, info_next = nxt.step(a)
+    o_same, _, _, trunc_same, info_same = same.step(a)
+    o_off, _, _, trunc_off, _ = off.step(a)
+    assert trunc_next.all() and trunc_same.all() and trunc_off.all()
+    assert "final_obs" not in info_next
+    assert info_same["_final_obs"].all()
+    assert np.array_equal(np.stack(info_same["final_obs"]), o_next)
+    first, r, term, trunc, _ = nxt.step(a)
+    assert np.array_equal(first, o_same) and not r.any() and not (term | trunc).any()
+    off.step(a)
+    assert off.core.episode_steps(0) == 6
+    again, _ = off.reset(options={"reset_mask": np.array([True, False])})
+    assert np.array_equal(again[0], o_same[0]) and off.core.episode_steps(1) == 6
+    for v in (nxt, same, off):
+        v.close()
 
 
 def test_one_evaluation_per_step_is_a_keyword():
@@ -84,7 +158,7 @@ def test_one_evaluation_per_step_is_a_keyword():
     assert not np.array_equal(midpoint, euler)
     # first order: semi-implicit Euler's pose leads the midpoint rule's by about half a step
     # (from rest under a constant q̇, θ after n steps is q̇ dt² n(n + 1)/2, not q̇ dt² n²/2), so
-    # θ differs by ½ dt q ≈ 0.001 rad here, 0.01 in the observation's 10 θ (measured 0.0108)
+    # θ differs by ½ dt q ≈ 0.001 rad here, 0.01 in the observation's 10 θ
     assert np.allclose(midpoint, euler, rtol=0, atol=0.02), np.abs(midpoint - euler).max()
     vec = gym.make_vec(
         "BevyHydro/RemusDepth-v0",
@@ -103,40 +177,32 @@ def test_one_evaluation_per_step_is_a_keyword():
         gym.make("BevyHydro/RemusDepth-v0", integrator="Rk45")
 
 
-class _NarrowPlanes(RemusDepthEnv):
-    """RemusDepth whose odd episodes have stern planes of ±0.2 rad instead of ±0.5236."""
-
-    def _randomisation(self, rng):
-        narrow = rng.integers(2) == 1
-        extra = ["vehicle.actuators[2].ControlSurface.range=[-0.2, 0.2]"] if narrow else []
-        return super()._randomisation(rng) + extra
-
-
-def test_a_reset_that_changes_a_range_rescales_the_actions(monkeypatch):
-    """An episode whose overrides change a channel's range maps [-1, 1] onto that range, in
-    the single environment and row by row in the vector one (before, both kept the range of
-    the constructor's simulation: a policy's +1 was 0.5236 rad, refused by the narrower one)."""
-    env = _NarrowPlanes()
-    seen = set()
-    for seed in range(6):
-        _, info = env.reset(seed=seed)
-        narrow = any("range" in o for o in info["overrides"])
-        seen.add(narrow)
-        expected = 0.2 if narrow else 0.5236
-        assert env.command(np.array([1.0]))[0] == expected
-        env.step(np.array([1.0], dtype=np.float32))  # within the range: no ValueError
-    assert seen == {True, False}
-    monkeypatch.setitem(ENVIRONMENTS, "Narrow-v0", _NarrowPlanes)
-    vec = HydroVectorEnv(num_envs=6, env="Narrow-v0")
-    vec.reset(seed=0)
-    singles = [_NarrowPlanes() for _ in range(6)]
-    for i, e in enumerate(singles):
-        e.reset(seed=i)
-    assert {float(h[0]) for h in vec._high} == {0.2, 0.5236}
-    actions = np.ones((6, 1), dtype=np.float32)
-    obs, rewards, *_ = vec.step(actions)
-    expected = [e.step(actions[i]) for i, e in enumerate(singles)]
-    assert np.array_equal(vec._actions[:, 0], [e._high[0] for e in singles])
-    assert np.array_equal(obs, np.stack([x[0] for x in expected]))
-    assert np.array_equal(rewards, [x[1] for x in expected])
+def test_overrides_at_a_reset_rescale_the_actions_or_are_refused():
+    """Overrides given at a reset hold for every episode after it: stern planes of ±0.2 rad
+    map [-1, 1] onto ±0.2 in the single environment and each row of the vector one; overrides
+    that take away the channel the task commands are a ValueError, and nothing changes."""
+    narrow = ["vehicle.actuators[2].ControlSurface.range=[-0.2, 0.2]"]
+    env = gym.make("BevyHydro/RemusDepth-v0").unwrapped
+    assert env.command(np.array([1.0]))[0] == 0.5236
+    env.reset(seed=0, options={"overrides": narrow})
+    assert env.command(np.array([1.0]))[0] == 0.2
+    vec = HydroVectorEnv(num_envs=3)
+    vec.reset(seed=0, options={"overrides": narrow})
+    assert [float(vec.limits(i)[1][0]) for i in range(3)] == [0.2] * 3
+    with pytest.raises(ValueError, match="do not fit this environment"):
+        vec.reset(seed=0, options={"overrides": ["vehicle.actuators=[]"]})
+    assert float(vec.limits(0)[1][0]) == 0.2
+    vec.step(np.ones((3, 1), dtype=np.float32))
     vec.close()
+
+
+def test_a_diverged_episode_terminates_with_the_large_negative_reward():
+    core = bevy_hydro.TaskEnvs(
+        "RemusDepth-v0",
+        str(bevy_hydro.scenario_path("gym_remus_depth.ron")),
+        2,
+        overrides=["divergence.max_speed=1.0"],
+    )
+    obs, rewards, terminated, _, _ = core.step(np.zeros((2, 1), dtype=np.float32))
+    assert (rewards == DIVERGED_REWARD).all() and terminated.all() and not obs.any()
+    assert "speed" in core.diverged(0)

@@ -123,3 +123,38 @@ def test_reset_controls_the_same_channels_where_an_override_moves_them(tmp_path)
         sim.step(action, 50)
         fresh.step(action, 50)
     assert np.array_equal(sim.state(), fresh.state())
+
+
+def test_a_scenario_the_arena_serves_flies_there_with_bevys_bits():
+    # sensors with noise and the depth autopilot: the arena core by default, the same bits as
+    # a Bevy world; a scenario with a seabed stays in Bevy, and asking the arena for it names
+    # the field
+    path = str(scenario_path("remus_sensor_suite.ron"))
+    arena = Simulator(path, ["seabed=null"], ["rudder"])
+    bevy = Simulator(path, ["seabed=null"], ["rudder"], engine="bevy")
+    assert (arena.engine, bevy.engine) == ("arena", "bevy")
+    for k in range(10):
+        action = np.array([0.05 * (k % 3 - 1)])
+        arena.step(action, 50)
+        bevy.step(action, 50)
+        assert np.array_equal(arena.state(), bevy.state()), k
+        assert np.array_equal(arena.sensors(), bevy.sensors(), equal_nan=True), k
+    assert arena.time == bevy.time
+    assert Simulator(path).engine == "bevy"
+    with pytest.raises(ValueError, match="`seabed`: contacts"):
+        Simulator(path, engine="arena")
+    with pytest.raises(ValueError, match="engine `gpu`"):
+        Simulator(path, engine="gpu")
+    vec = VectorSimulator(TURN, 2, [], ["rudder"])
+    assert vec.engine == "arena"
+
+
+def test_a_divergence_reads_the_same_in_both_engines():
+    messages = []
+    for engine in ("arena", "bevy"):
+        sim = Simulator(TURN, ["divergence.max_speed=0.5"], engine=engine)
+        with pytest.raises(DivergedError):
+            sim.step(np.array([25.0, 0.0, 0.0]))
+        messages.append(sim.diverged)
+        assert np.isnan(sim.state()).all()
+    assert messages[0] == messages[1], messages

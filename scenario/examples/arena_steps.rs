@@ -63,6 +63,8 @@ pub fn remus_arena(n: usize, integrator: &str) -> Result<Arena, String> {
         .channel("rudder")
         .ok_or("no rudder")?;
     for i in 0..n {
+        // the rudder is the caller's; the scenario's schedule gives the rest
+        arena.control(i, &[rudder]);
         arena.commands_mut(i)[rudder] = -0.2 + 0.4 * i as f64 / n.max(2) as f64;
     }
     Ok(arena)

@@ -31,4 +31,5 @@ pub mod scenario;
 pub mod sensor_telemetry;
 pub mod simulation;
 pub mod sweep;
+pub mod tasks;
 pub mod telemetry;

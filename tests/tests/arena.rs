@@ -1,28 +1,27 @@
-//! The arena core (`hydro_scenario::arena`): the same bits as Bevy + Rapier in free flight,
-//! whatever the number of threads, refusing what it does not serve, stopping a diverging
-//! vehicle alone.
+//! The arena core (`hydro_scenario::arena`): the same bits as Bevy + Rapier in free flight and
+//! under a crew (schedules, sensors with noise, autopilots), whatever the number of threads,
+//! refusing what it does not serve, stopping a diverging vehicle alone, restarting one alone.
 
 mod common;
 
+use bevy_hydrodynamics::model::VehicleState;
 use hydro_scenario::arena::Arena;
+use hydro_scenario::sensor_telemetry;
 use hydro_scenario::simulation::Simulation;
 
 /// Steps a scenario through Bevy (`Simulation`) and through a one-vehicle arena side by side
-/// for at most `steps` steps, the schedule's commands in both; returns how many steps matched
-/// to the bit (all of them, or the test fails first).
+/// for at most `steps` steps, each following the scenario's schedules on its own; returns how
+/// many steps matched to the bit in the state, the actuators, the commands and the sensors'
+/// readings (all of them, or the test fails first).
 fn same_bits(file: &str, overrides: &[&str], steps: u64) -> u64 {
     let loaded = common::scenario(file, overrides);
-    let schedule = loaded.schedule.clone();
+    let suite = loaded.scenario.sensors.clone();
     let mut arena = Arena::from_scenario(&loaded, 1).expect("an arena scenario");
     let total = loaded.scenario.steps().min(steps);
     let mut sim = Simulation::new(loaded);
+    let mut readings = vec![0.0; arena.sensors(0).map_or(0, |s| s.width())];
     while sim.step < total {
         assert_eq!(arena.time(), sim.time());
-        let t = arena.time();
-        arena.commands_mut(0).copy_from_slice(schedule.at(t));
-        if let Some(tau) = schedule.allocation_at(t) {
-            arena.allocation_mut(0).tau = Some(tau);
-        }
         assert!(sim.step().is_none(), "{file}: Bevy diverged");
         arena.step();
         assert!(
@@ -32,14 +31,18 @@ fn same_bits(file: &str, overrides: &[&str], steps: u64) -> u64 {
         );
         let row = sim.row();
         let ours = &arena.states()[0];
-        assert_eq!(
-            (row.eta, row.nu),
-            (ours.eta(), ours.nu),
-            "{file}: step {}",
-            sim.step
-        );
+        let at = format!("{file}: step {}", sim.step);
+        assert_eq!((row.eta, row.nu), (ours.eta(), ours.nu), "{at}");
         let n = arena.actuators(0).state.len();
-        assert_eq!(&row.actuators[..n], &arena.actuators(0).state[..], "{file}");
+        assert_eq!(&row.actuators[..n], &arena.actuators(0).state[..], "{at}");
+        assert_eq!(row.commands, arena.commands(0), "{at}");
+        if let (Some(suite), Some(sensors)) = (&suite, arena.sensors(0)) {
+            let bevy = sensor_telemetry::values(suite, sim.app.world(), sim.vehicle());
+            sensors.read(&mut readings);
+            // NaN (no reading) against NaN counts as the same: compare the bits
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&bevy), bits(&readings), "{at}: sensors");
+        }
     }
     total
 }
@@ -93,6 +96,7 @@ fn the_bits_do_not_depend_on_the_number_of_threads() {
                 set.channel("propeller").expect("propeller"),
             );
             for i in 0..arena.len() {
+                arena.control(i, &[rudder, propeller]);
                 let c = arena.commands_mut(i);
                 c[rudder] = -0.2 + 0.4 * i as f64 / 63.0;
                 c[propeller] = 10.0 + 0.2 * i as f64;
@@ -110,12 +114,121 @@ fn the_bits_do_not_depend_on_the_number_of_threads() {
 }
 
 #[test]
+fn a_crewed_vehicle_in_the_arena_flies_as_through_bevy_to_the_bit() {
+    // the depth cascade; the depth loop on sensors with noise (depth, compass, IMU, DVL
+    // without bottom lock, GPS); a REMUS under a depth sensor and compass with noise (the
+    // training scenario); LOS waypoint guidance; the station, goto and circle-tracking loops
+    // through the allocation; the glider's yo-yo; the hybrid's depth and heading hold
+    for (file, steps) in [
+        ("remus_depth_step_1m.ron", 3000),
+        ("remus_sensor_suite.ron", 3000),
+        ("gym_remus_depth.ron", 2000),
+        ("gym_remus_waypoints.ron", 2000),
+        ("remus_mission.ron", 3000),
+        ("rov_station_keeping.ron", 2000),
+        ("x4_go_to_point.ron", 2000),
+        ("x4_circle_tracking.ron", 2000),
+        ("hybrid_glider_yo_yo.ron", 2000),
+        ("hybrid_depth_heading_hold.ron", 2000),
+    ] {
+        // the suite's seabed is for its DVL's lock; the arena holds no contacts yet
+        let overrides: &[&str] = match file {
+            "remus_sensor_suite.ron" => &["seabed=null"],
+            _ => &[],
+        };
+        let n = same_bits(file, overrides, steps);
+        println!("{file}: {n} steps, the same bits");
+        assert_eq!(n, steps, "{file}");
+    }
+}
+
+#[test]
+fn the_input_schedule_leaves_the_callers_channels_alone() {
+    // remus_turn_10: the rudder at 10° from the start. Vehicle 1 holds it at 0 itself;
+    // vehicle 2 has no crew, its commands the schedule's with the rudder at 0, held
+    // throughout: the two fly alike to the bit, and vehicle 0 turns
+    let loaded = common::scenario("remus_turn_10.ron", &[]);
+    let rudder = loaded.vehicle.actuators.channel("rudder").expect("rudder");
+    let mut arena = Arena::from_scenario(&loaded, 2).expect("arena");
+    arena.control(1, &[rudder]);
+    arena.commands_mut(1)[rudder] = 0.0;
+    let start = arena.states()[0];
+    let i = arena
+        .push(
+            loaded.vehicle.clone(),
+            start,
+            loaded.initial_actuators.clone(),
+        )
+        .expect("push");
+    arena
+        .commands_mut(i)
+        .copy_from_slice(loaded.schedule.at(0.0));
+    arena.commands_mut(i)[rudder] = 0.0;
+    for _ in 0..300 {
+        arena.step();
+    }
+    let scheduled = loaded.schedule.at(arena.time());
+    assert!(scheduled[rudder] != 0.0, "the schedule moves the rudder");
+    assert_eq!(arena.commands(0)[rudder], scheduled[rudder]);
+    assert_eq!(arena.commands(1)[rudder], 0.0);
+    assert_eq!(arena.states()[1], arena.states()[2]);
+    assert_eq!(arena.commands(1), arena.commands(2));
+    let (turned, held) = (arena.states()[0].eta()[5], arena.states()[1].eta()[5]);
+    assert!((turned - held).abs() > 0.1, "{turned} {held}");
+}
+
+#[test]
+fn a_restarted_vehicle_flies_its_first_steps_again_alone() {
+    // two REMUS under the depth autopilot and sensors with noise; the second restarts at
+    // step 500 and flies what the first flew from step 0, to the bit (its sensors' noise and
+    // its loops start afresh); the first goes on undisturbed
+    let loaded = common::scenario("remus_sensor_suite.ron", &["seabed=null"]);
+    let mut arena = Arena::from_scenario(&loaded, 2).expect("arena");
+    let mut first = Vec::new();
+    for _ in 0..500 {
+        arena.step();
+        first.push(arena.states()[0]);
+    }
+    let init = loaded.scenario.initial_state();
+    let start = VehicleState::new(init.position, init.attitude, init.nu);
+    let (model, actuators) = (loaded.vehicle.clone(), loaded.initial_actuators.clone());
+    arena.restart(1, model, start, actuators).expect("restart");
+    assert_eq!(arena.time_of(1), 0.0);
+    let again: Vec<_> = (0..500)
+        .map(|_| {
+            arena.step();
+            arena.states()[1]
+        })
+        .collect();
+    // its schedules read its own clock, from 0 again
+    assert_eq!(first, again);
+    assert_ne!(arena.states()[0], arena.states()[1]);
+    // held, it stands still while the other goes on
+    arena.hold(1, true);
+    let (held, other) = (arena.states()[1], arena.states()[0]);
+    arena.step();
+    assert_eq!(arena.states()[1], held);
+    assert_ne!(arena.states()[0], other);
+    assert_eq!(arena.time_of(1), 500.0 * loaded.scenario.dt);
+}
+
+#[test]
+fn each_vehicle_has_its_own_water() {
+    let loaded = common::scenario("rov_surge.ron", &[]);
+    let mut arena = Arena::from_scenario(&loaded, 2).expect("arena");
+    arena.environment_mut(1).current = [0.0, 0.3, 0.0];
+    for _ in 0..500 {
+        arena.step();
+    }
+    let (still, carried) = (arena.states()[0].eta()[1], arena.states()[1].eta()[1]);
+    assert!(still.abs() < 1e-9 && carried > 0.05, "{still} {carried}");
+}
+
+#[test]
 fn what_the_arena_does_not_serve_is_refused_naming_the_field() {
     for (file, overrides, field) in [
-        ("remus_depth_step_1m.ron", &[][..], "autopilot"),
-        ("remus_sensor_suite.ron", &[][..], "autopilot"),
-        ("remus_sensor_suite.ron", &["autopilot=null"][..], "sensors"),
         ("remus_on_seabed.ron", &[][..], "seabed"),
+        ("remus_sensor_suite.ron", &[][..], "seabed"),
     ] {
         let loaded = common::scenario(file, overrides);
         let err = Arena::from_scenario(&loaded, 1)
@@ -177,7 +290,7 @@ fn an_actuator_state_of_another_vehicle_is_refused() {
     let start = arena.states().first().copied();
     assert!(start.is_none());
     let init = remus.scenario.initial_state();
-    let state = bevy_hydrodynamics::model::VehicleState::new(init.position, init.attitude, init.nu);
+    let state = VehicleState::new(init.position, init.attitude, init.nu);
     let err = arena
         .push(remus.vehicle.clone(), state, rov.initial_actuators.clone())
         .expect_err("the ROV's actuators on a REMUS");

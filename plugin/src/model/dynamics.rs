@@ -60,14 +60,16 @@ pub fn current_body(attitude: &UnitQuaternion<f64>, env: &Environment) -> Vector
 }
 
 /// What the actuators do over one step, fixed while ν̇ is evaluated.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Actuation<'a> {
     /// Each actuator's state at the middle of the step.
     pub acting: &'a [f64],
     /// The control surfaces' deflections.
     pub deflections: FinDeflections,
-    /// M_RB and (M_RB + M_A)⁻¹ with the actuators' masses, where they change it.
-    pub mass: Option<MassMatrices>,
+    /// M_RB and (M_RB + M_A)⁻¹ with the actuators' masses, where they change it (boxed: two
+    /// 6 × 6 matrices inline made every move of the actuation a 600-byte copy, and most
+    /// vehicles have none).
+    pub mass: Option<Box<MassMatrices>>,
     /// What the parts moving inside the hull and the water taken in do over the step
     /// ([`InternalMotion`]), where an actuator changes the mass.
     pub internal: Option<&'a InternalMotion>,
@@ -84,11 +86,40 @@ impl<'a> Actuation<'a> {
     /// The rule for a kind left out (its plugin disabled, its `ActuatorForces` effect not in
     /// the list): it adds no force, no weight and no mass; its state, such as the tank's water,
     /// is kept for when it is enabled again.
+    #[inline]
     pub fn with_kinds(
         vehicle: &VehicleModel,
         acting: &'a [f64],
         env: &Environment,
         kinds: Option<&[&'static str]>,
+    ) -> Self {
+        Self::built(vehicle, acting, env, kinds, None)
+    }
+
+    /// The actuation of `actuators` over the step they were moved through
+    /// ([`ActuatorSet::actuate`](super::actuators::ActuatorSet::actuate)): at their acting
+    /// states, with what their moving parts do ([`InternalMotion`]); only the kinds `kinds`
+    /// adding their masses (`None`: all).
+    #[inline]
+    pub fn of_step(
+        vehicle: &VehicleModel,
+        actuators: &'a ActuatorState,
+        env: &Environment,
+        kinds: Option<&[&'static str]>,
+    ) -> Self {
+        let internal = (vehicle.actuators.changes_mass()).then_some(&actuators.internal);
+        Self::built(vehicle, &actuators.acting, env, kinds, internal)
+    }
+
+    /// The actuation, built in one place (it holds two 6 × 6 matrices: a copy of it costs
+    /// more than some of the forces).
+    #[inline(always)]
+    fn built(
+        vehicle: &VehicleModel,
+        acting: &'a [f64],
+        env: &Environment,
+        kinds: Option<&[&'static str]>,
+        internal: Option<&'a InternalMotion>,
     ) -> Self {
         let set = &vehicle.actuators;
         let masses = if set.changes_mass() {
@@ -99,31 +130,13 @@ impl<'a> Actuation<'a> {
         // at their reference state the actuators leave the file's mass matrices as they are
         let mass = (!masses.is_empty())
             .then(|| vehicle.mass_matrices(&masses))
-            .flatten();
+            .flatten()
+            .map(Box::new);
         Self {
             acting,
             deflections: set.deflections(acting),
             mass,
-            internal: None,
-        }
-    }
-
-    /// The actuation of `actuators` over the step they were moved through
-    /// ([`ActuatorSet::actuate`](super::actuators::ActuatorSet::actuate)): at their acting
-    /// states, with what their moving parts do ([`InternalMotion`]); only the kinds `kinds`
-    /// adding their masses (`None`: all).
-    pub fn of_step(
-        vehicle: &VehicleModel,
-        actuators: &'a ActuatorState,
-        env: &Environment,
-        kinds: Option<&[&'static str]>,
-    ) -> Self {
-        Self {
-            internal: vehicle
-                .actuators
-                .changes_mass()
-                .then_some(&actuators.internal),
-            ..Self::with_kinds(vehicle, &actuators.acting, env, kinds)
+            internal,
         }
     }
 }
@@ -156,7 +169,7 @@ fn water_entry_force(
 
 /// One vehicle's equations of motion over a step: everything that stays fixed while ν̇ is
 /// evaluated.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct Dynamics<'a> {
     /// The vehicle.
     pub vehicle: &'a VehicleModel,

@@ -58,6 +58,14 @@ pub trait Effect: Send + Sync + 'static {
     fn actuator_kind(&self) -> Option<&'static str> {
         None
     }
+    /// Whether [`Self::tau`] can be other than zero for `vehicle` whatever its state: false for
+    /// a model the vehicle does not have (the added-mass Coriolis of a coefficient table) or an
+    /// actuator kind it does not carry. An evaluation may then leave the effect out: its zeros
+    /// change no bit of the sum, which starts from +0 (`hydro_scenario::arena` does, once per
+    /// vehicle kind). An effect that gives a force must leave this true.
+    fn acts_on(&self, _vehicle: &VehicleModel) -> bool {
+        true
+    }
 }
 
 /// Weight and buoyancy, `−g(η)`: W = m g and the buoyancy ρ g ∇ of the water the vehicle is in
@@ -94,6 +102,9 @@ impl Effect for CoefficientModel {
     fn name(&self) -> &'static str {
         "coefficient model"
     }
+    fn acts_on(&self, vehicle: &VehicleModel) -> bool {
+        matches!(vehicle.hydrodynamics, Hydrodynamics::Coefficients(_))
+    }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         match &ctx.vehicle.hydrodynamics {
             Hydrodynamics::Coefficients(c) => {
@@ -113,6 +124,12 @@ impl Effect for AddedMassCoriolis {
     fn name(&self) -> &'static str {
         "added-mass Coriolis"
     }
+    fn acts_on(&self, vehicle: &VehicleModel) -> bool {
+        matches!(
+            vehicle.hydrodynamics,
+            Hydrodynamics::Physical(_) | Hydrodynamics::Surfaces(_)
+        )
+    }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         match &ctx.vehicle.hydrodynamics {
             Hydrodynamics::Physical(_) | Hydrodynamics::Surfaces(_) => {
@@ -131,6 +148,12 @@ pub struct Damping;
 impl Effect for Damping {
     fn name(&self) -> &'static str {
         "damping"
+    }
+    fn acts_on(&self, vehicle: &VehicleModel) -> bool {
+        matches!(
+            vehicle.hydrodynamics,
+            Hydrodynamics::Physical(_) | Hydrodynamics::Surfaces(_)
+        )
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         match &ctx.vehicle.hydrodynamics {
@@ -155,6 +178,9 @@ pub struct Lift;
 impl Effect for Lift {
     fn name(&self) -> &'static str {
         "lift"
+    }
+    fn acts_on(&self, vehicle: &VehicleModel) -> bool {
+        matches!(vehicle.hydrodynamics, Hydrodynamics::Surfaces(_))
     }
     fn tau(&self, ctx: &EffectContext) -> Vector6<f64> {
         match &ctx.vehicle.hydrodynamics {
@@ -194,6 +220,9 @@ impl Effect for ActuatorForces {
     fn actuator_kind(&self) -> Option<&'static str> {
         Some(self.kind)
     }
+    fn acts_on(&self, vehicle: &VehicleModel) -> bool {
+        vehicle.actuators.kind_exerts_force(self.kind)
+    }
 }
 
 /// The labels of the actuator kinds built in, each with its plugin.
@@ -210,6 +239,20 @@ impl ActuatorForces {
     pub fn of<K: ActuatorKind>() -> Self {
         Self { kind: K::KIND }
     }
+}
+
+/// The effects of `list` that act on `vehicle` ([`Effect::acts_on`]), in the list's order,
+/// on the stack for up to 16: the list an evaluation of that vehicle needs. The forces it sums
+/// are the same bits as the whole list's (the others give zeros, and a sum that starts from +0
+/// never holds −0, so adding them changes nothing).
+pub fn acting_effects<'a>(
+    list: &[&'a dyn Effect],
+    vehicle: &VehicleModel,
+) -> smallvec::SmallVec<[&'a dyn Effect; 16]> {
+    list.iter()
+        .copied()
+        .filter(|e| e.acts_on(vehicle))
+        .collect()
 }
 
 /// Every built-in effect, in the order the plugins register them.

@@ -87,11 +87,15 @@ pub type Measurements<'a> = (
 
 /// η and ν as the vehicle's sensors measured them: depth (depth sensor), heading (compass),
 /// roll, pitch and rates (IMU), velocity (DVL, with bottom lock) and north, east (GPS, with a
-/// fix); each other value is the truth of `state`. (No navigation filter: a value a sensor
+/// fix); each other value is the truth `eta`, `nu`. (No navigation filter: a value a sensor
 /// cannot give now is not estimated from the others.)
-pub fn measured_state(state: &HydroState, sensors: Measurements) -> (Vector6<f64>, Vector6<f64>) {
+pub fn measured_state(
+    eta: &Vector6<f64>,
+    nu: &Vector6<f64>,
+    sensors: Measurements,
+) -> (Vector6<f64>, Vector6<f64>) {
     let (depth, compass, imu, dvl, gps) = sensors;
-    let (mut eta, mut nu) = (state.eta, state.nu);
+    let (mut eta, mut nu) = (*eta, *nu);
     if let Some(z) = depth.and_then(|d| d.reading) {
         eta[2] = z;
     }
@@ -111,39 +115,56 @@ pub fn measured_state(state: &HydroState, sensors: Measurements) -> (Vector6<f64
     (eta, nu)
 }
 
+impl Autopilot {
+    /// One control step of `dt` \[s\] from the measured η, ν: the mission's guidance sets the
+    /// heading (and, with a depth loop, the depth) set-points, then every loop with a
+    /// set-point writes its output into `channels` (one per channel) and `tau` (the
+    /// allocation's desired τ [N, N·m]). Returns whether a loop wrote τ (the allocation is
+    /// then to be switched on). What [`run_autopilots`] does for each body, and the arena core
+    /// for each of its vehicles.
+    pub fn fly(
+        &mut self,
+        eta: &Vector6<f64>,
+        nu: &Vector6<f64>,
+        dt: f64,
+        channels: &mut [f64],
+        tau: &mut Vector6<f64>,
+    ) -> bool {
+        if let Some(los) = &mut self.mission {
+            let command = los.update(eta[0], eta[1]);
+            self.setpoints.heading = Some(command.heading);
+            if self.pilot.depth.is_some() {
+                self.setpoints.depth = Some(command.depth);
+            }
+            self.guidance = Some(command);
+        }
+        let mut commands = Commands {
+            channels,
+            tau,
+            allocation_used: false,
+        };
+        self.pilot
+            .update(&self.setpoints, eta, nu, dt, &mut commands);
+        commands.allocation_used
+    }
+}
+
 /// Control: each autopilot's loops from η, ν over the fixed step → `Controls`, `Allocation`;
-/// the state from the vehicle's sensors where it has them ([`measured_state`]).
+/// the state from the vehicle's sensors where it has them ([`measured_state`],
+/// [`Autopilot::fly`]).
 pub fn run_autopilots(time: Res<Time>, mut bodies: Query<AutopilotQuery, Without<Diverged>>) {
     let dt = time.delta_secs_f64();
     if dt <= 0.0 {
         return;
     }
     for (body, state, mut autopilot, mut controls, allocation, sensors) in &mut bodies {
-        let (eta, nu) = measured_state(state, sensors);
+        let (eta, nu) = measured_state(&state.eta, &state.nu, sensors);
         if controls.values.len() < body.model.actuators.channels.len() {
             *controls = Controls::for_model(&body.model);
         }
         let mut tau = allocation.as_ref().map_or_else(Default::default, |a| a.tau);
-        let autopilot = &mut *autopilot;
-        if let Some(los) = &mut autopilot.mission {
-            let command = los.update(eta[0], eta[1]);
-            autopilot.setpoints.heading = Some(command.heading);
-            if autopilot.pilot.depth.is_some() {
-                autopilot.setpoints.depth = Some(command.depth);
-            }
-            autopilot.guidance = Some(command);
-        }
-        let mut commands = Commands {
-            channels: &mut controls.values,
-            tau: &mut tau,
-            allocation_used: false,
-        };
-        autopilot
-            .pilot
-            .update(&autopilot.setpoints, &eta, &nu, dt, &mut commands);
-        if commands.allocation_used
-            && let Some(mut a) = allocation
-        {
+        let used = autopilot.fly(&eta, &nu, dt, &mut controls.values, &mut tau);
+        if used && let Some(mut a) = allocation {
             a.tau = tau;
             a.enabled = true;
         }
@@ -195,11 +216,14 @@ mod tests {
             Some(&dvl),
             Some(&gps),
         );
-        let (eta, nu) = measured_state(&state, all);
+        let (eta, nu) = measured_state(&state.eta, &state.nu, all);
         assert_eq!(eta, Vector6::new(1.2, 2.2, 3.5, 0.15, 0.25, 0.35));
         assert_eq!(nu, Vector6::new(1.4, 0.0, 0.3, -0.01, -0.02, -0.03));
         (dvl.reading, gps.reading) = (None, None);
         let lost = (None, None, None, Some(&dvl), Some(&gps));
-        assert_eq!(measured_state(&state, lost), (state.eta, state.nu));
+        assert_eq!(
+            measured_state(&state.eta, &state.nu, lost),
+            (state.eta, state.nu)
+        );
     }
 }

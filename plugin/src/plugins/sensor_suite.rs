@@ -18,10 +18,14 @@ use bevy::prelude::*;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use nalgebra::Vector6;
+
+use super::control::Measurements;
 use super::sensors::{Compass, DepthSensor, Dvl, Gps, Imu};
 use crate::model::kind_registry::{KindClash, Kinds, named_spec_of_kinds};
 use crate::model::sensors::noise::{NoiseSpec, SplitMix64};
 use crate::model::sensors::{DvlSpec, GpsSpec, ImuSpec};
+use crate::model::{Environment, VehicleState};
 
 /// A sensor a suite can carry: how it is checked, put on a body and read into telemetry.
 pub trait Sensor: Send + Sync + fmt::Debug {
@@ -234,9 +238,7 @@ impl Sensor for DepthKind {
         put_reading(
             out,
             1,
-            body.get::<DepthSensor>()
-                .and_then(|s| s.reading)
-                .map(|z| [z]),
+            body.get::<DepthSensor>().and_then(DepthSensor::values),
         );
     }
 }
@@ -252,13 +254,7 @@ impl Sensor for CompassKind {
         vec!["sensor.heading".into()]
     }
     fn read(&self, body: EntityRef, out: &mut Vec<f64>) {
-        put_reading(
-            out,
-            1,
-            body.get::<Compass>()
-                .and_then(|s| s.reading)
-                .map(|psi| [psi]),
-        );
+        put_reading(out, 1, body.get::<Compass>().and_then(Compass::values));
     }
 }
 
@@ -275,12 +271,7 @@ impl Sensor for ImuSpec {
             .to_vec()
     }
     fn read(&self, body: EntityRef, out: &mut Vec<f64>) {
-        let reading = body.get::<Imu>().and_then(|s| s.reading).map(|r| {
-            let [ax, ay, az] = r.accel.into();
-            let [p, q, rr] = r.gyro.into();
-            [ax, ay, az, p, q, rr, r.roll, r.pitch]
-        });
-        put_reading(out, 8, reading);
+        put_reading(out, 8, body.get::<Imu>().and_then(Imu::values));
     }
 }
 
@@ -297,11 +288,7 @@ impl Sensor for DvlSpec {
             .to_vec()
     }
     fn read(&self, body: EntityRef, out: &mut Vec<f64>) {
-        let reading = body.get::<Dvl>().and_then(|s| s.reading).map(|r| {
-            let [u, v, w] = r.velocity.into();
-            [u, v, w, r.altitude]
-        });
-        put_reading(out, 4, reading);
+        put_reading(out, 4, body.get::<Dvl>().and_then(Dvl::values));
     }
 }
 
@@ -316,6 +303,129 @@ impl Sensor for GpsSpec {
         vec!["gps.x".into(), "gps.y".into()]
     }
     fn read(&self, body: EntityRef, out: &mut Vec<f64>) {
-        put_reading(out, 2, body.get::<Gps>().and_then(|s| s.reading));
+        put_reading(out, 2, body.get::<Gps>().and_then(Gps::values));
+    }
+}
+
+/// A suite's built-in sensors held together, outside any world: what the arena core
+/// (`hydro_scenario::arena`) carries per vehicle. Each is the component Bevy puts on the body,
+/// seeded from the same stream of the suite's seed, measured by the same methods in the same
+/// order as the Sense systems, and read in [`SensorsSpec::columns`] order.
+#[derive(Clone, Debug, Default)]
+pub struct SensorSet {
+    /// The depth sensor.
+    pub depth: Option<DepthSensor>,
+    /// The compass.
+    pub compass: Option<Compass>,
+    /// The IMU.
+    pub imu: Option<Imu>,
+    /// The DVL.
+    pub dvl: Option<Dvl>,
+    /// The GPS receiver.
+    pub gps: Option<Gps>,
+}
+
+impl SensorSet {
+    /// The sensors of `suite`, each seeded as [`insert_sensors`] seeds its component; refused
+    /// for a user's sensor (`others`), whose system lives in a Bevy app: the field and why.
+    pub fn of_suite(suite: &SensorsSpec) -> Result<Self, (String, String)> {
+        if let Some(s) = suite.others.first() {
+            return Err((
+                format!("sensors.others[0].{}", s.name()),
+                "a user's sensor kind is measured by its own Bevy system".into(),
+            ));
+        }
+        use SensorStream as S;
+        Ok(Self {
+            depth: suite
+                .depth
+                .map(|n| DepthSensor::new(n, suite.seed_of(S::Depth))),
+            compass: suite
+                .compass
+                .map(|n| Compass::new(n, suite.seed_of(S::Compass))),
+            imu: suite.imu.map(|s| Imu::new(s, suite.seed_of(S::Imu))),
+            dvl: suite.dvl.map(|s| Dvl::new(s, suite.seed_of(S::Dvl))),
+            gps: suite.gps.map(|s| Gps::new(s, suite.seed_of(S::Gps))),
+        })
+    }
+
+    /// Measures every sensor of the set from the body's state at the start of a step, as the
+    /// Sense systems do: `model_nu_dot` the model's ν̇ of the last step [m/s², rad/s²], `dt`
+    /// the step integrated \[s\], `altitude` what the DVL's beam met \[m\] (`None`:
+    /// nothing in its reach).
+    pub fn sense(
+        &mut self,
+        state: &VehicleState,
+        model_nu_dot: &Vector6<f64>,
+        environment: &Environment,
+        dt: f64,
+        altitude: Option<f64>,
+    ) {
+        let eta = state.eta();
+        if let Some(s) = &mut self.depth {
+            s.sense(&eta);
+        }
+        if let Some(s) = &mut self.compass {
+            s.sense(&eta);
+        }
+        let (attitude, g) = (&state.attitude, environment.gravity);
+        if let Some(s) = &mut self.imu {
+            s.sense(attitude, &state.nu, model_nu_dot, g, dt);
+        }
+        if let Some(s) = &mut self.dvl {
+            s.sense(&state.nu, altitude);
+        }
+        if let Some(s) = &mut self.gps {
+            s.sense(&eta, attitude, environment.surface);
+        }
+    }
+
+    /// The sensors as the autopilot reads them ([`crate::plugins::control::measured_state`]).
+    pub fn measurements(&self) -> Measurements<'_> {
+        (
+            self.depth.as_ref(),
+            self.compass.as_ref(),
+            self.imu.as_ref(),
+            self.dvl.as_ref(),
+            self.gps.as_ref(),
+        )
+    }
+
+    /// How many values [`Self::read`] writes.
+    pub fn width(&self) -> usize {
+        let w = |present: bool, n: usize| if present { n } else { 0 };
+        w(self.depth.is_some(), 1)
+            + w(self.compass.is_some(), 1)
+            + w(self.imu.is_some(), 8)
+            + w(self.dvl.is_some(), 4)
+            + w(self.gps.is_some(), 2)
+    }
+
+    /// The last readings into `out` ([`Self::width`] values), in the suite's column order;
+    /// NaN where a sensor has none.
+    pub fn read(&self, out: &mut [f64]) {
+        let mut at = 0;
+        let mut put = |values: Option<&[f64]>, n: usize| {
+            match values {
+                Some(v) => out[at..at + n].copy_from_slice(v),
+                None => out[at..at + n].fill(f64::NAN),
+            }
+            at += n;
+        };
+        if let Some(s) = &self.depth {
+            put(s.values().as_ref().map(|v| &v[..]), 1);
+        }
+        if let Some(s) = &self.compass {
+            put(s.values().as_ref().map(|v| &v[..]), 1);
+        }
+        if let Some(s) = &self.imu {
+            put(s.values().as_ref().map(|v| &v[..]), 8);
+        }
+        if let Some(s) = &self.dvl {
+            put(s.values().as_ref().map(|v| &v[..]), 4);
+        }
+        if let Some(s) = &self.gps {
+            put(s.values().as_ref().map(|v| &v[..]), 2);
+        }
     }
 }

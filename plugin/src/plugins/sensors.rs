@@ -7,7 +7,7 @@ use bevy::ecs::intern::Interned;
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
 use bevy_rapier3d::prelude::{QueryFilter, ReadRapierContext, TimestepMode};
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3, Vector6};
 
 use crate::components::{Diverged, EarthPose, HydroState, WaterEnvironment};
 use crate::frames::ned_to_bevy;
@@ -177,26 +177,20 @@ sensor_plugin! {
 /// Sense: depth sensors read the body origin's depth.
 pub fn measure_depth(mut bodies: Query<(&HydroState, &mut DepthSensor), Without<Diverged>>) {
     for (state, mut s) in &mut bodies {
-        let z = s.sensor.measure(state.eta[2]);
-        s.reading = Some(z);
+        s.sense(&state.eta);
     }
 }
 
 /// Sense: compasses read the heading.
 pub fn measure_heading(mut bodies: Query<(&HydroState, &mut Compass), Without<Diverged>>) {
     for (state, mut s) in &mut bodies {
-        let psi = s.sensor.measure(state.eta[5]);
-        s.reading = Some(psi);
+        s.sense(&state.eta);
     }
 }
 
 /// Sense: IMUs read the rates, roll and pitch, and the specific force of the acceleration the
-/// body had over the last step, (ν − ν_prev)/dt: what Rapier's contacts did included, where
-/// the model's own ν̇ (`HydroState::nu_dot`, the free step's) knows no contact. The first
-/// reading, with no step behind it, takes the model's ν̇. The step is the one the plugin
-/// integrated (Rapier's timestep mode's). A velocity written by a user between steps (a
-/// teleport) reads as the acceleration that change would take over the step, as a real IMU
-/// would feel an impulse.
+/// body had over the last step ([`Imu::sense`]), the step the plugin integrated (Rapier's
+/// timestep mode's).
 pub fn measure_imu(
     time: Res<Time>,
     mode: Option<Res<TimestepMode>>,
@@ -208,20 +202,7 @@ pub fn measure_imu(
         let Some(attitude) = pose.state.map(|p| p.attitude) else {
             continue;
         };
-        let nu_dot = match s.last_nu {
-            // the body's actual change of ν over the step it just ended
-            Some(before) if dt > 0.0 => (state.nu - before) / dt,
-            _ => state.nu_dot,
-        };
-        let motion = sensors::Motion {
-            attitude: &attitude,
-            nu: &state.nu,
-            nu_dot: &nu_dot,
-            gravity: env.gravity,
-        };
-        let reading = s.sensor.measure(&motion, dt);
-        s.reading = Some(reading);
-        s.last_nu = Some(state.nu);
+        s.sense(&attitude, &state.nu, &state.nu_dot, env.gravity, dt);
     }
 }
 
@@ -242,8 +223,7 @@ pub fn measure_dvl(
             c.cast_ray(origin, down, reach, true, filter)
                 .map(|(_, toi)| toi as f64)
         });
-        let reading = s.sensor.measure(&state.nu, altitude);
-        s.reading = reading;
+        s.sense(&state.nu, altitude);
     }
 }
 
@@ -256,7 +236,100 @@ pub fn measure_gps(
         let Some(attitude) = pose.state.map(|p| p.attitude) else {
             continue;
         };
-        let fix = s.sensor.measure(&state.eta, &attitude, env.surface);
-        s.reading = fix;
+        s.sense(&state.eta, &attitude, env.surface);
+    }
+}
+
+impl DepthSensor {
+    /// The last reading as its telemetry column: depth \[m\].
+    pub fn values(&self) -> Option<[f64; 1]> {
+        self.reading.map(|z| [z])
+    }
+
+    /// Reads the body origin's depth from η (NED) \[m\].
+    pub fn sense(&mut self, eta: &Vector6<f64>) {
+        self.reading = Some(self.sensor.measure(eta[2]));
+    }
+}
+
+impl Compass {
+    /// The last reading as its telemetry column: heading \[rad\].
+    pub fn values(&self) -> Option<[f64; 1]> {
+        self.reading.map(|psi| [psi])
+    }
+
+    /// Reads the heading ψ from η \[rad\].
+    pub fn sense(&mut self, eta: &Vector6<f64>) {
+        self.reading = Some(self.sensor.measure(eta[5]));
+    }
+}
+
+impl Imu {
+    /// The last reading as its telemetry columns: specific force (3) \[m/s²\], rates (3)
+    /// \[rad/s\], roll and pitch \[rad\].
+    pub fn values(&self) -> Option<[f64; 8]> {
+        self.reading.map(|r| {
+            let [ax, ay, az] = r.accel.into();
+            let [p, q, rr] = r.gyro.into();
+            [ax, ay, az, p, q, rr, r.roll, r.pitch]
+        })
+    }
+
+    /// Reads the rates, roll and pitch, and the specific force of the acceleration the body had
+    /// over the step of `dt` \[s\] it just ended, (ν − ν_prev)/dt: what contacts did
+    /// included, where the model's own ν̇ (`model_nu_dot`, the free step's) knows no contact.
+    /// The first reading, with no step behind it, takes `model_nu_dot`. A velocity written by
+    /// a user between steps (a teleport) reads as the acceleration that change would take over
+    /// the step, as a real IMU would feel an impulse.
+    pub fn sense(
+        &mut self,
+        attitude: &UnitQuaternion<f64>,
+        nu: &Vector6<f64>,
+        model_nu_dot: &Vector6<f64>,
+        gravity: f64,
+        dt: f64,
+    ) {
+        let nu_dot = match self.last_nu {
+            // the body's actual change of ν over the step it just ended
+            Some(before) if dt > 0.0 => (nu - before) / dt,
+            _ => *model_nu_dot,
+        };
+        let motion = sensors::Motion {
+            attitude,
+            nu,
+            nu_dot: &nu_dot,
+            gravity,
+        };
+        self.reading = Some(self.sensor.measure(&motion, dt));
+        self.last_nu = Some(*nu);
+    }
+}
+
+impl Dvl {
+    /// The last reading as its telemetry columns: u, v, w \[m/s\] and altitude \[m\].
+    pub fn values(&self) -> Option<[f64; 4]> {
+        self.reading.map(|r| {
+            let [u, v, w] = r.velocity.into();
+            [u, v, w, r.altitude]
+        })
+    }
+
+    /// Reads the velocity at its point from ν, with bottom lock where the beam met the bottom
+    /// at `altitude` \[m\] (`None`: nothing in its reach).
+    pub fn sense(&mut self, nu: &Vector6<f64>, altitude: Option<f64>) {
+        self.reading = self.sensor.measure(nu, altitude);
+    }
+}
+
+impl Gps {
+    /// The last fix as its telemetry columns: north, east \[m\].
+    pub fn values(&self) -> Option<[f64; 2]> {
+        self.reading
+    }
+
+    /// Fixes north and east from η while the antenna is above the free surface at depth
+    /// `surface` \[m\].
+    pub fn sense(&mut self, eta: &Vector6<f64>, attitude: &UnitQuaternion<f64>, surface: f64) {
+        self.reading = self.sensor.measure(eta, attitude, surface);
     }
 }

@@ -183,6 +183,13 @@ pub trait Actuator: std::any::Any + Send + Sync + std::fmt::Debug {
     fn tau(&self, _x: &[f64], _ctx: &ActuatorContext) -> Vector6<f64> {
         Vector6::zeros()
     }
+    /// Whether [`Self::tau`] can be other than zero: false for an actuator whose forces enter
+    /// the hydrodynamic model instead (a fin's deflection), so that an evaluation may leave its
+    /// kind's sum out (adding zeros changes no bit of a sum that starts from +0). An actuator
+    /// that gives `tau` must leave this true.
+    fn exerts_force(&self) -> bool {
+        true
+    }
     /// Names of the figures it reports beside its state (telemetry `name.output`).
     fn output_names(&self) -> &'static [&'static str] {
         &[]
@@ -582,6 +589,12 @@ impl ActuatorSet {
             .iter()
             .find(|(k, _)| same(k))
             .map(|(_, list)| list.as_slice())
+    }
+
+    /// Whether an actuator of `kind` exerts a force of its own ([`Actuator::exerts_force`]).
+    pub fn kind_exerts_force(&self, kind: &str) -> bool {
+        self.of_kind(kind)
+            .is_some_and(|list| list.iter().any(|&i| self.actuators[i].exerts_force()))
     }
 
     /// Σ τ of the actuators of one kind at state `acting` [N, N·m].

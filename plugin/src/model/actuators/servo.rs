@@ -72,6 +72,10 @@ impl Actuator for ControlSurface {
     fn kind(&self) -> &'static str {
         ControlSurfaceSpec::KIND
     }
+    // its deflection enters the hydrodynamic model: no force of its own
+    fn exerts_force(&self) -> bool {
+        false
+    }
     fn name(&self) -> &str {
         &self.spec.name
     }

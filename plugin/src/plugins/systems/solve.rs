@@ -6,6 +6,7 @@ use bevy_rapier3d::prelude::*;
 use crate::components::*;
 use crate::model::diagnosis;
 use crate::model::dynamics::{Actuation, Dynamics};
+use crate::model::effects::acting_effects;
 use crate::model::integrator::enabled_kinds;
 use crate::plugins::systems::divergence::{Found, body_name, divergence};
 use crate::plugins::systems::{each_body, effect_list};
@@ -57,9 +58,10 @@ pub fn solve(
             let model = &body.model;
             let Some(start) = pose.state else { return };
             let input = start.body();
+            let acting = acting_effects(&list, model);
             let dynamics = Dynamics {
                 vehicle: model,
-                effects: &list,
+                effects: &acting,
                 actuation: Actuation::of_step(model, &actuators.0, &env, Some(&kinds)),
                 environment: &env,
                 tau_external: tau_ext.0,

@@ -17,8 +17,16 @@
 //! effect list once per step); a vehicle with a tank or a sliding mass still collects its point masses in a short
 //! `Vec` each step, as the plugin does.
 //!
-//! Not here yet (issue 27): autopilots, controllers, sensors and contacts. A scenario that
-//! holds one is refused by [`Arena::from_scenario`], naming the field.
+//! A vehicle may carry a crew ([`Crew`]): the scenario's schedules (inputs, allocation τ,
+//! set-points), its sensors with their noise and its autopilot, run at the start of each step
+//! as the runner and the plugin's Sense and Control systems run them, with the same
+//! components' code (`SensorSet`, `Autopilot::fly`): the same bits as Bevy there too.
+//! Each vehicle has its own water ([`Arena::environment_mut`]: a current per training
+//! episode).
+//!
+//! Not here yet (issue 27): contacts (a seabed, other vehicles), a user's controllers and
+//! sensor kinds (their systems live in a Bevy app). A scenario that holds one is refused by
+//! [`Arena::from_scenario`], naming the field.
 
 use std::sync::Arc;
 
@@ -35,6 +43,14 @@ use nalgebra::Vector6;
 use rayon::prelude::*;
 
 use crate::scenario::LoadedScenario;
+
+mod crew;
+
+pub use crew::Crew;
+use crew::{Crewed, control_step};
+
+/// The fewest vehicles a job of rayon's takes in a step.
+const MIN_PER_JOB: usize = 16;
 
 /// Why an arena cannot run a scenario: the field that holds what it does not serve yet.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -60,6 +76,13 @@ pub struct ArenaDivergence {
 /// One vehicle's part of the arena, borrowed for a step.
 struct Slot<'a> {
     model: &'a VehicleModel,
+    environment: &'a Environment,
+    crew: Option<&'a mut Crewed>,
+    /// The steps it took since it (re)started.
+    clock: &'a mut u64,
+    /// Its effects' index in the step's effect lists.
+    effect_set: usize,
+    held: bool,
     enabled: &'a [bool],
     state: &'a mut VehicleState,
     actuators: &'a mut ActuatorState,
@@ -84,6 +107,7 @@ pub struct Allocated {
 
 /// Many vehicles in one body of water, stepped together without a Bevy world (module docs).
 pub struct Arena {
+    /// The water a vehicle pushed from now on starts in.
     environment: Environment,
     effects: Vec<Arc<dyn Effect>>,
     integrator: Integrator,
@@ -94,10 +118,25 @@ pub struct Arena {
     nominal_dt: f64,
     /// The step integrated \[s\]: `nominal_dt` rounded to f32, the one Rapier runs.
     dt: f64,
+    /// The step the controllers see \[s\]: `nominal_dt` as Bevy's `Time<Fixed>` holds it.
+    control_dt: f64,
     steps: u64,
+    /// Which of `effects` act on a kind of vehicle ([`Effect::acts_on`]), one mask per kind
+    /// of vehicle the arena has held: an evaluation leaves the others out (their zeros change
+    /// no bit of the sum).
+    effect_sets: Vec<Vec<bool>>,
+    /// Per vehicle, its mask's index in `effect_sets`.
+    effect_set: Vec<usize>,
     /// The actuator kinds whose forces `effects` hold ([`enabled_kinds`]), found once.
     kinds: Vec<&'static str>,
     models: Vec<Arc<VehicleModel>>,
+    environments: Vec<Environment>,
+    crews: Vec<Option<Box<Crewed>>>,
+    /// The steps each vehicle took since it (re)started: its own clock, which its crew's
+    /// schedules read.
+    clocks: Vec<u64>,
+    /// Vehicles left out of the steps until released ([`Self::hold`]).
+    held: Vec<bool>,
     /// Per vehicle, whether each of its actuators' kinds is enabled (an effect of the list
     /// holds its forces).
     enabled: Vec<Vec<bool>>,
@@ -120,14 +159,21 @@ impl Arena {
         Self {
             environment,
             effects,
+            effect_sets: Vec::new(),
+            effect_set: Vec::new(),
             kinds,
             integrator,
             settings: HydroSettings::default(),
             outputs: false,
             nominal_dt: dt,
             dt: dt as f32 as f64,
+            control_dt: control_step(dt),
             steps: 0,
             models: Vec::new(),
+            environments: Vec::new(),
+            crews: Vec::new(),
+            clocks: Vec::new(),
+            held: Vec::new(),
             enabled: Vec::new(),
             states: Vec::new(),
             actuators: Vec::new(),
@@ -139,21 +185,24 @@ impl Arena {
     }
 
     /// An arena of `copies` copies of a scenario's vehicle, each at the scenario's start, in
-    /// its water, with its integrator, step and divergence limits (the commands: the
-    /// schedule's first, which the caller changes with [`Self::commands_mut`]). Refused,
-    /// naming the field, for what the arena does not serve yet: an autopilot, controllers,
-    /// sensors, a seabed, a fleet.
+    /// its water, with its integrator, step and divergence limits, and its crew (schedules,
+    /// sensors, autopilot: [`Crew::of_scenario`]; take channels from its input schedule with
+    /// [`Self::control`]). Refused, naming the field, for what the arena does not serve yet:
+    /// a user's controllers or sensor kinds, a seabed, a fleet.
     pub fn from_scenario(loaded: &LoadedScenario, copies: usize) -> Result<Self, ArenaRefusal> {
         let s = &loaded.scenario;
+        let file = loaded.path.display().to_string();
         let refuse = |field: &str, what: &str| ArenaRefusal {
-            file: loaded.path.display().to_string(),
+            file: file.clone(),
             field: field.to_string(),
             message: format!("{what}: the arena core does not run them yet (Simulation does)"),
         };
         let unserved = [
-            (s.autopilot.is_some(), "autopilot", "autopilots"),
-            (!s.controllers.is_empty(), "controllers", "controllers"),
-            (s.sensors.is_some(), "sensors", "sensors"),
+            (
+                !s.controllers.is_empty(),
+                "controllers",
+                "a user's controllers (their systems live in a Bevy app)",
+            ),
             (s.seabed.is_some(), "seabed", "contacts"),
             (
                 s.fleet.is_some(),
@@ -164,6 +213,12 @@ impl Arena {
         if let Some((_, field, what)) = unserved.iter().find(|(holds, ..)| *holds) {
             return Err(refuse(field, what));
         }
+        let crew = Crew::of_scenario(loaded).map_err(|(field, what)| ArenaRefusal {
+            file: file.clone(),
+            field,
+            message: format!("{what}: the arena core does not run it"),
+        })?;
+        let crew = Arc::new(crew);
         let mut arena = Self::new(s.environment, s.integrator, s.dt);
         arena.settings = HydroSettings {
             max_speed: s.divergence.max_speed,
@@ -181,6 +236,7 @@ impl Arena {
             )?;
             arena.commands[i].copy_from_slice(&commands);
             arena.allocations[i].tau = tau;
+            arena.crews[i] = Some(Box::new(Crewed::start(crew.clone(), Vec::new())));
         }
         Ok(arena)
     }
@@ -194,26 +250,16 @@ impl Arena {
         state: VehicleState,
         actuators: ActuatorState,
     ) -> Result<usize, ArenaRefusal> {
+        check_shape(&model, &actuators)?;
         let set = &model.actuators;
-        let (channels, states) = (set.channels.len(), set.state_names().len());
-        let fits = [
-            (actuators.commands.len(), channels, "commands"),
-            (actuators.clamped.len(), channels, "clamped"),
-            (actuators.state.len(), states, "state"),
-            (actuators.acting.len(), states, "acting"),
-            (actuators.outputs.len(), set.output_names().len(), "outputs"),
-        ];
-        if let Some((given, wanted, field)) = fits.iter().find(|(g, w, _)| g != w) {
-            return Err(ArenaRefusal {
-                file: model.spec.name.clone(),
-                field: format!("actuators.{field}"),
-                message: format!(
-                    "{given} values where the vehicle's actuators have {wanted}: not this vehicle's actuator state"
-                ),
-            });
-        }
+        let set_index = self.effect_set_of(&model);
+        self.effect_set.push(set_index);
         self.commands.push(actuators.commands.clone());
         self.allocations.push(Allocated::default());
+        self.environments.push(self.environment);
+        self.crews.push(None);
+        self.clocks.push(0);
+        self.held.push(false);
         self.enabled
             .push(set.enabled_mask(|k| kind_enabled(&self.kinds, k)));
         self.models.push(model);
@@ -273,6 +319,12 @@ impl Arena {
         &self.accelerations[i]
     }
 
+    /// Vehicle `i`'s commands, one per channel of its vehicle, in their order: what the last
+    /// step acted on (its crew's schedule and autopilot included).
+    pub fn commands(&self, i: usize) -> &[f64] {
+        &self.commands[i]
+    }
+
     /// Vehicle `i`'s commands, one per channel of its vehicle, in their order: what the next
     /// steps act on.
     pub fn commands_mut(&mut self, i: usize) -> &mut [f64] {
@@ -290,13 +342,117 @@ impl Arena {
         self.diverged[i].as_ref()
     }
 
-    /// One step of every vehicle that has not diverged, across rayon's pool.
+    /// Vehicle `i`'s water.
+    pub fn environment(&self, i: usize) -> &Environment {
+        &self.environments[i]
+    }
+
+    /// Vehicle `i`'s water (its current, density, …): change it for that vehicle alone.
+    pub fn environment_mut(&mut self, i: usize) -> &mut Environment {
+        &mut self.environments[i]
+    }
+
+    /// Gives vehicle `i` the crew `plan` (freshly started: its sensors before their first
+    /// reading, its autopilot at rest, its schedules from their start), the caller commanding
+    /// the channels `controlled` (indices of the vehicle's channels) past its input schedule.
+    pub fn crew(&mut self, i: usize, plan: Arc<Crew>, controlled: Vec<usize>) {
+        self.crews[i] = Some(Box::new(Crewed::start(plan, controlled)));
+    }
+
+    /// Leaves vehicle `i`'s channels `controlled` to the caller's [`Self::commands_mut`]:
+    /// its input schedule writes only the others (a vehicle without a crew: all are the
+    /// caller's already). An engaged autopilot loop still flies its own channel.
+    pub fn control(&mut self, i: usize, controlled: &[usize]) {
+        if let Some(c) = &mut self.crews[i] {
+            c.control(controlled);
+        }
+    }
+
+    /// Vehicle `i`'s autopilot, if its crew has one: its set-points to change (a crew with a
+    /// set-point schedule writes them anew each step).
+    pub fn autopilot_mut(&mut self, i: usize) -> Option<&mut bevy_hydrodynamics::Autopilot> {
+        self.crews[i].as_mut()?.autopilot.as_deref_mut()
+    }
+
+    /// Vehicle `i`'s sensors, if its crew has any.
+    pub fn sensors(
+        &self,
+        i: usize,
+    ) -> Option<&bevy_hydrodynamics::plugins::sensor_suite::SensorSet> {
+        self.crews[i].as_ref()?.sensors.as_deref()
+    }
+
+    /// Starts vehicle `i` again: `model` (a randomised copy, or the same), `state` and
+    /// `actuators` (refused where they are not shaped for `model`'s actuators), its crew
+    /// afresh from its plan, no acceleration, no divergence, its allocation off until its
+    /// schedule or autopilot gives τ again. Its water stays as it is.
+    pub fn restart(
+        &mut self,
+        i: usize,
+        model: Arc<VehicleModel>,
+        state: VehicleState,
+        actuators: ActuatorState,
+    ) -> Result<(), ArenaRefusal> {
+        check_shape(&model, &actuators)?;
+        self.enabled[i] = model
+            .actuators
+            .enabled_mask(|k| kind_enabled(&self.kinds, k));
+        self.commands[i].clear();
+        self.commands[i].extend_from_slice(&actuators.commands);
+        self.effect_set[i] = self.effect_set_of(&model);
+        self.models[i] = model;
+        self.states[i] = state;
+        self.actuators[i] = actuators;
+        self.allocations[i] = Allocated::default();
+        self.accelerations[i] = Vector6::zeros();
+        self.diverged[i] = None;
+        self.clocks[i] = 0;
+        if let Some(c) = &mut self.crews[i] {
+            let controlled = std::mem::take(&mut c.controlled);
+            **c = Crewed::start(c.plan.clone(), controlled);
+        }
+        Ok(())
+    }
+
+    /// Leaves vehicle `i` out of the steps while `held` (its state, crew and clock stand
+    /// still), as a training environment does with one that just restarted.
+    pub fn hold(&mut self, i: usize, held: bool) {
+        self.held[i] = held;
+    }
+
+    /// Vehicle `i`'s own time \[s\]: the steps it took since it started (or restarted) ×
+    /// the step as given; what its crew's schedules are read at.
+    pub fn time_of(&self, i: usize) -> f64 {
+        self.clocks[i] as f64 * self.nominal_dt
+    }
+
+    /// The index in `effect_sets` of the effects that act on `model`, added where no vehicle
+    /// of its kind was held before.
+    fn effect_set_of(&mut self, model: &VehicleModel) -> usize {
+        let mask: Vec<bool> = self.effects.iter().map(|e| e.acts_on(model)).collect();
+        match self.effect_sets.iter().position(|m| *m == mask) {
+            Some(i) => i,
+            None => {
+                self.effect_sets.push(mask);
+                self.effect_sets.len() - 1
+            }
+        }
+    }
+
+    /// One step of every vehicle that has not diverged and is not held, across rayon's pool.
     pub fn step(&mut self) {
-        let list: Vec<&dyn Effect> = self.effects.iter().map(|e| e.as_ref()).collect();
+        // each kind of vehicle's effects (a list per kind, not per vehicle)
+        let lists: Vec<Vec<&dyn Effect>> = (self.effect_sets.iter())
+            .map(|mask| {
+                let acting = self.effects.iter().zip(mask).filter(|(_, on)| **on);
+                acting.map(|(e, _)| e.as_ref()).collect()
+            })
+            .collect();
         let context = StepContext {
-            effects: &list,
+            effect_lists: &lists,
             kinds: &self.kinds,
-            environment: &self.environment,
+            nominal_dt: self.nominal_dt,
+            control_dt: self.control_dt,
             integrator: self.integrator,
             settings: &self.settings,
             dt: self.dt,
@@ -306,23 +462,41 @@ impl Arena {
         let slots = self
             .models
             .par_iter()
-            .zip(&self.enabled)
+            .zip(&self.environments)
+            .zip(&mut self.crews)
+            .zip(self.clocks.par_iter_mut().zip(&self.held))
+            .zip(self.enabled.par_iter().zip(&self.effect_set))
             .zip(&mut self.states)
             .zip(&mut self.actuators)
             .zip(&mut self.commands)
             .zip(&mut self.allocations)
             .zip(&mut self.accelerations)
             .zip(&mut self.diverged)
+            // a few vehicles a job: one vehicle alone costs no hand-over to the pool
+            .with_min_len(MIN_PER_JOB)
             .map(|row| {
                 let (
                     (
-                        (((((model, enabled), state), actuators), commands), allocation),
+                        (
+                            (
+                                ((((((model, environment), crew), clock), kind), state), actuators),
+                                commands,
+                            ),
+                            allocation,
+                        ),
                         acceleration,
                     ),
                     diverged,
                 ) = row;
+                let (clock, held) = clock;
+                let (enabled, effect_set) = kind;
                 Slot {
                     model,
+                    environment,
+                    clock,
+                    held: *held,
+                    effect_set: *effect_set,
+                    crew: crew.as_deref_mut(),
                     enabled,
                     state,
                     actuators,
@@ -339,9 +513,13 @@ impl Arena {
 
 /// What every vehicle of a step shares.
 struct StepContext<'a> {
-    effects: &'a [&'a dyn Effect],
+    /// Each kind of vehicle's effects ([`Arena::effect_sets`]).
+    effect_lists: &'a [Vec<&'a dyn Effect>],
     kinds: &'a [&'static str],
-    environment: &'a Environment,
+    /// The step as given \[s\] (the vehicles' clocks').
+    nominal_dt: f64,
+    /// The step the controllers see \[s\].
+    control_dt: f64,
     integrator: Integrator,
     settings: &'a HydroSettings,
     dt: f64,
@@ -350,15 +528,22 @@ struct StepContext<'a> {
 }
 
 impl StepContext<'_> {
-    /// One vehicle's step: the plugin's Actuate (the actuators towards the commands), then its
-    /// Solve (ν̇ and the state over the step, the divergence check), as for a Bevy body out of
-    /// contact.
+    /// One vehicle's step: its crew (the schedules, the plugin's Sense and Control), the
+    /// plugin's Actuate (the actuators towards the commands), then its Solve (ν̇ and the state
+    /// over the step, the divergence check), as for a Bevy body out of contact.
     fn advance(&self, slot: Slot) {
-        if slot.diverged.is_some() {
+        if slot.diverged.is_some() || slot.held {
             return;
         }
-        let (env, model) = (self.environment, slot.model);
+        let (env, model) = (slot.environment, slot.model);
         let start = *slot.state;
+        if let Some(crew) = slot.crew {
+            let t = *slot.clock as f64 * self.nominal_dt;
+            crew.schedule(t, slot.commands, slot.allocation);
+            let steps = (self.dt, self.control_dt);
+            let nu_dot = &*slot.acceleration;
+            crew.sense_and_control(&start, nu_dot, env, steps, slot.commands, slot.allocation);
+        }
         if let (Some(tau), Some(allocator)) = (slot.allocation.tau, &model.allocator) {
             let nu_r = start.nu - current_body(&start.attitude, env);
             let result =
@@ -386,7 +571,7 @@ impl StepContext<'_> {
         }
         let dynamics = Dynamics {
             vehicle: model,
-            effects: self.effects,
+            effects: &self.effect_lists[slot.effect_set],
             actuation: Actuation::of_step(model, slot.actuators, env, Some(self.kinds)),
             environment: env,
             tau_external: Vector6::zeros(),
@@ -407,5 +592,30 @@ impl StepContext<'_> {
         }
         *slot.acceleration = step.nu_dot;
         *slot.state = end;
+        *slot.clock += 1;
+    }
+}
+
+/// Refuses an actuator state not shaped for `model`'s actuators (one command per channel, one
+/// value per state variable).
+fn check_shape(model: &VehicleModel, actuators: &ActuatorState) -> Result<(), ArenaRefusal> {
+    let set = &model.actuators;
+    let (channels, states) = (set.channels.len(), set.state_names().len());
+    let fits = [
+        (actuators.commands.len(), channels, "commands"),
+        (actuators.clamped.len(), channels, "clamped"),
+        (actuators.state.len(), states, "state"),
+        (actuators.acting.len(), states, "acting"),
+        (actuators.outputs.len(), set.output_names().len(), "outputs"),
+    ];
+    match fits.iter().find(|(g, w, _)| g != w) {
+        Some((given, wanted, field)) => Err(ArenaRefusal {
+            file: model.spec.name.clone(),
+            field: format!("actuators.{field}"),
+            message: format!(
+                "{given} values where the vehicle's actuators have {wanted}: not this vehicle's actuator state"
+            ),
+        }),
+        None => Ok(()),
     }
 }
