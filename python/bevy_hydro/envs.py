@@ -13,9 +13,12 @@ from the episode's seed; each environment lists what it draws.
 The tasks live in Rust (``hydro_scenario::tasks``, one implementation): the vehicle steps in
 an arena core with no Bevy world, and its observations, rewards, draws and autoreset are
 computed there; the same episode flies to the bit through Bevy + Rapier (tested in
-``tests/tests/tasks.rs``). ``reset(seed=s)`` draws the episode from SplitMix64 stream ``s``;
-``reset(options={"overrides": [...]})`` adds scenario overrides for every episode from then
-on (refused with ``ValueError`` where they take away a channel the task commands).
+``tests/tests/tasks.rs``). ``reset(seed=s)`` draws the episode from SplitMix64 stream ``s`` (``info["overrides"]`` lists
+the draw as scenario overrides: a ``Simulator`` of the scenario with them flies the episode to
+the bit); ``reset(options={"overrides": [...]})`` adds scenario overrides for the episode it
+starts and every one after it, a later call's replacing them (refused with ``ValueError``
+where they take away a channel the task commands). The single environment truncates through
+gymnasium's ``TimeLimit`` (``gym.make(id, max_episode_steps=N)``; the task's own by default).
 
 =============================  ======================================================  =======
 id                             task                                                    actions
@@ -102,7 +105,10 @@ class HydroEnv(gym.Env):
         if render_mode is not None:
             raise ValueError("these environments do not render; use the demo app to watch a run")
         self.randomize = randomize
-        self.core = task_envs(self.env_id, 1, randomize, integrator, "disabled", threads=1)
+        # truncated by gym.make's TimeLimit (max_episode_steps), not by the task
+        self.core = task_envs(
+            self.env_id, 1, randomize, integrator, "disabled", threads=1, max_steps=2**32 - 1
+        )
         n = len(self.core.channels)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
 

@@ -33,6 +33,8 @@ pub struct PyTaskEnvs {
     pool: rayon::ThreadPool,
     /// The actions of a step as f64, `n × width` (reused).
     actions: Vec<f64>,
+    /// Where a step's same-step figures go under the other modes (reused).
+    spare: (Vec<f32>, Vec<bool>),
 }
 
 impl PyTaskEnvs {
@@ -126,10 +128,13 @@ impl PyTaskEnvs {
             None => envs,
         };
         let actions = Vec::with_capacity(envs.len() * envs.width());
+        let m = envs.kind().observation_len();
+        let spare = (vec![0.0; envs.len() * m], vec![false; envs.len()]);
         Ok(Self {
             envs,
             pool,
             actions,
+            spare,
         })
     }
 
@@ -150,23 +155,23 @@ impl PyTaskEnvs {
             .map(|a| a.as_slice().map(<[bool]>::to_vec))
             .transpose()
             .map_err(|e| value_error(e.to_string()))?;
-        if let Some(mask) = &mask
-            && mask.len() != n
-        {
-            return Err(value_error(format!(
-                "a reset mask of {} values for {n} environments",
-                mask.len()
-            )));
-        }
-        if let Some(extra) = &overrides {
-            self.envs.set_overrides(extra).map_err(value_error)?;
+        if overrides.is_some() && mask.is_some() {
+            return Err(value_error(
+                "overrides hold for every environment: reset them all (no mask) to give them"
+                    .into(),
+            ));
         }
         let obs = PyArray2::<f32>::zeros(py, [n, m], false);
         // SAFETY: a fresh, contiguous array no one else holds yet
         let out = unsafe { obs.as_slice_mut() }.map_err(|e| value_error(e.to_string()))?;
         let (envs, pool) = (&mut self.envs, &self.pool);
-        py.detach(|| pool.install(|| envs.reset(seed, mask.as_deref(), out)))
-            .map_err(value_error)?;
+        py.detach(|| {
+            pool.install(|| match &overrides {
+                Some(extra) => envs.reset_overriding(extra, seed, out),
+                None => envs.reset(seed, mask.as_deref(), out),
+            })
+        })
+        .map_err(value_error)?;
         Ok(obs)
     }
 
@@ -189,8 +194,7 @@ impl PyTaskEnvs {
         let truncated = PyArray1::<bool>::zeros(py, n, false);
         let final_obs = PyArray2::<f32>::zeros(py, [if same { n } else { 0 }, m], false);
         let finished = PyArray1::<bool>::zeros(py, if same { n } else { 0 }, false);
-        let mut spare_obs = Vec::new();
-        let mut spare_finished = Vec::new();
+        let (spare_obs, spare_finished) = &mut self.spare;
         // SAFETY: fresh, contiguous arrays no one else holds yet, each borrowed once
         let out = unsafe {
             StepOut {
@@ -209,16 +213,14 @@ impl PyTaskEnvs {
                         .as_slice_mut()
                         .map_err(|e| value_error(e.to_string()))?
                 } else {
-                    spare_obs.resize(n * m, 0.0);
-                    &mut spare_obs
+                    spare_obs
                 },
                 finished: if same {
                     finished
                         .as_slice_mut()
                         .map_err(|e| value_error(e.to_string()))?
                 } else {
-                    spare_finished.resize(n, false);
-                    &mut spare_finished
+                    spare_finished
                 },
             }
         };
@@ -259,16 +261,11 @@ impl PyTaskEnvs {
         ))
     }
 
-    /// What sub-environment `index`'s episode was drawn with: its vehicle overrides and the
-    /// current `environment.current=[…]`, as scenario overrides (`vehicle.rigid_body.mass=…`).
+    /// What sub-environment `index`'s episode was drawn with, as scenario overrides
+    /// (`vehicle.rigid_body.mass=…`, `environment.current=[…]`, `sensors.seed=…`): a
+    /// `Simulator` of the scenario with them flies the episode to the bit.
     fn episode_overrides(&self, index: usize) -> PyResult<Vec<String>> {
-        let (vehicle, c) = self.envs.episode_draw(self.index(index)?);
-        let mut out: Vec<String> = vehicle.iter().map(|o| format!("vehicle.{o}")).collect();
-        out.push(format!(
-            "environment.current=[{:?}, {:?}, {:?}]",
-            c[0], c[1], c[2]
-        ));
-        Ok(out)
+        Ok(self.envs.episode_overrides(self.index(index)?))
     }
 
     /// Environment steps sub-environment `index` took in its episode.

@@ -206,3 +206,38 @@ def test_a_diverged_episode_terminates_with_the_large_negative_reward():
     obs, rewards, terminated, _, _ = core.step(np.zeros((2, 1), dtype=np.float32))
     assert (rewards == DIVERGED_REWARD).all() and terminated.all() and not obs.any()
     assert "speed" in core.diverged(0)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_an_episodes_draw_flies_the_same_in_a_simulator(env_id):
+    """info["overrides"] is the episode's whole draw: a Simulator of the task's scenario with
+    them (the arena by default, and a Bevy world alike) flies it to the bit."""
+    env = gym.make(env_id).unwrapped
+    _, info = env.reset(seed=7)
+    cls = ENVIRONMENTS[env_id.split("/")[1]]
+    path = str(bevy_hydro.scenario_path(cls.scenario))
+    sims = [
+        bevy_hydro.Simulator(path, info["overrides"], cls.channels, engine=engine)
+        for engine in ("arena", "bevy")
+    ]
+    rng = np.random.default_rng(3)
+    for _ in range(15):
+        action = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+        command = env.command(action)
+        env.step(action)
+        for sim in sims:
+            sim.step(command, cls.frame_skip)
+            assert np.array_equal(sim.state(), env.state())
+
+
+def test_a_reset_mask_keeps_the_others_observations():
+    vec = HydroVectorEnv(num_envs=3, env="RovStation-v0", autoreset_mode=AutoresetMode.DISABLED)
+    vec.reset(seed=0)
+    for _ in range(3):
+        obs, *_ = vec.step(np.full((3, 4), 0.2, dtype=np.float32))
+    again, _ = vec.reset(options={"reset_mask": np.array([False, True, False])})
+    assert np.array_equal(again[[0, 2]], obs[[0, 2]]) and not np.array_equal(again[1], obs[1])
+    with pytest.raises(ValueError, match="mask of 2 values for 3"):
+        vec.reset(options={"reset_mask": np.array([True, False])})
+    with pytest.raises(ValueError, match="reset them all"):
+        vec.reset(options={"reset_mask": np.ones(3, dtype=bool), "overrides": ["dt=0.02"]})

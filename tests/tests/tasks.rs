@@ -64,19 +64,15 @@ fn action(i: usize, step: usize, k: usize) -> f64 {
 #[test]
 fn a_randomised_episode_flies_through_bevy_to_the_bit() {
     // each task's sub-environment 2 of 3 after reset(seed = 11): its draw as scenario
-    // overrides, stepped through Simulation with the same commands; the state, the sensors'
-    // depth and the observation agree at every environment step
+    // overrides (the vehicle, the current, the sensors' seed), stepped through Simulation with
+    // the same commands; the state, the sensors' depth and the observation agree at every
+    // environment step
     for kind in TaskKind::ALL {
         let mut envs = envs(kind, 3, Autoreset::NextStep);
         let mut out = Outputs::of(&envs);
         envs.reset(Some(11), None, &mut out.obs).expect("reset");
         let i = 2;
-        let (vehicle, current) = envs.episode_draw(i);
-        let mut overrides: Vec<String> = vehicle.iter().map(|o| format!("vehicle.{o}")).collect();
-        overrides.push(format!(
-            "environment.current=[{:?}, {:?}, {:?}]",
-            current[0], current[1], current[2]
-        ));
+        let overrides = envs.episode_overrides(i);
         let o: Vec<&str> = overrides.iter().map(String::as_str).collect();
         let loaded = common::scenario(kind.scenario(), &o);
         let controlled: Vec<usize> = (kind.channels().iter())
@@ -297,10 +293,10 @@ fn overrides_at_a_reset_change_the_episodes_or_are_refused_naming_what() {
     let kind = TaskKind::RemusDepth;
     let mut envs = envs(kind, 2, Autoreset::NextStep);
     let mut out = Outputs::of(&envs);
-    // the stern planes narrowed to ±0.2 rad: the next episodes' actions span that range
+    // the stern planes narrowed to ±0.2 rad: the episodes' actions span that range
     let narrow = ["vehicle.actuators[2].ControlSurface.range=[-0.2, 0.2]".to_string()];
-    envs.set_overrides(&narrow).expect("a range");
-    envs.reset(Some(1), None, &mut out.obs).expect("reset");
+    envs.reset_overriding(&narrow, Some(1), &mut out.obs)
+        .expect("a range");
     assert_eq!(envs.limits(0), (&[-0.2][..], &[0.2][..]));
     out.step(&mut envs, &[1.0, -1.0]);
     let plane = envs
@@ -309,13 +305,78 @@ fn overrides_at_a_reset_change_the_episodes_or_are_refused_naming_what() {
         .channel("stern_plane")
         .expect("plane");
     assert_eq!(envs.arena().commands(0)[plane], 0.2);
+    // any override holds: a step of 0.02 s
+    let coarse = ["dt=0.02".to_string()];
+    envs.reset_overriding(&coarse, Some(1), &mut out.obs)
+        .expect("a step");
+    assert_eq!((envs.dt(), envs.arena().dt()), (0.02, 0.02f32 as f64));
+    // the file's ±30° again
+    let full = envs.vehicle().actuators.channels[plane].max;
+    assert!((full - 30f64.to_radians()).abs() < 1e-4, "{full}");
+    assert_eq!(
+        envs.limits(0).1,
+        &[full][..],
+        "a later call's overrides replace the earlier's"
+    );
     // a vehicle without the channel the task commands: refused, naming it, nothing changed
     let gone = ["vehicle.actuators=[]".to_string()];
-    let err = envs.set_overrides(&gone).expect_err("no stern plane");
+    let err = envs
+        .reset_overriding(&gone, None, &mut out.obs)
+        .expect_err("no stern plane");
     assert!(
         err.contains("no channel") && err.contains("do not fit"),
         "{err}"
     );
     out.step(&mut envs, &[1.0, -1.0]);
-    assert_eq!(envs.arena().commands(1)[plane], -0.2);
+    assert_eq!(envs.arena().commands(1)[plane], -full);
+}
+
+#[test]
+fn a_reset_with_a_mask_gives_the_others_their_observations_and_a_wrong_mask_is_refused() {
+    let kind = TaskKind::RovStation;
+    let mut envs = envs(kind, 3, Autoreset::Disabled);
+    let mut out = Outputs::of(&envs);
+    envs.reset(Some(2), None, &mut out.obs).expect("reset");
+    let actions = vec![0.3; 3 * envs.width()];
+    for _ in 0..5 {
+        out.step(&mut envs, &actions);
+    }
+    let before = out.obs.clone();
+    let mut obs = vec![f32::NAN; before.len()];
+    envs.reset(None, Some(&[false, true, false]), &mut obs)
+        .expect("reset one");
+    let m = kind.observation_len();
+    assert_eq!(obs[..m], before[..m]);
+    assert_eq!(obs[2 * m..], before[2 * m..]);
+    assert_ne!(obs[m..2 * m], before[m..2 * m]);
+    assert_eq!((envs.episode_steps(0), envs.episode_steps(1)), (5, 0));
+    let err = envs
+        .reset(None, Some(&[true]), &mut obs)
+        .expect_err("1 for 3");
+    assert!(
+        err.contains("a reset mask of 1 values for 3 environments"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_waypoint_task_stepped_past_its_end_pays_nothing_more() {
+    // three waypoints at the start itself: each step reaches one, then none is left
+    let mut ep = Episode::Waypoints {
+        points: [[0.0, 0.0]; 3],
+        index: 0,
+        distance: 0.0,
+    };
+    use bevy_hydrodynamics::nalgebra::{UnitQuaternion, Vector3, Vector6};
+    let state = bevy_hydrodynamics::model::VehicleState::new(
+        Vector3::zeros(),
+        UnitQuaternion::identity(),
+        Vector6::zeros(),
+    );
+    let rewards: Vec<(f64, bool)> = (0..5).map(|_| ep.reward(&state, &[0.0], &[0.5])).collect();
+    assert_eq!(rewards[..3], [(10.0, false), (10.0, false), (10.0, true)]);
+    assert_eq!(rewards[3..], [(0.0, true), (0.0, true)]);
+    let mut obs = [0.0f32; 6];
+    ep.observe(&state, None, &mut obs);
+    assert_eq!(obs[5], 0.0, "no waypoint left");
 }

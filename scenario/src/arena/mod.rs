@@ -41,6 +41,7 @@ use bevy_hydrodynamics::model::{
 use bevy_hydrodynamics::plugins::systems::divergence;
 use nalgebra::Vector6;
 use rayon::prelude::*;
+use smallvec::SmallVec;
 
 use crate::scenario::LoadedScenario;
 
@@ -51,6 +52,10 @@ use crew::{Crewed, control_step};
 
 /// The fewest vehicles a job of rayon's takes in a step.
 const MIN_PER_JOB: usize = 16;
+
+/// From how many vehicles a step runs across rayon's pool: fewer step on the calling thread
+/// (one vehicle alone would cost a hand-over to the pool larger than its step).
+pub const PARALLEL_FROM: usize = 2 * MIN_PER_JOB;
 
 /// Why an arena cannot run a scenario: the field that holds what it does not serve yet.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -374,6 +379,15 @@ impl Arena {
         self.crews[i].as_mut()?.autopilot.as_deref_mut()
     }
 
+    /// Vehicle `i`'s sensors, if its crew has any, to reseed (a training episode's noise of
+    /// its own) until its next restart.
+    pub fn sensors_mut(
+        &mut self,
+        i: usize,
+    ) -> Option<&mut bevy_hydrodynamics::plugins::sensor_suite::SensorSet> {
+        self.crews[i].as_mut()?.sensors.as_deref_mut()
+    }
+
     /// Vehicle `i`'s sensors, if its crew has any.
     pub fn sensors(
         &self,
@@ -439,10 +453,11 @@ impl Arena {
         }
     }
 
-    /// One step of every vehicle that has not diverged and is not held, across rayon's pool.
+    /// One step of every vehicle that has not diverged and is not held, across rayon's pool
+    /// (fewer than [`PARALLEL_FROM`] vehicles on the calling thread: the same arithmetic).
     pub fn step(&mut self) {
-        // each kind of vehicle's effects (a list per kind, not per vehicle)
-        let lists: Vec<Vec<&dyn Effect>> = (self.effect_sets.iter())
+        // each kind of vehicle's effects (a list per kind, not per vehicle, on the stack)
+        let lists: EffectLists = (self.effect_sets.iter())
             .map(|mask| {
                 let acting = self.effects.iter().zip(mask).filter(|(_, on)| **on);
                 acting.map(|(e, _)| e.as_ref()).collect()
@@ -459,62 +474,105 @@ impl Arena {
             step: self.steps,
             outputs: self.outputs,
         };
-        let slots = self
-            .models
-            .par_iter()
-            .zip(&self.environments)
-            .zip(&mut self.crews)
-            .zip(self.clocks.par_iter_mut().zip(&self.held))
-            .zip(self.enabled.par_iter().zip(&self.effect_set))
-            .zip(&mut self.states)
-            .zip(&mut self.actuators)
-            .zip(&mut self.commands)
-            .zip(&mut self.allocations)
-            .zip(&mut self.accelerations)
-            .zip(&mut self.diverged)
-            // a few vehicles a job: one vehicle alone costs no hand-over to the pool
-            .with_min_len(MIN_PER_JOB)
-            .map(|row| {
-                let (
-                    (
-                        (
-                            (
-                                ((((((model, environment), crew), clock), kind), state), actuators),
-                                commands,
-                            ),
-                            allocation,
-                        ),
-                        acceleration,
-                    ),
-                    diverged,
-                ) = row;
-                let (clock, held) = clock;
-                let (enabled, effect_set) = kind;
-                Slot {
-                    model,
-                    environment,
-                    clock,
-                    held: *held,
-                    effect_set: *effect_set,
-                    crew: crew.as_deref_mut(),
-                    enabled,
-                    state,
-                    actuators,
-                    commands,
-                    allocation,
-                    acceleration,
-                    diverged,
-                }
-            });
-        slots.for_each(|slot| context.advance(slot));
+        // one zip of every per-vehicle array, by rayon's iterators or std's
+        macro_rules! each_slot {
+            ($iter:ident, $iter_mut:ident) => {
+                self.models
+                    .$iter()
+                    .zip(self.environments.$iter())
+                    .zip(self.crews.$iter_mut())
+                    .zip(self.clocks.$iter_mut().zip(self.held.$iter()))
+                    .zip(self.enabled.$iter().zip(self.effect_set.$iter()))
+                    .zip(self.states.$iter_mut())
+                    .zip(self.actuators.$iter_mut())
+                    .zip(self.commands.$iter_mut())
+                    .zip(self.allocations.$iter_mut())
+                    .zip(self.accelerations.$iter_mut())
+                    .zip(self.diverged.$iter_mut())
+                    .map(Slot::of_row)
+            };
+        }
+        if self.states.len() < PARALLEL_FROM {
+            each_slot!(iter, iter_mut).for_each(|slot| context.advance(slot));
+        } else {
+            // a few vehicles a job
+            (each_slot!(par_iter, par_iter_mut))
+                .with_min_len(MIN_PER_JOB)
+                .for_each(|slot| context.advance(slot));
+        }
         self.steps += 1;
     }
 }
 
+/// Each kind of vehicle's effects in a step, on the stack for a few kinds.
+type EffectLists<'a> = SmallVec<[SmallVec<[&'a dyn Effect; 16]>; 4]>;
+
+/// One row of the arena's zipped per-vehicle arrays.
+type Row<'a> = (
+    (
+        (
+            (
+                (
+                    (
+                        (
+                            (
+                                (
+                                    (&'a Arc<VehicleModel>, &'a Environment),
+                                    &'a mut Option<Box<Crewed>>,
+                                ),
+                                (&'a mut u64, &'a bool),
+                            ),
+                            (&'a Vec<bool>, &'a usize),
+                        ),
+                        &'a mut VehicleState,
+                    ),
+                    &'a mut ActuatorState,
+                ),
+                &'a mut Vec<f64>,
+            ),
+            &'a mut Allocated,
+        ),
+        &'a mut Vector6<f64>,
+    ),
+    &'a mut Option<ArenaDivergence>,
+);
+
+impl<'a> Slot<'a> {
+    /// A vehicle's slot from its row of the zipped arrays.
+    fn of_row(row: Row<'a>) -> Self {
+        let (
+            (
+                (
+                    (((((((model, environment), crew), clock), kind), state), actuators), commands),
+                    allocation,
+                ),
+                acceleration,
+            ),
+            diverged,
+        ) = row;
+        let ((clock, held), (enabled, effect_set)) = (clock, kind);
+        Slot {
+            model,
+            environment,
+            clock,
+            held: *held,
+            effect_set: *effect_set,
+            crew: crew.as_deref_mut(),
+            enabled,
+            state,
+            actuators,
+            commands,
+            allocation,
+            acceleration,
+            diverged,
+        }
+    }
+}
+
 /// What every vehicle of a step shares.
-struct StepContext<'a> {
+struct StepContext<'a, 'e> {
     /// Each kind of vehicle's effects ([`Arena::effect_sets`]).
-    effect_lists: &'a [Vec<&'a dyn Effect>],
+    effect_lists: &'a EffectLists<'e>,
     kinds: &'a [&'static str],
     /// The step as given \[s\] (the vehicles' clocks').
     nominal_dt: f64,
@@ -527,7 +585,7 @@ struct StepContext<'a> {
     outputs: bool,
 }
 
-impl StepContext<'_> {
+impl StepContext<'_, '_> {
     /// One vehicle's step: its crew (the schedules, the plugin's Sense and Control), the
     /// plugin's Actuate (the actuators towards the commands), then its Solve (ν̇ and the state
     /// over the step, the divergence check), as for a Bevy body out of contact.

@@ -15,6 +15,8 @@ use bevy_hydrodynamics::model::sensors::SplitMix64;
 use bevy_hydrodynamics::model::{ActuatorState, VehicleModel, VehicleState};
 
 use super::{DIVERGED_REWARD, Episode, TaskKind, command};
+use bevy_hydrodynamics::plugins::sensor_suite::{SensorSet, SensorsSpec};
+
 use crate::arena::{Arena, Crew};
 use crate::scenario::{self, LoadedScenario};
 
@@ -64,6 +66,8 @@ struct Sub {
     done: bool,
     /// The vehicle overrides the episode was drawn with.
     overrides: Vec<String>,
+    /// The seed its sensors' noise was drawn from, where it was drawn.
+    sensor_seed: Option<u64>,
 }
 
 /// Where a step writes: one row per sub-environment.
@@ -84,8 +88,10 @@ pub struct StepOut<'a> {
     pub finished: &'a mut [bool],
 }
 
-/// Bytes one sub-environment takes, measured (REMUS with its crew, `arena_memory` example:
-/// ≈ 1.8 kB a vehicle, its model shared) and rounded up with the randomised model it owns.
+/// Bytes one sub-environment is counted at before any is made: a vehicle of the arena takes
+/// about 1.4 kB (10,000 REMUS in 19.9 MB, `scenario/examples/arena_steps.rs`) and its
+/// randomised model some kilobytes more; 16 kB bounds both (1024 sub-environments of
+/// `RemusDepth-v0` measured in `python/README.md`).
 pub const BYTES_PER_ENVIRONMENT: usize = 16 * 1024;
 
 /// The scenario a task loads from, with the constructor's overrides.
@@ -93,7 +99,6 @@ struct Source {
     path: PathBuf,
     overrides: Vec<String>,
     loaded: LoadedScenario,
-    crew: Arc<Crew>,
     start: VehicleState,
     /// The controlled channels' indices among the vehicle's.
     controlled: Vec<usize>,
@@ -115,13 +120,12 @@ impl Source {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let crew = Crew::of_scenario(&loaded)
-            .map_err(|(f, m)| format!("{}: `{f}`: {m}", path.display()))?;
+        // what the arena will refuse, named here with the file
+        Crew::of_scenario(&loaded).map_err(|(f, m)| format!("{}: `{f}`: {m}", path.display()))?;
         let init = loaded.scenario.initial_state();
         Ok(Self {
             path: path.to_path_buf(),
             overrides,
-            crew: Arc::new(crew),
             start: VehicleState::new(init.position, init.attitude, init.nu),
             controlled,
             loaded,
@@ -178,6 +182,7 @@ impl TaskEnvs {
             steps: 0,
             done: false,
             overrides: Vec::new(),
+            sensor_seed: None,
         };
         let mut envs = Self {
             kind,
@@ -259,10 +264,25 @@ impl TaskEnvs {
         )
     }
 
-    /// The vehicle overrides sub-environment `i`'s episode was drawn with, and its current.
-    pub fn episode_draw(&self, i: usize) -> (&[String], [f64; 3]) {
-        let current = self.arena.environment(i).current;
-        (&self.subs[i].overrides, current)
+    /// What sub-environment `i`'s episode was drawn with, as scenario overrides
+    /// (`vehicle.rigid_body.mass=…`, `environment.current=[…]`, `sensors.seed=…`): loaded with
+    /// them, the scenario flies the episode through Bevy to the bit.
+    pub fn episode_overrides(&self, i: usize) -> Vec<String> {
+        let sub = &self.subs[i];
+        let mut out: Vec<String> = sub
+            .overrides
+            .iter()
+            .map(|o| format!("vehicle.{o}"))
+            .collect();
+        let c = self.arena.environment(i).current;
+        out.push(format!(
+            "environment.current=[{:?}, {:?}, {:?}]",
+            c[0], c[1], c[2]
+        ));
+        if let Some(seed) = sub.sensor_seed {
+            out.push(format!("sensors.seed={seed}"));
+        }
+        out
     }
 
     /// Sub-environment `i`'s episode: its task and how far it is.
@@ -275,30 +295,39 @@ impl TaskEnvs {
         self.subs[i].steps
     }
 
-    /// Adds `overrides` to the constructor's for every episode from now on (reloading the
-    /// scenario once); refused, and nothing changed, where they take away a channel the task
-    /// commands or make the scenario one the arena does not run.
-    pub fn set_overrides(&mut self, extra: &[String]) -> Result<(), String> {
+    /// Starts a new episode in every sub-environment (as [`Self::reset`] without a mask) with
+    /// `extra` added to the constructor's overrides, for this episode and every one after it
+    /// (a later call's replace them). The scenario is loaded once and the arena built anew
+    /// from it, so that any override holds: a step, an integrator, the water, the divergence
+    /// limits. Refused, and nothing changed, where they take away a channel the task commands
+    /// or make the scenario one the arena does not run.
+    pub fn reset_overriding(
+        &mut self,
+        extra: &[String],
+        seed: Option<u64>,
+        obs: &mut [f32],
+    ) -> Result<(), String> {
+        let unfit = |e: String| format!("the overrides {extra:?} do not fit this environment: {e}");
         let mut overrides = self.source.overrides.clone();
         overrides.extend_from_slice(extra);
-        let fresh = Source::load(self.kind, &self.source.path, overrides)
-            .map_err(|e| format!("the overrides {extra:?} do not fit this environment: {e}"))?;
-        Arena::from_scenario(&fresh.loaded, 0)
-            .map_err(|e| format!("the overrides {extra:?} do not fit this environment: {e}"))?;
+        let fresh = Source::load(self.kind, &self.source.path, overrides).map_err(unfit)?;
+        let mut arena =
+            Arena::from_scenario(&fresh.loaded, self.len()).map_err(|e| unfit(e.to_string()))?;
         for i in 0..self.len() {
-            self.arena
-                .crew(i, fresh.crew.clone(), fresh.controlled.clone());
+            arena.control(i, &fresh.controlled);
         }
+        self.arena = arena;
         self.source = Source {
-            overrides: self.source.overrides.clone(),
+            overrides: std::mem::take(&mut self.source.overrides),
             ..fresh
         };
-        Ok(())
+        self.reset(seed, None, obs)
     }
 
-    /// Starts a new episode in every sub-environment `mask` selects (all without one), each
-    /// from seed `seed + i` when a seed is given (its stream goes on otherwise), and writes
-    /// their first observations into their rows of `obs` (`n × observation_len`).
+    /// Starts a new episode in every sub-environment `mask` selects (all without one; a mask
+    /// has one value per sub-environment), each from seed `seed + i` when a seed is given (its
+    /// stream goes on otherwise), and writes every sub-environment's observation into its row
+    /// of `obs` (`n × observation_len`): the new episodes' first, the others' current.
     pub fn reset(
         &mut self,
         seed: Option<u64>,
@@ -306,14 +335,22 @@ impl TaskEnvs {
         obs: &mut [f32],
     ) -> Result<(), String> {
         let m = self.kind.observation_len();
+        if let Some(mask) = mask
+            && mask.len() != self.len()
+        {
+            return Err(format!(
+                "a reset mask of {} values for {} environments",
+                mask.len(),
+                self.len()
+            ));
+        }
         for i in 0..self.len() {
-            if mask.is_some_and(|mask| !mask[i]) {
-                continue;
+            if mask.is_none_or(|mask| mask[i]) {
+                if let Some(s) = seed {
+                    self.subs[i].rng = SplitMix64::new(stream_seed(s.wrapping_add(i as u64)));
+                }
+                self.start_episode(i)?;
             }
-            if let Some(s) = seed {
-                self.subs[i].rng = SplitMix64::new(stream_seed(s.wrapping_add(i as u64)));
-            }
-            self.start_episode(i)?;
             self.observe(i, &mut obs[i * m..(i + 1) * m]);
         }
         Ok(())
@@ -347,6 +384,21 @@ impl TaskEnvs {
             .restart(i, model, source.start, actuators)
             .map_err(|e| e.to_string())?;
         self.arena.environment_mut(i).current = current;
+        // the sensors' noise drawn anew each randomised episode (the scenario's seed else)
+        sub.sensor_seed = None;
+        if let (true, Some(suite)) = (self.randomize, &source.loaded.scenario.sensors) {
+            let seed = sub.rng.next_u64();
+            let suite = SensorsSpec {
+                seed,
+                ..suite.clone()
+            };
+            if let (Some(sensors), Ok(fresh)) =
+                (self.arena.sensors_mut(i), SensorSet::of_suite(&suite))
+            {
+                *sensors = fresh;
+                sub.sensor_seed = Some(seed);
+            }
+        }
         sub.episode = self.kind.start(&mut sub.rng, &source.start);
         sub.steps = 0;
         sub.done = false;
@@ -377,12 +429,18 @@ impl TaskEnvs {
             self.arena.hold(i, restart);
             for k in 0..w {
                 let (lo, hi) = (self.low[i * w + k], self.high[i * w + k]);
-                let c = command(actions[i * w + k], lo, hi);
-                self.commands[i * w + k] = c;
-                self.arena.commands_mut(i)[self.source.controlled[k]] = c;
+                self.commands[i * w + k] = command(actions[i * w + k], lo, hi);
             }
         }
         for _ in 0..self.kind.frame_skip() {
+            // before each physics step, as the runner writes them (an autopilot loop that
+            // flew one of them and let go leaves it to the action again)
+            for i in 0..self.len() {
+                let commands = self.arena.commands_mut(i);
+                for (k, &c) in self.source.controlled.iter().enumerate() {
+                    commands[c] = self.commands[i * w + k];
+                }
+            }
             self.arena.step();
         }
         out.finished.fill(false);
@@ -438,12 +496,16 @@ impl TaskEnvs {
         Ok(())
     }
 
-    /// Why sub-environment `i`'s vehicle diverged in its episode, if it did.
+    /// Why sub-environment `i`'s vehicle diverged in its episode, if it did, and when (its
+    /// physics steps into the episode).
     pub fn diverged(&self, i: usize) -> Option<String> {
         self.arena.diverged(i).map(|d| {
+            let steps = (self.arena.time_of(i) / self.dt()).round() as u64;
             format!(
-                "{}: diverged at step {}: {}",
-                self.source.loaded.vehicle.spec.name, d.step, d.reason
+                "{}: diverged at physics step {} of its episode: {}",
+                self.source.loaded.vehicle.spec.name,
+                steps + 1,
+                d.reason
             )
         })
     }

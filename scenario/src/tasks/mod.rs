@@ -374,7 +374,7 @@ impl Episode {
             }
             Episode::Waypoints { points, index, .. } => {
                 let (d, b) = waypoint(points, *index, &eta);
-                let left = (points.len() - index) as f64 / 3.0;
+                let left = points.len().saturating_sub(*index) as f64 / 3.0;
                 clipped(&[d / 50.0, b.sin(), b.cos(), nu[5], nu[1], left], out);
             }
             Episode::Station { station } => {
@@ -411,7 +411,8 @@ impl Episode {
             } => {
                 let mut d = waypoint(points, *index, &eta).0;
                 let mut reward = *distance - d - 0.01 * effort;
-                if d < WAYPOINT_ACCEPTANCE {
+                // once all are reached (a caller stepping on past the end) none pays again
+                if d < WAYPOINT_ACCEPTANCE && *index < points.len() {
                     reward += 10.0;
                     *index += 1;
                     if *index < points.len() {
