@@ -11,9 +11,10 @@ use std::path::PathBuf;
 
 use bevy::app::App;
 use bevy_hydrodynamics::model::VehicleModel;
+use bevy_hydrodynamics::nalgebra::Vector6;
 use hydro_scenario::arena::Arena;
 use hydro_scenario::fleet::{self, Loaded};
-use hydro_scenario::record::{DivergenceReport, Row};
+use hydro_scenario::record::DivergenceReport;
 use hydro_scenario::scenario::{self, LoadedScenario, SensorsSpec};
 use hydro_scenario::sensor_telemetry;
 use hydro_scenario::simulation::{Simulation, divergence_report};
@@ -153,10 +154,10 @@ fn diverged_message(d: &DivergenceReport) -> String {
     )
 }
 
-/// Writes a telemetry row's η, ν into `out` (length [`STATE_LEN`]).
-fn write_state(row: &Row, out: &mut [f64]) {
-    out[..6].copy_from_slice(row.eta.as_slice());
-    out[6..STATE_LEN].copy_from_slice(row.nu.as_slice());
+/// Writes η, ν into `out` (length [`STATE_LEN`]).
+pub fn write_state(eta: &Vector6<f64>, nu: &Vector6<f64>, out: &mut [f64]) {
+    out[..6].copy_from_slice(eta.as_slice());
+    out[6..STATE_LEN].copy_from_slice(nu.as_slice());
 }
 
 /// The names of a sensor suite's readings (none without a suite).
@@ -462,11 +463,13 @@ impl Core {
             return;
         }
         match &self.engine {
-            Engine::Bevy(sim) => write_state(&sim.row_of(i), out),
+            Engine::Bevy(sim) => {
+                let row = sim.row_of(i);
+                write_state(&row.eta, &row.nu, out)
+            }
             Engine::Arena { arena, .. } => {
                 let s = &arena.states()[0];
-                out[..6].copy_from_slice(s.eta().as_slice());
-                out[6..STATE_LEN].copy_from_slice(s.nu.as_slice());
+                write_state(&s.eta(), &s.nu, out)
             }
         }
     }

@@ -13,7 +13,7 @@ use numpy::{
 use pyo3::exceptions::{PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 
-use crate::core::STATE_LEN;
+use crate::core::{STATE_LEN, write_state};
 use crate::{Limits, value_error};
 
 /// What a step gives Python: observations, rewards, terminated, truncated, and under the
@@ -236,8 +236,7 @@ impl PyTaskEnvs {
     fn state<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let s = &self.envs.arena().states()[self.index(index)?];
         let mut out = [0.0; STATE_LEN];
-        out[..6].copy_from_slice(s.eta().as_slice());
-        out[6..].copy_from_slice(s.nu.as_slice());
+        write_state(&s.eta(), &s.nu, &mut out);
         Ok(PyArray1::from_slice(py, &out))
     }
 

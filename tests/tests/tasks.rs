@@ -241,7 +241,10 @@ fn a_diverged_episode_terminates_with_the_large_negative_reward() {
     assert_eq!(out.terminated, vec![true; 2]);
     assert!(out.obs.iter().all(|&o| o == 0.0));
     let why = envs.diverged(0).expect("diverged");
-    assert!(why.contains("REMUS") && why.contains("speed"), "{why}");
+    assert!(
+        why.contains("REMUS") && why.contains("speed") && why.contains("physics step 1 of its"),
+        "{why}"
+    );
     // the next step starts a new episode in each
     out.step(&mut envs, &[0.0, 0.0]);
     assert_eq!(out.rewards, vec![0.0; 2]);

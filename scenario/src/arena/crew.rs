@@ -59,8 +59,7 @@ pub(super) struct Crewed {
     pub cursors: (Cursor, Cursor),
     /// Channels the input schedule leaves to the caller's commands.
     pub controlled: Vec<usize>,
-    /// Per channel, whether the input schedule writes it (not one of `controlled`); empty
-    /// until the first step.
+    /// Per channel, whether the input schedule writes it (not one of `controlled`).
     scheduled: Vec<bool>,
     /// Boxed, as the autopilot: a vehicle without them carries 8 bytes for each, not their
     /// kilobytes (10,000 REMUS in 20 MB, not 50).
@@ -71,20 +70,23 @@ pub(super) struct Crewed {
 impl Crewed {
     /// A fresh start of `plan`, the caller commanding `controlled`.
     pub fn start(plan: Arc<Crew>, controlled: Vec<usize>) -> Self {
-        Self {
+        let mut crew = Self {
             sensors: plan.sensors.clone().map(Box::new),
             autopilot: plan.autopilot.clone().map(Box::new),
             plan,
             cursors: Default::default(),
-            controlled,
+            controlled: Vec::new(),
             scheduled: Vec::new(),
-        }
+        };
+        crew.control(&controlled);
+        crew
     }
 
     /// Leaves the channels `controlled` to the caller.
     pub fn control(&mut self, controlled: &[usize]) {
+        let channels = self.plan.inputs.as_ref().map_or(0, |i| i.at(0.0).len());
+        self.scheduled = (0..channels).map(|k| !controlled.contains(&k)).collect();
         self.controlled = controlled.to_vec();
-        self.scheduled.clear();
     }
 
     /// The inputs scheduled at `t` \[s\] into `commands` (the caller's channels left alone),
@@ -92,21 +94,9 @@ impl Crewed {
     pub fn schedule(&mut self, t: f64, commands: &mut [f64], allocation: &mut Allocated) {
         if let Some(inputs) = &self.plan.inputs {
             let (scheduled, tau) = inputs.at_cursor(t, &mut self.cursors.0);
-            if self.controlled.is_empty() {
-                for (c, &s) in commands.iter_mut().zip(scheduled) {
+            for ((c, &s), &writes) in commands.iter_mut().zip(scheduled).zip(&self.scheduled) {
+                if writes {
                     *c = s;
-                }
-            } else {
-                if self.scheduled.len() != commands.len() {
-                    let controlled = &self.controlled;
-                    self.scheduled = (0..commands.len())
-                        .map(|k| !controlled.contains(&k))
-                        .collect();
-                }
-                for ((c, &s), &writes) in commands.iter_mut().zip(scheduled).zip(&self.scheduled) {
-                    if writes {
-                        *c = s;
-                    }
                 }
             }
             if tau.is_some() {

@@ -437,7 +437,12 @@ impl Arena {
     /// Vehicle `i`'s own time \[s\]: the steps it took since it started (or restarted) ×
     /// the step as given; what its crew's schedules are read at.
     pub fn time_of(&self, i: usize) -> f64 {
-        self.clocks[i] as f64 * self.nominal_dt
+        self.steps_of(i) as f64 * self.nominal_dt
+    }
+
+    /// The steps vehicle `i` took since it started (or restarted): its own clock.
+    pub fn steps_of(&self, i: usize) -> u64 {
+        self.clocks[i]
     }
 
     /// The index in `effect_sets` of the effects that act on `model`, added where no vehicle

@@ -17,7 +17,7 @@ use bevy_hydrodynamics::model::{ActuatorState, VehicleModel, VehicleState};
 use super::{DIVERGED_REWARD, Episode, TaskKind, command};
 use bevy_hydrodynamics::plugins::sensor_suite::{SensorSet, SensorsSpec};
 
-use crate::arena::{Arena, Crew};
+use crate::arena::Arena;
 use crate::scenario::{self, LoadedScenario};
 
 /// When a finished sub-environment starts its next episode (gymnasium 1.x's
@@ -105,6 +105,16 @@ struct Source {
 }
 
 impl Source {
+    /// An arena of `n` copies of the scenario's vehicle, each with the task's channels its
+    /// caller's (the schedule gives the others).
+    fn arena(&self, n: usize) -> Result<Arena, String> {
+        let mut arena = Arena::from_scenario(&self.loaded, n).map_err(|e| e.to_string())?;
+        for i in 0..n {
+            arena.control(i, &self.controlled);
+        }
+        Ok(arena)
+    }
+
     fn load(kind: TaskKind, path: &Path, overrides: Vec<String>) -> Result<Self, String> {
         let loaded = scenario::load(path, &overrides).map_err(|e| e.to_string())?;
         let vehicle = &loaded.vehicle;
@@ -120,8 +130,6 @@ impl Source {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        // what the arena will refuse, named here with the file
-        Crew::of_scenario(&loaded).map_err(|(f, m)| format!("{}: `{f}`: {m}", path.display()))?;
         let init = loaded.scenario.initial_state();
         Ok(Self {
             path: path.to_path_buf(),
@@ -171,11 +179,8 @@ impl TaskEnvs {
         }
         check_memory(n)?;
         let source = Source::load(kind, path, overrides)?;
-        let mut arena = Arena::from_scenario(&source.loaded, n).map_err(|e| e.to_string())?;
+        let arena = source.arena(n)?;
         let width = source.controlled.len();
-        for i in 0..n {
-            arena.control(i, &source.controlled);
-        }
         let sub = Sub {
             rng: SplitMix64::new(0),
             episode: Episode::Depth { target: 0.0 },
@@ -311,12 +316,7 @@ impl TaskEnvs {
         let mut overrides = self.source.overrides.clone();
         overrides.extend_from_slice(extra);
         let fresh = Source::load(self.kind, &self.source.path, overrides).map_err(unfit)?;
-        let mut arena =
-            Arena::from_scenario(&fresh.loaded, self.len()).map_err(|e| unfit(e.to_string()))?;
-        for i in 0..self.len() {
-            arena.control(i, &fresh.controlled);
-        }
-        self.arena = arena;
+        self.arena = fresh.arena(self.len()).map_err(unfit)?;
         self.source = Source {
             overrides: std::mem::take(&mut self.source.overrides),
             ..fresh
@@ -500,7 +500,7 @@ impl TaskEnvs {
     /// physics steps into the episode).
     pub fn diverged(&self, i: usize) -> Option<String> {
         self.arena.diverged(i).map(|d| {
-            let steps = (self.arena.time_of(i) / self.dt()).round() as u64;
+            let steps = self.arena.steps_of(i);
             format!(
                 "{}: diverged at physics step {} of its episode: {}",
                 self.source.loaded.vehicle.spec.name,
