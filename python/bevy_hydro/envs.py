@@ -48,15 +48,6 @@ DIVERGED_REWARD = -100.0
 OBSERVATION_BOUND = 10.0
 
 
-def integrator_overrides(integrator: str) -> list[str]:
-    """The scenario override that steps the physics by ``integrator``: ``"Midpoint"`` (the
-    default: the explicit midpoint rule, two evaluations of the model per physics step, the one
-    the validation holds to), ``"SemiImplicitEuler"`` (one evaluation: first order, for
-    training that trades accuracy for speed) or ``"Rk4"`` (four evaluations, fourth order).
-    Another name raises ``ValueError`` when the simulation loads."""
-    return [] if integrator == "Midpoint" else [f"integrator={integrator}"]
-
-
 def task_envs(
     env_id: str,
     num_envs: int,
@@ -67,7 +58,11 @@ def task_envs(
     max_steps: int | None = None,
 ) -> TaskEnvs:
     """The Rust sub-environments of the task ``env_id`` (``"RemusDepth-v0"``) on one arena,
-    truncating episodes after ``max_steps`` (default: the task's)."""
+    truncating episodes after ``max_steps`` (default: the task's), the physics stepped by
+    ``integrator``: ``"Midpoint"`` (the explicit midpoint rule, two evaluations of the model
+    per physics step, the one the validation holds to), ``"SemiImplicitEuler"`` (one
+    evaluation: first order, for training that trades accuracy for speed) or ``"Rk4"`` (four
+    evaluations, fourth order); another name raises ``ValueError`` naming the choices."""
     from . import scenario_path
 
     if env_id not in ENVIRONMENTS:
