@@ -663,3 +663,51 @@ fn a_strong_inflow_on_thrusters_that_cannot_reverse_is_reported_not_a_panic() {
     }
     assert!(r.unmet[0] >= 20.0, "the surge cannot be met: {}", r.unmet);
 }
+
+/// An actuator that says it rests at its commands (`Actuator::at_rest`, which lets a step skip
+/// its advance) keeps its state to the bit over any step: every kind of every shipped vehicle,
+/// random states and steps, half of them with the commands at the state. The fins' own advance
+/// (a phase that runs on) never claims rest.
+#[test]
+fn an_actuator_at_rest_keeps_its_state_over_any_step() {
+    let mut seed = 0x5eed_u64;
+    let mut uniform = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut resting = 0;
+    for file in [
+        "remus100.ron",
+        "hybrid_auv.ron",
+        "rrc_rov.ron",
+        "x4_auv_sphere.ron",
+        "cyberseal.ron",
+    ] {
+        for a in &load(file).actuators.actuators {
+            let channels = a.channels().len();
+            for trial in 0..200 {
+                let mut x = a.initial_state();
+                for xi in x.iter_mut() {
+                    *xi += uniform() - 0.5;
+                }
+                let commands: Vec<f64> = if trial % 2 == 0 {
+                    x[..channels].to_vec()
+                } else {
+                    (0..channels).map(|_| uniform() - 0.5).collect()
+                };
+                if !a.at_rest(&commands, &x) {
+                    continue;
+                }
+                assert_ne!(a.kind(), "OscillatingFin", "{file}");
+                resting += 1;
+                let before = x.clone();
+                a.advance(&commands, &mut x, 0.5 * uniform());
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&x), bits(&before), "{file}: {} moved", a.kind());
+            }
+        }
+    }
+    assert!(resting > 1000, "{resting} trials at rest");
+}

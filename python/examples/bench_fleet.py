@@ -1,7 +1,8 @@
-"""Vehicle-steps per second of N REMUS in one world (`FleetSimulator`: a grid of
-`remus_fleet.ron`, the per-body steps on every core) against N separate worlds
-(`VectorSimulator` of `remus_turn_10.ron`, one simulation per thread-pool task), both stepped
-10 physics steps per call with the GIL released.
+"""Vehicle-steps per second of N REMUS in one body of water (`FleetSimulator`: a grid of
+`remus_fleet.ron`, its head-on pair colliding) in the arena core (one basin, the default) and in
+one Bevy world (`engine="bevy"`, the per-body steps on every core), against N separate
+simulations (`VectorSimulator` of `remus_turn_10.ron`, each an arena of one), all stepped 10
+physics steps per call with the GIL released, side by side in one run.
 
     python python/examples/bench_fleet.py [--seconds 5] [--vehicles 16 64 256]
 """
@@ -32,8 +33,9 @@ def rate(step, vehicles: int, seconds: float) -> float:
     return 10 * calls * vehicles / (time.perf_counter() - start)
 
 
-def fleet(n: int, seconds: float) -> tuple:
-    sim = FleetSimulator(str(scenario_path("remus_fleet.ron")), grid(n))
+def fleet(n: int, seconds: float, engine: str) -> tuple:
+    sim = FleetSimulator(str(scenario_path("remus_fleet.ron")), grid(n), engine=engine)
+    assert sim.engine == engine
     actions = np.tile(CRUISE, (len(sim), 1))
     states = np.empty((len(sim), STATE_LEN))
     return len(sim), rate(lambda: sim.step(actions, states, 10), len(sim), seconds)
@@ -52,11 +54,12 @@ def main() -> None:
     parser.add_argument("--vehicles", type=int, nargs="+", default=[16, 64, 256])
     args = parser.parse_args()
     for n in args.vehicles:
-        count, one_world = fleet(n, args.seconds)
+        count, basin = fleet(n, args.seconds, "arena")
+        _, world = fleet(n, args.seconds, "bevy")
         separate = worlds(count, args.seconds)
         print(
-            f"{count:5} REMUS: one world {one_world:10.0f} vehicle-steps/s, "
-            f"{count} worlds {separate:10.0f}"
+            f"{count:5} REMUS, vehicle-steps/s: one basin {basin:10.0f}, "
+            f"one Bevy world {world:10.0f}, {count} simulations {separate:10.0f}"
         )
 
 

@@ -1,11 +1,12 @@
 //! The Rust side of a Python simulation, one vehicle (`Simulator`, each of a
 //! `VectorSimulator`'s) or a fleet's (`FleetSimulator`), with the channels Python controls of
-//! each vehicle, free of any Python type (so that it can be stepped with the GIL released). One
-//! vehicle flies in the arena core ([`Arena`]: no Bevy world) where the arena serves its
-//! scenario, with the same bits as through Bevy (`tests/tests/arena.rs`), and in a scenario
-//! crate [`Simulation`] (a Bevy world with Rapier) otherwise: a seabed, a user's controllers, a
-//! fleet ([`Engine`]). One rule for all: a vehicle that diverges leaves the world, its state
-//! reads NaN from then on, and the others go on.
+//! each vehicle, free of any Python type (so that it can be stepped with the GIL released). The
+//! vehicles fly in the arena core ([`Arena`]: no Bevy world; a fleet in one basin, a seabed
+//! under it) where the arena serves the scenario, with the same bits as through Bevy
+//! (`tests/tests/arena.rs`), and in a scenario crate [`Simulation`] (a Bevy world with Rapier)
+//! otherwise: a user's controllers or sensor kinds, a DVL in a fleet ([`Engine`]). One rule for
+//! all: a vehicle that diverges leaves the world (it touches no other vehicle), its state reads
+//! NaN from then on, and the others go on.
 
 use std::path::PathBuf;
 
@@ -13,7 +14,7 @@ use bevy::app::App;
 use bevy_hydrodynamics::model::VehicleModel;
 use bevy_hydrodynamics::nalgebra::Vector6;
 use hydro_scenario::arena::Arena;
-use hydro_scenario::fleet::{self, Loaded};
+use hydro_scenario::fleet::{self, Loaded, LoadedFleet};
 use hydro_scenario::record::DivergenceReport;
 use hydro_scenario::scenario::{self, LoadedScenario, SensorsSpec};
 use hydro_scenario::sensor_telemetry;
@@ -31,7 +32,7 @@ pub enum Holds {
     Fleet,
 }
 
-/// Which engine steps a one-vehicle scenario.
+/// Which engine steps a scenario.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum EngineChoice {
     /// The arena core where it serves the scenario, Bevy otherwise.
@@ -58,16 +59,16 @@ impl EngineChoice {
 
 /// What steps the vehicles.
 pub enum Engine {
-    /// A Bevy world with Rapier (fleets, seabeds, a user's controllers).
+    /// A Bevy world with Rapier (a user's controllers or sensor kinds, a DVL in a fleet).
     Bevy(Box<Simulation>),
-    /// The arena core, one vehicle.
+    /// The arena core.
     Arena {
         /// The arena.
         arena: Box<Arena>,
-        /// The scenario.
-        loaded: Box<LoadedScenario>,
-        /// Why the vehicle diverged, once it did.
-        diverged: Option<DivergenceReport>,
+        /// Each vehicle's name and scenario, in the arena's order.
+        members: Vec<(String, LoadedScenario)>,
+        /// Why each vehicle diverged, once it did.
+        diverged: Vec<Option<DivergenceReport>>,
     },
 }
 
@@ -98,7 +99,7 @@ pub struct Core {
 // SAFETY: a headless `App` is `!Send`/`!Sync` only for its runner (`run_once` or the schedule
 // runner's closure over plain settings, never called here) and a sub-app's extract closure
 // (none in a headless app); its `World` is `Send + Sync` apart from `!Send` data, which
-// `Core::load` refuses (`no_non_send_data`). A `Core` is only stepped through `&mut` (one
+// `Core::load_on` refuses (`no_non_send_data`). A `Core` is only stepped through `&mut` (one
 // thread at a time) and read through `&` without interior mutation.
 unsafe impl Send for Core {}
 // SAFETY: as above; `&Core` only reads the world.
@@ -166,19 +167,9 @@ fn sensor_names(suite: Option<&SensorsSpec>) -> Vec<String> {
 }
 
 impl Core {
-    /// Loads the scenario of one vehicle, or of a fleet (`holds`), with `overrides`;
-    /// `controlled` names the channels Python commands on every vehicle (`None`: each
-    /// vehicle's every channel).
-    pub fn load(
-        holds: Holds,
-        path: PathBuf,
-        overrides: Vec<String>,
-        controlled: Option<Vec<String>>,
-    ) -> Result<Self, String> {
-        Self::load_on(holds, EngineChoice::Auto, path, overrides, controlled)
-    }
-
-    /// [`Self::load`] on the engine `choice` asks for (a fleet: Bevy whatever the choice).
+    /// Loads the scenario of one vehicle, or of a fleet (`holds`), with `overrides`, on the
+    /// engine `choice` asks for; `controlled` names the channels Python commands on every
+    /// vehicle (`None`: each vehicle's every channel).
     pub fn load_on(
         holds: Holds,
         choice: EngineChoice,
@@ -192,7 +183,7 @@ impl Core {
                 one_vehicle(loaded, choice)?
             }
             Holds::Fleet => match fleet::load_any(&path, &overrides).map_err(|e| e.to_string())? {
-                Loaded::Fleet(f) => Engine::Bevy(Box::new(Simulation::fleet(*f))),
+                Loaded::Fleet(f) => fleet_engine(*f, choice)?,
                 Loaded::One(_) => {
                     return Err(format!(
                         "{}: the scenario holds one vehicle (it has no `fleet`); step it with Simulator",
@@ -219,7 +210,9 @@ impl Core {
         core.take_channels()?;
         if let Engine::Arena { arena, .. } = &mut core.engine {
             // the controlled channels are Python's; the schedule gives the others
-            arena.control(0, &core.controlled[0]);
+            for (i, channels) in core.controlled.iter().enumerate() {
+                arena.control(i, channels);
+            }
         }
         Ok(core)
     }
@@ -310,7 +303,7 @@ impl Core {
     pub fn vehicle_count(&self) -> usize {
         match &self.engine {
             Engine::Bevy(sim) => sim.members.len(),
-            Engine::Arena { .. } => 1,
+            Engine::Arena { members, .. } => members.len(),
         }
     }
 
@@ -318,13 +311,18 @@ impl Core {
     pub fn member(&self, i: usize) -> (&str, &LoadedScenario) {
         match &self.engine {
             Engine::Bevy(sim) => (&sim.members[i].name, &sim.members[i].loaded),
-            Engine::Arena { loaded, .. } => (&loaded.vehicle.spec.name, loaded),
+            Engine::Arena { members, .. } => (&members[i].0, &members[i].1),
         }
     }
 
     /// Whether the arena core steps it (else a Bevy world).
     pub fn on_arena(&self) -> bool {
         matches!(self.engine, Engine::Arena { .. })
+    }
+
+    /// The name of what steps it, as Python's `engine` reads it: `"arena"` or `"bevy"`.
+    pub fn engine_name(&self) -> &'static str {
+        if self.on_arena() { "arena" } else { "bevy" }
     }
 
     /// Simulated time \[s\].
@@ -406,26 +404,33 @@ impl Core {
             }
             Engine::Arena {
                 arena,
-                loaded,
+                members,
                 diverged,
             } => {
                 for _ in 0..repeat {
-                    if diverged.is_some() {
+                    if diverged.iter().all(Option::is_some) {
                         break;
                     }
                     // each step, as Simulation writes them (an autopilot loop that flew one
                     // of them and let go leaves it to the action again)
-                    for (&k, &a) in controlled[0].iter().zip(action) {
-                        arena.commands_mut(0)[k] = a;
+                    for (i, channels) in controlled.iter().enumerate() {
+                        let values = &action[offsets[i]..offsets[i + 1]];
+                        let commands = arena.commands_mut(i);
+                        for (&k, &a) in channels.iter().zip(values) {
+                            commands[k] = a;
+                        }
                     }
                     arena.step();
-                    if let Some(d) = arena.diverged(0) {
-                        // Bevy counts the fixed steps from 1
-                        let (name, dt) = (&loaded.vehicle.spec.name, loaded.scenario.dt);
-                        *diverged = Some(divergence_report(name, d.step + 1, dt, d.reason.clone()));
+                    for (i, (name, loaded)) in members.iter().enumerate() {
+                        if let (None, Some(d)) = (&diverged[i], arena.diverged(i)) {
+                            // Bevy counts the fixed steps from 1
+                            let dt = loaded.scenario.dt;
+                            let report = divergence_report(name, d.step + 1, dt, d.reason.clone());
+                            diverged[i] = Some(report);
+                        }
                     }
                 }
-                vec![diverged.is_some()]
+                diverged.iter().map(Option::is_some).collect()
             }
         }
     }
@@ -444,7 +449,7 @@ impl Core {
     pub fn diverged_of(&self, i: usize) -> Option<String> {
         let report = match &self.engine {
             Engine::Bevy(sim) => sim.members[i].diverged.as_ref(),
-            Engine::Arena { diverged, .. } => diverged.as_ref(),
+            Engine::Arena { diverged, .. } => diverged[i].as_ref(),
         };
         report.map(diverged_message)
     }
@@ -468,7 +473,7 @@ impl Core {
                 write_state(&row.eta, &row.nu, out)
             }
             Engine::Arena { arena, .. } => {
-                let s = &arena.states()[0];
+                let s = &arena.states()[i];
                 write_state(&s.eta(), &s.nu, out)
             }
         }
@@ -490,7 +495,7 @@ impl Core {
             }
             Engine::Arena { arena, .. } => {
                 let mut out = vec![f64::NAN; width];
-                if let Some(s) = arena.sensors(0) {
+                if let Some(s) = arena.sensors(i) {
                     s.read(&mut out);
                 }
                 out
@@ -514,7 +519,7 @@ impl Core {
     pub fn dt(&self) -> f64 {
         match &self.engine {
             Engine::Bevy(sim) => sim.scenario.dt,
-            Engine::Arena { loaded, .. } => loaded.scenario.dt,
+            Engine::Arena { members, .. } => members[0].1.scenario.dt,
         }
     }
 }
@@ -528,10 +533,29 @@ fn one_vehicle(loaded: LoadedScenario, choice: EngineChoice) -> Result<Engine, S
     match Arena::from_scenario(&loaded, 1) {
         Ok(arena) => Ok(Engine::Arena {
             arena: Box::new(arena),
-            loaded: Box::new(loaded),
-            diverged: None,
+            members: vec![(loaded.vehicle.spec.name.clone(), loaded)],
+            diverged: vec![None],
         }),
         Err(e) if choice == EngineChoice::Arena => Err(e.to_string()),
         Err(_) => Ok(Engine::Bevy(Box::new(Simulation::new(loaded)))),
+    }
+}
+
+/// The engine of a fleet: the arena (every vehicle in one basin) where `choice` allows and it
+/// serves the fleet, a Bevy world otherwise; `Arena` asked for and refused: the arena's reason.
+fn fleet_engine(fleet: LoadedFleet, choice: EngineChoice) -> Result<Engine, String> {
+    if choice == EngineChoice::Bevy {
+        return Ok(Engine::Bevy(Box::new(Simulation::fleet(fleet))));
+    }
+    match Arena::from_fleet(&fleet) {
+        Ok(arena) => Ok(Engine::Arena {
+            arena: Box::new(arena),
+            diverged: vec![None; fleet.members.len()],
+            members: (fleet.members.into_iter())
+                .map(|m| (m.name, m.loaded))
+                .collect(),
+        }),
+        Err(e) if choice == EngineChoice::Arena => Err(e.to_string()),
+        Err(_) => Ok(Engine::Bevy(Box::new(Simulation::fleet(fleet)))),
     }
 }

@@ -1,12 +1,13 @@
-//! `FleetSimulator`: a fleet scenario (many vehicles in one world, colliding through Rapier)
-//! stepped from Python, for multi-vehicle arenas.
+//! `FleetSimulator`: a fleet scenario (many vehicles in one body of water, touching each other
+//! and the seabed) stepped from Python, for multi-vehicle arenas: on the arena core (one
+//! basin) where it serves the fleet, in a Bevy world otherwise.
 
 use std::path::PathBuf;
 
 use numpy::{PyArray1, PyReadonlyArrayDyn, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use crate::core::{Core, Holds, STATE_LEN};
+use crate::core::{Core, EngineChoice, Holds, STATE_LEN};
 use crate::value_error;
 
 /// A fleet scenario stepped from Python: every vehicle in one world.
@@ -56,15 +57,25 @@ impl FleetSimulator {
 #[pymethods]
 impl FleetSimulator {
     #[new]
-    #[pyo3(signature = (scenario, overrides = Vec::new(), controlled = None))]
+    #[pyo3(signature = (scenario, overrides = Vec::new(), controlled = None, engine = "auto"))]
     fn new(
         scenario: PathBuf,
         overrides: Vec<String>,
         controlled: Option<Vec<String>>,
+        engine: &str,
     ) -> PyResult<Self> {
-        let core =
-            Core::load(Holds::Fleet, scenario, overrides, controlled).map_err(value_error)?;
+        let choice = EngineChoice::from_name(engine).map_err(value_error)?;
+        let core = Core::load_on(Holds::Fleet, choice, scenario, overrides, controlled)
+            .map_err(value_error)?;
         Ok(Self { core })
+    }
+
+    /// What steps the fleet: `"arena"` (the arena core, every vehicle in one basin: the
+    /// default where it serves the fleet) or `"bevy"` (a Bevy world with Rapier: a user's
+    /// controllers or sensor kinds, a DVL, or `engine="bevy"`), with the same bits.
+    #[getter]
+    fn engine(&self) -> &'static str {
+        self.core.engine_name()
     }
 
     /// Starts the whole fleet again from the scenario's initial states, with `overrides`

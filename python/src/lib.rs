@@ -73,11 +73,7 @@ impl Simulator {
     /// Rapier: a scenario the arena does not serve, or `engine="bevy"`).
     #[getter]
     fn engine(&self) -> &'static str {
-        if self.core.on_arena() {
-            "arena"
-        } else {
-            "bevy"
-        }
+        self.core.engine_name()
     }
 
     /// Starts again from the scenario's initial state, with `overrides` added to the
@@ -357,11 +353,7 @@ impl VectorSimulator {
     /// What steps them: `"arena"` or `"bevy"` (as `Simulator.engine`).
     #[getter]
     fn engine(&self) -> &'static str {
-        if self.cores[0].on_arena() {
-            "arena"
-        } else {
-            "bevy"
-        }
+        self.cores[0].engine_name()
     }
 }
 

@@ -128,3 +128,22 @@ def test_a_diverged_vehicle_leaves_and_the_others_go_on():
     before = states[0, 1]
     assert sim.step(cruise(sim), states, 10)[1]
     assert states[0, 1] > before
+
+
+def test_the_fleet_flies_in_the_arena_with_bevys_bits():
+    # the arena core by default (one basin: red and blue collide there), the same bits as
+    # the fleet's Bevy world, contacts included; a DVL in a fleet stays in Bevy
+    arena, bevy = FleetSimulator(FLEET), FleetSimulator(FLEET, engine="bevy")
+    assert (arena.engine, bevy.engine) == ("arena", "bevy")
+    n = len(arena)
+    sa, sb = np.empty((n, STATE_LEN)), np.empty((n, STATE_LEN))
+    rng = np.random.default_rng(5)
+    for k in range(50):  # 5 s: the collision at about 3 s
+        actions = np.tile(CRUISE, (n, 1))
+        actions[:, 1] = rng.uniform(-0.1, 0.1, n)
+        assert arena.step(actions, sa, 10) == bevy.step(actions, sb, 10)
+        assert np.array_equal(sa, sb), k
+    dvl = 'sensors={"dvl":{"position":[0.3,0.0,0.05],"max_altitude":30.0}}'
+    assert FleetSimulator(FLEET, [dvl]).engine == "bevy"
+    with pytest.raises(ValueError, match="`sensors.dvl`"):
+        FleetSimulator(FLEET, [dvl], engine="arena")

@@ -126,23 +126,24 @@ def test_reset_controls_the_same_channels_where_an_override_moves_them(tmp_path)
 
 
 def test_a_scenario_the_arena_serves_flies_there_with_bevys_bits():
-    # sensors with noise and the depth autopilot: the arena core by default, the same bits as
-    # a Bevy world; a scenario with a seabed stays in Bevy, and asking the arena for it names
-    # the field
-    path = str(scenario_path("remus_sensor_suite.ron"))
-    arena = Simulator(path, ["seabed=null"], ["rudder"])
-    bevy = Simulator(path, ["seabed=null"], ["rudder"], engine="bevy")
-    assert (arena.engine, bevy.engine) == ("arena", "bevy")
-    for k in range(10):
-        action = np.array([0.05 * (k % 3 - 1)])
-        arena.step(action, 50)
-        bevy.step(action, 50)
-        assert np.array_equal(arena.state(), bevy.state()), k
-        assert np.array_equal(arena.sensors(), bevy.sensors(), equal_nan=True), k
-    assert arena.time == bevy.time
-    assert Simulator(path).engine == "bevy"
-    with pytest.raises(ValueError, match="`seabed`: contacts"):
-        Simulator(path, engine="arena")
+    # sensors with noise (the DVL locked on the seabed) and the depth autopilot: the arena
+    # core by default, the same bits as a Bevy world; on the seabed too, its contacts the
+    # arena's
+    for file, overrides, steps in [
+        ("remus_sensor_suite.ron", [], 80),
+        ("remus_on_seabed.ron", ["initial.velocity=[1.0,0.0,0.3,0.0,0.0,0.2]"], 20),
+    ]:
+        path = str(scenario_path(file))
+        arena = Simulator(path, overrides, ["rudder"])
+        bevy = Simulator(path, overrides, ["rudder"], engine="bevy")
+        assert (arena.engine, bevy.engine) == ("arena", "bevy")
+        for k in range(steps):
+            action = np.array([0.05 * (k % 3 - 1)])
+            arena.step(action, 10)
+            bevy.step(action, 10)
+            assert np.array_equal(arena.state(), bevy.state()), (file, k)
+            assert np.array_equal(arena.sensors(), bevy.sensors(), equal_nan=True), (file, k)
+        assert arena.time == bevy.time
     with pytest.raises(ValueError, match="engine `gpu`"):
         Simulator(path, engine="gpu")
     vec = VectorSimulator(TURN, 2, [], ["rudder"])

@@ -23,6 +23,17 @@ fn remus_arena_step(bencher: Bencher, n: usize) {
         .bench_local(|| arena.step());
 }
 
+/// [`remus_arena_step`] with every REMUS at rest on a seabed of its own: each step goes through
+/// the contacts (points from parry, the full-mass solve).
+#[divan::bench(args = [1, 100, 1000])]
+fn remus_arena_step_on_the_seabed(bencher: Bencher, n: usize) {
+    let place = arena_steps::Place::Seabed;
+    let mut arena = arena_steps::remus_arena_at(n, "Midpoint", place).expect("arena");
+    bencher
+        .counter(ItemsCount::new(n))
+        .bench_local(|| arena.step());
+}
+
 /// [`remus_arena_step`] with semi-implicit Euler (one evaluation of the model per step).
 #[divan::bench(args = [1, 100, 1000, 10000])]
 fn remus_arena_step_semi_implicit_euler(bencher: Bencher, n: usize) {

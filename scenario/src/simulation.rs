@@ -348,11 +348,16 @@ const SEABED_HALF_SIZE: f32 = 20_000.0;
 /// A flat seabed at `depth` \[m\]: a fixed box 2 m thick, its top at that depth, centred under
 /// `(north, east)` \[m\] (the start; the floating origin moves it with the world).
 pub fn spawn_seabed(world: &mut World, depth: f64, (north, east): (f64, f64)) {
+    let (collider, transform) = seabed(depth, (north, east));
+    world.spawn((Name::new("seabed"), RigidBody::Fixed, collider, transform));
+}
+
+/// The collider and place of [`spawn_seabed`]'s seabed (Bevy axes, the world origin at the
+/// NED origin), which an arena's basin holds too.
+pub fn seabed(depth: f64, (north, east): (f64, f64)) -> (Collider, Transform) {
     let top = -(depth as f32);
-    world.spawn((
-        Name::new("seabed"),
-        RigidBody::Fixed,
+    (
         Collider::cuboid(SEABED_HALF_SIZE, 1.0, SEABED_HALF_SIZE),
         Transform::from_xyz(east as f32, top - 1.0, -north as f32),
-    ));
+    )
 }

@@ -4,16 +4,24 @@
 
 mod common;
 
+use bevy_hydrodynamics::ContactForces;
 use bevy_hydrodynamics::model::VehicleState;
 use hydro_scenario::arena::Arena;
+use hydro_scenario::fleet::{self, Loaded, LoadedFleet};
 use hydro_scenario::sensor_telemetry;
 use hydro_scenario::simulation::Simulation;
 
 /// Steps a scenario through Bevy (`Simulation`) and through a one-vehicle arena side by side
 /// for at most `steps` steps, each following the scenario's schedules on its own; returns how
-/// many steps matched to the bit in the state, the actuators, the commands and the sensors'
-/// readings (all of them, or the test fails first).
+/// many steps matched to the bit in the state, the actuators, the commands, the contacts and
+/// the sensors' readings (all of them, or the test fails first).
 fn same_bits(file: &str, overrides: &[&str], steps: u64) -> u64 {
+    same_bits_touching(file, overrides, steps).0
+}
+
+/// [`same_bits`], and in how many of the steps the vehicle touched something.
+fn same_bits_touching(file: &str, overrides: &[&str], steps: u64) -> (u64, u64) {
+    let mut touching = 0;
     let loaded = common::scenario(file, overrides);
     let suite = loaded.scenario.sensors.clone();
     let mut arena = Arena::from_scenario(&loaded, 1).expect("an arena scenario");
@@ -35,6 +43,11 @@ fn same_bits(file: &str, overrides: &[&str], steps: u64) -> u64 {
         assert_eq!((row.eta, row.nu), (ours.eta(), ours.nu), "{at}");
         let n = arena.actuators(0).state.len();
         assert_eq!(&row.actuators[..n], &arena.actuators(0).state[..], "{at}");
+        if let Some(forces) = arena.contact_forces(0) {
+            let bevy = sim.app.world().get::<ContactForces>(sim.vehicle());
+            assert_eq!(bevy, Some(forces), "{at}: contacts");
+            touching += u64::from(forces.points > 0);
+        }
         assert_eq!(row.commands, arena.commands(0), "{at}");
         if let (Some(suite), Some(sensors)) = (&suite, arena.sensors(0)) {
             let bevy = sensor_telemetry::values(suite, sim.app.world(), sim.vehicle());
@@ -44,7 +57,7 @@ fn same_bits(file: &str, overrides: &[&str], steps: u64) -> u64 {
             assert_eq!(bits(&bevy), bits(&readings), "{at}: sensors");
         }
     }
-    total
+    (total, touching)
 }
 
 #[test]
@@ -76,6 +89,111 @@ fn a_vehicle_in_the_arena_flies_as_through_bevy_to_the_bit() {
         let n = same_bits(file, &[], steps);
         println!("{file}: {n} steps, the same bits");
         assert!(n >= 1000, "{file}: {n} steps");
+    }
+}
+
+#[test]
+fn a_vehicle_on_the_seabed_in_the_arena_lands_and_rests_as_through_bevy_to_the_bit() {
+    // released above the seabed: it sinks, lands and rests (the whole run); landing at 1 m/s
+    // and turning, it slides to rest under friction; 5 km north and 3 km east of the origin
+    // (the floating origin moves the world, the seabed with it); by semi-implicit Euler
+    let file = "remus_on_seabed.ron";
+    let sliding = "initial.velocity=[1.0,0.0,0.3,0.0,0.0,0.2]";
+    let far = "initial.position=[5000.0,3000.0,59.5]";
+    let sie = "integrator=SemiImplicitEuler";
+    // and a hybrid glider (its tank changes its mass and centre of gravity) gliding down onto
+    // a seabed 3 m below its start
+    let glider = "hybrid_glider_helix_descent.ron";
+    for (file, overrides, steps) in [
+        (file, &[][..], 3000),
+        (file, &[sliding][..], 1500),
+        (file, &[far, sliding][..], 1000),
+        (file, &[sie, sliding][..], 1000),
+        (glider, &["seabed=103.0"][..], 6000),
+    ] {
+        let (n, touching) = same_bits_touching(file, overrides, steps);
+        println!("{file} {overrides:?}: {n} steps, the same bits, {touching} in contact");
+        assert_eq!(n, steps, "{file} {overrides:?}");
+        assert!(
+            touching > 100,
+            "{file} {overrides:?}: {touching} steps in contact"
+        );
+    }
+    // and the contacts carried it: at rest, the seabed takes its net weight, 99 N
+    let loaded = common::scenario(file, &[]);
+    let mut arena = Arena::from_scenario(&loaded, 1).expect("an arena scenario");
+    for _ in 0..2000 {
+        arena.step();
+    }
+    let forces = arena.contact_forces(0).expect("in a basin");
+    assert!((forces.normal - 99.0).abs() < 0.1, "{forces:?}");
+    assert!(!forces.by_rapier && forces.points >= 2, "{forces:?}");
+    // the sensor suite's DVL (30 m range) locks on the seabed at 40 m once below 10 m
+    let loaded = common::scenario("remus_sensor_suite.ron", &[]);
+    let suite = loaded.scenario.sensors.clone().expect("a suite");
+    let mut arena = Arena::from_scenario(&loaded, 1).expect("an arena scenario");
+    for _ in 0..loaded.scenario.steps() {
+        arena.step();
+    }
+    let sensors = arena.sensors(0).expect("sensors");
+    let mut readings = vec![0.0; sensors.width()];
+    sensors.read(&mut readings);
+    let columns = sensor_telemetry::columns(&suite);
+    let altitude = readings[columns
+        .iter()
+        .position(|c| c == "dvl.altitude")
+        .expect("column")];
+    // (the beam starts 5 cm below the axis and slants with the pitch: within a metre)
+    let depth = arena.states()[0].position.z;
+    assert!(
+        (altitude - (40.0 - depth)).abs() < 1.0,
+        "altitude {altitude} m at {depth} m"
+    );
+}
+
+/// A shipped fleet scenario with overrides.
+fn fleet(file: &str, overrides: &[&str]) -> LoadedFleet {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let path = common::assets().join("scenarios").join(file);
+    match fleet::load_any(&path, &o).unwrap_or_else(|e| panic!("{e}")) {
+        Loaded::Fleet(f) => *f,
+        Loaded::One(_) => panic!("{file} is not a fleet"),
+    }
+}
+
+#[test]
+fn a_fleet_in_one_basin_collides_as_through_bevy_to_the_bit() {
+    // remus_fleet: `red` and `blue` meet head on after about 3 s and glance off each other;
+    // then heavy (99 N) over a seabed 0.3 m under them: they land, drive on along it and
+    // meet there (the grid sinks from 20 m meanwhile)
+    let heavy_on_seabed = ["seabed=30.3", "vehicle.buoyancy.force=200.0"];
+    for (overrides, steps) in [(&[][..], 800), (&heavy_on_seabed[..], 1500)] {
+        let loaded = fleet("remus_fleet.ron", overrides);
+        let mut arena = Arena::from_fleet(&loaded).expect("an arena fleet");
+        let names: Vec<String> = loaded.members.iter().map(|m| m.name.clone()).collect();
+        let mut sim = Simulation::fleet(loaded);
+        let mut touched = vec![0u64; names.len()];
+        for step in 1..=steps {
+            assert!(sim.step().is_none(), "Bevy diverged");
+            arena.step();
+            for (i, name) in names.iter().enumerate() {
+                let at = format!("{overrides:?}: {name}, step {step}");
+                assert!(arena.diverged(i).is_none(), "{at}: {:?}", arena.diverged(i));
+                let (row, ours) = (sim.row_of(i), &arena.states()[i]);
+                assert_eq!((row.eta, row.nu), (ours.eta(), ours.nu), "{at}");
+                let forces = arena.contact_forces(i).expect("in the basin");
+                let bevy = sim.app.world().get::<ContactForces>(sim.members[i].entity);
+                assert_eq!(bevy, Some(forces), "{at}: contacts");
+                touched[i] += u64::from(forces.points > 0);
+            }
+        }
+        println!("{overrides:?}: {steps} steps, the same bits; steps in contact {touched:?}");
+        let (red, blue) = (
+            names.iter().position(|n| n == "red"),
+            names.iter().position(|n| n == "blue"),
+        );
+        let (red, blue) = (red.expect("red"), blue.expect("blue"));
+        assert!(touched[red] > 0 && touched[blue] > 0, "{touched:?}");
     }
 }
 
@@ -115,13 +233,13 @@ fn the_bits_do_not_depend_on_the_number_of_threads() {
 
 #[test]
 fn a_crewed_vehicle_in_the_arena_flies_as_through_bevy_to_the_bit() {
-    // the depth cascade; the depth loop on sensors with noise (depth, compass, IMU, DVL
-    // without bottom lock, GPS); a REMUS under a depth sensor and compass with noise (the
+    // the depth cascade; the depth loop on sensors with noise (depth, compass, IMU, a DVL
+    // locked on the seabed, GPS); a REMUS under a depth sensor and compass with noise (the
     // training scenario); LOS waypoint guidance; the station, goto and circle-tracking loops
     // through the allocation; the glider's yo-yo; the hybrid's depth and heading hold
     for (file, steps) in [
         ("remus_depth_step_1m.ron", 3000),
-        ("remus_sensor_suite.ron", 3000),
+        ("remus_sensor_suite.ron", 8000),
         ("gym_remus_depth.ron", 2000),
         ("gym_remus_waypoints.ron", 2000),
         ("remus_mission.ron", 3000),
@@ -131,12 +249,7 @@ fn a_crewed_vehicle_in_the_arena_flies_as_through_bevy_to_the_bit() {
         ("hybrid_glider_yo_yo.ron", 2000),
         ("hybrid_depth_heading_hold.ron", 2000),
     ] {
-        // the suite's seabed is for its DVL's lock; the arena holds no contacts yet
-        let overrides: &[&str] = match file {
-            "remus_sensor_suite.ron" => &["seabed=null"],
-            _ => &[],
-        };
-        let n = same_bits(file, overrides, steps);
+        let n = same_bits(file, &[], steps);
         println!("{file}: {n} steps, the same bits");
         assert_eq!(n, steps, "{file}");
     }
@@ -182,7 +295,7 @@ fn a_restarted_vehicle_flies_its_first_steps_again_alone() {
     // two REMUS under the depth autopilot and sensors with noise; the second restarts at
     // step 500 and flies what the first flew from step 0, to the bit (its sensors' noise and
     // its loops start afresh); the first goes on undisturbed
-    let loaded = common::scenario("remus_sensor_suite.ron", &["seabed=null"]);
+    let loaded = common::scenario("remus_sensor_suite.ron", &[]);
     let mut arena = Arena::from_scenario(&loaded, 2).expect("arena");
     let mut first = Vec::new();
     for _ in 0..500 {
@@ -226,20 +339,26 @@ fn each_vehicle_has_its_own_water() {
 
 #[test]
 fn what_the_arena_does_not_serve_is_refused_naming_the_field() {
-    for (file, overrides, field) in [
-        ("remus_on_seabed.ron", &[][..], "seabed"),
-        ("remus_sensor_suite.ron", &[][..], "seabed"),
-    ] {
-        let loaded = common::scenario(file, overrides);
-        let err = Arena::from_scenario(&loaded, 1)
-            .err()
-            .unwrap_or_else(|| panic!("{file} was taken"));
-        let text = err.to_string();
-        assert!(
-            err.field == field && text.contains(file) && text.contains("does not run"),
-            "{file}: {text}"
-        );
-    }
+    // a DVL in a fleet: through Bevy its beam sees the other vehicles where Rapier moves them
+    let dvl = r#"sensors={"dvl":{"position":[0.3,0.0,0.05],"max_altitude":30.0}}"#;
+    let loaded = fleet("remus_fleet.ron", &[dvl]);
+    let err = Arena::from_fleet(&loaded)
+        .err()
+        .expect("a fleet with a DVL was taken");
+    let text = err.to_string();
+    assert!(
+        err.field == "sensors.dvl"
+            && text.contains("remus_fleet.ron")
+            && text.contains("does not run"),
+        "{text}"
+    );
+    // one vehicle alone with its DVL is served, on its seabed
+    let one = fleet(
+        "remus_fleet.ron",
+        &[dvl, "fleet.grids=[]", "fleet.vehicles=[{\"name\":\"red\"}]"],
+    );
+    assert_eq!(one.members.len(), 1);
+    assert!(Arena::from_fleet(&one).is_ok());
 }
 
 #[test]

@@ -3,11 +3,13 @@
 
 mod common;
 
-use bevy_hydrodynamics::model::coriolis::{c_a, c_rb};
+use bevy_hydrodynamics::model::coriolis::{c_a, c_rb, file_c_rb_times};
 use bevy_hydrodynamics::model::damping::damping_force;
 use bevy_hydrodynamics::model::dynamics::Actuation;
 use bevy_hydrodynamics::model::effects::{AddedMassCoriolis, Damping};
+use bevy_hydrodynamics::model::math::is_symmetric;
 use bevy_hydrodynamics::model::math::rzyx;
+use bevy_hydrodynamics::model::vehicle::rigid_body_mass_matrix;
 use bevy_hydrodynamics::model::{BodyState, Dynamics, Effect, Environment, Hydrodynamics};
 use nalgebra::Vector6;
 use proptest::prelude::*;
@@ -16,7 +18,49 @@ fn vec6() -> impl Strategy<Value = Vector6<f64>> {
     proptest::array::uniform6(-3.0f64..3.0).prop_map(Vector6::from)
 }
 
+/// A file's M_RB is symmetric to the bit (the step takes C_RB(ν)ν of it without symmetrizing:
+/// `coriolis::file_c_rb_times`), for every shipped vehicle.
+#[test]
+fn every_shipped_vehicles_rigid_body_mass_matrix_is_exactly_symmetric() {
+    let files = std::fs::read_dir(common::assets().join("vehicles")).expect("vehicles");
+    let mut seen = 0;
+    for entry in files {
+        let name = entry
+            .expect("entry")
+            .file_name()
+            .to_string_lossy()
+            .to_string();
+        let v = common::vehicle(&name, &[]);
+        assert!(is_symmetric(&v.m_rb), "{name}: {}", v.m_rb);
+        seen += 1;
+    }
+    assert!(seen >= 9, "{seen} vehicles");
+}
+
 proptest! {
+    /// ... and for any rigid body: mass, centre of gravity and a symmetric inertia about the
+    /// origin with products of inertia.
+    #[test]
+    fn a_rigid_body_mass_matrix_is_exactly_symmetric(
+        mass in 0.1f64..1e4,
+        r_g in proptest::array::uniform3(-1.0f64..1.0),
+        i in proptest::array::uniform6(-50.0f64..50.0),
+    ) {
+        let inertia = nalgebra::Matrix3::new(i[0], -i[3], -i[4], -i[3], i[1], -i[5], -i[4], -i[5], i[2]);
+        let m = rigid_body_mass_matrix(mass, &nalgebra::Vector3::from(r_g), &inertia);
+        prop_assert!(is_symmetric(&m), "{}", m);
+    }
+
+    /// The step's vector form does no work either, and it is the matrix's to the bit.
+    #[test]
+    fn c_rb_times_nu_does_no_work_and_is_the_matrix_product(nu in vec6()) {
+        let v = common::coupled();
+        let fast = file_c_rb_times(&v.m_rb, &nu);
+        prop_assert_eq!(fast, c_rb(&v.m_rb, &nu) * nu);
+        let power = nu.dot(&fast);
+        prop_assert!(power.abs() < 1e-10 * (1.0 + nu.norm_squared()), "νᵀC_RBν = {}", power);
+    }
+
     #[test]
     fn c_rb_does_no_work(nu in vec6()) {
         let v = common::coupled();

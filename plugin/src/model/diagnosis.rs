@@ -5,7 +5,7 @@
 use nalgebra::Vector6;
 
 use super::actuators::ActuatorContext;
-use super::coriolis::c_rb;
+use super::coriolis::c_rb_times;
 use super::dynamics::{BodyState, Dynamics, current_body};
 
 /// Every named term of the right-hand side `Σ τ − C_RB(ν)ν` at `state` [N, N·m].
@@ -44,7 +44,7 @@ pub fn terms(dynamics: &Dynamics, state: &BodyState) -> Vec<(String, Vector6<f64
         .map_or(&vehicle.m_rb, |m| &m.m_rb);
     out.push((
         "rigid-body Coriolis C_RB(ν)ν".into(),
-        c_rb(m_rb, &state.nu) * state.nu,
+        c_rb_times(m_rb, &state.nu),
     ));
     out
 }

@@ -4,7 +4,7 @@ use nalgebra::{Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::actuators::{ActuatorState, FinDeflections, InternalMotion};
-use super::coriolis::c_rb;
+use super::coriolis::{c_rb_times, file_c_rb_times};
 use super::effects::{Effect, EffectContext};
 use super::environment::Environment;
 use super::math::{ang, euler_zyx, lin, stack};
@@ -251,11 +251,16 @@ impl Dynamics<'_> {
         // ρ/ρ_ref: s = f ρ/ρ_ref
         let f = submersion.fraction;
         let s = ctx.wetted();
-        let (m_rb, m_inv) = match &self.actuation.mass {
-            Some(m) => (&m.m_rb, &m.m_inv),
-            None => (&vehicle.m_rb, &vehicle.m_inv),
+        let (m_rb, m_inv, coriolis) = match &self.actuation.mass {
+            Some(m) => (&m.m_rb, &m.m_inv, c_rb_times(&m.m_rb, nu)),
+            // the file's M_RB, symmetric by construction
+            None => (
+                &vehicle.m_rb,
+                &vehicle.m_inv,
+                file_c_rb_times(&vehicle.m_rb, nu),
+            ),
         };
-        let mut rhs = tau - c_rb(m_rb, nu) * nu + s * (vehicle.m_a * nu_c_dot);
+        let mut rhs = tau - coriolis + s * (vehicle.m_a * nu_c_dot);
         if let Some(internal) = self.actuation.internal {
             rhs += internal.tau(nu, &nu_r, env.density);
         }

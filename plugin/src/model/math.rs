@@ -66,6 +66,54 @@ pub fn m2c(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Matrix6<f64> {
     from_blocks(&Matrix3::zeros(), &(-s1), &(-s1), &(-s2))
 }
 
+/// `C(ν) ν` of [`m2c`] without building `C(ν)`: the same products summed in the same order as
+/// the matrix–vector product `m2c(m, ν) * ν` (nalgebra's: each row from its first column on),
+/// so the same bits, signed zeros and non-finite values included (tested against it), at a
+/// third of the cost. `m` is symmetrized only where it is not symmetric already (the
+/// symmetrization of a symmetric matrix gives it back to the bit).
+pub fn m2c_times(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Vector6<f64> {
+    if is_symmetric(m) {
+        symmetric_m2c_times(m, nu)
+    } else {
+        symmetric_m2c_times(&(0.5 * (m + m.transpose())), nu)
+    }
+}
+
+/// Whether each entry of `m` equals its mirror across the diagonal, exactly.
+pub fn is_symmetric(m: &Matrix6<f64>) -> bool {
+    // the 15 entries above the diagonal against those below (the columns as stored)
+    let c = &m.data.0;
+    (0..6).all(|i| (i + 1..6).all(|j| c[i][j] == c[j][i]))
+}
+
+/// [`m2c_times`] of a matrix that is symmetric already ([`is_symmetric`]; the rigid body's
+/// M_RB is by construction): the same bits, without looking.
+pub fn symmetric_m2c_times(sym: &Matrix6<f64>, nu: &Vector6<f64>) -> Vector6<f64> {
+    let (nu1, nu2) = (lin(nu), ang(nu));
+    let a = sym.fixed_view::<3, 3>(0, 0) * nu1 + sym.fixed_view::<3, 3>(0, 3) * nu2;
+    let b = sym.fixed_view::<3, 3>(3, 0) * nu1 + sym.fixed_view::<3, 3>(3, 3) * nu2;
+    let [x0, x1, x2, x3, x4, x5] = [nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]];
+    // one row of C(ν) times ν: its columns in order, each product added to the sum so far;
+    // the rows [0, −S(a)] and [−S(a), −S(b)], −S(v) as `-smtrx(v)` holds it (−0 on the
+    // diagonal)
+    let row = |c: [f64; 6]| {
+        let mut y = c[0] * x0;
+        y += c[1] * x1;
+        y += c[2] * x2;
+        y += c[3] * x3;
+        y += c[4] * x4;
+        y + c[5] * x5
+    };
+    Vector6::new(
+        row([0.0, 0.0, 0.0, -0.0, a.z, -a.y]),
+        row([0.0, 0.0, 0.0, -a.z, -0.0, a.x]),
+        row([0.0, 0.0, 0.0, a.y, -a.x, -0.0]),
+        row([-0.0, a.z, -a.y, -0.0, b.z, -b.y]),
+        row([-a.z, -0.0, a.x, -b.z, -0.0, b.x]),
+        row([a.y, -a.x, -0.0, b.y, -b.x, -0.0]),
+    )
+}
+
 /// Body-to-earth rotation from ZYX Euler angles (roll φ, pitch θ, yaw ψ) \[rad\]:
 /// `R = Rz(ψ) Ry(θ) Rx(φ)` (Fossen 2011 eq. 2.18; seed 001 eq. 3.3 with its typos corrected:
 /// `R(3,2) = cos θ sin φ`, `R(1,3) = sin ψ sin φ + cos ψ cos φ sin θ`).
@@ -130,6 +178,38 @@ mod tests {
         assert!((r.matrix() - expected).norm() < 1e-12);
         let (a, b, c) = euler_zyx(&rzyx(phi, theta, psi));
         assert!((a - phi).abs() < 1e-12 && (b - theta).abs() < 1e-12 && (c - psi).abs() < 1e-12);
+    }
+
+    /// `m2c_times` gives `m2c(m, ν) * ν` to the bit: random symmetric and asymmetric matrices
+    /// and velocities, with exact zeros of both signs, and infinities and NaN among them.
+    #[test]
+    fn m2c_times_is_the_matrix_product_to_the_bit() {
+        let mut rng = crate::model::sensors::SplitMix64::new(3);
+        let special = [0.0, -0.0, 1.0, -2.5, f64::INFINITY, f64::NAN, 1e-310, 1e300];
+        let mut pick = |k: u64| -> f64 {
+            let u = rng.uniform();
+            if k.is_multiple_of(7) {
+                special[(u * special.len() as f64) as usize % special.len()]
+            } else {
+                (u - 0.5) * 10f64.powi((k % 5) as i32)
+            }
+        };
+        for case in 0..4000u64 {
+            let mut m = Matrix6::from_fn(|i, j| pick(case + (i * 6 + j) as u64 * 3));
+            if case % 2 == 0 {
+                m = 0.5 * (m + m.transpose());
+            }
+            let mut nu = Vector6::from_fn(|i, _| pick(case * 11 + i as u64));
+            if case % 5 == 1 {
+                // at rest, its zeros signed at random: each row of C(ν)ν sums signed zeros
+                nu = nu.map(|x| if x > 0.0 { 0.0 } else { -0.0 });
+            }
+            let (fast, slow) = (m2c_times(&m, &nu), m2c(&m, &nu) * nu);
+            for (f, s) in fast.iter().zip(slow.iter()) {
+                let same = f.to_bits() == s.to_bits() || (f.is_nan() && s.is_nan());
+                assert!(same, "case {case}: {fast} against {slow}");
+            }
+        }
     }
 
     #[test]

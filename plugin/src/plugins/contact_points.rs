@@ -54,11 +54,18 @@ pub fn obstacles<'a>(ctx: &'a RapierContext) -> Vec<Obstacle<'a>> {
             c.parent()
                 .is_none_or(|h| bodies.get(h).is_some_and(|b| b.is_fixed()))
         })
-        .map(|collider| Obstacle {
+        .map(Obstacle::new)
+        .collect()
+}
+
+impl<'a> Obstacle<'a> {
+    /// A collider that does not move under the contacts, at its place now.
+    pub fn new(collider: &'a RapierCollider) -> Self {
+        Self {
             collider,
             aabb: collider.compute_aabb(),
-        })
-        .collect()
+        }
+    }
 }
 
 /// One of a body's convex pieces: a collider's shape (or a compound's child), its pose in
@@ -94,8 +101,14 @@ pub struct Bound {
 /// hydrodynamic bodies out of its step, [`crate::components::RapierParked`]); `None` if Rapier
 /// knows no collider of it.
 pub fn bound(ctx: &RapierContext, entity: Entity, parked: bool) -> Option<Bound> {
+    bound_of(colliders(ctx, entity, parked))
+}
+
+/// The bounding sphere of a body's `colliders` (placed on it by their `position_wrt_parent`);
+/// `None` for none.
+pub fn bound_of<'a>(colliders: impl Iterator<Item = &'a RapierCollider>) -> Option<Bound> {
     let mut sphere: Option<(Vec3, f32)> = None;
-    for collider in colliders(ctx, entity, parked) {
+    for collider in colliders {
         let local = collider.shape().compute_local_bounding_sphere();
         let at = collider.position_wrt_parent().copied().unwrap_or_default();
         let (c, r) = (at.transform_point(local.center), local.radius);
@@ -142,18 +155,55 @@ impl<'a> BodyShape<'a> {
         obstacles.iter().any(|o| self.aabb.intersects(&o.aabb))
     }
 
-    /// Finds the body's convex pieces (needed before [`fixed_points`] and [`pair_points`]);
-    /// `parked` as for [`bound`].
+    /// Finds the body's convex pieces, from its `colliders` at its start state `start`
+    /// (`origin`: Rapier's world origin [m, NED]); needed before [`fixed_points`] and
+    /// [`pair_points`].
     pub fn with_pieces(
         &mut self,
-        ctx: &'a RapierContext,
-        entity: Entity,
+        colliders: impl Iterator<Item = &'a RapierCollider>,
         start: &VehicleState,
         origin: &Vector3<f64>,
-        parked: bool,
     ) {
-        self.pieces = pieces(ctx, entity, start, origin, parked);
+        self.pieces = pieces(colliders, start, origin);
     }
+}
+
+/// The contact points of the bodies `shapes` (`None`: a body left out) with `obstacles` and with
+/// each other, at their start poses. Only a body whose box meets an obstacle's or another
+/// body's is given its pieces, by `give_pieces` (its index, its shape:
+/// [`BodyShape::with_pieces`]); the points come in a fixed order (each body against the
+/// obstacles, in index order, then the pairs in [`overlapping_pairs`]' order).
+pub fn find_points<'a>(
+    shapes: &mut [Option<BodyShape<'a>>],
+    obstacles: &[Obstacle<'a>],
+    mut give_pieces: impl FnMut(usize, &mut BodyShape<'a>),
+) -> Vec<ContactPoint> {
+    let pairs = overlapping_pairs(shapes);
+    let mut near: Vec<bool> = shapes
+        .iter()
+        .map(|s| s.as_ref().is_some_and(|s| s.near_any(obstacles)))
+        .collect();
+    for &(i, j) in &pairs {
+        near[i] = true;
+        near[j] = true;
+    }
+    for (i, shape) in shapes.iter_mut().enumerate() {
+        if let (Some(shape), true) = (shape, near[i]) {
+            give_pieces(i, shape);
+        }
+    }
+    let mut points = Vec::new();
+    for (i, shape) in shapes.iter().enumerate() {
+        if let (Some(shape), true) = (shape, near[i]) {
+            points.extend(fixed_points(shape, i, obstacles));
+        }
+    }
+    for (i, j) in pairs {
+        if let (Some(a), Some(b)) = (&shapes[i], &shapes[j]) {
+            points.extend(pair_points((a, i), (b, j)));
+        }
+    }
+    points
 }
 
 /// The contact points of body `a` (index `ia` in the solve) against `obstacles`.
@@ -421,7 +471,7 @@ fn probes(shape: &dyn Shape) -> Vec<(Vec3, f32)> {
 /// The enabled, non-sensor Rapier colliders of the body `entity`. While the hydrodynamic
 /// bodies are `parked` (their Rapier bodies disabled, and so their colliders; no collider is
 /// disabled in the world then), every collider of theirs counts as enabled.
-fn colliders<'a>(
+pub fn colliders<'a>(
     ctx: &'a RapierContext,
     entity: Entity,
     parked: bool,
@@ -448,15 +498,13 @@ fn start_pose(start: &VehicleState, origin: &Vector3<f64>) -> Pose {
 /// The body's convex pieces at its start pose: each of its Rapier colliders, a compound cut
 /// into its children.
 fn pieces<'a>(
-    ctx: &'a RapierContext,
-    entity: Entity,
+    colliders: impl Iterator<Item = &'a RapierCollider>,
     start: &VehicleState,
     origin: &Vector3<f64>,
-    parked: bool,
 ) -> Vec<Piece<'a>> {
     let at = start_pose(start, origin);
     let mut out = Vec::new();
-    for collider in colliders(ctx, entity, parked) {
+    for collider in colliders {
         let pose = at * collider.position_wrt_parent().copied().unwrap_or_default();
         match collider.shape().as_compound() {
             Some(compound) => out.extend(compound.shapes().iter().map(|(p, s)| Piece {

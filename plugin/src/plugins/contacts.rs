@@ -40,7 +40,7 @@ use crate::model::dynamics::{Actuation, Dynamics, VehicleState};
 use crate::model::integrator::enabled_kinds;
 use crate::model::kinematics::world_velocity;
 use crate::model::math::{ang, lin, stack};
-use crate::model::{ContactMass, VehicleModel};
+use crate::model::{ContactMass, Environment, VehicleModel};
 use crate::rapier::hand_over::write_bevy;
 use crate::rapier::stepping::world_inertia;
 
@@ -60,15 +60,19 @@ type FollowQuery<'a> = (
 /// colliders and again whenever its `Collider` changes.
 type Bounds = EntityHashMap<contact_points::Bound>;
 
-/// One body stepped: where it started, where it ends without contacts.
-struct Member {
-    entity: Entity,
-    model: Arc<VehicleModel>,
-    /// The rigid body Rapier carries now ([`RapierMass`]): its centre of mass is the point
-    /// every conversion of the step uses.
-    rapier: ContactMass,
-    start: VehicleState,
-    free: VehicleState,
+/// One body of a step's contacts, wherever it is held (a Bevy world, an arena): where it
+/// started, where it ends without contacts.
+#[derive(Clone, Debug)]
+pub struct ContactMember {
+    /// Its model.
+    pub model: Arc<VehicleModel>,
+    /// The rigid body Rapier carries for it now ([`RapierMass`]): its centre of mass is the
+    /// point every conversion of the step uses.
+    pub rapier: ContactMass,
+    /// Its state at the start of the step.
+    pub start: VehicleState,
+    /// Its state at the end of the plugin's step, without contacts.
+    pub free: VehicleState,
 }
 
 /// After Rapier's step: a body touching a movable body that is not hydrodynamic takes Rapier's
@@ -88,52 +92,35 @@ pub fn follow(
     let kinds = enabled_kinds(&effect_list(&effects));
     let dt = crate::rapier::timestep::step_length(mode.as_deref(), &time);
     // the room for every body at once (not grown by doubling as they come)
-    let mut members: Vec<Member> = Vec::with_capacity(bodies.iter().len());
-    members.extend(
-        bodies
-            .iter()
-            .filter_map(|(entity, (body, held), _, pose, ..)| {
-                Some(Member {
-                    entity,
-                    model: body.model.clone(),
-                    rapier: held.of(&body.model),
-                    start: pose.state?,
-                    free: pose.free_end?,
-                })
-            }),
-    );
-    let index: EntityHashMap<usize> = members
-        .iter()
-        .enumerate()
-        .map(|(i, m)| (m.entity, i))
-        .collect();
+    let mut members: Vec<ContactMember> = Vec::with_capacity(bodies.iter().len());
+    let mut entities: Vec<Entity> = Vec::with_capacity(members.capacity());
+    for (entity, (body, held), _, pose, ..) in bodies.iter() {
+        if let (Some(start), Some(free)) = (pose.state, pose.free_end) {
+            entities.push(entity);
+            members.push(ContactMember {
+                model: body.model.clone(),
+                rapier: held.of(&body.model),
+                start,
+                free,
+            });
+        }
+    }
+    let index: EntityHashMap<usize> = entities.iter().enumerate().map(|(i, e)| (*e, i)).collect();
     let context = context.single().ok();
     let (rapier, solved) = match &context {
         Some(ctx) => {
-            let rapier = rapier_stepped(ctx, &members, &index);
+            let rapier = rapier_stepped(ctx, &entities, &index);
             refresh(&mut bounds, ctx, &bodies, &index, parked.0);
-            let points =
-                contact_points_of(ctx, (&members, &bounds), &rapier, (&origin, dt), parked.0);
+            let points = contact_points_of(
+                ctx,
+                (&members, &entities, &bounds),
+                &rapier,
+                (&origin, dt),
+                parked.0,
+            );
             let solution = (!points.is_empty()).then(|| {
-                let mut involved = vec![false; members.len()];
-                for c in &points {
-                    involved[c.a] = true;
-                    if let Some(b) = c.b {
-                        involved[b] = true;
-                    }
-                }
-                let solve_bodies: Vec<ContactBody> = members
-                    .iter()
-                    .zip(&involved)
-                    .map(|(m, involved)| {
-                        let acting = involved
-                            .then(|| bodies.get(m.entity).ok().map(|b| &b.2.acting[..]))
-                            .flatten();
-                        contact_body(m, acting, &env, &kinds)
-                    })
-                    .collect();
-                let s = contact::solve_islands(&solve_bodies, &points, dt);
-                Solved::new(s, &points, solve_bodies)
+                let acting = |i: usize| bodies.get(entities[i]).ok().map(|b| &b.2.acting[..]);
+                Solved::new(&members, &points, (acting, |_| &env.0), &kinds, dt)
             });
             (rapier, solution)
         }
@@ -146,17 +133,11 @@ pub fn follow(
                 return;
             };
             let m = &members[i];
-            let (state, report) = match (&rapier[i], &solved) {
+            let contact = solved.as_ref().and_then(|s| s.end(i, m, dt));
+            let (state, report) = match (&rapier[i], contact) {
                 (Some(touch), _) => rapier_contact(m, dt, &transform, &velocity, &origin, touch),
-                (None, Some(solved)) if !solved.solution.is_idle(i) => {
-                    let s = &solved.solution;
-                    let r_g = &m.rapier.r_g;
-                    let dv = &s.velocity_change[i];
-                    let state =
-                        contact::end_state(&m.start, &m.free, r_g, dv, &s.correction[i], dt);
-                    (state, solved.report(i, dt))
-                }
-                _ => (m.free, ContactForces::default()),
+                (None, Some(end)) => end,
+                (None, None) => (m.free, ContactForces::default()),
             };
             forces.set_if_neq(report);
             pose.state = Some(state);
@@ -176,16 +157,17 @@ pub fn follow(
 /// with fixed geometry and with each other, at their start poses.
 fn contact_points_of(
     ctx: &RapierContext,
-    (members, bounds): (&[Member], &Bounds),
+    (members, entities, bounds): (&[ContactMember], &[Entity], &Bounds),
     rapier: &[Option<Touch>],
     (origin, dt): (&Vector3<f64>, f64),
     parked: bool,
 ) -> Vec<ContactPoint> {
     let mut shapes: Vec<Option<BodyShape>> = members
         .iter()
+        .zip(entities)
         .zip(rapier)
-        .map(|(m, r)| {
-            let bound = bounds.get(&m.entity).copied();
+        .map(|((m, entity), r)| {
+            let bound = bounds.get(entity).copied();
             let ends = (&m.start, &m.free);
             bound
                 .filter(|_| r.is_none())
@@ -193,32 +175,10 @@ fn contact_points_of(
         })
         .collect();
     let obstacles = contact_points::obstacles(ctx);
-    let pairs = contact_points::overlapping_pairs(&shapes);
-    let mut near: Vec<bool> = shapes
-        .iter()
-        .map(|s| s.as_ref().is_some_and(|s| s.near_any(&obstacles)))
-        .collect();
-    for &(i, j) in &pairs {
-        near[i] = true;
-        near[j] = true;
-    }
-    for ((shape, m), near) in shapes.iter_mut().zip(members).zip(&near) {
-        if let (Some(shape), true) = (shape, near) {
-            shape.with_pieces(ctx, m.entity, &m.start, origin, parked);
-        }
-    }
-    let mut points = Vec::new();
-    for (i, shape) in shapes.iter().enumerate() {
-        if let (Some(shape), true) = (shape, near[i]) {
-            points.extend(contact_points::fixed_points(shape, i, &obstacles));
-        }
-    }
-    for (i, j) in pairs {
-        if let (Some(a), Some(b)) = (&shapes[i], &shapes[j]) {
-            points.extend(contact_points::pair_points((a, i), (b, j)));
-        }
-    }
-    points
+    contact_points::find_points(&mut shapes, &obstacles, |i, shape| {
+        let colliders = contact_points::colliders(ctx, entities[i], parked);
+        shape.with_pieces(colliders, &members[i].start, origin);
+    })
 }
 
 /// Measures the bounds of the bodies not seen before or whose `Collider` changed, and forgets
@@ -244,11 +204,12 @@ fn refresh(
 
 /// A body of the contact solve: its inverse mass in earth axes about the centre of mass at the
 /// start pose (with the actuators' acting states `acting` of the enabled `kinds`, where it
-/// takes part; none: a body without contacts, left out) and its free end velocity.
+/// takes part; none: a body without contacts, left out) in its water `env`, and its free end
+/// velocity.
 fn contact_body(
-    m: &Member,
+    m: &ContactMember,
     acting: Option<&[f64]>,
-    env: &WaterEnvironment,
+    env: &Environment,
     kinds: &[&'static str],
 ) -> ContactBody {
     let model = &m.model;
@@ -273,15 +234,45 @@ fn contact_body(
     }
 }
 
-/// The contact solve of a step, with each body's normal impulse \[N s\] and pushing points.
-struct Solved {
+/// The contact solve of a step ([`contact::solve_islands`] with each body's full 6×6 mass), with
+/// each body's normal impulse \[N s\] and pushing points.
+pub struct Solved {
     solution: ContactSolution,
     bodies: Vec<ContactBody>,
     normal: Vec<(f64, usize)>,
 }
 
 impl Solved {
-    fn new(solution: ContactSolution, points: &[ContactPoint], bodies: Vec<ContactBody>) -> Self {
+    /// Solves the contact `points` of `members` (a step of `dt` \[s\]; the enabled actuator
+    /// `kinds`), each body that takes part with its actuators' acting states and its water
+    /// (`acting_of`, `water_of`: by member index).
+    pub fn new<'a>(
+        members: &[ContactMember],
+        points: &[ContactPoint],
+        (acting_of, water_of): (
+            impl Fn(usize) -> Option<&'a [f64]>,
+            impl Fn(usize) -> &'a Environment,
+        ),
+        kinds: &[&'static str],
+        dt: f64,
+    ) -> Self {
+        let mut involved = vec![false; members.len()];
+        for c in points {
+            involved[c.a] = true;
+            if let Some(b) = c.b {
+                involved[b] = true;
+            }
+        }
+        let bodies: Vec<ContactBody> = members
+            .iter()
+            .zip(&involved)
+            .enumerate()
+            .map(|(i, (m, involved))| {
+                let acting = involved.then(|| acting_of(i)).flatten();
+                contact_body(m, acting, water_of(i), kinds)
+            })
+            .collect();
+        let solution = contact::solve_islands(&bodies, points, dt);
         let mut normal = vec![(0.0, 0); bodies.len()];
         for (c, l) in points.iter().zip(&solution.normal_impulse) {
             for i in std::iter::once(c.a).chain(c.b) {
@@ -296,17 +287,30 @@ impl Solved {
         }
     }
 
-    /// What the contacts did to body `i` over the step of `dt` \[s\].
-    fn report(&self, i: usize, dt: f64) -> ContactForces {
+    /// Where member `i` (`m`) ends the step of `dt` \[s\] under the contacts
+    /// ([`contact::end_state`]), and what they did to it; `None` where they did nothing to it
+    /// (it keeps its free end to the bit).
+    pub fn end(
+        &self,
+        i: usize,
+        m: &ContactMember,
+        dt: f64,
+    ) -> Option<(VehicleState, ContactForces)> {
         let s = &self.solution;
-        ContactForces {
+        if s.is_idle(i) {
+            return None;
+        }
+        let dv = &s.velocity_change[i];
+        let state = contact::end_state(&m.start, &m.free, &m.rapier.r_g, dv, &s.correction[i], dt);
+        let report = ContactForces {
             force: lin(&s.impulse[i]) / dt,
             torque: ang(&s.impulse[i]) / dt,
             normal: self.normal[i].0 / dt,
             points: self.normal[i].1,
             work: s.work(&self.bodies, i),
             by_rapier: false,
-        }
+        };
+        Some((state, report))
     }
 }
 
@@ -315,21 +319,19 @@ impl Solved {
 /// Rapier's contacts, every member touching one of those (Rapier moved them together).
 fn rapier_stepped(
     ctx: &RapierContext,
-    members: &[Member],
+    entities: &[Entity],
     index: &EntityHashMap<usize>,
 ) -> Vec<Option<Touch>> {
     if !any_other_movable(ctx, index) {
-        return vec![None; members.len()];
+        return vec![None; entities.len()];
     }
-    let touches: Vec<(Touch, Vec<usize>)> = members
-        .iter()
-        .map(|m| touch(ctx, m.entity, index))
-        .collect();
+    let touches: Vec<(Touch, Vec<usize>)> =
+        entities.iter().map(|e| touch(ctx, *e, index)).collect();
     let mut rapier: Vec<Option<Touch>> = touches
         .iter()
         .map(|(t, _)| (t.points > 0).then_some(*t))
         .collect();
-    let mut queue: Vec<usize> = (0..members.len())
+    let mut queue: Vec<usize> = (0..entities.len())
         .filter(|i| rapier[*i].is_some())
         .collect();
     while let Some(i) = queue.pop() {
@@ -402,7 +404,7 @@ fn touch(ctx: &RapierContext, entity: Entity, index: &EntityHashMap<usize>) -> (
 /// about the centre of mass, `P = (m_c Δv_G, I_c,world Δω)` against the free end of the step
 /// [N s, N m s] (earth axes), with the kinetic energy it changed on the contact mass.
 fn rapier_contact(
-    member: &Member,
+    member: &ContactMember,
     dt: f64,
     transform: &Transform,
     velocity: &Velocity,

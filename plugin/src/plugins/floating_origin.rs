@@ -21,6 +21,22 @@ use nalgebra::Vector3;
 use crate::components::*;
 use crate::frames::ned_to_bevy;
 
+impl FloatingOrigin {
+    /// Moves the origin to the bodies' mean position `mean` [m, NED] (rounded to whole metres,
+    /// north and east only) where it lies further than [`Self::recentre_beyond`] from it, and
+    /// returns how far every other root entity's `Transform` moves back (Bevy axes \[m\]).
+    pub fn recentre(&mut self, mean: &Vector3<f64>) -> Option<Vec3> {
+        let (north, east) = (mean.x - self.north, mean.y - self.east);
+        if north.hypot(east) <= self.recentre_beyond {
+            return None;
+        }
+        let shift = Vector3::new(north.round(), east.round(), 0.0);
+        self.north += shift.x;
+        self.east += shift.y;
+        Some(ned_to_bevy(&shift))
+    }
+}
+
 /// A root entity's transform, and its pose and model if it is a hydrodynamic body.
 type RootQuery<'a> = (
     &'a mut Transform,
@@ -48,15 +64,12 @@ pub fn recentre(
     if n == 0.0 {
         return;
     }
-    let mean = sum / n;
-    let (north, east) = (mean.x - origin.north, mean.y - origin.east);
-    if north.hypot(east) <= origin.recentre_beyond {
+    // on a copy: the resource changes only when the origin moves
+    let mut moved_origin = *origin;
+    let Some(moved) = moved_origin.recentre(&(sum / n)) else {
         return;
-    }
-    let shift = Vector3::new(north.round(), east.round(), 0.0);
-    origin.north += shift.x;
-    origin.east += shift.y;
-    let moved = ned_to_bevy(&shift);
+    };
+    *origin = moved_origin;
     let world_origin = origin.ned();
     for (mut transform, pose, body) in &mut queries.p1() {
         match (pose, body) {

@@ -214,10 +214,7 @@ pub fn measure_dvl(
 ) {
     let context = context.single().ok();
     for (entity, state, transform, mut s) in &mut bodies {
-        let r = Vector3::from(s.sensor.spec.position);
-        let origin = transform.translation + transform.rotation * ned_to_bevy(&r);
-        let down = transform.rotation * ned_to_bevy(&Vector3::z());
-        let reach = s.sensor.spec.max_altitude as f32;
+        let (origin, down, reach) = dvl_beam(transform, &s.sensor.spec);
         let altitude = context.as_ref().and_then(|c| {
             let filter = QueryFilter::default().exclude_rigid_body(entity);
             c.cast_ray(origin, down, reach, true, filter)
@@ -225,6 +222,16 @@ pub fn measure_dvl(
         });
         s.sense(&state.nu, altitude);
     }
+}
+
+/// A DVL's beam from a body at `transform` (Bevy axes, Rapier's world): where it starts (the
+/// sensor's point), its direction (the body's z axis, unit) and its reach (the largest
+/// altitude it reads) \[m\].
+pub fn dvl_beam(transform: &Transform, spec: &sensors::DvlSpec) -> (Vec3, Vec3, f32) {
+    let r = Vector3::from(spec.position);
+    let origin = transform.translation + transform.rotation * ned_to_bevy(&r);
+    let down = transform.rotation * ned_to_bevy(&Vector3::z());
+    (origin, down, spec.max_altitude as f32)
 }
 
 /// Sense: GPS receivers fix while their antenna is above the free surface.

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use bevy_hydrodynamics::Autopilot;
+use bevy_hydrodynamics::model::sensors::DvlSpec;
 use bevy_hydrodynamics::model::{Environment, VehicleState};
 use bevy_hydrodynamics::plugins::control::measured_state;
 use bevy_hydrodynamics::plugins::sensor_suite::SensorSet;
@@ -65,6 +66,9 @@ pub(super) struct Crewed {
     /// kilobytes (10,000 REMUS in 20 MB, not 50).
     pub sensors: Option<Box<SensorSet>>,
     pub autopilot: Option<Box<Autopilot>>,
+    /// What the DVL's beam meets this step \[m\] (the basin's fixed colliders; `None`: nothing
+    /// in reach, or open water).
+    pub altitude: Option<f64>,
 }
 
 impl Crewed {
@@ -77,6 +81,7 @@ impl Crewed {
             cursors: Default::default(),
             controlled: Vec::new(),
             scheduled: Vec::new(),
+            altitude: None,
         };
         crew.control(&controlled);
         crew
@@ -87,6 +92,11 @@ impl Crewed {
         let channels = self.plan.inputs.as_ref().map_or(0, |i| i.at(0.0).len());
         self.scheduled = (0..channels).map(|k| !controlled.contains(&k)).collect();
         self.controlled = controlled.to_vec();
+    }
+
+    /// The DVL's spec, if the crew has one.
+    pub fn dvl(&self) -> Option<DvlSpec> {
+        self.sensors.as_ref()?.dvl.as_ref().map(|d| d.sensor.spec)
     }
 
     /// The inputs scheduled at `t` \[s\] into `commands` (the caller's channels left alone),
@@ -109,21 +119,19 @@ impl Crewed {
     }
 
     /// The plugin's Sense then Control at the start of a step from `state`: the sensors read
-    /// (`nu_dot` the last step's model ν̇, `dt` the step integrated), then the autopilot flies
+    /// (`nu_dot` the last step's model ν̇, `dt` the step integrated; a DVL reads
+    /// [`Self::altitude`]), then the autopilot flies
     /// from the measured state over `control_dt` (the fixed step as Bevy's `Time<Fixed>`
     /// holds it), writing `commands` and the allocation's τ.
     pub fn sense_and_control(
         &mut self,
-        state: &VehicleState,
-        nu_dot: &Vector6<f64>,
+        (state, nu_dot): (&VehicleState, &Vector6<f64>),
         environment: &Environment,
         (dt, control_dt): (f64, f64),
-        commands: &mut [f64],
-        allocation: &mut Allocated,
+        (commands, allocation): (&mut [f64], &mut Allocated),
     ) {
         if let Some(s) = &mut self.sensors {
-            // nothing in reach: the arena holds no bottom for a DVL's beam yet
-            s.sense(state, nu_dot, environment, dt, None);
+            s.sense(state, nu_dot, environment, dt, self.altitude);
         }
         let Some(autopilot) = &mut self.autopilot else {
             return;

@@ -24,9 +24,15 @@
 //! Each vehicle has its own water ([`Arena::environment_mut`]: a current per training
 //! episode).
 //!
-//! Not here yet (issue 27): contacts (a seabed, other vehicles), a user's controllers and
-//! sensor kinds (their systems live in a Bevy app). A scenario that holds one is refused by
-//! [`Arena::from_scenario`], naming the field.
+//! Contacts: a vehicle placed in a basin ([`Arena::push_into`]) meets the basin's fixed
+//! colliders (a scenario's seabed, [`Arena::add_fixed`]) and the basin's other vehicles with
+//! the plugin's contact points and full-mass solve, in the f32 frame a Bevy world holds them
+//! in (`basin`): on the seabed too, the same bits as Bevy. A vehicle pushed with [`Arena::push`]
+//! is in open water and touches nothing; its step costs nothing for contacts.
+//!
+//! Not here: a user's controllers and sensor kinds (their systems live in a Bevy app), bodies
+//! Rapier would move (a movable body without hydrodynamics, a joint). A scenario that holds one
+//! is refused by [`Arena::from_scenario`], naming the field.
 
 use std::sync::Arc;
 
@@ -43,10 +49,14 @@ use nalgebra::Vector6;
 use rayon::prelude::*;
 use smallvec::SmallVec;
 
-use crate::scenario::LoadedScenario;
-
+mod basin;
 mod crew;
+mod load;
 
+use basin::{Basin, Ended, Geometry, Placed, Vehicles};
+use bevy::prelude::Transform;
+use bevy_hydrodynamics::ContactForces;
+use bevy_rapier3d::prelude::Collider;
 pub use crew::Crew;
 use crew::{Crewed, control_step};
 
@@ -151,6 +161,9 @@ pub struct Arena {
     allocations: Vec<Allocated>,
     accelerations: Vec<Vector6<f64>>,
     diverged: Vec<Option<ArenaDivergence>>,
+    /// The basins, and per vehicle its part in one (`None`: open water, touching nothing).
+    basins: Vec<Basin>,
+    placed: Vec<Option<Box<Placed>>>,
 }
 
 impl Arena {
@@ -186,64 +199,9 @@ impl Arena {
             allocations: Vec::new(),
             accelerations: Vec::new(),
             diverged: Vec::new(),
+            basins: Vec::new(),
+            placed: Vec::new(),
         }
-    }
-
-    /// An arena of `copies` copies of a scenario's vehicle, each at the scenario's start, in
-    /// its water, with its integrator, step and divergence limits, and its crew (schedules,
-    /// sensors, autopilot: [`Crew::of_scenario`]; take channels from its input schedule with
-    /// [`Self::control`]). Refused, naming the field, for what the arena does not serve yet:
-    /// a user's controllers or sensor kinds, a seabed, a fleet.
-    pub fn from_scenario(loaded: &LoadedScenario, copies: usize) -> Result<Self, ArenaRefusal> {
-        let s = &loaded.scenario;
-        let file = loaded.path.display().to_string();
-        let refuse = |field: &str, what: &str| ArenaRefusal {
-            file: file.clone(),
-            field: field.to_string(),
-            message: format!("{what}: the arena core does not run them yet (Simulation does)"),
-        };
-        let unserved = [
-            (
-                !s.controllers.is_empty(),
-                "controllers",
-                "a user's controllers (their systems live in a Bevy app)",
-            ),
-            (s.seabed.is_some(), "seabed", "contacts"),
-            (
-                s.fleet.is_some(),
-                "fleet",
-                "fleets (their vehicles may touch)",
-            ),
-        ];
-        if let Some((_, field, what)) = unserved.iter().find(|(holds, ..)| *holds) {
-            return Err(refuse(field, what));
-        }
-        let crew = Crew::of_scenario(loaded).map_err(|(field, what)| ArenaRefusal {
-            file: file.clone(),
-            field,
-            message: format!("{what}: the arena core does not run it"),
-        })?;
-        let crew = Arc::new(crew);
-        let mut arena = Self::new(s.environment, s.integrator, s.dt);
-        arena.settings = HydroSettings {
-            max_speed: s.divergence.max_speed,
-            max_angular_speed: s.divergence.max_angular_speed,
-        };
-        let init = s.initial_state();
-        let start = VehicleState::new(init.position, init.attitude, init.nu);
-        let commands = loaded.schedule.at(0.0).to_vec();
-        let tau = loaded.schedule.allocation_at(0.0);
-        for _ in 0..copies {
-            let i = arena.push(
-                loaded.vehicle.clone(),
-                start,
-                loaded.initial_actuators.clone(),
-            )?;
-            arena.commands[i].copy_from_slice(&commands);
-            arena.allocations[i].tau = tau;
-            arena.crews[i] = Some(Box::new(Crewed::start(crew.clone(), Vec::new())));
-        }
-        Ok(arena)
     }
 
     /// Adds a vehicle at `state` with its actuators at `actuators` (commands: the
@@ -272,7 +230,65 @@ impl Arena {
         self.actuators.push(actuators);
         self.accelerations.push(Vector6::zeros());
         self.diverged.push(None);
+        self.placed.push(None);
         Ok(self.states.len() - 1)
+    }
+
+    /// A new basin, empty: a body of water of its own, whose vehicles touch its fixed colliders
+    /// and each other, never another basin's ([`Self::add_fixed`], [`Self::push_into`]).
+    pub fn add_basin(&mut self) -> usize {
+        self.basins.push(Basin::default());
+        self.basins.len() - 1
+    }
+
+    /// Adds a fixed collider to basin `basin` at `transform` (Bevy axes, world origin at the
+    /// NED origin: what a Bevy world would spawn with `RigidBody::Fixed`, such as
+    /// `simulation::seabed`'s).
+    ///
+    /// # Panics
+    /// Where `basin` is not one of [`Self::add_basin`]'s.
+    pub fn add_fixed(&mut self, basin: usize, collider: &Collider, transform: Transform) {
+        self.basins[basin].add(collider, transform);
+    }
+
+    /// Adds a vehicle as [`Self::push`] does, in basin `basin` (its hull meets the basin's
+    /// fixed colliders and vehicles).
+    ///
+    /// # Panics
+    /// Where `basin` is not one of [`Self::add_basin`]'s.
+    pub fn push_into(
+        &mut self,
+        basin: usize,
+        model: Arc<VehicleModel>,
+        state: VehicleState,
+        actuators: ActuatorState,
+    ) -> Result<usize, ArenaRefusal> {
+        let geometry = self.geometry_for(&model);
+        let i = self.push(model, state, actuators)?;
+        self.basins[basin].members.push(i);
+        self.placed[i] = Some(Box::new(Placed {
+            basin,
+            geometry,
+            start: state,
+            forces: ContactForces::default(),
+        }));
+        Ok(i)
+    }
+
+    /// The geometry of `model`'s hull, shared with the last vehicle placed in a basin where it
+    /// has the same model (copies of a scenario's vehicle share one).
+    fn geometry_for(&self, model: &Arc<VehicleModel>) -> Arc<Geometry> {
+        let last =
+            (self.placed.iter().enumerate().rev()).find_map(|(j, p)| p.as_deref().map(|p| (j, p)));
+        match last {
+            Some((j, p)) if Arc::ptr_eq(&self.models[j], model) => p.geometry.clone(),
+            _ => Arc::new(Geometry::of(model)),
+        }
+    }
+
+    /// What the contacts did to vehicle `i` over the last step (`None`: it is in open water).
+    pub fn contact_forces(&self, i: usize) -> Option<&ContactForces> {
+        self.placed[i].as_deref().map(|p| &p.forces)
     }
 
     /// Has each step work out the actuators' reported figures (`ActuatorState::outputs`: a
@@ -399,7 +415,8 @@ impl Arena {
     /// Starts vehicle `i` again: `model` (a randomised copy, or the same), `state` and
     /// `actuators` (refused where they are not shaped for `model`'s actuators), its crew
     /// afresh from its plan, no acceleration, no divergence, its allocation off until its
-    /// schedule or autopilot gives τ again. Its water stays as it is.
+    /// schedule or autopilot gives τ again. Its water stays as it is; a basin it is alone in
+    /// starts afresh too (its origin and fixed colliders where they were at its start).
     pub fn restart(
         &mut self,
         i: usize,
@@ -408,6 +425,17 @@ impl Arena {
         actuators: ActuatorState,
     ) -> Result<(), ArenaRefusal> {
         check_shape(&model, &actuators)?;
+        if let Some(placed) = self.placed[i].as_deref_mut() {
+            if !Arc::ptr_eq(&self.models[i], &model) {
+                placed.geometry = Arc::new(Geometry::of(&model));
+            }
+            placed.start = state;
+            placed.forces = ContactForces::default();
+            let basin = &mut self.basins[placed.basin];
+            if basin.members.len() == 1 {
+                basin.reset();
+            }
+        }
         self.enabled[i] = model
             .actuators
             .enabled_mask(|k| kind_enabled(&self.kinds, k));
@@ -459,8 +487,18 @@ impl Arena {
     }
 
     /// One step of every vehicle that has not diverged and is not held, across rayon's pool
-    /// (fewer than [`PARALLEL_FROM`] vehicles on the calling thread: the same arithmetic).
+    /// (fewer than [`PARALLEL_FROM`] vehicles on the calling thread: the same arithmetic):
+    /// the basins' origins follow their vehicles, each vehicle steps freely, then the basins'
+    /// contacts end the steps of the vehicles that touch something.
     pub fn step(&mut self) {
+        self.prepare_basins();
+        self.free_steps();
+        self.contacts();
+        self.steps += 1;
+    }
+
+    /// Every vehicle's step without contacts (the plugin's Sense, Control, Actuate and Solve).
+    fn free_steps(&mut self) {
         // each kind of vehicle's effects (a list per kind, not per vehicle, on the stack)
         let lists: EffectLists = (self.effect_sets.iter())
             .map(|mask| {
@@ -505,7 +543,75 @@ impl Arena {
                 .with_min_len(MIN_PER_JOB)
                 .for_each(|slot| context.advance(slot));
         }
-        self.steps += 1;
+    }
+
+    /// The start of a step in each basin whose vehicles can touch something: ReadState's
+    /// floating origin (the mean position of its vehicles that have not diverged), each
+    /// vehicle's start kept for its contacts, and what its DVL's beam meets (its crew's Sense
+    /// reads it). Vehicles in open water are not visited.
+    fn prepare_basins(&mut self) {
+        for basin in self.basins.iter_mut().filter(|b| b.has_contacts()) {
+            let alive = (basin.members.iter()).filter(|&&i| self.diverged[i].is_none());
+            let (sum, n) = alive.fold((nalgebra::Vector3::zeros(), 0.0), |(sum, n), &i| {
+                (sum + self.states[i].position, n + 1.0)
+            });
+            if n > 0.0 {
+                basin.recentre(&(sum / n));
+            }
+            for &i in &basin.members {
+                let (Some(placed), state) = (self.placed[i].as_deref_mut(), &self.states[i]) else {
+                    continue;
+                };
+                placed.start = *state;
+                placed.forces = ContactForces::default();
+                if let Some(crew) = self.crews[i].as_deref_mut() {
+                    crew.altitude = crew.dvl().and_then(|spec| basin.altitude(state, &spec));
+                }
+            }
+        }
+    }
+
+    /// The contacts of every basin's vehicles over the step just taken (across rayon's pool
+    /// from [`PARALLEL_FROM`] basins), then their end-of-step check.
+    fn contacts(&mut self) {
+        let vehicles = Vehicles {
+            models: &self.models,
+            environments: &self.environments,
+            states: &self.states,
+            actuators: &self.actuators,
+            placed: &self.placed,
+            held: &self.held,
+            diverged: &self.diverged,
+            kinds: &self.kinds,
+        };
+        let touching = self.basins.iter().filter(|b| b.has_contacts());
+        let ended: Vec<Ended> = if self.basins.len() < PARALLEL_FROM {
+            touching
+                .flat_map(|b| b.contacts(&vehicles, self.dt))
+                .collect()
+        } else {
+            let all: Vec<&Basin> = touching.collect();
+            (all.par_iter())
+                .with_min_len(MIN_PER_JOB)
+                .flat_map_iter(|b| b.contacts(&vehicles, self.dt))
+                .collect()
+        };
+        for (i, state, forces) in ended {
+            let Some(placed) = self.placed[i].as_deref_mut() else {
+                continue;
+            };
+            match divergence::end_of_step(&state, &self.settings) {
+                Some(reason) => {
+                    self.diverged[i] = Some(ArenaDivergence {
+                        step: self.steps,
+                        reason,
+                    });
+                    self.states[i] = placed.start;
+                }
+                None => self.states[i] = state,
+            }
+            placed.forces = forces;
+        }
     }
 }
 
@@ -605,7 +711,8 @@ impl StepContext<'_, '_> {
             crew.schedule(t, slot.commands, slot.allocation);
             let steps = (self.dt, self.control_dt);
             let nu_dot = &*slot.acceleration;
-            crew.sense_and_control(&start, nu_dot, env, steps, slot.commands, slot.allocation);
+            let (commands, allocation) = (&mut *slot.commands, &mut *slot.allocation);
+            crew.sense_and_control((&start, nu_dot), env, steps, (commands, allocation));
         }
         if let (Some(tau), Some(allocator)) = (slot.allocation.tau, &model.allocator) {
             let nu_r = start.nu - current_body(&start.attitude, env);

@@ -195,6 +195,9 @@ impl Actuator for Ballast {
     fn response(&self, _: usize) -> &Response {
         &self.spec.response
     }
+    fn at_rest(&self, commands: &[f64], x: &[f64]) -> bool {
+        super::responses_at_rest(commands, x)
+    }
     fn tau(&self, x: &[f64], ctx: &ActuatorContext) -> Vector6<f64> {
         let volume = x[0];
         let env = ctx.environment;

@@ -175,6 +175,13 @@ pub trait Actuator: std::any::Any + Send + Sync + std::fmt::Debug {
             *xi = self.response(i).advance(*xi, c, dt);
         }
     }
+    /// Whether [`Self::advance`] would leave `x` exactly as it is over any step with `commands`
+    /// held, so that a step may skip it. False by default: an actuator with its own `advance`
+    /// cannot be known to rest. One that keeps the default `advance` may answer
+    /// [`responses_at_rest`].
+    fn at_rest(&self, _commands: &[f64], _x: &[f64]) -> bool {
+        false
+    }
     /// The longest fixed step \[s\] that resolves what it does, and why (`None`: any step).
     fn max_step(&self) -> Option<(f64, String)> {
         None
@@ -222,6 +229,13 @@ pub trait Actuator: std::any::Any + Send + Sync + std::fmt::Debug {
     fn as_thruster(&self) -> Option<&Thruster> {
         None
     }
+}
+
+/// Whether the default [`Actuator::advance`] leaves `x` as it is over any step with `commands`
+/// held: every followed variable at its command (`command − x` zero, the test
+/// [`Response::advance`] stops at).
+pub fn responses_at_rest(commands: &[f64], x: &[f64]) -> bool {
+    commands.iter().zip(x).all(|(c, x)| c - x == 0.0)
 }
 
 /// The vehicle's size and hull, for checking that actuators fit it.
@@ -547,18 +561,28 @@ impl ActuatorSet {
         let mut internal = (self.has_mass && dt > 0.0).then(InternalMotion::default);
         for (i, (a, slots)) in self.actuators.iter().zip(&self.slots).enumerate() {
             let (c, s) = (slots.channels.clone(), slots.states.clone());
-            st.acting[s.clone()].copy_from_slice(&st.state[s.clone()]);
+            match (&mut st.acting[s.clone()], &st.state[s.clone()]) {
+                // one state variable (most actuators): a move, not a call to memcpy
+                ([acting], [state]) => *acting = *state,
+                (acting, state) => acting.copy_from_slice(state),
+            }
             if !moves(i, a.as_ref()) {
                 continue;
             }
-            a.advance(&st.commands[c.clone()], &mut st.state[s.clone()], dt);
+            // one at rest at its commands stays where it is (and `acting` with it, copied above)
+            let resting = a.at_rest(&st.commands[c.clone()], &st.state[s.clone()]);
+            if !resting {
+                a.advance(&st.commands[c.clone()], &mut st.state[s.clone()], dt);
+            }
             // `acting` still holds the step's start here
             if let Some(internal) = internal.as_mut()
                 && let Some(part) = a.part_motion(&st.acting[s.clone()], &st.state[s.clone()], dt)
             {
                 internal.add(&part);
             }
-            a.advance(&st.commands[c], &mut st.acting[s], 0.5 * dt);
+            if !resting {
+                a.advance(&st.commands[c], &mut st.acting[s], 0.5 * dt);
+            }
         }
         if let Some(mut internal) = internal {
             internal.close(&st.internal.momentum);

@@ -142,6 +142,9 @@ impl Actuator for MovingMass {
     fn response(&self, _: usize) -> &Response {
         &self.spec.response
     }
+    fn at_rest(&self, commands: &[f64], x: &[f64]) -> bool {
+        super::responses_at_rest(commands, x)
+    }
     fn tau(&self, x: &[f64], ctx: &ActuatorContext) -> Vector6<f64> {
         let s = x[0];
         // the moment of its weight about the origin moves by (s a) × m_p g down (Fossen 2011

@@ -88,6 +88,9 @@ impl Actuator for ControlSurface {
     fn response(&self, _: usize) -> &Response {
         &self.spec.response
     }
+    fn at_rest(&self, commands: &[f64], x: &[f64]) -> bool {
+        super::responses_at_rest(commands, x)
+    }
     fn deflection(&self, x: &[f64]) -> Option<(SurfaceInput, f64)> {
         Some((self.spec.role, x[0]))
     }

@@ -293,6 +293,9 @@ impl Actuator for Thruster {
     fn response(&self, _: usize) -> &Response {
         &self.spec.response
     }
+    fn at_rest(&self, commands: &[f64], x: &[f64]) -> bool {
+        super::responses_at_rest(commands, x)
+    }
     fn tau(&self, x: &[f64], ctx: &ActuatorContext) -> Vector6<f64> {
         let n = x[0];
         let rho = ctx.environment.density;

@@ -114,24 +114,26 @@ pub fn check_end_of_step(
     let found = Found::default();
     each_body(&mut bodies, |(entity, body, pose, name)| {
         let Some(end) = pose.state else { return };
-        let reason = if state_is_finite(&end) {
-            past_limits(&end.nu, "", &settings)
-        } else {
-            Some(format!(
-                "non-finite state: eta = {:?}, nu = {:?}",
-                end.eta().as_slice(),
-                end.nu.as_slice()
-            ))
-        };
-        if let Some(reason) = reason {
-            found.push(
-                entity,
-                body_name(name, body),
-                format!("after Rapier's step: {reason}"),
-            );
+        if let Some(reason) = end_of_step(&end, &settings) {
+            found.push(entity, body_name(name, body), reason);
         }
     });
     found.mark(&mut commands, bodies.iter().map(|b| b.0), count.0);
+}
+
+/// Why the state a body ends a step in, after its contacts, counts as diverged (not finite, or
+/// past the limits), if it does: the rule of [`check_end_of_step`], for any front end.
+pub fn end_of_step(end: &VehicleState, settings: &HydroSettings) -> Option<String> {
+    let reason = if state_is_finite(end) {
+        past_limits(&end.nu, "", settings)
+    } else {
+        Some(format!(
+            "non-finite state: eta = {:?}, nu = {:?}",
+            end.eta().as_slice(),
+            end.nu.as_slice()
+        ))
+    };
+    reason.map(|r| format!("after Rapier's step: {r}"))
 }
 
 /// Whether a state's position, attitude and velocity are all finite.
