@@ -7,9 +7,10 @@
 //! - `VectorSimulator(scenario, n, ...)`: `n` of them stepped in parallel on every core
 //!   (rayon) with the GIL released, reading actions from and writing states into numpy arrays
 //!   the caller owns (no per-step allocation).
-//! - `FleetSimulator(scenario, overrides=[], controlled=None)`: a fleet scenario, every vehicle
-//!   in one world (colliding through Rapier), stepped with each vehicle's commands; the
-//!   per-body steps run on every core with the GIL released.
+//! - `FleetSimulator(scenario, overrides=[], controlled=None, engine="auto")`: a fleet
+//!   scenario, every vehicle in one body of water (touching each other and the seabed: one
+//!   basin of the arena core, or a Bevy world), stepped with each vehicle's commands, the GIL
+//!   released.
 //! - `TaskEnvs(env_id, scenario, num_envs, ...)`: a training task's sub-environments on one
 //!   arena (no Bevy world), with their observations, rewards, randomisation and autoreset in
 //!   Rust: what the gymnasium environments step.

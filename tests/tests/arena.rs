@@ -198,6 +198,36 @@ fn a_fleet_in_one_basin_collides_as_through_bevy_to_the_bit() {
 }
 
 #[test]
+fn vehicles_of_other_kinds_in_one_basin_touch_in_the_order_they_were_spawned() {
+    // a REMUS far off, a REMUS running into an X4 at rest: the X4 has a thrust allocation,
+    // other components in Bevy's world, whose query meets it first; the plugin's contacts
+    // take the bodies in the order they were spawned, as the arena does (the pair's first
+    // body is the REMUS; taken the other way, the bits differ)
+    let x4 = r#"{"name":"x4","vehicle":"../vehicles/x4_auv_sphere.ron","initial":{"position":[0.0,50.0,30.0]},"inputs":[]}"#;
+    let blue = r#"{"name":"blue","initial":{"position":[-3.0,50.1,30.0],"velocity":[1.5,0.0,0.0,0.0,0.0,0.0],"actuators":{"propeller":25.0}}}"#;
+    let far = r#"{"name":"far"}"#;
+    let vehicles = format!("fleet.vehicles=[{far},{blue},{x4}]");
+    let loaded = fleet("remus_fleet.ron", &["fleet.grids=[]", &vehicles]);
+    let mut arena = Arena::from_fleet(&loaded).expect("an arena fleet");
+    let mut sim = Simulation::fleet(loaded);
+    let mut touched = 0;
+    for step in 1..=600 {
+        assert!(sim.step().is_none(), "Bevy diverged");
+        arena.step();
+        for i in 0..3 {
+            let (row, ours) = (sim.row_of(i), &arena.states()[i]);
+            assert_eq!(
+                (row.eta, row.nu),
+                (ours.eta(), ours.nu),
+                "vehicle {i}, step {step}"
+            );
+        }
+        touched += u64::from(arena.contact_forces(2).is_some_and(|f| f.points > 0));
+    }
+    assert!(touched > 0, "the X4 was never touched");
+}
+
+#[test]
 fn the_bits_do_not_depend_on_the_number_of_threads() {
     // 64 REMUS, each with its own rudder and propeller, on one thread and on two
     let loaded = common::scenario("remus_turn_10.ron", &[]);

@@ -69,8 +69,9 @@ pub fn m2c(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Matrix6<f64> {
 /// `C(ν) ν` of [`m2c`] without building `C(ν)`: the same products summed in the same order as
 /// the matrix–vector product `m2c(m, ν) * ν` (nalgebra's: each row from its first column on),
 /// so the same bits, signed zeros and non-finite values included (tested against it), at a
-/// third of the cost. `m` is symmetrized only where it is not symmetric already (the
-/// symmetrization of a symmetric matrix gives it back to the bit).
+/// fraction of the cost. `m` is symmetrized only where it is not symmetric already: the
+/// symmetrization of a symmetric matrix gives it back to the bit, for entries below
+/// `f64::MAX / 2` (beyond, `m + mᵀ` would overflow; no vehicle comes near).
 pub fn m2c_times(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Vector6<f64> {
     if is_symmetric(m) {
         symmetric_m2c_times(m, nu)
@@ -79,11 +80,12 @@ pub fn m2c_times(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Vector6<f64> {
     }
 }
 
-/// Whether each entry of `m` equals its mirror across the diagonal, exactly.
+/// Whether each entry of `m` has the bits of its mirror across the diagonal (+0 and −0 are not
+/// the same here: symmetrizing them would give +0 to both).
 pub fn is_symmetric(m: &Matrix6<f64>) -> bool {
     // the 15 entries above the diagonal against those below (the columns as stored)
     let c = &m.data.0;
-    (0..6).all(|i| (i + 1..6).all(|j| c[i][j] == c[j][i]))
+    (0..6).all(|i| (i + 1..6).all(|j| c[i][j].to_bits() == c[j][i].to_bits()))
 }
 
 /// [`m2c_times`] of a matrix that is symmetric already ([`is_symmetric`]; the rigid body's

@@ -33,7 +33,9 @@ pub struct VehicleModel {
     pub r_b: Vector3<f64>,
     /// Inertia tensor about the body origin I_O \[kg·m²\].
     pub inertia_origin: Matrix3<f64>,
-    /// Rigid-body mass matrix M_RB about the body origin (Fossen 2011 eq. 3.44).
+    /// Rigid-body mass matrix M_RB about the body origin (Fossen 2011 eq. 3.44); symmetric to
+    /// the bit as built, which the step relies on (`coriolis::file_c_rb_times`): keep it so
+    /// when changing it.
     pub m_rb: Matrix6<f64>,
     /// Added-mass matrix M_A.
     pub m_a: Matrix6<f64>,
@@ -287,19 +289,23 @@ fn inertia_origin(rb: &RigidBodySpec) -> Matrix3<f64> {
 }
 
 /// Rigid-body mass matrix about the origin, `[[m I, −m S(r_G)], [m S(r_G), I_O]]`
-/// (Fossen 2011 eq. 3.44; seed 001 eq. 5.7 with row 1 corrected to m z_g, −m y_g).
+/// (Fossen 2011 eq. 3.44; seed 001 eq. 5.7 with row 1 corrected to m z_g, −m y_g), symmetric
+/// to the bit for a symmetric `inertia_origin` (its zeros all +0).
 pub fn rigid_body_mass_matrix(
     mass: f64,
     r_g: &Vector3<f64>,
     inertia_origin: &Matrix3<f64>,
 ) -> Matrix6<f64> {
     let s = smtrx(r_g);
-    from_blocks(
+    let m = from_blocks(
         &(mass * Matrix3::identity()),
         &(-mass * s),
         &(mass * s),
         inertia_origin,
-    )
+    );
+    // −0 made +0 (x + 0 is x for every other x): an entry and its mirror then have the same
+    // bits, where −m·0 and m·0 would give −0 against +0, so that M_RB is symmetric to the bit
+    m.map(|x| x + 0.0)
 }
 
 impl VehicleModel {

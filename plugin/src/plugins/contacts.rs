@@ -91,20 +91,23 @@ pub fn follow(
     let origin = origin.ned();
     let kinds = enabled_kinds(&effect_list(&effects));
     let dt = crate::rapier::timestep::step_length(mode.as_deref(), &time);
-    // the room for every body at once (not grown by doubling as they come)
-    let mut members: Vec<ContactMember> = Vec::with_capacity(bodies.iter().len());
-    let mut entities: Vec<Entity> = Vec::with_capacity(members.capacity());
+    // the room for every body at once (not grown by doubling as they come), in the order of
+    // their entities' indices (the order they were spawned in, whatever components each has
+    // and whoever left): the contact points' order, and each pair's first body, follow it
+    let mut ordered: Vec<(Entity, ContactMember)> = Vec::with_capacity(bodies.iter().len());
     for (entity, (body, held), _, pose, ..) in bodies.iter() {
         if let (Some(start), Some(free)) = (pose.state, pose.free_end) {
-            entities.push(entity);
-            members.push(ContactMember {
+            let member = ContactMember {
                 model: body.model.clone(),
                 rapier: held.of(&body.model),
                 start,
                 free,
-            });
+            };
+            ordered.push((entity, member));
         }
     }
+    ordered.sort_unstable_by_key(|(e, _)| (e.index_u32(), e.generation().to_bits()));
+    let (entities, members): (Vec<Entity>, Vec<ContactMember>) = ordered.into_iter().unzip();
     let index: EntityHashMap<usize> = entities.iter().enumerate().map(|(i, e)| (*e, i)).collect();
     let context = context.single().ok();
     let (rapier, solved) = match &context {

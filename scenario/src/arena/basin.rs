@@ -35,6 +35,10 @@ use bevy_rapier3d::parry::query::Ray;
 use bevy_rapier3d::prelude::Collider;
 use bevy_rapier3d::rapier::prelude::{Collider as RapierCollider, ColliderBuilder};
 
+/// The subdivisions of a scaled shape that becomes a convex polyhedron (bevy_rapier's
+/// `RapierConfiguration::scaled_shape_subdivision` by default).
+const SCALED_SHAPE_SUBDIVISION: u32 = 10;
+
 /// A body of water with its own fixed geometry and floating origin (module docs).
 #[derive(Clone, Default)]
 pub(super) struct Basin {
@@ -57,10 +61,14 @@ struct Fixed {
 
 impl Fixed {
     /// `collider` at `transform`, as bevy_rapier builds a collider on a `RigidBody::Fixed`
-    /// (its shape unscaled, its pose from the `GlobalTransform`).
+    /// (its shape scaled by the `GlobalTransform`'s scale, its pose from it; Rapier's default
+    /// friction, restitution and groups).
     fn new(collider: &Collider, transform: Transform) -> Self {
+        let mut scaled = collider.clone();
+        let scale = GlobalTransform::from(transform).compute_transform().scale;
+        scaled.set_scale(scale, SCALED_SHAPE_SUBDIVISION);
         let mut fixed = Self {
-            collider: ColliderBuilder::new(collider.raw.clone()).build(),
+            collider: ColliderBuilder::new(scaled.raw.clone()).build(),
             transform,
             initial: transform,
         };
@@ -255,5 +263,21 @@ fn rapier_body(
         model.contact_mass_with(&masses)
     } else {
         model.contact_mass()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bevy::prelude::Vec3;
+
+    /// A fixed collider is scaled by its transform's scale, as bevy_rapier scales one.
+    #[test]
+    fn a_fixed_collider_takes_its_transforms_scale() {
+        let cube = Collider::cuboid(1.0, 1.0, 1.0);
+        let at = Transform::from_xyz(5.0, -3.0, 0.0).with_scale(Vec3::new(2.0, 1.0, 3.0));
+        let aabb = Fixed::new(&cube, at).collider.compute_aabb();
+        assert_eq!(aabb.mins, Vec3::new(3.0, -4.0, -3.0));
+        assert_eq!(aabb.maxs, Vec3::new(7.0, -2.0, 3.0));
     }
 }

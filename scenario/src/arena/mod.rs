@@ -30,9 +30,15 @@
 //! in (`basin`): on the seabed too, the same bits as Bevy. A vehicle pushed with [`Arena::push`]
 //! is in open water and touches nothing; its step costs nothing for contacts.
 //!
-//! Not here: a user's controllers and sensor kinds (their systems live in a Bevy app), bodies
-//! Rapier would move (a movable body without hydrodynamics, a joint). A scenario that holds one
-//! is refused by [`Arena::from_scenario`], naming the field.
+//! Not here: a user's controllers and sensor kinds (their systems live in a Bevy app), which
+//! [`Arena::from_scenario`] and [`Arena::from_fleet`] refuse, naming the field, and a DVL in a
+//! fleet (refused too: through Bevy its beam sees the other vehicles where Rapier moves them).
+//! Nor bodies only Rapier would move (a movable body without hydrodynamics, a joint), which a
+//! scenario cannot hold. Where the two paths part: a vehicle that diverges leaves the basin at
+//! once, where Bevy keeps its Rapier body to the end of that step (a neighbour touching it then
+//! takes Rapier's state); a DVL over fixed geometry other than a flat seabed reads, on a step
+//! when the floating origin moves, the colliders where they now are, where Bevy's beam meets
+//! them where they were before the move.
 
 use std::sync::Arc;
 
@@ -457,7 +463,8 @@ impl Arena {
     }
 
     /// Leaves vehicle `i` out of the steps while `held` (its state, crew and clock stand
-    /// still), as a training environment does with one that just restarted.
+    /// still), as a training environment does with one that just restarted. Held, it takes no
+    /// part in its basin's contacts: the basin's other vehicles pass through it.
     pub fn hold(&mut self, i: usize, held: bool) {
         self.held[i] = held;
     }
@@ -562,6 +569,10 @@ impl Arena {
                 let (Some(placed), state) = (self.placed[i].as_deref_mut(), &self.states[i]) else {
                     continue;
                 };
+                if self.diverged[i].is_some() {
+                    // it keeps what its last step's contacts did
+                    continue;
+                }
                 placed.start = *state;
                 placed.forces = ContactForces::default();
                 if let Some(crew) = self.crews[i].as_deref_mut() {
