@@ -440,6 +440,23 @@ impl VehicleModel {
         0.5 * (rot + rot.transpose())
     }
 
+    /// The rigid body Rapier carries for the vehicle with its actuators acting at `acting` in
+    /// water of density ρ \[kg/m³\] (the enabled `kinds`): [`Self::contact_mass_with`] the
+    /// actuators' point masses where they change the mass (tank water, a shifted battery: what
+    /// the plugin's Actuate hands Rapier), the file's [`Self::contact_mass`] otherwise.
+    pub fn contact_mass_at(
+        &self,
+        acting: &[f64],
+        density: f64,
+        kinds: Option<&[&'static str]>,
+    ) -> ContactMass {
+        if !self.actuators.changes_mass() {
+            return self.contact_mass();
+        }
+        let masses = self.actuators.point_masses_of(acting, density, kinds);
+        self.contact_mass_with(&masses)
+    }
+
     /// [`Self::contact_mass`] with the point masses `masses` added to the file's rigid body
     /// (tank water, a shifted battery: [`ActuatorSet::point_masses`]): the mass `m + Σ m_i`,
     /// the centre of gravity `(m r_G + Σ m_i r_i) / (m + Σ m_i)` and the inertia about it

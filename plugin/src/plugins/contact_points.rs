@@ -471,7 +471,7 @@ fn probes(shape: &dyn Shape) -> Vec<(Vec3, f32)> {
 /// The enabled, non-sensor Rapier colliders of the body `entity`. While the hydrodynamic
 /// bodies are `parked` (their Rapier bodies disabled, and so their colliders; no collider is
 /// disabled in the world then), every collider of theirs counts as enabled.
-pub fn colliders<'a>(
+pub(crate) fn colliders<'a>(
     ctx: &'a RapierContext,
     entity: Entity,
     parked: bool,

@@ -23,9 +23,7 @@ use bevy_hydrodynamics::ContactForces;
 use bevy_hydrodynamics::FloatingOrigin;
 use bevy_hydrodynamics::frames::state_to_bevy;
 use bevy_hydrodynamics::model::sensors::DvlSpec;
-use bevy_hydrodynamics::model::{
-    ActuatorState, ContactMass, Environment, VehicleModel, VehicleState,
-};
+use bevy_hydrodynamics::model::{ActuatorState, Environment, VehicleModel, VehicleState};
 use bevy_hydrodynamics::plugins::contact_points::{self, Bound, Obstacle};
 use bevy_hydrodynamics::plugins::contacts::{ContactMember, Solved};
 use bevy_hydrodynamics::plugins::sensors::dvl_beam;
@@ -210,7 +208,11 @@ impl Basin {
             let model = &v.models[i];
             let member = ContactMember {
                 model: model.clone(),
-                rapier: rapier_body(model, v.acting(i), &v.environments[i], v.kinds),
+                rapier: model.contact_mass_at(
+                    v.acting(i),
+                    v.environments[i].density,
+                    Some(v.kinds),
+                ),
                 start: placed.start,
                 free: v.states[i],
             };
@@ -228,9 +230,9 @@ impl Basin {
             .map(|o| Obstacle::new(&o.collider))
             .collect();
         let points = contact_points::find_points(&mut shapes, &obstacles, |k, shape| {
-            let geometry = &v.placed[index[k]].as_deref().map(|p| &p.geometry);
-            if let Some(g) = geometry {
-                shape.with_pieces(g.colliders.iter(), &members[k].start, &origin);
+            if let Some(placed) = v.placed[index[k]].as_deref() {
+                let colliders = placed.geometry.colliders.iter();
+                shape.with_pieces(colliders, &members[k].start, &origin);
             }
         });
         if points.is_empty() {
@@ -245,24 +247,6 @@ impl Basin {
                 Some((index[k], state, forces))
             })
             .collect()
-    }
-}
-
-/// The rigid body Rapier would carry for `model` with its actuators acting at `acting` (the
-/// plugin's Actuate keeps it: tank water, a shifted battery), in water `env`.
-fn rapier_body(
-    model: &VehicleModel,
-    acting: &[f64],
-    env: &Environment,
-    kinds: &[&'static str],
-) -> ContactMass {
-    if model.actuators.changes_mass() {
-        let masses = model
-            .actuators
-            .point_masses_of(acting, env.density, Some(kinds));
-        model.contact_mass_with(&masses)
-    } else {
-        model.contact_mass()
     }
 }
 

@@ -42,8 +42,16 @@ impl Arena {
     /// kinds, and a DVL (through Bevy its beam sees the other vehicles where Rapier moves them,
     /// which the arena does not step).
     pub fn from_fleet(fleet: &LoadedFleet) -> Result<Self, ArenaRefusal> {
+        // a member's controllers and sensors are the fleet's
         let (s, file) = (&fleet.scenario, fleet.path.display().to_string());
         refuse_unserved(s, &file)?;
+        if s.sensors.as_ref().is_some_and(|x| x.dvl.is_some()) && fleet.members.len() > 1 {
+            return Err(ArenaRefusal {
+                file,
+                field: "sensors.dvl".to_string(),
+                message: "a DVL beside other vehicles sees them where Rapier moves them: the arena core does not run it (Simulation does)".to_string(),
+            });
+        }
         let mut arena = Self::of_scenario(s);
         let basin = arena.add_basin();
         if let Some(depth) = s.seabed {
@@ -52,18 +60,6 @@ impl Arena {
             arena.add_fixed(basin, &collider, transform);
         }
         for m in &fleet.members {
-            let own = &m.loaded.scenario;
-            refuse_unserved(own, &file)?;
-            if own.sensors.as_ref().is_some_and(|x| x.dvl.is_some()) && fleet.members.len() > 1 {
-                return Err(ArenaRefusal {
-                    file,
-                    field: "sensors.dvl".to_string(),
-                    message: format!(
-                        "vehicle `{}`: a DVL beside other vehicles sees them where Rapier moves them: the arena core does not run it (Simulation does)",
-                        m.name
-                    ),
-                });
-            }
             let crew = Arc::new(crew_of(&m.loaded, &file)?);
             arena.seat(Some(basin), &m.loaded, crew)?;
         }

@@ -90,11 +90,7 @@ pub fn actuate(
                 dt,
             );
             if model.actuators.changes_mass() {
-                let masses =
-                    model
-                        .actuators
-                        .point_masses_of(&actuators.acting, env.density, Some(&kinds));
-                let now = model.contact_mass_with(&masses);
+                let now = model.contact_mass_at(&actuators.acting, env.density, Some(&kinds));
                 follow_mass(&now, &start, &origin.ned(), &mut pose, rapier);
             }
         },
