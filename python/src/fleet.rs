@@ -48,7 +48,7 @@ impl FleetSimulator {
                 "actions has shape {shape:?}; expected {expected}"
             )));
         }
-        let flat = action.as_slice().map_err(|e| value_error(e.to_string()))?;
+        let flat = action.as_slice().map_err(value_error)?;
         self.core.check_action(flat).map_err(value_error)?;
         Ok(flat)
     }
@@ -106,9 +106,7 @@ impl FleetSimulator {
                 "states has shape {out_shape:?}; expected [{n}, {STATE_LEN}] (vehicles × state)"
             )));
         }
-        let states = states
-            .as_slice_mut()
-            .map_err(|e| value_error(e.to_string()))?;
+        let states = states.as_slice_mut().map_err(value_error)?;
         let core = &mut self.core;
         Ok(py.detach(move || {
             let diverged = core.step(action, repeat);

@@ -44,8 +44,8 @@ pyo3::create_exception!(
     "The simulation diverged (non-finite state or a speed beyond the scenario's limits)."
 );
 
-fn value_error(e: String) -> PyErr {
-    PyValueError::new_err(e)
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
 }
 
 /// One scenario stepped from Python.
@@ -94,10 +94,7 @@ impl Simulator {
         action: PyReadonlyArray1<'_, f64>,
         repeat: usize,
     ) -> PyResult<bool> {
-        let action = action
-            .as_slice()
-            .map_err(|e| value_error(e.to_string()))?
-            .to_vec();
+        let action = action.as_slice().map_err(value_error)?.to_vec();
         self.core.check_action(&action).map_err(value_error)?;
         let core = &mut self.core;
         py.detach(move || core.step_alone(&action, repeat))
@@ -196,7 +193,7 @@ impl VectorSimulator {
         engine: &str,
     ) -> PyResult<Self> {
         if n == 0 {
-            return Err(value_error("n must be at least 1".into()));
+            return Err(value_error("n must be at least 1"));
         }
         let choice = EngineChoice::from_name(engine).map_err(value_error)?;
         let cores = (0..n)
@@ -246,15 +243,13 @@ impl VectorSimulator {
                 "states has shape {out_shape:?}; expected [{n}, {STATE_LEN}]"
             )));
         }
-        let actions = actions.as_slice().map_err(|e| value_error(e.to_string()))?;
+        let actions = actions.as_slice().map_err(value_error)?;
         for (k, row) in actions.chunks(channels).enumerate() {
             self.cores[k]
                 .check_action(row)
                 .map_err(|e| value_error(format!("simulation {k}: {e}")))?;
         }
-        let states = states
-            .as_slice_mut()
-            .map_err(|e| value_error(e.to_string()))?;
+        let states = states.as_slice_mut().map_err(value_error)?;
         let (cores, pool) = (&mut self.cores, &self.pool);
         Ok(py.detach(move || {
             use rayon::prelude::*;
@@ -298,7 +293,7 @@ impl VectorSimulator {
                 "out has shape {shape:?}; expected [{n}, {width}] (simulations × sensor readings)"
             )));
         }
-        let out = out.as_slice_mut().map_err(|e| value_error(e.to_string()))?;
+        let out = out.as_slice_mut().map_err(value_error)?;
         for (core, row) in self.cores.iter().zip(out.chunks_mut(width.max(1))) {
             row.copy_from_slice(&core.sensors(0));
         }
@@ -361,7 +356,7 @@ impl VectorSimulator {
 /// The number of runs in a sweep file (refused as `hydro-headless sweep` refuses it).
 #[pyfunction]
 fn sweep_size(sweep: PathBuf) -> PyResult<usize> {
-    let s = Sweep::load(&sweep).map_err(|e| value_error(e.to_string()))?;
+    let s = Sweep::load(&sweep).map_err(value_error)?;
     Ok(s.runs.len())
 }
 
@@ -369,7 +364,7 @@ fn sweep_size(sweep: PathBuf) -> PyResult<usize> {
 /// `hydro-headless sweep` writes to `runs/NNNNNN/result.json`.
 #[pyfunction]
 fn sweep_run(py: Python<'_>, sweep: PathBuf, k: usize) -> PyResult<String> {
-    let s = Sweep::load(&sweep).map_err(|e| value_error(e.to_string()))?;
+    let s = Sweep::load(&sweep).map_err(value_error)?;
     if k >= s.runs.len() {
         return Err(value_error(format!(
             "run {k} out of range for {} runs",
@@ -386,7 +381,7 @@ fn sweep_run(py: Python<'_>, sweep: PathBuf, k: usize) -> PyResult<String> {
 /// gives it now (as `hydro-headless sweep` resumes), None for a run still to do.
 #[pyfunction]
 fn sweep_previous(sweep: PathBuf, out: PathBuf) -> PyResult<Vec<Option<String>>> {
-    let s = Sweep::load(&sweep).map_err(|e| value_error(e.to_string()))?;
+    let s = Sweep::load(&sweep).map_err(value_error)?;
     (0..s.runs.len())
         .map(|k| {
             previous_result(&s, &out, k)
@@ -400,17 +395,17 @@ fn sweep_previous(sweep: PathBuf, out: PathBuf) -> PyResult<Vec<Option<String>>>
 /// Writes a run's result JSON to `out/runs/NNNNNN/result.json` as `hydro-headless sweep` does.
 #[pyfunction]
 fn sweep_save(out: PathBuf, result: String) -> PyResult<()> {
-    let r: RunResult = serde_json::from_str(&result).map_err(|e| value_error(e.to_string()))?;
+    let r: RunResult = serde_json::from_str(&result).map_err(value_error)?;
     save_result(&out, &r).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
 /// The results table (`results.csv`) of a sweep from its runs' result JSON, in run order.
 #[pyfunction]
 fn sweep_table(sweep: PathBuf, results: Vec<String>) -> PyResult<String> {
-    let s = Sweep::load(&sweep).map_err(|e| value_error(e.to_string()))?;
+    let s = Sweep::load(&sweep).map_err(value_error)?;
     let mut parsed = results
         .iter()
-        .map(|r| serde_json::from_str::<RunResult>(r).map_err(|e| value_error(e.to_string())))
+        .map(|r| serde_json::from_str::<RunResult>(r).map_err(value_error))
         .collect::<PyResult<Vec<_>>>()?;
     parsed.sort_by_key(|r| r.run);
     Ok(results_csv(&s, parsed.iter()))
@@ -421,7 +416,7 @@ fn sweep_table(sweep: PathBuf, results: Vec<String>) -> PyResult<String> {
 /// one without expectations, is a ValueError naming the file, the field and the line.
 #[pyfunction]
 fn check_scenario(py: Python<'_>, path: PathBuf) -> PyResult<(String, String)> {
-    let prepared = prepare(&path, &[]).map_err(|e| value_error(e.to_string()))?;
+    let prepared = prepare(&path, &[]).map_err(value_error)?;
     if expectations(&prepared.loaded).is_empty() {
         return Err(value_error(
             CheckError::NoExpectations(path.clone()).to_string(),

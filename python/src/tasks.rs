@@ -123,7 +123,7 @@ impl PyTaskEnvs {
             })
             .map_err(value_error)?;
         let envs = match max_steps {
-            Some(0) => return Err(value_error("max_steps must be at least 1".into())),
+            Some(0) => return Err(value_error("max_steps must be at least 1")),
             Some(steps) => envs.with_max_steps(steps),
             None => envs,
         };
@@ -154,16 +154,15 @@ impl PyTaskEnvs {
         let mask = mask
             .map(|a| a.as_slice().map(<[bool]>::to_vec))
             .transpose()
-            .map_err(|e| value_error(e.to_string()))?;
+            .map_err(value_error)?;
         if overrides.is_some() && mask.is_some() {
             return Err(value_error(
-                "overrides hold for every environment: reset them all (no mask) to give them"
-                    .into(),
+                "overrides hold for every environment: reset them all (no mask) to give them",
             ));
         }
         let obs = PyArray2::<f32>::zeros(py, [n, m], false);
         // SAFETY: a fresh, contiguous array no one else holds yet
-        let out = unsafe { obs.as_slice_mut() }.map_err(|e| value_error(e.to_string()))?;
+        let out = unsafe { obs.as_slice_mut() }.map_err(value_error)?;
         let (envs, pool) = (&mut self.envs, &self.pool);
         py.detach(|| {
             pool.install(|| match &overrides {
@@ -198,27 +197,17 @@ impl PyTaskEnvs {
         // SAFETY: fresh, contiguous arrays no one else holds yet, each borrowed once
         let out = unsafe {
             StepOut {
-                obs: obs.as_slice_mut().map_err(|e| value_error(e.to_string()))?,
-                rewards: rewards
-                    .as_slice_mut()
-                    .map_err(|e| value_error(e.to_string()))?,
-                terminated: terminated
-                    .as_slice_mut()
-                    .map_err(|e| value_error(e.to_string()))?,
-                truncated: truncated
-                    .as_slice_mut()
-                    .map_err(|e| value_error(e.to_string()))?,
+                obs: obs.as_slice_mut().map_err(value_error)?,
+                rewards: rewards.as_slice_mut().map_err(value_error)?,
+                terminated: terminated.as_slice_mut().map_err(value_error)?,
+                truncated: truncated.as_slice_mut().map_err(value_error)?,
                 final_obs: if same {
-                    final_obs
-                        .as_slice_mut()
-                        .map_err(|e| value_error(e.to_string()))?
+                    final_obs.as_slice_mut().map_err(value_error)?
                 } else {
                     spare_obs
                 },
                 finished: if same {
-                    finished
-                        .as_slice_mut()
-                        .map_err(|e| value_error(e.to_string()))?
+                    finished.as_slice_mut().map_err(value_error)?
                 } else {
                     spare_finished
                 },
