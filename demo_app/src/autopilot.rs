@@ -102,7 +102,10 @@ pub struct DemoAutopilotPlugin;
 
 impl Plugin for DemoAutopilotPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Update, (engage_at_start, autopilot_keys))
+        // engaged (and a scenario's sensors given) before the first fixed step after the
+        // vehicle is placed (in `Update`): the frame's fixed steps run after `PreUpdate`
+        app.add_systems(PreUpdate, engage_at_start)
+            .add_systems(Update, autopilot_keys)
             .add_systems(
                 FixedUpdate,
                 follow_schedule
@@ -125,6 +128,15 @@ fn engage_at_start(
 ) {
     for (entity, body, transform, velocity) in &placed {
         let scenario = plan.scenario.as_ref().and_then(|s| s.autopilot.as_ref());
+        let mut entity = commands.entity(entity);
+        // a played scenario's sensors, autopilot or not (a policy reads the depth sensor)
+        let sensors = plan
+            .scenario
+            .as_ref()
+            .and_then(|s| s.scenario.sensors.clone());
+        if let (PilotMode::Scenario, Some(sensors)) = (pilot.mode, sensors) {
+            insert_sensors(&mut entity, &sensors);
+        }
         let autopilot = match (pilot.mode, scenario) {
             (PilotMode::Scenario, Some(a)) => Autopilot {
                 pilot: a.pilot.clone(),
@@ -145,15 +157,7 @@ fn engage_at_start(
                 a
             }
         };
-        let mut entity = commands.entity(entity);
         entity.insert(autopilot);
-        let sensors = plan
-            .scenario
-            .as_ref()
-            .and_then(|s| s.scenario.sensors.clone());
-        if let (PilotMode::Scenario, Some(sensors)) = (pilot.mode, sensors) {
-            insert_sensors(&mut entity, &sensors);
-        }
     }
 }
 

@@ -17,10 +17,12 @@ use crate::flight_keys::FlightKeys;
 use crate::key_bindings::{BINDINGS, keys_of};
 use crate::keyboard::HelpVisible;
 use crate::options::StartPlan;
+use crate::policy::{PolicyStatus, flying_line};
 use crate::simulation::{
-    DemoVehicle, HISTORY_SECONDS, Pilot, PilotMode, SimClock, SimStatus, Telemetry, VehiclePlaced,
+    DemoVehicle, HISTORY_SECONDS, Pilot, SimClock, SimStatus, Telemetry, VehiclePlaced,
 };
 use crate::vehicle_files::CurrentVehicle;
+use hydro_scenario::policy::PolicyPilot;
 
 /// Simulation time against wall-clock time over the last seconds.
 #[derive(Resource, Default, Debug)]
@@ -154,6 +156,7 @@ type VehicleReadout<'a> = (
     &'a ActuatorStates,
     Option<&'a Allocation>,
     Option<&'a Autopilot>,
+    Option<&'a PolicyPilot>,
 );
 
 #[allow(clippy::too_many_arguments)]
@@ -167,6 +170,7 @@ fn state_panel(
     camera: Res<CameraMode>,
     current: Res<CurrentVehicle>,
     plan: Res<StartPlan>,
+    policy_status: Res<PolicyStatus>,
     vehicle: Query<VehicleReadout, With<DemoVehicle>>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
@@ -180,16 +184,19 @@ fn state_panel(
                 .vehicle_files
                 .get(current.index)
                 .map_or("-", |s| s.as_str());
-            let Ok((body, actuators, allocation, autopilot)) = vehicle.single() else {
+            let Ok((body, actuators, allocation, autopilot, policy)) = vehicle.single() else {
                 ui.label(format!("{file}: no valid vehicle yet"));
                 return;
             };
             ui.strong(format!("{}  ({file})", body.model.spec.name));
-            let mode = match pilot.mode {
-                PilotMode::Manual => "keyboard",
-                PilotMode::Scenario => "scenario schedule",
-            };
-            ui.label(format!("commands: {mode}   camera: {}", camera.name()));
+            ui.label(flying_line(pilot.mode, autopilot, policy));
+            if let Some(unfit) = &policy_status.unfit {
+                ui.label(format!("policy: {unfit}"));
+            }
+            if let Some(note) = policy.and_then(|p| p.missing_sensor()) {
+                ui.label(format!("policy: {note}"));
+            }
+            ui.label(format!("camera: {}", camera.name()));
             if let Some(a) = autopilot {
                 ui.label(crate::autopilot::autopilot_line(a));
             }

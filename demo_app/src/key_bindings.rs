@@ -44,6 +44,8 @@ pub enum Action {
     HeadingLeft,
     /// Heading set-point to starboard.
     HeadingRight,
+    /// Who flies next: keyboard, autopilot, policy.
+    Handover,
     /// Pause or resume.
     Pause,
     /// One physics step while paused.
@@ -120,6 +122,7 @@ bindings! {
     HeadingHold [KeyX] "X" "heading hold on / off (engages at the heading now)";
     HeadingLeft [KeyQ] "Q" "heading hold: set-point 10° to port";
     HeadingRight [KeyE] "E" "heading hold: set-point 10° to starboard";
+    Handover [KeyM] "M" "who flies: keyboard, autopilot, policy (with a policy)";
     Pause [Space, KeyP] "Space / P" "pause / resume";
     Step [Period, KeyN] ". / N" "one physics step (while paused)";
     Reset [KeyR] "R" "reset the vehicle to the start";

@@ -19,6 +19,7 @@ pub mod inputs;
 pub mod key_bindings;
 pub mod keyboard;
 pub mod options;
+pub mod policy;
 pub mod scene;
 pub mod screenshot;
 pub mod simulation;
@@ -49,6 +50,7 @@ fn add_simulation(app: &mut App, plan: StartPlan) {
             vehicle_files::VehicleFilesPlugin,
             simulation::SimulationPlugin,
             autopilot::DemoAutopilotPlugin,
+            policy::DemoPolicyPlugin,
         ))
         .add_plugins(scene::SceneCollidersPlugin);
 }

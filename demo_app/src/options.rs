@@ -26,6 +26,11 @@ pub struct DemoOptions {
     /// schedule. Any flight key takes over from the schedule.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
+    /// A trained policy (ONNX, exported by `bevy_hydro.onnx`) flying the vehicle from the
+    /// start; `M` hands control between keyboard, autopilot and policy. A played scenario's
+    /// `policy` is flown without it.
+    #[arg(long, value_name = "FILE.onnx")]
+    pub policy: Option<PathBuf>,
     /// Render `--frames` frames, save the last as this PNG and exit.
     #[arg(long, value_name = "PATH", value_parser = parse_png_path)]
     pub screenshot: Option<PathBuf>,
@@ -70,6 +75,9 @@ pub enum StartError {
     /// The scenario file is missing, malformed or invalid.
     #[error(transparent)]
     Scenario(#[from] FileError),
+    /// The policy file is missing, corrupt or its contract is unknown.
+    #[error(transparent)]
+    Policy(#[from] hydro_scenario::policy::PolicyError),
     /// The vehicle file or folder does not exist.
     #[error("{path}: {message}")]
     Vehicle {
@@ -110,6 +118,8 @@ pub struct StartPlan {
     pub initial_commands: BTreeMap<String, f64>,
     /// Depth of the seabed \[m\], below the start.
     pub seabed_depth: f64,
+    /// The policy flying the vehicle, if any ([`crate::policy`]).
+    pub policy: Option<crate::policy::DemoPolicy>,
 }
 
 /// The folder of the workspace's `assets/` (the demo is run from the repository).
@@ -148,16 +158,19 @@ impl StartPlan {
     /// reported before the window opens; a bad vehicle file is not fatal (the demo shows the
     /// error and waits for the file to be mended).
     pub fn from_options(options: &DemoOptions) -> Result<Self, StartError> {
-        match &options.scenario {
-            Some(path) => Self::from_scenario(path),
+        let mut plan = match &options.scenario {
+            Some(path) => Self::from_scenario(path)?,
             None => {
                 let file = options
                     .vehicle
                     .clone()
                     .unwrap_or_else(|| assets_dir().join("vehicles/remus100.ron"));
-                Self::from_vehicle(&file)
+                Self::from_vehicle(&file)?
             }
-        }
+        };
+        plan.policy =
+            crate::policy::DemoPolicy::of(options.policy.as_deref(), plan.scenario.as_ref())?;
+        Ok(plan)
     }
 
     fn locate(file: &Path) -> Result<(PathBuf, Vec<String>, usize), StartError> {
@@ -211,6 +224,7 @@ impl StartPlan {
             scenario: None,
             initial_commands: BTreeMap::from([("propeller".to_string(), CRUISE_SHAFT_SPEED)]),
             seabed_depth: (depth + SEABED_BELOW_START).max(MIN_SEABED_DEPTH),
+            policy: None,
         })
     }
 
@@ -235,6 +249,7 @@ impl StartPlan {
             seabed_depth: s
                 .seabed
                 .unwrap_or((s.initial.position[2] + SEABED_BELOW_START).max(MIN_SEABED_DEPTH)),
+            policy: crate::policy::DemoPolicy::of(None, Some(&loaded))?,
             scenario: Some(loaded),
         })
     }

@@ -175,6 +175,7 @@ impl Plugin for SimulationPlugin {
                 FixedUpdate,
                 apply_commands
                     .in_set(HydroSystems::Control)
+                    .before(hydro_scenario::policy::fly_policies)
                     .before(bevy_hydrodynamics::plugins::control::run_autopilots),
             )
             .add_systems(FixedPostUpdate, record_step.after(PhysicsSet::Writeback));

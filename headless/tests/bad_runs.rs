@@ -191,3 +191,31 @@ fn a_vehicle_name_cannot_break_the_coefficient_file_comment() {
         "{text}"
     );
 }
+
+#[test]
+fn a_corrupt_or_unfitting_policy_exits_2_naming_the_scenario_field_line_and_file() {
+    let scenario = assets().join("scenarios/remus_depth_policy.ron");
+    let text = std::fs::read_to_string(&scenario).expect("scenario");
+    let line = line_of(&text, "    policy: (");
+    let dir = temp_dir("policy-files");
+    let corrupt = dir.join("corrupt.onnx");
+    std::fs::write(&corrupt, b"\x08\x07 not a model").expect("written");
+    let set = format!("policy.file={}", corrupt.display());
+    let (code, _, err) = run_in("corrupt-policy", &scenario, &["--set", &set]);
+    assert_eq!(code, Some(2), "{err}");
+    for s in [
+        format!("{}:{line}: field `policy.file`", scenario.display()),
+        corrupt.display().to_string(),
+        "not an ONNX model".to_string(),
+    ] {
+        assert!(err.contains(&s), "`{s}` not in: {err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+    // the depth policy on a scenario without the depth sensor its observation reads
+    let (code, _, err) = run_in("no-sensor", &scenario, &["--set", "sensors=null"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("field `sensors.depth`") && err.contains("remus_depth.onnx"),
+        "{err}"
+    );
+}

@@ -30,6 +30,7 @@ from ._hydro import (
 )
 
 from .checks import CheckReport, CheckResult, assert_scenario, check  # noqa: E402
+from .onnx import OnnxPolicy  # noqa: E402
 
 __all__ = [
     "STATE_LEN",
@@ -39,6 +40,7 @@ __all__ = [
     "check",
     "DivergedError",
     "FleetSimulator",
+    "OnnxPolicy",
     "Simulator",
     "TaskEnvs",
     "VectorSimulator",

@@ -15,7 +15,8 @@ an arena core with no Bevy world, and its observations, rewards, draws and autor
 computed there; the same episode flies to the bit through Bevy + Rapier (tested in
 ``tests/tests/tasks.rs``). ``reset(seed=s)`` draws the episode from SplitMix64 stream ``s`` (``info["overrides"]`` lists
 the draw as scenario overrides: a ``Simulator`` of the scenario with them flies the episode to
-the bit); ``reset(options={"overrides": [...]})`` adds scenario overrides for the episode it
+the bit; ``info["goal"]`` is the episode's goal as an override of a scenario's ``policy.goal`` writes it,
+JSON); ``reset(options={"overrides": [...]})`` adds scenario overrides for the episode it
 starts and every one after it, a later call's replacing them (refused with ``ValueError``
 where they take away a channel the task commands). The single environment truncates through
 gymnasium's ``TimeLimit`` (``gym.make(id, max_episode_steps=N)``; the task's own by default).
@@ -121,7 +122,8 @@ class HydroEnv(gym.Env):
         super().reset(seed=seed)
         overrides = (options or {}).get("overrides")
         obs = self.core.reset(seed=seed, overrides=overrides)
-        return obs[0], {"overrides": self.core.episode_overrides(0)}
+        info = {"overrides": self.core.episode_overrides(0), "goal": self.core.episode_goal(0)}
+        return obs[0], info
 
     def step(self, action):
         obs, rewards, terminated, truncated, _ = self.core.step(np.asarray(action))

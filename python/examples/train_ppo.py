@@ -7,6 +7,9 @@ action on unseen seeds. Needs torch: `pip install "./python[train]"` (a large do
     # through the small SB3 adapter below), evaluated every --eval-every steps until the mean
     # return on the unseen seeds reaches --target; prints the training wall time to it
     python python/examples/train_ppo.py --envs 16 --target -250 [--steps 200000]
+    # the trained actor exported to ONNX with its contract (bevy_hydro.onnx), flown by a Bevy
+    # app's PolicyPilot or a scenario's `policy`; its actions checked against tract's
+    python python/examples/train_ppo.py --onnx out/ppo_depth.onnx
 
 Episodes are 100 steps (10 s); the return is the mean over seeds 100-104 of the deterministic
 policy in the single environment. The wall time counts training only (the evaluations are
@@ -93,6 +96,7 @@ def main() -> None:
     parser.add_argument("--envs", type=int, default=0, help="sub-environments (0: the single env)")
     parser.add_argument("--target", type=float, default=None, help="stop at this mean return")
     parser.add_argument("--eval-every", type=int, default=8192)
+    parser.add_argument("--onnx", default=None, help="export the deterministic actor to this file")
     args = parser.parse_args()
     evaluation = gym.make("BevyHydro/RemusDepth-v0", max_episode_steps=EPISODE_STEPS)
     if args.envs == 0:
@@ -135,6 +139,14 @@ def main() -> None:
     reached = [h for h in checkpoints.history if args.target is not None and h[2] >= args.target]
     if reached:
         print(f"reached {args.target} after {reached[0][0]} steps, {reached[0][1]:.1f} s of training")
+    if args.onnx:
+        from bevy_hydro.onnx import OnnxPolicy, export_sb3_ppo
+
+        path = export_sb3_ppo(model, evaluation, args.onnx, trained_by=f"python/examples/train_ppo.py --steps {args.steps} --envs {args.envs} (PPO seed 0)")
+        obs = np.random.default_rng(0).normal(0.0, 0.5, (1000, 5)).astype(np.float32)
+        ours = OnnxPolicy(path).act(obs)
+        sb3 = np.stack([model.predict(o, deterministic=True)[0] for o in obs])
+        print(f"wrote {path}; |tract - SB3| <= {np.abs(np.clip(ours, -1, 1) - sb3).max():.2e} on 1000 observations")
 
 
 if __name__ == "__main__":

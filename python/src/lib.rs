@@ -30,6 +30,7 @@ use pyo3::prelude::*;
 
 mod core;
 mod fleet;
+mod policy;
 mod tasks;
 
 use hydro_scenario::check::{CheckError, Table, expectations, prepare, run_checks};
@@ -454,6 +455,7 @@ fn _hydro(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<VectorSimulator>()?;
     m.add_class::<fleet::FleetSimulator>()?;
     m.add_class::<tasks::PyTaskEnvs>()?;
+    m.add_class::<policy::PyOnnxPolicy>()?;
     m.add("DivergedError", m.py().get_type::<DivergedError>())?;
     m.add("STATE_LEN", STATE_LEN)?;
     m.add_function(wrap_pyfunction!(build_assets_dir, m)?)?;

@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use hydro_scenario::policy::Contract;
 use hydro_scenario::tasks::TaskKind;
 use hydro_scenario::tasks::envs::{Autoreset, StepOut, TaskEnvs, check_actions};
 use numpy::{
@@ -254,6 +255,20 @@ impl PyTaskEnvs {
     /// `Simulator` of the scenario with them flies the episode to the bit.
     fn episode_overrides(&self, index: usize) -> PyResult<Vec<String>> {
         Ok(self.envs.episode_overrides(self.index(index)?))
+    }
+
+    /// Sub-environment `index`'s episode goal as a scenario override's value of `policy.goal`
+    /// (JSON, `{"Depth":{"target":13.2}}`), every number to the bit.
+    fn episode_goal(&self, index: usize) -> PyResult<String> {
+        Ok(self.envs.episode(self.index(index)?).goal().to_json())
+    }
+
+    /// What a policy trained here is trained on, as JSON (`hydro_scenario::policy::Contract`):
+    /// the environment, the observation's names, scaling and sensors, the channels and their
+    /// ranges, the control period and step. `bevy_hydro.onnx` writes it into the ONNX file.
+    #[getter]
+    fn contract(&self) -> String {
+        Contract::of_envs(&self.envs).to_json()
     }
 
     /// Environment steps sub-environment `index` took in its episode.

@@ -42,6 +42,9 @@ pub fn add_physics_with(
     })
     .insert_resource(Time::<Fixed>::from_seconds(dt))
     .insert_resource(WaterEnvironment(environment));
+    // a scenario's policy pilot (crate::policy)
+    #[cfg(feature = "policy")]
+    app.add_plugins(crate::policy::PolicyPlugin::default());
 }
 
 /// Runs exactly one fixed step (`FixedMain`, with Rapier and the hydrodynamics inside) without

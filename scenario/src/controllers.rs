@@ -36,10 +36,12 @@ impl Controller for LoadedAutopilot {
 }
 
 impl LoadedScenario {
-    /// The vehicle's controllers: the autopilot, if the scenario has one, then the user's, in
-    /// the file's order.
+    /// The vehicle's controllers: the autopilot, if the scenario has one, its policy, if it has
+    /// one, then the user's, in the file's order.
     pub fn controllers(&self) -> impl Iterator<Item = &dyn Controller> {
         let autopilot = self.autopilot.iter().map(|a| a as &dyn Controller);
-        autopilot.chain(self.scenario.controllers.iter().map(|c| c.controller()))
+        let policy = self.policy.iter().map(|p| p as &dyn Controller);
+        let users = self.scenario.controllers.iter().map(|c| c.controller());
+        autopilot.chain(policy).chain(users)
     }
 }

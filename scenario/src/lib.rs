@@ -25,6 +25,7 @@ pub mod check;
 pub mod controllers;
 pub mod expect;
 pub mod fleet;
+pub mod policy;
 pub mod record;
 pub mod run;
 pub mod scenario;

@@ -16,6 +16,8 @@ use bevy_hydrodynamics::model::{ActuatorState, Environment, Integrator, SpecErro
 use bevy_hydrodynamics::{ControllerSpec, InitialState};
 
 use crate::expect::Expectation;
+use crate::policy::LoadedPolicy;
+use crate::tasks::Goal;
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
@@ -383,6 +385,11 @@ pub struct Scenario {
     /// `HydroSystems::Control` and their columns follow its columns in the telemetry.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub controllers: Vec<ControllerSpec>,
+    /// A trained policy flying the vehicle, if any (`policy: (file: "../policies/remus_depth.onnx",
+    /// goal: Depth(target: 15.0))`; [`crate::policy`], the `policy` feature): it commands its
+    /// channels every step, before the autopilot, acting once a control period.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub policy: Option<PolicySpec>,
     /// Sensors, if any.
     #[serde(default)]
     pub sensors: Option<SensorsSpec>,
@@ -417,6 +424,18 @@ pub struct Scenario {
     pub expect: Vec<Expectation>,
 }
 
+/// A trained policy flying a scenario's vehicle ([`crate::policy`]).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PolicySpec {
+    /// Its ONNX file (exported by `bevy_hydro.onnx`), relative to the scenario file's folder.
+    pub file: String,
+    /// What it aims at: its task's [`Goal`] (`Depth(target: 15.0)`); a station task's
+    /// default is the start.
+    #[serde(default)]
+    pub goal: Option<Goal>,
+}
+
 /// A scenario with its vehicle loaded and checked.
 #[derive(Clone, Debug)]
 pub struct LoadedScenario {
@@ -434,6 +453,8 @@ pub struct LoadedScenario {
     pub schedule: InputSchedule,
     /// The autopilot, if the scenario has one.
     pub autopilot: Option<LoadedAutopilot>,
+    /// The policy flying it, if the scenario has one.
+    pub policy: Option<LoadedPolicy>,
 }
 
 /// The deepest seabed a scenario may have \[m\] (the Challenger Deep is 10 935 m).
@@ -912,6 +933,8 @@ pub(crate) fn resolve(
     )
     .map_err(invalid)?;
     let autopilot = scenario.resolve_autopilot(&vehicle).map_err(invalid)?;
+    let policy =
+        LoadedPolicy::resolve(&scenario, path, &vehicle, autopilot.as_ref()).map_err(invalid)?;
     for (i, c) in scenario.controllers.iter().enumerate() {
         let field = |f: String| match f.is_empty() {
             true => format!("controllers[{i}]"),
@@ -928,6 +951,7 @@ pub(crate) fn resolve(
         initial_actuators,
         schedule,
         autopilot,
+        policy,
     })
 }
 

@@ -376,10 +376,12 @@ fn the_waypoint_task_stepped_past_its_end_pays_nothing_more() {
         UnitQuaternion::identity(),
         Vector6::zeros(),
     );
-    let rewards: Vec<(f64, bool)> = (0..5).map(|_| ep.reward(&state, &[0.0], &[0.5])).collect();
+    let rewards: Vec<(f64, bool)> = (0..5)
+        .map(|_| ep.reward(&state.eta(), &[0.0], &[0.5]))
+        .collect();
     assert_eq!(rewards[..3], [(10.0, false), (10.0, false), (10.0, true)]);
     assert_eq!(rewards[3..], [(0.0, true), (0.0, true)]);
     let mut obs = [0.0f32; 6];
-    ep.observe(&state, None, &mut obs);
+    ep.observe(&state.eta(), &state.nu, None, &mut obs);
     assert_eq!(obs[5], 0.0, "no waypoint left");
 }

@@ -98,16 +98,28 @@ impl Arena {
     }
 }
 
-/// Refuses what the arena does not serve, naming the field: a user's controllers.
+/// Refuses what the arena does not serve, naming the field: a user's controllers, a policy.
 fn refuse_unserved(s: &Scenario, file: &str) -> Result<(), ArenaRefusal> {
-    if s.controllers.is_empty() {
-        return Ok(());
+    let refuse = |field: &str, what: &str| {
+        Err(ArenaRefusal {
+            file: file.to_string(),
+            field: field.to_string(),
+            message: format!("{what}: the arena core does not run it (Simulation does)"),
+        })
+    };
+    if !s.controllers.is_empty() {
+        return refuse(
+            "controllers",
+            "a user's controllers (their systems live in a Bevy app)",
+        );
     }
-    Err(ArenaRefusal {
-        file: file.to_string(),
-        field: "controllers".to_string(),
-        message: "a user's controllers (their systems live in a Bevy app): the arena core does not run them (Simulation does)".to_string(),
-    })
+    if s.policy.is_some() {
+        return refuse(
+            "policy",
+            "a policy pilot (its caller acts: TaskEnvs steps a policy's actions)",
+        );
+    }
+    Ok(())
 }
 
 /// A scenario's crew, or the field the arena cannot carry it for (a user's sensor kind).

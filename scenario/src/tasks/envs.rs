@@ -14,10 +14,11 @@ use bevy_hydrodynamics::files::vehicle_with_overrides;
 use bevy_hydrodynamics::model::sensors::SplitMix64;
 use bevy_hydrodynamics::model::{ActuatorState, VehicleModel, VehicleState};
 
-use super::{DIVERGED_REWARD, Episode, TaskKind, command};
+use super::{DIVERGED_REWARD, Episode, TaskKind, command, depth_reading};
 use bevy_hydrodynamics::plugins::sensor_suite::{SensorSet, SensorsSpec};
 
 use crate::arena::Arena;
+use crate::policy::suite_has;
 use crate::scenario::{self, LoadedScenario};
 
 /// When a finished sub-environment starts its next episode (gymnasium 1.x's
@@ -409,9 +410,8 @@ impl TaskEnvs {
     /// Sub-environment `i`'s observation now into `out`.
     fn observe(&self, i: usize, out: &mut [f32]) {
         let state = &self.arena.states()[i];
-        self.subs[i]
-            .episode
-            .observe(state, self.arena.sensors(i), out);
+        let depth = depth_reading(self.arena.sensors(i));
+        (self.subs[i].episode).observe(&state.eta(), &state.nu, depth, out);
     }
 
     /// One environment step of every sub-environment: `actions` (`n × width`, each in
@@ -476,14 +476,14 @@ impl TaskEnvs {
             out.obs[row.clone()].fill(0.0);
         } else {
             let state = &self.arena.states()[i];
+            let eta = state.eta();
             let high = &self.high[i * w..(i + 1) * w];
-            let (reward, ended) = sub.episode.reward(state, commands, high);
+            let (reward, ended) = sub.episode.reward(&eta, commands, high);
             out.rewards[i] = reward;
             out.terminated[i] = ended;
             out.truncated[i] = !ended && sub.steps >= self.max_steps;
-            let sensors = self.arena.sensors(i);
-            sub.episode
-                .observe(state, sensors, &mut out.obs[row.clone()]);
+            let depth = depth_reading(self.arena.sensors(i));
+            (sub.episode).observe(&eta, &state.nu, depth, &mut out.obs[row.clone()]);
         }
         let done = out.terminated[i] || out.truncated[i];
         self.subs[i].done = done;
@@ -508,6 +508,11 @@ impl TaskEnvs {
                 d.reason
             )
         })
+    }
+
+    /// Whether the scenario has the sensor `name` (`depth`, `compass`, `imu`, `dvl`, `gps`).
+    pub fn has_sensor(&self, name: &str) -> bool {
+        suite_has(self.source.loaded.scenario.sensors.as_ref(), name)
     }
 
     /// The vehicle of the scenario (the nominal one, before any draw).

@@ -16,6 +16,7 @@ use bevy_hydrodynamics::model::sensors::SplitMix64;
 use bevy_hydrodynamics::model::vehicle_spec::VehicleSpec;
 use bevy_hydrodynamics::plugins::sensor_suite::SensorSet;
 use nalgebra::Vector6;
+use serde::{Deserialize, Serialize};
 
 pub mod envs;
 
@@ -161,6 +162,40 @@ impl TaskKind {
         self.observation_names().len()
     }
 
+    /// Each observation value's scale and offset, in [`Self::observation_names`] order: value
+    /// = clip(scale × quantity + offset, ±[`OBSERVATION_BOUND`]), the quantities in SI units
+    /// (depth: z − z_d, θ, q, w, u; waypoints: distance, sin and cos of the bearing, r, v, the
+    /// waypoints left; station: forward, starboard, below, heading error, u, v, w, r).
+    pub fn observation_scaling(self) -> &'static [(f64, f64)] {
+        match self {
+            Self::RemusDepth => &[
+                (1.0, 0.0),
+                (10.0, 0.0),
+                (10.0, 0.0),
+                (10.0, 0.0),
+                (1.0, -1.5),
+            ],
+            Self::RemusWaypoints => &[
+                (0.02, 0.0),
+                (1.0, 0.0),
+                (1.0, 0.0),
+                (1.0, 0.0),
+                (1.0, 0.0),
+                (1.0 / 3.0, 0.0),
+            ],
+            Self::RovStation => &[(1.0, 0.0); 8],
+        }
+    }
+
+    /// The sensors its observation reads where the scenario has them (`depth`: the depth error
+    /// is the pressure sensor's reading, the truth without one).
+    pub fn observation_sensors(self) -> &'static [&'static str] {
+        match self {
+            Self::RemusDepth => &["depth"],
+            Self::RemusWaypoints | Self::RovStation => &[],
+        }
+    }
+
     /// What each episode draws, in this order: the current, the mass, the buoyancy, the
     /// coefficient.
     pub fn randomisation(self) -> Randomisation {
@@ -285,6 +320,97 @@ pub enum Episode {
 /// Within this distance \[m\] a waypoint is reached.
 pub const WAYPOINT_ACCEPTANCE: f64 = 5.0;
 
+/// What an episode aims at, as a scenario flying a policy writes it (`policy: (…, goal:
+/// Depth(target: 15.0))`): the part of an [`Episode`] that is drawn, not what it has done.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub enum Goal {
+    /// The depth to hold \[m\] (`RemusDepth-v0`).
+    Depth {
+        /// The target depth \[m\].
+        target: f64,
+    },
+    /// The waypoints to fly through, (north, east) \[m\] (`RemusWaypoints-v0`).
+    Waypoints {
+        /// The waypoints, in order.
+        points: [[f64; 2]; 3],
+    },
+    /// The station to hold: north, east, depth \[m\] and heading \[rad\] (`RovStation-v0`).
+    Station {
+        /// North, east, depth, heading.
+        station: [f64; 4],
+    },
+}
+
+impl Goal {
+    /// The station at `eta`: its position and heading (a station episode's goal, the start).
+    pub fn station_at(eta: &Vector6<f64>) -> Self {
+        Self::Station {
+            station: [eta[0], eta[1], eta[2], eta[5]],
+        }
+    }
+
+    /// The task whose episodes have goals of this kind.
+    pub fn task(&self) -> TaskKind {
+        match self {
+            Self::Depth { .. } => TaskKind::RemusDepth,
+            Self::Waypoints { .. } => TaskKind::RemusWaypoints,
+            Self::Station { .. } => TaskKind::RovStation,
+        }
+    }
+
+    /// Its numbers, each finite, or the first that is not (its index among them).
+    pub fn check(&self) -> Result<(), String> {
+        let values: Vec<f64> = match self {
+            Self::Depth { target } => vec![*target],
+            Self::Waypoints { points } => points.iter().flatten().copied().collect(),
+            Self::Station { station } => station.to_vec(),
+        };
+        match values.iter().position(|v| !v.is_finite()) {
+            Some(k) => Err(format!(
+                "value {k} of the goal, {}, is not a finite number",
+                values[k]
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// The episode of this goal for a vehicle starting at `eta` (the first waypoint's
+    /// distance measured from it, as [`TaskKind::start`] does).
+    pub fn episode(&self, eta: &Vector6<f64>) -> Episode {
+        match *self {
+            Self::Depth { target } => Episode::Depth { target },
+            Self::Waypoints { points } => Episode::Waypoints {
+                points,
+                index: 0,
+                distance: waypoint(&points, 0, eta).0,
+            },
+            Self::Station { station } => Episode::Station { station },
+        }
+    }
+
+    /// The goal as a scenario override's value, JSON (`policy.goal={"Depth":{"target":15.0}}`),
+    /// every number to the bit.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).unwrap_or_default()
+    }
+}
+
+impl Episode {
+    /// What it aims at.
+    pub fn goal(&self) -> Goal {
+        match *self {
+            Self::Depth { target } => Goal::Depth { target },
+            Self::Waypoints { points, .. } => Goal::Waypoints { points },
+            Self::Station { station } => Goal::Station { station },
+        }
+    }
+}
+
+/// The depth sensor's last reading in `sensors` \[m\], if it has one.
+pub fn depth_reading(sensors: Option<&SensorSet>) -> Option<f64> {
+    sensors.and_then(|s| s.depth.as_ref()?.reading)
+}
+
 impl TaskKind {
     /// An episode's task drawn from `rng`, the vehicle at `start`: the target depth 2–8 m
     /// above or below it; three waypoints on 40–70 m legs, each turning up to 90° from the
@@ -313,9 +439,7 @@ impl TaskKind {
                     distance: waypoint(&points, 0, &eta).0,
                 }
             }
-            Self::RovStation => Episode::Station {
-                station: [eta[0], eta[1], eta[2], eta[5]],
-            },
+            Self::RovStation => Goal::station_at(&eta).episode(&eta),
         }
     }
 }
@@ -349,20 +473,27 @@ fn clipped(values: &[f64], out: &mut [f32]) {
 }
 
 impl Episode {
-    /// The observation of `state` ([`TaskKind::observation_names`]) into `out`:
-    /// - depth: the depth error as the pressure sensor reads it (the truth without one), 10 θ,
-    ///   10 q, 10 w, u − 1.5 (scaled so that a good linear policy has gains of order one);
+    /// The observation ([`TaskKind::observation_names`]) of a vehicle at `eta` moving at `nu`
+    /// (as [`VehicleState::eta`] and the body's `HydroState` give them) with the depth sensor's
+    /// last reading `depth` (\[m\], `None` without one or before its first), into `out`:
+    /// - depth: the depth error as the pressure sensor reads it (the truth without a reading),
+    ///   10 θ, 10 q, 10 w, u − 1.5 (scaled so that a good linear policy has gains of order
+    ///   one);
     /// - waypoints: the distance to the waypoint / 50 m, sin and cos of its bearing relative
     ///   to the heading, r, v, the waypoints left / 3;
     /// - station: the station in body axes, the heading error, u, v, w, r.
-    pub fn observe(&self, state: &VehicleState, sensors: Option<&SensorSet>, out: &mut [f32]) {
-        let (eta, nu) = (state.eta(), state.nu);
+    ///
+    /// [`TaskKind::observation_scaling`] gives the scale and offset of each.
+    pub fn observe(
+        &self,
+        eta: &Vector6<f64>,
+        nu: &Vector6<f64>,
+        depth: Option<f64>,
+        out: &mut [f32],
+    ) {
         match self {
             Episode::Depth { target } => {
-                let z = sensors
-                    .and_then(|s| s.depth.as_ref()?.reading)
-                    .filter(|z| z.is_finite())
-                    .unwrap_or(eta[2]);
+                let z = depth.filter(|z| z.is_finite()).unwrap_or(eta[2]);
                 let v = [
                     z - target,
                     10.0 * eta[4],
@@ -373,12 +504,12 @@ impl Episode {
                 clipped(&v, out);
             }
             Episode::Waypoints { points, index, .. } => {
-                let (d, b) = waypoint(points, *index, &eta);
+                let (d, b) = waypoint(points, *index, eta);
                 let left = points.len().saturating_sub(*index) as f64 / 3.0;
                 clipped(&[d / 50.0, b.sin(), b.cos(), nu[5], nu[1], left], out);
             }
             Episode::Station { station } => {
-                let [fx, fy, dz, dpsi] = station_errors(station, &eta);
+                let [fx, fy, dz, dpsi] = station_errors(station, eta);
                 clipped(&[fx, fy, dz, dpsi, nu[0], nu[1], nu[2], nu[5]], out);
             }
         }
@@ -391,8 +522,7 @@ impl Episode {
     ///   it (within [`WAYPOINT_ACCEPTANCE`]); ended with the last reached;
     /// - station: −(horizontal distance² + depth error² + heading error²) − 0.001 |a|²;
     ///   ended beyond 10 m from it.
-    pub fn reward(&mut self, state: &VehicleState, commands: &[f64], high: &[f64]) -> (f64, bool) {
-        let eta = state.eta();
+    pub fn reward(&mut self, eta: &Vector6<f64>, commands: &[f64], high: &[f64]) -> (f64, bool) {
         let effort: f64 = commands
             .iter()
             .zip(high)
@@ -409,21 +539,21 @@ impl Episode {
                 index,
                 distance,
             } => {
-                let mut d = waypoint(points, *index, &eta).0;
+                let mut d = waypoint(points, *index, eta).0;
                 let mut reward = *distance - d - 0.01 * effort;
                 // once all are reached (a caller stepping on past the end) none pays again
                 if d < WAYPOINT_ACCEPTANCE && *index < points.len() {
                     reward += 10.0;
                     *index += 1;
                     if *index < points.len() {
-                        d = waypoint(points, *index, &eta).0;
+                        d = waypoint(points, *index, eta).0;
                     }
                 }
                 *distance = d;
                 (reward, *index >= points.len())
             }
             Episode::Station { station } => {
-                let [fx, fy, dz, dpsi] = station_errors(station, &eta);
+                let [fx, fy, dz, dpsi] = station_errors(station, eta);
                 let reward = -(fx * fx + fy * fy + dz * dz + dpsi * dpsi) - 0.001 * effort;
                 (reward, fx.hypot(fy) > 10.0)
             }

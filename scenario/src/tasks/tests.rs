@@ -19,7 +19,7 @@ fn the_depth_task_observes_the_sensor_and_rewards_the_truth() {
     );
     let mut obs = [0.0f32; 5];
     // no sensor: the true depth
-    ep.observe(&s, None, &mut obs);
+    ep.observe(&s.eta(), &s.nu, None, &mut obs);
     let theta = s.eta()[4];
     let expected = [-2.0, 10.0 * theta, -0.2, 0.5, 1.4 - 1.5].map(|v: f64| v as f32);
     assert_eq!(obs, expected);
@@ -30,17 +30,20 @@ fn the_depth_task_observes_the_sensor_and_rewards_the_truth() {
         depth: Some(depth),
         ..SensorSet::default()
     };
-    ep.observe(&s, Some(&sensors), &mut obs);
+    ep.observe(&s.eta(), &s.nu, depth_reading(Some(&sensors)), &mut obs);
     assert_eq!(obs[0], -1.5);
     // the reward reads the truth: −(e² + 2θ²)/10 − 0.01 (c/h)²
-    let (r, ended) = ep.reward(&s, &[0.25], &[0.5]);
+    let (r, ended) = ep.reward(&s.eta(), &[0.25], &[0.5]);
     assert_eq!(r, -(4.0 + 2.0 * theta * theta) / 10.0 - 0.01 * 0.25);
     assert!(!ended);
     let deep = state([0.0, 0.0, 29.5], [0.0; 3], [0.0; 6]);
-    assert!(ep.reward(&deep, &[0.0], &[0.5]).1, "15.5 m off ends it");
+    assert!(
+        ep.reward(&deep.eta(), &[0.0], &[0.5]).1,
+        "15.5 m off ends it"
+    );
     // clipped to ±10
     let far = state([0.0, 0.0, 100.0], [0.0; 3], [0.0; 6]);
-    ep.observe(&far, None, &mut obs);
+    ep.observe(&far.eta(), &far.nu, None, &mut obs);
     assert_eq!(obs[0], OBSERVATION_BOUND);
 }
 
@@ -53,7 +56,7 @@ fn a_waypoint_reached_pays_ten_and_turns_to_the_next() {
     };
     // 4 m short of the first, heading north: reached
     let s = state([6.0, 0.0, 10.0], [0.0; 3], [1.5, 0.0, 0.0, 0.0, 0.0, 0.0]);
-    let (r, ended) = ep.reward(&s, &[0.0], &[0.5]);
+    let (r, ended) = ep.reward(&s.eta(), &[0.0], &[0.5]);
     assert_eq!(r, 12.0 - 4.0 + 10.0);
     assert!(!ended);
     let Episode::Waypoints {
@@ -66,7 +69,7 @@ fn a_waypoint_reached_pays_ten_and_turns_to_the_next() {
     // the distance now to the second, (4, 20) away
     assert_eq!(distance, 4.0f64.hypot(20.0));
     let mut obs = [0.0f32; 6];
-    ep.observe(&s, None, &mut obs);
+    ep.observe(&s.eta(), &s.nu, None, &mut obs);
     let bearing = 20.0f64.atan2(4.0);
     let expected = [
         distance / 50.0,
@@ -87,20 +90,20 @@ fn the_station_is_seen_in_body_axes() {
     // 3 m north of the station heading east: the station is 3 m to port (−starboard)
     let s = state([3.0, 0.0, 20.0], [0.0, 0.0, PI / 2.0], [0.0; 6]);
     let mut obs = [0.0f32; 8];
-    ep.observe(&s, None, &mut obs);
+    ep.observe(&s.eta(), &s.nu, None, &mut obs);
     assert!(
         obs[0].abs() < 1e-6 && (obs[1] - 3.0).abs() < 1e-6,
         "{obs:?}"
     );
     assert!((obs[3] + (PI / 2.0) as f32).abs() < 1e-6);
-    let (r, ended) = ep.reward(&s, &[10.0, 0.0, 0.0, 0.0], &[50.0; 4]);
+    let (r, ended) = ep.reward(&s.eta(), &[10.0, 0.0, 0.0, 0.0], &[50.0; 4]);
     assert!(
         (r - (-(9.0 + PI * PI / 4.0) - 0.001 * 0.04)).abs() < 1e-12,
         "{r}"
     );
     assert!(!ended);
     let far = state([8.0, 7.0, 20.0], [0.0; 3], [0.0; 6]);
-    assert!(ep.reward(&far, &[0.0; 4], &[50.0; 4]).1);
+    assert!(ep.reward(&far.eta(), &[0.0; 4], &[50.0; 4]).1);
 }
 
 #[test]
@@ -157,4 +160,71 @@ fn every_task_is_found_by_its_id_and_an_unknown_one_lists_them() {
         err.contains("RemusDepth-v0, RemusWaypoints-v0, RovStation-v0"),
         "{err}"
     );
+}
+
+#[test]
+fn the_observation_scaling_table_is_what_observe_computes() {
+    // the depth task: z − z_d = −2, θ = 0.1, q = −0.02, w = 0.05, u = 1.4
+    let s = state(
+        [0.0, 0.0, 12.0],
+        [0.0, 0.1, 0.0],
+        [1.4, 0.0, 0.05, 0.0, -0.02, 0.0],
+    );
+    let (eta, nu) = (s.eta(), s.nu);
+    let quantities = [eta[2] - 14.0, eta[4], nu[4], nu[2], nu[0]];
+    let mut obs = [0.0f32; 5];
+    Episode::Depth { target: 14.0 }.observe(&eta, &nu, None, &mut obs);
+    let table = TaskKind::RemusDepth.observation_scaling();
+    for (k, ((scale, offset), q)) in table.iter().zip(quantities).enumerate() {
+        assert_eq!(obs[k], (scale * q + offset) as f32, "value {k}");
+    }
+    // a waypoint 30 m ahead, none reached: 30/50, sin 0, cos 0 … and 3/3 left
+    let ep = Goal::Waypoints {
+        points: [[30.0, 0.0], [60.0, 0.0], [90.0, 0.0]],
+    }
+    .episode(&Vector6::zeros());
+    let mut obs = [0.0f32; 6];
+    ep.observe(&Vector6::zeros(), &Vector6::zeros(), None, &mut obs);
+    let quantities = [30.0, 0.0, 1.0, 0.0, 0.0, 3.0];
+    let table = TaskKind::RemusWaypoints.observation_scaling();
+    for (k, ((scale, offset), q)) in table.iter().zip(quantities).enumerate() {
+        assert_eq!(obs[k], (scale * q + offset) as f32, "value {k}");
+    }
+    for kind in TaskKind::ALL {
+        assert_eq!(kind.observation_scaling().len(), kind.observation_len());
+    }
+}
+
+#[test]
+fn a_goal_is_its_episodes_and_reads_back_from_its_json() {
+    let goals = [
+        Goal::Depth { target: 0.1 + 0.2 },
+        Goal::Waypoints {
+            points: [[40.0, -1.0 / 3.0], [80.5, 2.0], [1e-300, -0.0]],
+        },
+        Goal::Station {
+            station: [1.0, 2.0, 3.0, -PI],
+        },
+    ];
+    for goal in goals {
+        let back: Goal = serde_json::from_str(&goal.to_json()).expect("its JSON parses");
+        assert_eq!(back, goal);
+        assert_eq!(back.to_json(), goal.to_json(), "to the bit");
+        // as a scenario file writes it
+        let ron_text = ron::to_string(&goal).expect("RON");
+        assert_eq!(
+            ron::from_str::<Goal>(&ron_text).expect("its RON parses"),
+            goal
+        );
+        let ep = goal.episode(&Vector6::zeros());
+        assert_eq!(ep.goal(), goal);
+        assert_eq!(goal.check(), Ok(()));
+    }
+    // the first waypoint's distance is measured from the start
+    let Episode::Waypoints { distance, .. } = goals[1].episode(&Vector6::zeros()) else {
+        panic!("a waypoint episode")
+    };
+    assert_eq!(distance, 40.0f64.hypot(1.0 / 3.0));
+    let bad = Goal::Depth { target: f64::NAN };
+    assert!(bad.check().expect_err("NaN").contains("value 0"));
 }

@@ -82,6 +82,7 @@ pub fn custom(
         controllers: Vec::new(),
         sensors: None,
         seabed: None,
+        policy: None,
         duration,
         dt,
         integrator: Default::default(),
@@ -107,6 +108,7 @@ pub fn custom(
         initial_actuators,
         schedule,
         autopilot: None,
+        policy: None,
     }
 }
 
