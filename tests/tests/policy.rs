@@ -39,6 +39,11 @@ fn with_policy(
         .map_err(|e| e.to_string())
 }
 
+/// The pilot on the simulation's vehicle.
+fn pilot_of(sim: &Simulation) -> &PolicyPilot {
+    (sim.app.world().get::<PolicyPilot>(sim.vehicle())).expect("the pilot")
+}
+
 /// `TaskEnvs`' one environment step with `action`.
 fn env_step(envs: &mut TaskEnvs, action: &[f64], obs: &mut [f32]) -> (f64, bool) {
     let (mut r, mut te, mut tr, mut fo, mut fi) =
@@ -91,11 +96,7 @@ fn the_shipped_policy_flies_an_environments_episode_through_bevy_to_the_bit() {
                 (ours.eta(), ours.nu),
                 "seed {seed} step {step}"
             );
-            let pilot = sim
-                .app
-                .world()
-                .get::<PolicyPilot>(sim.vehicle())
-                .expect("the pilot");
+            let pilot = pilot_of(&sim);
             assert_eq!(pilot.action(), &action[..], "seed {seed} step {step}");
             assert_eq!(pilot.observation(), &seen[..], "seed {seed} step {step}");
             if step > 0 {
@@ -360,11 +361,7 @@ fn a_policy_whose_action_is_not_finite_stops_and_holds_its_commands() {
     for _ in 0..100 {
         assert!(sim.step().is_none());
     }
-    let pilot = sim
-        .app
-        .world()
-        .get::<PolicyPilot>(sim.vehicle())
-        .expect("the pilot");
+    let pilot = pilot_of(&sim);
     says(
         pilot.fault().expect("a fault"),
         &["nan.onnx", "is not finite"],
@@ -456,11 +453,7 @@ fn the_return_stops_where_the_task_ends() {
     for _ in 0..100 {
         assert!(sim.step().is_none());
     }
-    let pilot = sim
-        .app
-        .world()
-        .get::<PolicyPilot>(sim.vehicle())
-        .expect("the pilot");
+    let pilot = pilot_of(&sim);
     let (reward, total) = pilot.rewards();
     assert!(pilot.ended());
     assert_eq!(total, reward, "one period paid: {total}");
